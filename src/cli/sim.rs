@@ -1,0 +1,131 @@
+//! `pronk sim`: step many envs under random PD targets and report throughput.
+
+use std::time::Instant;
+
+use super::device::{select, DeviceArg};
+use crate::model::Robot;
+use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
+use crate::rng::Rng;
+use crate::terrain::Heightfield;
+
+/// Arguments of `pronk sim`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct SimArgs {
+    /// Robot name in robots/ or a URDF path.
+    #[arg(long, default_value = "a1")]
+    pub robot: String,
+    /// Number of parallel envs.
+    #[arg(long, default_value_t = 4096)]
+    pub envs: usize,
+    /// Simulated seconds per env.
+    #[arg(long, default_value_t = 2.0)]
+    pub seconds: f32,
+    /// Where the physics runs.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub device: DeviceArg,
+    /// Seed of the random targets.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Half-width of the uniform random joint targets around the standing pose (rad).
+    #[arg(long, default_value_t = 0.25)]
+    pub target_noise: f32,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What a `pronk sim` run measured.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SimReport {
+    /// Robot name.
+    pub robot: String,
+    /// Device that ran.
+    pub device: String,
+    /// Envs.
+    pub envs: usize,
+    /// Policy steps taken.
+    pub policy_steps: usize,
+    /// Physics step (s).
+    pub dt: f32,
+    /// Substeps per policy step.
+    pub decimation: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time inside the stepper (s).
+    pub step_seconds: f64,
+    /// Env policy steps per second.
+    pub env_steps_per_s: f64,
+    /// Env physics steps per second (`env_steps_per_s × decimation`).
+    pub physics_steps_per_s: f64,
+    /// Envs that faulted.
+    pub faulted: usize,
+    /// Mean base height at the end (m).
+    pub mean_base_height: f32,
+}
+
+/// Run the benchmark.
+pub fn run(args: &SimArgs) -> Result<SimReport, String> {
+    if args.envs == 0 {
+        return Err("--envs must be at least 1".into());
+    }
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        return Err(format!("--seconds must be positive, got {}", args.seconds));
+    }
+    let device = select(args.device)?;
+    let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
+    let sim = SimParams::default();
+    let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
+    let height = robot.defaults.stand.base_height.max(0.05);
+    let mut state = BatchState::new(&robot.model, args.envs, &robot.standing_state(height));
+    let params = EnvParams::uniform(args.envs, 1.0);
+    let stand = robot.standing_joint_angles();
+    let stepper = CpuStepper::new(robot.model.clone(), robot.actuators(), Heightfield::flat(), sim.clone());
+    let mut rng = Rng::new(args.seed);
+    let nj = stand.len();
+    let mut targets = vec![0.0; args.envs * nj];
+    let mut step_seconds = 0.0;
+    for _ in 0..steps {
+        for (i, t) in targets.iter_mut().enumerate() {
+            *t = stand[i % nj] + rng.range(-args.target_noise, args.target_noise);
+        }
+        let t0 = Instant::now();
+        stepper.step(&mut state, &params, &targets);
+        step_seconds += t0.elapsed().as_secs_f64();
+    }
+    let env_steps = (steps * args.envs) as f64;
+    let mean_h = (0..args.envs).map(|e| state.base_pos[e * 3 + 2]).sum::<f32>() / args.envs as f32;
+    Ok(SimReport {
+        robot: robot.model.name.clone(),
+        device: format!("{device:?}").to_lowercase(),
+        envs: args.envs,
+        policy_steps: steps,
+        dt: sim.dt,
+        decimation: sim.decimation,
+        threads: rayon::current_num_threads(),
+        step_seconds,
+        env_steps_per_s: env_steps / step_seconds,
+        physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
+        faulted: state.num_faulted(),
+        mean_base_height: mean_h,
+    })
+}
+
+/// One-paragraph text form of a report.
+pub fn report_text(r: &SimReport) -> String {
+    format!(
+        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {} ({} threads)\n\
+         env-steps/s {:.0}   physics-steps/s {:.0}   stepper time {:.3} s   faulted {}   mean base height {:.3} m\n",
+        r.robot,
+        r.envs,
+        r.policy_steps,
+        r.decimation,
+        r.dt * 1000.0,
+        r.device,
+        r.threads,
+        r.env_steps_per_s,
+        r.physics_steps_per_s,
+        r.step_seconds,
+        r.faulted,
+        r.mean_base_height
+    )
+}

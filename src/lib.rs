@@ -1,0 +1,12 @@
+//! pronk: batched reduced-coordinate quadruped simulation and learning.
+//!
+//! Pipeline: [`model`] (URDF → immutable [`model::RobotModel`]) →
+//! [`physics`] (Featherstone dynamics, actuators, contacts, the batched CPU
+//! stepper) over a [`terrain::Heightfield`].
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod model;
+pub mod physics;
+pub mod rng;
+pub mod terrain;

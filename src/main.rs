@@ -1,0 +1,56 @@
+//! The `pronk` command.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use pronk::cli::{info, sim};
+use pronk::model::Robot;
+
+/// pronk: batched quadruped simulation and learning.
+#[derive(Parser)]
+#[command(name = "pronk", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print a robot's body tree, masses, joints and contact spheres.
+    Info {
+        /// A robot name in robots/ (a1, go1, go2, mini_cheetah) or a URDF path.
+        robot: String,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Step many envs under random PD targets and print env-steps/s.
+    Sim(sim::SimArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info { robot, json } => Robot::load(&robot).map_err(|e| e.to_string()).map(|r| {
+            if json {
+                println!("{}", info::info_json(&r));
+            } else {
+                print!("{}", info::info_text(&r));
+            }
+        }),
+        Command::Sim(args) => sim::run(&args).map(|r| {
+            if args.json {
+                println!("{}", serde_json::to_string(&r).expect("report serialises"));
+            } else {
+                print!("{}", sim::report_text(&r));
+            }
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! The immutable description of one robot: bodies in topological order,
+//! revolute joints, inertias, limits and contact spheres.
+
+use std::path::PathBuf;
+
+use glam::{Mat3, Vec3};
+
+use crate::physics::spatial::{ArticulatedInertia, Pose};
+
+/// One rigid body of the reduced-coordinate tree (URDF links joined by fixed
+/// joints are lumped into one body).
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Name of the URDF link that defines the body frame.
+    pub name: String,
+    /// Parent body index (`parent < self`); unused (0) for the base.
+    pub parent: usize,
+    /// Mass (kg).
+    pub mass: f32,
+    /// Centre of mass in the body frame (m).
+    pub com: Vec3,
+    /// Rotational inertia about the centre of mass, body frame (kg·m²).
+    pub inertia_com: Mat3,
+    /// Spatial inertia about the body origin, body frame.
+    pub spatial_inertia: ArticulatedInertia,
+    /// The URDF links lumped into this body (the first defines the frame).
+    pub links: Vec<String>,
+}
+
+/// The revolute joint that moves body `index + 1` relative to its parent.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    /// URDF joint name.
+    pub name: String,
+    /// Pose of the joint frame (the child body frame at `q = 0`) in the
+    /// parent body frame.
+    pub placement: Pose,
+    /// Unit rotation axis in the child body frame.
+    pub axis: Vec3,
+    /// Position limits (rad); infinite for continuous joints.
+    pub lower: f32,
+    /// Upper position limit (rad).
+    pub upper: f32,
+    /// Effort limit (N·m); infinite where the URDF gives none.
+    pub effort: f32,
+    /// Velocity limit (rad/s); infinite where the URDF gives none.
+    pub velocity: f32,
+    /// Viscous damping (N·m·s/rad).
+    pub damping: f32,
+    /// Reflected rotor inertia added to the joint's diagonal (kg·m²).
+    pub armature: f32,
+}
+
+/// What a contact sphere stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactKind {
+    /// A foot: the intended ground contact.
+    Foot,
+    /// A knee (the origin of the body holding a foot).
+    Knee,
+    /// The base (trunk).
+    Base,
+}
+
+/// A sphere fixed to a body that collides with the terrain.
+#[derive(Clone, Debug)]
+pub struct ContactSphere {
+    /// Name of the URDF link it comes from.
+    pub name: String,
+    /// Body it is attached to.
+    pub body: usize,
+    /// Centre in the body frame (m).
+    pub center: Vec3,
+    /// Radius (m).
+    pub radius: f32,
+    /// Foot, knee or base.
+    pub kind: ContactKind,
+}
+
+/// An immutable robot: a floating (or fixed) base and a tree of revolute
+/// joints. Body `i > 0` is moved by joint `i − 1`; bodies are in topological
+/// order (`bodies[i].parent < i`), so one forward loop visits parents first.
+#[derive(Clone, Debug)]
+pub struct RobotModel {
+    /// Robot name from the URDF.
+    pub name: String,
+    /// File it was loaded from.
+    pub source: PathBuf,
+    /// When true the base is welded to the world at its initial pose.
+    pub fixed_base: bool,
+    /// Bodies, base first.
+    pub bodies: Vec<Body>,
+    /// Joints, `joints[i]` moves `bodies[i + 1]`.
+    pub joints: Vec<Joint>,
+    /// Contact spheres: feet first (in leg order), then knees, then base.
+    pub contacts: Vec<ContactSphere>,
+}
+
+impl RobotModel {
+    /// Number of bodies (base included).
+    pub fn num_bodies(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Number of actuated (revolute) joints.
+    pub fn num_joints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Number of generalized velocities: 6 for the base (0 when fixed) plus
+    /// one per joint.
+    pub fn num_dofs(&self) -> usize {
+        self.base_dofs() + self.joints.len()
+    }
+
+    /// 6 for a floating base, 0 for a fixed one.
+    pub fn base_dofs(&self) -> usize {
+        if self.fixed_base {
+            0
+        } else {
+            6
+        }
+    }
+
+    /// Total mass (kg).
+    pub fn total_mass(&self) -> f32 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// Indices into [`Self::contacts`] of the feet.
+    pub fn feet(&self) -> impl Iterator<Item = (usize, &ContactSphere)> {
+        self.contacts.iter().enumerate().filter(|(_, c)| c.kind == ContactKind::Foot)
+    }
+
+    /// Index of a joint by URDF name.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Children of each body.
+    pub fn children(&self) -> Vec<Vec<usize>> {
+        let mut ch = vec![Vec::new(); self.bodies.len()];
+        for i in 1..self.bodies.len() {
+            ch[self.bodies[i].parent].push(i);
+        }
+        ch
+    }
+}

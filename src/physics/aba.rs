@@ -1,0 +1,189 @@
+//! Articulated-body algorithm (Featherstone 2008, §7.3 and §9.3): forward
+//! dynamics of a floating-base tree in O(n), and the impulse response that
+//! reuses its factorisation (ch. 7, inverse operational-space inertia).
+//!
+//! Gravity enters as a fictitious acceleration of the base: the passes solve
+//! for `a' = a − a_g` with no gravity forces, then add `a_g` back to the base.
+
+use glam::Vec3;
+
+use super::kinematics::{joint_motion, Kinematics};
+use super::robot_state::RobotState;
+use super::spatial::{ArticulatedInertia, Cholesky6, Force, Motion};
+use crate::model::RobotModel;
+
+/// Workspace and results of one ABA call. After [`aba`], the articulated
+/// inertias and projections stay valid for [`AbaWorkspace::impulse_response`]
+/// until the next call.
+#[derive(Clone, Debug, Default)]
+pub struct AbaWorkspace {
+    /// Placements and velocities of the state ABA was called on.
+    pub kin: Kinematics,
+    /// Velocity-product acceleration `c_i = v_i ×ₘ s_i q̇_i`, `[num_bodies]`.
+    bias_acc: Vec<Motion>,
+    /// Articulated inertias, body coordinates, `[num_bodies]`.
+    inertia: Vec<ArticulatedInertia>,
+    /// Articulated bias forces, `[num_bodies]`.
+    bias_force: Vec<Force>,
+    /// `U_i = I^A_i s_i`, `[num_bodies]` (entry 0 unused).
+    u_col: Vec<Force>,
+    /// `1 / D_i`, `D_i = s_iᵀ U_i + armature + extra`, `[num_bodies]`.
+    d_inv: Vec<f32>,
+    /// `u_i = τ_i − s_iᵀ p^A_i`, `[num_bodies]`.
+    u_scalar: Vec<f32>,
+    /// Factor of the base's articulated inertia.
+    base_chol: Cholesky6,
+    /// Scratch for impulse responses.
+    resp_force: Vec<Force>,
+    /// Body velocity changes of the last impulse response, body coordinates.
+    pub resp_vel: Vec<Motion>,
+    /// Base spatial acceleration in base coordinates (output).
+    pub base_acc: Motion,
+    /// Joint accelerations `[num_joints]` (output).
+    pub qdd: Vec<f32>,
+}
+
+impl AbaWorkspace {
+    /// Workspace sized for `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        let n = model.num_bodies();
+        Self {
+            kin: Kinematics::new(model),
+            bias_acc: vec![Motion::ZERO; n],
+            inertia: vec![ArticulatedInertia::ZERO; n],
+            bias_force: vec![Force::ZERO; n],
+            u_col: vec![Force::ZERO; n],
+            d_inv: vec![0.0; n],
+            u_scalar: vec![0.0; n],
+            base_chol: Cholesky6::default(),
+            resp_force: vec![Force::ZERO; n],
+            resp_vel: vec![Motion::ZERO; n],
+            base_acc: Motion::ZERO,
+            qdd: vec![0.0; model.num_joints()],
+        }
+    }
+
+    /// Generalized velocity change `M⁻¹ Jᵀ f` caused by spatial impulses
+    /// `impulses` (body index, impulse in body coordinates) on the state of
+    /// the last [`aba`] call. Writes the base change and joint-rate changes
+    /// into `dv_base`/`dqd` and every body's twist change into
+    /// [`Self::resp_vel`]. Returns false if the last ABA factorisation failed.
+    pub fn impulse_response(
+        &mut self,
+        model: &RobotModel,
+        impulses: &[(usize, Force)],
+        dv_base: &mut Motion,
+        dqd: &mut [f32],
+    ) -> bool {
+        let nb = model.num_bodies();
+        self.resp_force.iter_mut().for_each(|f| *f = Force::ZERO);
+        for (b, f) in impulses {
+            self.resp_force[*b] -= *f;
+        }
+        // Backward: p_i ← −f_i; u_i = −sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
+        for i in (1..nb).rev() {
+            let s = model.joints[i - 1].axis;
+            let p = self.resp_force[i];
+            let u = -s.dot(p.ang);
+            self.u_scalar[i] = u;
+            let pa = p + self.u_col[i].scale(u * self.d_inv[i]);
+            let parent = model.bodies[i].parent;
+            self.resp_force[parent] += self.kin.pose_up[i].force_to_parent(&pa);
+        }
+        let a0 = if model.fixed_base { Motion::ZERO } else { self.base_chol.solve_force(&self.resp_force[0].scale(-1.0)) };
+        *dv_base = a0;
+        self.resp_vel[0] = a0;
+        for i in 1..nb {
+            let parent = model.bodies[i].parent;
+            let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent]);
+            let qdd = (self.u_scalar[i] - a.dot(&self.u_col[i])) * self.d_inv[i];
+            dqd[i - 1] = qdd;
+            self.resp_vel[i] = a + joint_motion(model, i - 1, qdd);
+        }
+        a0.is_finite()
+    }
+}
+
+/// Forward dynamics: base acceleration and `q̈` for joint torques `tau`
+/// (`[num_joints]`), external forces `f_ext` on bodies (body coordinates,
+/// `[num_bodies]` or empty) and gravity `gravity_world` (m/s²).
+///
+/// `extra_diag` (`[num_joints]` or empty) is added to each joint's
+/// articulated-inertia diagonal, next to the armature: the stepper passes
+/// `dt · damping` there to make joint damping implicit.
+///
+/// Results: [`AbaWorkspace::base_acc`] (spatial acceleration in base
+/// coordinates; zero for a fixed base) and [`AbaWorkspace::qdd`]. Returns
+/// false when the base's articulated inertia is not positive definite (a
+/// corrupt state); outputs are then not finite.
+pub fn aba(
+    model: &RobotModel,
+    state: &RobotState,
+    tau: &[f32],
+    f_ext: &[Force],
+    extra_diag: &[f32],
+    gravity_world: Vec3,
+    ws: &mut AbaWorkspace,
+) -> bool {
+    let nb = model.num_bodies();
+    ws.kin.update(model, state);
+    // Pass 1: velocities (done by kinematics), bias accelerations and forces.
+    for i in 0..nb {
+        let v = ws.kin.vel[i];
+        let ri = &model.bodies[i].spatial_inertia;
+        ws.inertia[i] = *ri;
+        let mut p = v.cross_force(&ri.mul_motion(&v));
+        if let Some(f) = f_ext.get(i) {
+            p -= *f;
+        }
+        ws.bias_force[i] = p;
+        ws.bias_acc[i] = if i == 0 { Motion::ZERO } else { v.cross_motion(&joint_motion(model, i - 1, state.qd[i - 1])) };
+    }
+    // Pass 2: articulated inertias, leaves to root.
+    for i in (1..nb).rev() {
+        let j = &model.joints[i - 1];
+        let s = j.axis;
+        let ia = ws.inertia[i];
+        let u_col = Force::new(ia.ang * s, ia.cross.transpose() * s);
+        let d = s.dot(u_col.ang) + j.armature + extra_diag.get(i - 1).copied().unwrap_or(0.0);
+        let d_inv = 1.0 / d;
+        let u = tau[i - 1] - s.dot(ws.bias_force[i].ang);
+        ws.u_col[i] = u_col;
+        ws.d_inv[i] = d_inv;
+        ws.u_scalar[i] = u;
+        let ia_a = ia.sub_outer(&u_col, d);
+        let pa = ws.bias_force[i] + ia_a.mul_motion(&ws.bias_acc[i]) + u_col.scale(u * d_inv);
+        let parent = model.bodies[i].parent;
+        let up = ws.kin.pose_up[i];
+        ws.inertia[parent] += up.inertia_to_parent(&ia_a);
+        ws.bias_force[parent] += up.force_to_parent(&pa);
+    }
+    // Pass 3: accelerations, root to leaves.
+    let g_base = Motion::new(Vec3::ZERO, ws.kin.pose_world[0].rot.transpose() * gravity_world);
+    let mut ok = true;
+    let a0 = if model.fixed_base {
+        g_base.scale(-1.0)
+    } else {
+        match Cholesky6::factor(&ws.inertia[0].to_mat6()) {
+            Some(ch) => {
+                ws.base_chol = ch;
+                ch.solve_force(&ws.bias_force[0].scale(-1.0))
+            }
+            None => {
+                ok = false;
+                Motion::new(Vec3::NAN, Vec3::NAN)
+            }
+        }
+    };
+    // Reuse bias_acc as the (relative) body accelerations a'.
+    ws.bias_acc[0] = a0;
+    for i in 1..nb {
+        let parent = model.bodies[i].parent;
+        let a = ws.kin.pose_up[i].motion_from_parent(&ws.bias_acc[parent]) + ws.bias_acc[i];
+        let qdd = (ws.u_scalar[i] - a.dot(&ws.u_col[i])) * ws.d_inv[i];
+        ws.qdd[i - 1] = qdd;
+        ws.bias_acc[i] = a + joint_motion(model, i - 1, qdd);
+    }
+    ws.base_acc = if model.fixed_base { Motion::ZERO } else { a0 + g_base };
+    ok
+}

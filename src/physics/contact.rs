@@ -1,0 +1,261 @@
+//! Sphere–heightfield contacts solved as velocity-level soft constraints.
+//!
+//! Per substep: find spheres within `margin` of the terrain; build the
+//! Delassus matrix `W = J M⁻¹ Jᵀ` in contact frames (normal, two tangents)
+//! from unit-impulse responses that reuse the substep's ABA factorisation;
+//! solve the impulses with projected Gauss–Seidel — normal rows softened as a
+//! spring–damper of natural frequency `stiffness_hz` and damping ratio
+//! `damping_ratio` (the "soft step" of Box2D v3), friction projected onto the
+//! Coulomb cone — and apply `M⁻¹ Jᵀ λ` as a velocity change.
+
+use glam::Vec3;
+
+use super::aba::AbaWorkspace;
+use super::spatial::{Force, Motion};
+use crate::model::RobotModel;
+use crate::terrain::Heightfield;
+
+/// Contact model parameters (shared by all envs).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactParams {
+    /// Natural frequency of the soft normal constraint (Hz).
+    pub stiffness_hz: f32,
+    /// Damping ratio of the soft normal constraint (1 = critical).
+    pub damping_ratio: f32,
+    /// Largest velocity used to push a penetrating sphere out (m/s).
+    pub max_push_velocity: f32,
+    /// Spheres closer than this to the terrain are solved (m); positive
+    /// gaps are speculative contacts that only stop approach.
+    pub margin: f32,
+    /// Projected Gauss–Seidel sweeps per substep.
+    pub iterations: usize,
+    /// Approach speed above which restitution applies (m/s).
+    pub restitution_threshold: f32,
+}
+
+impl Default for ContactParams {
+    fn default() -> Self {
+        Self {
+            stiffness_hz: 50.0,
+            damping_ratio: 5.0,
+            max_push_velocity: 1.0,
+            margin: 0.01,
+            iterations: 12,
+            restitution_threshold: 0.5,
+        }
+    }
+}
+
+/// One active contact row triple (normal, tangent 1, tangent 2).
+#[derive(Clone, Copy, Debug, Default)]
+struct ActiveContact {
+    sphere: usize,
+    body: usize,
+    /// Gap along the normal (m), negative when penetrating.
+    gap: f32,
+    /// World directions: normal, tangent, tangent.
+    dirs: [Vec3; 3],
+    /// Unit impulse along each direction as a body-coordinate spatial force.
+    jac: [Force; 3],
+    /// Normal velocity before the step (m/s), for restitution.
+    vn_before: f32,
+}
+
+/// Reusable contact workspace for one env at a time.
+#[derive(Clone, Debug, Default)]
+pub struct ContactSolver {
+    active: Vec<ActiveContact>,
+    /// Delassus matrix, row-major `[3k × 3k]`.
+    w: Vec<f32>,
+    /// Generalized velocity change per unit impulse, `[3k × num_dofs]`.
+    cols: Vec<f32>,
+    lambda: Vec<f32>,
+    /// Contact-frame velocities `[3k]`.
+    vc: Vec<f32>,
+    vel: Vec<Motion>,
+    dqd: Vec<f32>,
+}
+
+impl ContactSolver {
+    /// Workspace sized for `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        Self { vel: vec![Motion::ZERO; model.num_bodies()], dqd: vec![0.0; model.num_joints()], ..Default::default() }
+    }
+
+    /// Resolve contacts on the free-motion velocity `(base_vel, qd)` in
+    /// place. `ws` holds the ABA of this substep (placements, pre-step
+    /// velocities and factorisation). Writes the world contact force (N) of
+    /// every sphere into `force_world` (`[num_contacts]`). Returns false if a
+    /// response was not finite.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        model: &RobotModel,
+        ws: &mut AbaWorkspace,
+        terrain: &Heightfield,
+        params: &ContactParams,
+        friction: f32,
+        restitution: f32,
+        dt: f32,
+        base_vel: &mut Motion,
+        qd: &mut [f32],
+        force_world: &mut [Vec3],
+    ) -> bool {
+        force_world.iter_mut().for_each(|f| *f = Vec3::ZERO);
+        self.detect(model, ws, terrain, params);
+        let k = self.active.len();
+        if k == 0 {
+            return true;
+        }
+        let ok = self.build_delassus(model, ws);
+        ws.kin.velocities_for(model, base_vel, qd, &mut self.vel);
+        let rows = 3 * k;
+        self.vc.clear();
+        for c in &self.active {
+            for d in 0..3 {
+                self.vc.push(self.vel[c.body].dot(&c.jac[d]));
+            }
+        }
+        self.lambda.clear();
+        self.lambda.resize(rows, 0.0);
+        self.gauss_seidel(params, friction, restitution, dt);
+        // Apply M⁻¹ Jᵀ λ.
+        let nbase = model.base_dofs();
+        let ndof = model.num_dofs();
+        let mut dv = [0.0f32; 6];
+        for r in 0..rows {
+            let l = self.lambda[r];
+            if l == 0.0 {
+                continue;
+            }
+            let col = &self.cols[r * ndof..(r + 1) * ndof];
+            for (d, c) in dv.iter_mut().zip(&col[..nbase]) {
+                *d += l * c;
+            }
+            for (q, c) in qd.iter_mut().zip(&col[nbase..]) {
+                *q += l * c;
+            }
+        }
+        base_vel.ang += Vec3::new(dv[0], dv[1], dv[2]);
+        base_vel.lin += Vec3::new(dv[3], dv[4], dv[5]);
+        for (i, c) in self.active.iter().enumerate() {
+            let l = &self.lambda[3 * i..3 * i + 3];
+            force_world[c.sphere] = (c.dirs[0] * l[0] + c.dirs[1] * l[1] + c.dirs[2] * l[2]) / dt;
+        }
+        ok
+    }
+
+    /// Spheres within `margin` of the terrain, with their contact frames.
+    fn detect(&mut self, model: &RobotModel, ws: &AbaWorkspace, terrain: &Heightfield, params: &ContactParams) {
+        self.active.clear();
+        for (si, s) in model.contacts.iter().enumerate() {
+            let center = ws.kin.point_world(s.body, s.center);
+            let (h, n) = terrain.height_and_normal(center.x, center.y);
+            let gap = n.z * (center.z - h) - s.radius;
+            if gap >= params.margin {
+                continue;
+            }
+            let rot_t = ws.kin.pose_world[s.body].rot.transpose();
+            let p_body = s.center - s.radius * (rot_t * n);
+            let t1 = if n.x.abs() < 0.9 { (Vec3::X - n.x * n).normalize() } else { (Vec3::Y - n.y * n).normalize() };
+            let dirs = [n, t1, n.cross(t1)];
+            let jac = dirs.map(|d| {
+                let f = rot_t * d;
+                Force::new(p_body.cross(f), f)
+            });
+            let vn_before = ws.kin.vel[s.body].dot(&jac[0]);
+            self.active.push(ActiveContact { sphere: si, body: s.body, gap, dirs, jac, vn_before });
+        }
+    }
+
+    /// Columns of `M⁻¹ Jᵀ` and the Delassus matrix `J M⁻¹ Jᵀ`.
+    fn build_delassus(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
+        let rows = 3 * self.active.len();
+        let ndof = model.num_dofs();
+        let nbase = model.base_dofs();
+        self.w.resize(rows * rows, 0.0);
+        self.cols.resize(rows * ndof, 0.0);
+        let mut ok = true;
+        for r in 0..rows {
+            let c = self.active[r / 3];
+            let mut dv = Motion::ZERO;
+            ok &= ws.impulse_response(model, &[(c.body, c.jac[r % 3])], &mut dv, &mut self.dqd);
+            let col = &mut self.cols[r * ndof..(r + 1) * ndof];
+            if nbase == 6 {
+                col[..3].copy_from_slice(&dv.ang.to_array());
+                col[3..6].copy_from_slice(&dv.lin.to_array());
+            }
+            col[nbase..].copy_from_slice(&self.dqd);
+            for r2 in 0..rows {
+                let c2 = &self.active[r2 / 3];
+                self.w[r2 * rows + r] = ws.resp_vel[c2.body].dot(&c2.jac[r2 % 3]);
+            }
+        }
+        ok
+    }
+
+    /// Projected Gauss–Seidel on `vc + W λ` with soft normal rows and the
+    /// friction cone `|λ_t| ≤ μ λ_n`.
+    fn gauss_seidel(&mut self, p: &ContactParams, mu: f32, restitution: f32, dt: f32) {
+        let rows = 3 * self.active.len();
+        let omega = 2.0 * std::f32::consts::PI * p.stiffness_hz;
+        let zeta = p.damping_ratio;
+        let hw = dt * omega;
+        let denom = 1.0 + hw * (2.0 * zeta + hw);
+        let bias_rate = omega / (2.0 * zeta + hw);
+        let mass_scale = hw * (2.0 * zeta + hw) / denom;
+        let impulse_scale = 1.0 / denom;
+        for _ in 0..p.iterations {
+            for (i, c) in self.active.iter().enumerate() {
+                let rn = 3 * i;
+                let wnn = self.w[rn * rows + rn];
+                if !(wnn > 0.0) {
+                    continue;
+                }
+                let vn = self.vc[rn];
+                let bounce = restitution > 0.0 && c.vn_before < -p.restitution_threshold;
+                let delta = if c.gap > 0.0 {
+                    -(vn + c.gap / dt) / wnn
+                } else if bounce {
+                    -(vn + restitution * c.vn_before) / wnn
+                } else {
+                    let bias = (bias_rate * c.gap).max(-p.max_push_velocity);
+                    -mass_scale * (vn + bias) / wnn - impulse_scale * self.lambda[rn]
+                };
+                let new = (self.lambda[rn] + delta).max(0.0);
+                apply(&self.w, rows, rn, new - self.lambda[rn], &mut self.vc);
+                self.lambda[rn] = new;
+                // Friction: both tangents at once, clamped to the cone.
+                let (r1, r2) = (rn + 1, rn + 2);
+                let (w1, w2) = (self.w[r1 * rows + r1], self.w[r2 * rows + r2]);
+                if !(w1 > 0.0 && w2 > 0.0) {
+                    continue;
+                }
+                let mut l1 = self.lambda[r1] - self.vc[r1] / w1;
+                let mut l2 = self.lambda[r2] - self.vc[r2] / w2;
+                let limit = mu * new;
+                let norm = (l1 * l1 + l2 * l2).sqrt();
+                if norm > limit {
+                    let s = if norm > 0.0 { limit / norm } else { 0.0 };
+                    l1 *= s;
+                    l2 *= s;
+                }
+                apply(&self.w, rows, r1, l1 - self.lambda[r1], &mut self.vc);
+                apply(&self.w, rows, r2, l2 - self.lambda[r2], &mut self.vc);
+                self.lambda[r1] = l1;
+                self.lambda[r2] = l2;
+            }
+        }
+    }
+}
+
+/// `vc += W[:, col] · delta`.
+fn apply(w: &[f32], rows: usize, col: usize, delta: f32, vc: &mut [f32]) {
+    if delta == 0.0 {
+        return;
+    }
+    for (r, v) in vc.iter_mut().enumerate() {
+        *v += w[r * rows + col] * delta;
+    }
+}

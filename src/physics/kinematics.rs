@@ -1,0 +1,78 @@
+//! Forward kinematics: body placements and velocities from the generalized
+//! coordinates.
+
+use glam::{Mat3, Vec3};
+
+use super::robot_state::RobotState;
+use super::spatial::{Motion, Pose};
+use crate::model::RobotModel;
+
+/// Pose of body `i` in its parent for joint angle `q`: the joint placement
+/// followed by a rotation `q` about the joint axis.
+pub fn joint_pose(model: &RobotModel, joint: usize, q: f32) -> Pose {
+    let j = &model.joints[joint];
+    Pose::new(j.placement.rot * Mat3::from_axis_angle(j.axis, q), j.placement.trans)
+}
+
+/// Per-body placements and velocities for one state.
+#[derive(Clone, Debug, Default)]
+pub struct Kinematics {
+    /// Body `i` in its parent, `[num_bodies]` (entry 0: the base in the world).
+    pub pose_up: Vec<Pose>,
+    /// Body `i` in the world, `[num_bodies]`.
+    pub pose_world: Vec<Pose>,
+    /// Body twist in body coordinates, `[num_bodies]`.
+    pub vel: Vec<Motion>,
+}
+
+impl Kinematics {
+    /// Workspace sized for `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        let n = model.num_bodies();
+        Self { pose_up: vec![Pose::IDENTITY; n], pose_world: vec![Pose::IDENTITY; n], vel: vec![Motion::ZERO; n] }
+    }
+
+    /// Compute placements and velocities of every body.
+    pub fn update(&mut self, model: &RobotModel, state: &RobotState) {
+        let base = state.base_pose();
+        self.pose_up[0] = base;
+        self.pose_world[0] = base;
+        self.vel[0] = if model.fixed_base { Motion::ZERO } else { state.base_vel };
+        for i in 1..model.num_bodies() {
+            let p = model.bodies[i].parent;
+            let up = joint_pose(model, i - 1, state.q[i - 1]);
+            self.pose_up[i] = up;
+            self.pose_world[i] = self.pose_world[p].then(&up);
+            self.vel[i] = up.motion_from_parent(&self.vel[p]) + joint_motion(model, i - 1, state.qd[i - 1]);
+        }
+    }
+
+    /// World position of a point given in body coordinates.
+    pub fn point_world(&self, body: usize, p_body: Vec3) -> Vec3 {
+        self.pose_world[body].point(p_body)
+    }
+
+    /// World velocity of a point fixed to `body`, given in body coordinates.
+    pub fn point_velocity_world(&self, body: usize, p_body: Vec3) -> Vec3 {
+        let v = &self.vel[body];
+        self.pose_world[body].rot * (v.lin + v.ang.cross(p_body))
+    }
+}
+
+/// Joint motion `s · q̇` of joint `j` in its child body's coordinates.
+pub fn joint_motion(model: &RobotModel, j: usize, qd: f32) -> Motion {
+    Motion::new(model.joints[j].axis * qd, Vec3::ZERO)
+}
+
+impl Kinematics {
+    /// Body twists for another generalized velocity on the same placements
+    /// ([`Self::pose_up`] from the last [`Self::update`]), into `out`
+    /// (`[num_bodies]`).
+    pub fn velocities_for(&self, model: &RobotModel, base_vel: &Motion, qd: &[f32], out: &mut [Motion]) {
+        out[0] = if model.fixed_base { Motion::ZERO } else { *base_vel };
+        for i in 1..model.num_bodies() {
+            let p = model.bodies[i].parent;
+            out[i] = self.pose_up[i].motion_from_parent(&out[p]) + joint_motion(model, i - 1, qd[i - 1]);
+        }
+    }
+}

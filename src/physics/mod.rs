@@ -1,0 +1,25 @@
+//! The CPU reference physics: spatial algebra, Featherstone's algorithms,
+//! actuators, contacts, integration and the batched stepper.
+
+pub mod aba;
+pub mod actuator;
+pub mod batch_state;
+pub mod contact;
+pub mod crba;
+pub mod integrate;
+pub mod kinematics;
+pub mod rnea;
+pub mod robot_state;
+pub mod spatial;
+pub mod stepper;
+
+pub use aba::{aba, AbaWorkspace};
+pub use actuator::{Actuators, MotorModel};
+pub use batch_state::BatchState;
+pub use contact::{ContactParams, ContactSolver};
+pub use crba::crba;
+pub use kinematics::Kinematics;
+pub use rnea::rnea;
+pub use robot_state::RobotState;
+pub use spatial::{ArticulatedInertia, Force, Motion, Pose};
+pub use stepper::{CpuStepper, EnvParams, SimParams, StepReport};

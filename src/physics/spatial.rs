@@ -1,0 +1,430 @@
+//! Spatial (6-D) algebra in Featherstone's convention, f32.
+//!
+//! A motion vector is `(angular, linear)`: angular velocity `ω` and the
+//! velocity of the point that coincides with the frame origin. A force vector
+//! is `(angular, linear)`: the moment about the frame origin and the force.
+//! Both are expressed in the coordinates of one frame; the frame is named by
+//! the variable (`v_body`, `f_world`).
+//!
+//! A [`Pose`] is the placement of a frame B in a frame A
+//! (`p_A = rot · p_B + trans`), the URDF `<origin>` convention. Its methods
+//! move motion and force vectors between the two frames' coordinates.
+
+use glam::{Mat3, Quat, Vec3};
+
+/// Spatial motion vector (velocity, acceleration): `(ang, lin)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Angular part ω (rad/s or rad/s²).
+    pub ang: Vec3,
+    /// Linear part: velocity (acceleration) of the point at the frame origin.
+    pub lin: Vec3,
+}
+
+/// Spatial force vector (wrench, momentum): `(ang, lin)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Force {
+    /// Moment about the frame origin (N·m).
+    pub ang: Vec3,
+    /// Force (N).
+    pub lin: Vec3,
+}
+
+impl Motion {
+    /// The zero motion.
+    pub const ZERO: Motion = Motion { ang: Vec3::ZERO, lin: Vec3::ZERO };
+
+    /// Build from angular and linear parts.
+    pub fn new(ang: Vec3, lin: Vec3) -> Self {
+        Self { ang, lin }
+    }
+
+    /// Spatial cross product for motions, `self ×ₘ m`.
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            ang: self.ang.cross(m.ang),
+            lin: self.ang.cross(m.lin) + self.lin.cross(m.ang),
+        }
+    }
+
+    /// Spatial cross product for forces, `self ×* f`.
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            ang: self.ang.cross(f.ang) + self.lin.cross(f.lin),
+            lin: self.ang.cross(f.lin),
+        }
+    }
+
+    /// Power pairing `self · f` (W when velocity and force).
+    pub fn dot(&self, f: &Force) -> f32 {
+        self.ang.dot(f.ang) + self.lin.dot(f.lin)
+    }
+
+    /// `self * s`.
+    pub fn scale(&self, s: f32) -> Motion {
+        Motion { ang: self.ang * s, lin: self.lin * s }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.ang.is_finite() && self.lin.is_finite()
+    }
+}
+
+impl std::ops::Add for Motion {
+    type Output = Motion;
+    fn add(self, o: Motion) -> Motion {
+        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
+    }
+}
+
+impl std::ops::Sub for Motion {
+    type Output = Motion;
+    fn sub(self, o: Motion) -> Motion {
+        Motion { ang: self.ang - o.ang, lin: self.lin - o.lin }
+    }
+}
+
+impl std::ops::AddAssign for Motion {
+    fn add_assign(&mut self, o: Motion) {
+        self.ang += o.ang;
+        self.lin += o.lin;
+    }
+}
+
+impl Force {
+    /// The zero force.
+    pub const ZERO: Force = Force { ang: Vec3::ZERO, lin: Vec3::ZERO };
+
+    /// Build from moment and force.
+    pub fn new(ang: Vec3, lin: Vec3) -> Self {
+        Self { ang, lin }
+    }
+
+    /// `self * s`.
+    pub fn scale(&self, s: f32) -> Force {
+        Force { ang: self.ang * s, lin: self.lin * s }
+    }
+
+    /// The six components `[ang, lin]`.
+    pub fn to_array(&self) -> [f32; 6] {
+        [self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z]
+    }
+}
+
+impl std::ops::Add for Force {
+    type Output = Force;
+    fn add(self, o: Force) -> Force {
+        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
+    }
+}
+
+impl std::ops::Sub for Force {
+    type Output = Force;
+    fn sub(self, o: Force) -> Force {
+        Force { ang: self.ang - o.ang, lin: self.lin - o.lin }
+    }
+}
+
+impl std::ops::AddAssign for Force {
+    fn add_assign(&mut self, o: Force) {
+        self.ang += o.ang;
+        self.lin += o.lin;
+    }
+}
+
+impl std::ops::SubAssign for Force {
+    fn sub_assign(&mut self, o: Force) {
+        self.ang -= o.ang;
+        self.lin -= o.lin;
+    }
+}
+
+/// Placement of frame B in frame A: `p_A = rot · p_B + trans`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Rotation taking B coordinates to A coordinates.
+    pub rot: Mat3,
+    /// Origin of B in A coordinates (m).
+    pub trans: Vec3,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Pose {
+    /// B coincides with A.
+    pub const IDENTITY: Pose = Pose { rot: Mat3::IDENTITY, trans: Vec3::ZERO };
+
+    /// Build from rotation and translation.
+    pub fn new(rot: Mat3, trans: Vec3) -> Self {
+        Self { rot, trans }
+    }
+
+    /// From a unit quaternion and translation.
+    pub fn from_quat(q: Quat, trans: Vec3) -> Self {
+        Self { rot: Mat3::from_quat(q), trans }
+    }
+
+    /// URDF `<origin xyz rpy>`: rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`.
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let r = Mat3::from_rotation_z(rpy[2] as f32)
+            * Mat3::from_rotation_y(rpy[1] as f32)
+            * Mat3::from_rotation_x(rpy[0] as f32);
+        Self { rot: r, trans: Vec3::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32) }
+    }
+
+    /// Composition: `self` is B in A, `child` is C in B; returns C in A.
+    pub fn then(&self, child: &Pose) -> Pose {
+        Pose { rot: self.rot * child.rot, trans: self.rot * child.trans + self.trans }
+    }
+
+    /// A in B.
+    pub fn inverse(&self) -> Pose {
+        let rt = self.rot.transpose();
+        Pose { rot: rt, trans: -(rt * self.trans) }
+    }
+
+    /// A point given in B, in A coordinates.
+    pub fn point(&self, p_b: Vec3) -> Vec3 {
+        self.rot * p_b + self.trans
+    }
+
+    /// Motion in B coordinates → A coordinates.
+    pub fn motion_to_parent(&self, m: &Motion) -> Motion {
+        let ang = self.rot * m.ang;
+        Motion { ang, lin: self.rot * m.lin + self.trans.cross(ang) }
+    }
+
+    /// Motion in A coordinates → B coordinates.
+    pub fn motion_from_parent(&self, m: &Motion) -> Motion {
+        let rt = self.rot.transpose();
+        Motion { ang: rt * m.ang, lin: rt * (m.lin - self.trans.cross(m.ang)) }
+    }
+
+    /// Force in B coordinates → A coordinates.
+    pub fn force_to_parent(&self, f: &Force) -> Force {
+        let lin = self.rot * f.lin;
+        Force { ang: self.rot * f.ang + self.trans.cross(lin), lin }
+    }
+
+    /// Force in A coordinates → B coordinates.
+    pub fn force_from_parent(&self, f: &Force) -> Force {
+        let rt = self.rot.transpose();
+        Force { ang: rt * (f.ang - self.trans.cross(f.lin)), lin: rt * f.lin }
+    }
+
+    /// An inertia about B's origin in B coordinates → about A's origin in A
+    /// coordinates (`Xᵀ I X`).
+    pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
+        let r = self.rot;
+        let rt = r.transpose();
+        let a = r * i.ang * rt;
+        let b = r * i.cross * rt;
+        let c = r * i.lin * rt;
+        let tx = skew(self.trans);
+        ArticulatedInertia {
+            ang: a - b * tx + tx * b.transpose() - tx * c * tx,
+            cross: b + tx * c,
+            lin: c,
+        }
+    }
+}
+
+/// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+pub fn skew(v: Vec3) -> Mat3 {
+    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
+}
+
+/// Symmetric 6×6 spatial (articulated or rigid) inertia in block form
+/// `[[ang, cross], [crossᵀ, lin]]`, mapping a motion to a force:
+/// `n = ang·ω + cross·v`, `f = crossᵀ·ω + lin·v`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArticulatedInertia {
+    /// Rotational block (kg·m²), symmetric.
+    pub ang: Mat3,
+    /// Coupling block (kg·m).
+    pub cross: Mat3,
+    /// Translational block (kg), symmetric.
+    pub lin: Mat3,
+}
+
+impl Default for ArticulatedInertia {
+    fn default() -> Self {
+        Self::ZERO
+    }
+}
+
+impl ArticulatedInertia {
+    /// The zero inertia.
+    pub const ZERO: ArticulatedInertia =
+        ArticulatedInertia { ang: Mat3::ZERO, cross: Mat3::ZERO, lin: Mat3::ZERO };
+
+    /// Rigid body of `mass` (kg) with centre of mass `com` (m) and rotational
+    /// inertia `inertia_com` about the centre of mass (kg·m²), all in the
+    /// body frame; the result is about the body-frame origin.
+    pub fn rigid(mass: f32, com: Vec3, inertia_com: Mat3) -> Self {
+        let cx = skew(com);
+        ArticulatedInertia {
+            ang: inertia_com - mass * cx * cx,
+            cross: mass * cx,
+            lin: Mat3::from_diagonal(Vec3::splat(mass)),
+        }
+    }
+
+    /// `I · m`.
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            ang: self.ang * m.ang + self.cross * m.lin,
+            lin: self.cross.transpose() * m.ang + self.lin * m.lin,
+        }
+    }
+
+    /// `self − u uᵀ / d` for a force-like column `u` (ABA's projection).
+    pub fn sub_outer(&self, u: &Force, d: f32) -> Self {
+        let inv = 1.0 / d;
+        ArticulatedInertia {
+            ang: self.ang - outer(u.ang, u.ang * inv),
+            cross: self.cross - outer(u.ang, u.lin * inv),
+            lin: self.lin - outer(u.lin, u.lin * inv),
+        }
+    }
+
+    /// The full 6×6 matrix, rows and columns ordered `[ang, lin]`.
+    pub fn to_mat6(&self) -> [[f32; 6]; 6] {
+        let mut m = [[0.0; 6]; 6];
+        for r in 0..3 {
+            for c in 0..3 {
+                m[r][c] = self.ang.col(c)[r];
+                m[r][c + 3] = self.cross.col(c)[r];
+                m[r + 3][c] = self.cross.col(r)[c];
+                m[r + 3][c + 3] = self.lin.col(c)[r];
+            }
+        }
+        m
+    }
+}
+
+impl std::ops::Add for ArticulatedInertia {
+    type Output = ArticulatedInertia;
+    fn add(self, o: Self) -> Self {
+        ArticulatedInertia { ang: self.ang + o.ang, cross: self.cross + o.cross, lin: self.lin + o.lin }
+    }
+}
+
+impl std::ops::AddAssign for ArticulatedInertia {
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+/// Outer product `a bᵀ`.
+pub fn outer(a: Vec3, b: Vec3) -> Mat3 {
+    Mat3::from_cols(a * b.x, a * b.y, a * b.z)
+}
+
+/// Cholesky factor of a symmetric positive-definite 6×6 matrix, for solving
+/// `I a = f` with the base's articulated inertia.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Cholesky6 {
+    l: [[f32; 6]; 6],
+}
+
+impl Cholesky6 {
+    /// Factor `m = L Lᵀ`; `None` when `m` is not positive definite.
+    pub fn factor(m: &[[f32; 6]; 6]) -> Option<Self> {
+        let mut l = [[0.0f32; 6]; 6];
+        for j in 0..6 {
+            let mut d = m[j][j];
+            for k in 0..j {
+                d -= l[j][k] * l[j][k];
+            }
+            if !(d > 0.0) {
+                return None;
+            }
+            let d = d.sqrt();
+            l[j][j] = d;
+            for i in j + 1..6 {
+                let mut s = m[i][j];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = s / d;
+            }
+        }
+        Some(Self { l })
+    }
+
+    /// Solve `m x = b`.
+    pub fn solve(&self, b: [f32; 6]) -> [f32; 6] {
+        let l = &self.l;
+        let mut y = [0.0f32; 6];
+        for i in 0..6 {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= l[i][k] * y[k];
+            }
+            y[i] = s / l[i][i];
+        }
+        let mut x = [0.0f32; 6];
+        for i in (0..6).rev() {
+            let mut s = y[i];
+            for k in i + 1..6 {
+                s -= l[k][i] * x[k];
+            }
+            x[i] = s / l[i][i];
+        }
+        x
+    }
+
+    /// Solve `I a = f` for a spatial force, returning a motion.
+    pub fn solve_force(&self, f: &Force) -> Motion {
+        let x = self.solve(f.to_array());
+        Motion { ang: Vec3::new(x[0], x[1], x[2]), lin: Vec3::new(x[3], x[4], x[5]) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pose() -> Pose {
+        Pose::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -0.7, 1.1])
+    }
+
+    #[test]
+    fn motion_round_trip_and_power_is_frame_invariant() {
+        let p = pose();
+        let m = Motion::new(Vec3::new(0.1, 2.0, -0.3), Vec3::new(1.0, -0.5, 0.2));
+        let f = Force::new(Vec3::new(-1.0, 0.4, 2.0), Vec3::new(0.3, 0.3, -4.0));
+        let back = p.motion_from_parent(&p.motion_to_parent(&m));
+        assert!((back.ang - m.ang).length() < 1e-5 && (back.lin - m.lin).length() < 1e-5);
+        let power_b = m.dot(&f);
+        let power_a = p.motion_to_parent(&m).dot(&p.force_to_parent(&f));
+        assert!((power_a - power_b).abs() < 1e-4);
+    }
+
+    #[test]
+    fn inertia_transform_matches_force_of_transformed_motion() {
+        let p = pose();
+        let i_b = ArticulatedInertia::rigid(2.0, Vec3::new(0.1, 0.05, -0.2), Mat3::from_diagonal(Vec3::new(0.1, 0.2, 0.15)));
+        let i_a = p.inertia_to_parent(&i_b);
+        let m_a = Motion::new(Vec3::new(0.3, -1.0, 0.2), Vec3::new(0.5, 0.1, -0.7));
+        let f_a = i_a.mul_motion(&m_a);
+        let f_a2 = p.force_to_parent(&i_b.mul_motion(&p.motion_from_parent(&m_a)));
+        assert!((f_a.ang - f_a2.ang).length() < 1e-4 && (f_a.lin - f_a2.lin).length() < 1e-4);
+    }
+
+    #[test]
+    fn cholesky_solves_inertia() {
+        let i = ArticulatedInertia::rigid(3.0, Vec3::new(0.1, -0.2, 0.05), Mat3::from_diagonal(Vec3::new(0.1, 0.3, 0.2)));
+        let ch = Cholesky6::factor(&i.to_mat6()).unwrap();
+        let f = Force::new(Vec3::new(1.0, 2.0, 3.0), Vec3::new(-1.0, 0.5, 2.0));
+        let a = ch.solve_force(&f);
+        let f2 = i.mul_motion(&a);
+        assert!((f2.ang - f.ang).length() < 1e-4 && (f2.lin - f.lin).length() < 1e-4);
+    }
+}

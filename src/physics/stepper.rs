@@ -1,0 +1,283 @@
+//! The batched CPU reference stepper: one call advances every env by one
+//! policy step of `decimation` substeps, multi-threaded over envs.
+//!
+//! Each substep is the pipeline actuator → kinematics + ABA → integrate
+//! velocity → contacts → integrate position.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::aba::{aba, AbaWorkspace};
+use super::actuator::Actuators;
+use super::batch_state::BatchState;
+use super::contact::{ContactParams, ContactSolver};
+use super::integrate::{integrate_position, integrate_velocity};
+use super::robot_state::RobotState;
+use crate::model::RobotModel;
+use crate::terrain::Heightfield;
+
+/// Simulation constants shared by all envs.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// Physics step (s).
+    pub dt: f32,
+    /// Physics steps per policy step.
+    pub decimation: usize,
+    /// Gravity, world frame (m/s²).
+    pub gravity: [f32; 3],
+    /// Contact model.
+    pub contact: ContactParams,
+}
+
+impl Default for SimParams {
+    /// legged_gym's defaults: 5 ms physics step, 4 substeps (a 50 Hz policy).
+    fn default() -> Self {
+        Self { dt: 0.005, decimation: 4, gravity: [0.0, 0.0, -9.81], contact: ContactParams::default() }
+    }
+}
+
+/// Per-env physical parameters (domain randomisation), `[num_envs]` each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvParams {
+    /// Coulomb friction coefficient of the feet/terrain pair.
+    pub friction: Vec<f32>,
+    /// Restitution coefficient in `[0, 1]`.
+    pub restitution: Vec<f32>,
+    /// Scale on the PD torque (1 = nominal motor).
+    pub motor_strength: Vec<f32>,
+}
+
+impl EnvParams {
+    /// `num_envs` envs with the same friction, no restitution, full strength.
+    pub fn uniform(num_envs: usize, friction: f32) -> Self {
+        Self { friction: vec![friction; num_envs], restitution: vec![0.0; num_envs], motor_strength: vec![1.0; num_envs] }
+    }
+}
+
+/// What one policy step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepReport {
+    /// Envs that faulted during this step (state held at the last good one).
+    pub newly_faulted: usize,
+}
+
+/// The multi-threaded CPU stepper for one robot model and terrain.
+#[derive(Clone, Debug)]
+pub struct CpuStepper {
+    /// The robot.
+    pub model: RobotModel,
+    /// PD gains and limits.
+    pub actuators: Actuators,
+    /// The ground.
+    pub terrain: Heightfield,
+    /// Step, substeps, gravity, contact model.
+    pub sim: SimParams,
+    /// Envs per parallel work item.
+    pub block: usize,
+}
+
+/// Per-thread scratch.
+struct Workspace {
+    aba: AbaWorkspace,
+    contact: ContactSolver,
+    state: RobotState,
+    backup: RobotState,
+    tau: Vec<f32>,
+    implicit: Vec<f32>,
+    forces: Vec<Vec3>,
+}
+
+impl Workspace {
+    fn new(model: &RobotModel) -> Self {
+        let nj = model.num_joints();
+        Self {
+            aba: AbaWorkspace::new(model),
+            contact: ContactSolver::new(model),
+            state: RobotState::zeros(model),
+            backup: RobotState::zeros(model),
+            tau: vec![0.0; nj],
+            implicit: vec![0.0; nj],
+            forces: vec![Vec3::ZERO; model.contacts.len()],
+        }
+    }
+}
+
+/// Mutable views of one block of envs.
+struct Block<'a> {
+    base_pos: &'a mut [f32],
+    base_quat: &'a mut [f32],
+    base_ang_vel: &'a mut [f32],
+    base_lin_vel: &'a mut [f32],
+    joint_pos: &'a mut [f32],
+    joint_vel: &'a mut [f32],
+    joint_torque: &'a mut [f32],
+    contact_force: &'a mut [f32],
+    faulted: &'a mut [u8],
+    targets: &'a [f32],
+    friction: &'a [f32],
+    restitution: &'a [f32],
+    strength: &'a [f32],
+}
+
+impl<'a> Block<'a> {
+    /// Split the first `k` envs off into their own block.
+    fn split_off_front(&mut self, k: usize, nj: usize, nc: usize) -> Block<'a> {
+        fn front<'b, T>(s: &mut &'b mut [T], n: usize) -> &'b mut [T] {
+            let (a, b) = std::mem::take(s).split_at_mut(n);
+            *s = b;
+            a
+        }
+        fn front_ref<'b, T>(s: &mut &'b [T], n: usize) -> &'b [T] {
+            let (a, b) = s.split_at(n);
+            *s = b;
+            a
+        }
+        Block {
+            base_pos: front(&mut self.base_pos, k * 3),
+            base_quat: front(&mut self.base_quat, k * 4),
+            base_ang_vel: front(&mut self.base_ang_vel, k * 3),
+            base_lin_vel: front(&mut self.base_lin_vel, k * 3),
+            joint_pos: front(&mut self.joint_pos, k * nj),
+            joint_vel: front(&mut self.joint_vel, k * nj),
+            joint_torque: front(&mut self.joint_torque, k * nj),
+            contact_force: front(&mut self.contact_force, k * nc * 3),
+            faulted: front(&mut self.faulted, k),
+            targets: front_ref(&mut self.targets, k * nj),
+            friction: front_ref(&mut self.friction, k),
+            restitution: front_ref(&mut self.restitution, k),
+            strength: front_ref(&mut self.strength, k),
+        }
+    }
+}
+
+/// Largest speed (m/s or rad/s) or distance from the origin (m) a sane state has.
+const ABSURD: f32 = 1.0e4;
+
+impl CpuStepper {
+    /// A stepper with rayon blocks of 16 envs.
+    pub fn new(model: RobotModel, actuators: Actuators, terrain: Heightfield, sim: SimParams) -> Self {
+        Self { model, actuators, terrain, sim, block: 16 }
+    }
+
+    /// Advance every env by one policy step towards joint targets `targets`
+    /// (rad, `[num_envs, num_joints]`). Envs already faulted are held.
+    pub fn step(&self, state: &mut BatchState, params: &EnvParams, targets: &[f32]) -> StepReport {
+        let n = state.num_envs;
+        let nj = state.num_joints;
+        let nc = state.num_contacts;
+        assert_eq!(targets.len(), n * nj, "targets must be [num_envs, num_joints]");
+        assert_eq!(params.friction.len(), n, "env params must have num_envs entries");
+        let b = self.block.max(1);
+        let mut rest = Block {
+            base_pos: &mut state.base_pos,
+            base_quat: &mut state.base_quat,
+            base_ang_vel: &mut state.base_ang_vel,
+            base_lin_vel: &mut state.base_lin_vel,
+            joint_pos: &mut state.joint_pos,
+            joint_vel: &mut state.joint_vel,
+            joint_torque: &mut state.joint_torque,
+            contact_force: &mut state.contact_force,
+            faulted: &mut state.faulted,
+            targets,
+            friction: &params.friction,
+            restitution: &params.restitution,
+            strength: &params.motor_strength,
+        };
+        let mut blocks = Vec::with_capacity(n.div_ceil(b));
+        let mut left = n;
+        while left > 0 {
+            let k = b.min(left);
+            blocks.push(rest.split_off_front(k, nj, nc));
+            left -= k;
+        }
+        let newly = blocks
+            .into_par_iter()
+            .map_init(|| Workspace::new(&self.model), |ws, blk| self.step_block(ws, blk))
+            .sum();
+        StepReport { newly_faulted: newly }
+    }
+
+    fn step_block(&self, ws: &mut Workspace, mut blk: Block) -> usize {
+        let nj = self.model.num_joints();
+        let nc = self.model.contacts.len();
+        let mut newly = 0;
+        for e in 0..blk.faulted.len() {
+            if blk.faulted[e] != 0 {
+                continue;
+            }
+            load(&mut ws.state, &blk, e, nj);
+            ws.backup.clone_from(&ws.state);
+            let target = &blk.targets[e * nj..(e + 1) * nj];
+            let mut ok = true;
+            for _ in 0..self.sim.decimation {
+                ok &= self.substep(ws, target, blk.friction[e], blk.restitution[e], blk.strength[e]);
+            }
+            ok &= sane(&ws.state);
+            if !ok {
+                ws.state.clone_from(&ws.backup);
+                blk.faulted[e] = 1;
+                newly += 1;
+            }
+            store(&ws.state, &mut blk, e, nj);
+            blk.joint_torque[e * nj..(e + 1) * nj].copy_from_slice(&ws.tau);
+            for (c, f) in ws.forces.iter().enumerate() {
+                blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3].copy_from_slice(&f.to_array());
+            }
+        }
+        newly
+    }
+
+    /// One physics step of one env in `ws.state`.
+    fn substep(&self, ws: &mut Workspace, target: &[f32], friction: f32, restitution: f32, strength: f32) -> bool {
+        let dt = self.sim.dt;
+        let st = &mut ws.state;
+        self.actuators.torques(&st.q, &st.qd, target, strength, dt, &mut ws.tau, &mut ws.implicit);
+        let g = Vec3::from_array(self.sim.gravity);
+        let mut ok = aba(&self.model, st, &ws.tau, &[], &ws.implicit, g, &mut ws.aba);
+        integrate_velocity(st, &ws.aba.base_acc, &ws.aba.qdd, dt);
+        ok &= ws.contact.solve(
+            &self.model,
+            &mut ws.aba,
+            &self.terrain,
+            &self.sim.contact,
+            friction,
+            restitution,
+            dt,
+            &mut st.base_vel,
+            &mut st.qd,
+            &mut ws.forces,
+        );
+        if self.model.fixed_base {
+            st.base_vel = super::spatial::Motion::ZERO;
+        }
+        integrate_position(st, dt);
+        ok
+    }
+}
+
+fn sane(s: &RobotState) -> bool {
+    s.is_finite()
+        && s.base_pos.abs().max_element() < ABSURD
+        && s.base_vel.ang.abs().max_element() < ABSURD
+        && s.base_vel.lin.abs().max_element() < ABSURD
+        && s.qd.iter().all(|v| v.abs() < ABSURD)
+}
+
+fn load(s: &mut RobotState, b: &Block, e: usize, nj: usize) {
+    s.base_pos = Vec3::from_slice(&b.base_pos[e * 3..]);
+    s.base_quat = glam::Quat::from_slice(&b.base_quat[e * 4..]);
+    s.base_vel.ang = Vec3::from_slice(&b.base_ang_vel[e * 3..]);
+    s.base_vel.lin = Vec3::from_slice(&b.base_lin_vel[e * 3..]);
+    s.q.copy_from_slice(&b.joint_pos[e * nj..(e + 1) * nj]);
+    s.qd.copy_from_slice(&b.joint_vel[e * nj..(e + 1) * nj]);
+}
+
+fn store(s: &RobotState, b: &mut Block, e: usize, nj: usize) {
+    b.base_pos[e * 3..e * 3 + 3].copy_from_slice(&s.base_pos.to_array());
+    b.base_quat[e * 4..e * 4 + 4].copy_from_slice(&s.base_quat.to_array());
+    b.base_ang_vel[e * 3..e * 3 + 3].copy_from_slice(&s.base_vel.ang.to_array());
+    b.base_lin_vel[e * 3..e * 3 + 3].copy_from_slice(&s.base_vel.lin.to_array());
+    b.joint_pos[e * nj..(e + 1) * nj].copy_from_slice(&s.q);
+    b.joint_vel[e * nj..(e + 1) * nj].copy_from_slice(&s.qd);
+}

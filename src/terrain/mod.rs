@@ -1,0 +1,5 @@
+//! Terrain: heightfields the contacts collide with.
+
+pub mod heightfield;
+
+pub use heightfield::Heightfield;

@@ -1,0 +1,162 @@
+//! Forward and inverse dynamics are inverses: for random states of every
+//! robot, `aba(q, v, M(q)·a + h(q, v)) = a`, RNEA of ABA's acceleration
+//! reproduces the torques with zero base wrench, and CRBA's `M(q)` is
+//! symmetric positive definite and equals RNEA's columns `M e_i = rnea(e_i) − h`.
+//!
+//! Tolerance: 2e-3 relative to `1 + |x|` — f32 round-off through 13 bodies
+//! and mass ratios of ~100 (trunk vs foot) in the worst-conditioned states.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use pronk::model::Robot;
+use pronk::physics::{aba, crba, rnea, AbaWorkspace, Force, Motion};
+use pronk::rng::Rng;
+
+const G: Vec3 = Vec3::new(0.0, 0.0, -9.81);
+const TOL: f32 = 2e-3;
+
+fn robots() -> Vec<Robot> {
+    let mut v: Vec<Robot> = SHIPPED.iter().map(|n| shipped(n)).collect();
+    v.extend(shared_robot("legged_gym_a1/a1.urdf"));
+    v.extend(shared_robot("legged_gym_anymal_c/anymal_c.urdf"));
+    v
+}
+
+#[test]
+fn aba_of_rnea_torque_returns_the_acceleration() {
+    let mut rng = Rng::new(7);
+    for robot in robots() {
+        let m = &robot.model;
+        let mut ws = AbaWorkspace::new(m);
+        for _ in 0..20 {
+            let s = random_state(m, &mut rng);
+            let acc: Vec<f32> = (0..m.num_dofs()).map(|_| rng.range(-3.0, 3.0)).collect();
+            let tau_full = rnea(m, &s, &acc, G);
+            // The base is unactuated: supply RNEA's base wrench as an external force.
+            let w = &tau_full[0..6];
+            let mut f_ext = vec![Force::ZERO; m.num_bodies()];
+            f_ext[0] = Force::new(Vec3::new(w[0], w[1], w[2]), Vec3::new(w[3], w[4], w[5]));
+            assert!(aba(m, &s, &tau_full[6..], &f_ext, &[], G, &mut ws));
+            let mut got = ws.base_acc.ang.to_array().to_vec();
+            got.extend(ws.base_acc.lin.to_array());
+            got.extend(&ws.qdd);
+            let err = max_rel_err(&got, &acc);
+            assert!(err < TOL, "{}: aba(rnea(a)) differs from a by {err}", m.name);
+        }
+    }
+}
+
+#[test]
+fn rnea_of_aba_acceleration_gives_torques_and_zero_base_wrench() {
+    let mut rng = Rng::new(11);
+    for robot in robots() {
+        let m = &robot.model;
+        let mut ws = AbaWorkspace::new(m);
+        for _ in 0..20 {
+            let s = random_state(m, &mut rng);
+            let tau: Vec<f32> = (0..m.num_joints()).map(|_| rng.range(-20.0, 20.0)).collect();
+            assert!(aba(m, &s, &tau, &[], &[], G, &mut ws));
+            let mut acc = ws.base_acc.ang.to_array().to_vec();
+            acc.extend(ws.base_acc.lin.to_array());
+            acc.extend(&ws.qdd);
+            let back = rnea(m, &s, &acc, G);
+            let mut expect = vec![0.0; 6];
+            expect.extend(&tau);
+            // Scale by the torque magnitude so the check is relative.
+            let err = back.iter().zip(&expect).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max) / 20.0;
+            assert!(err < TOL, "{}: rnea(aba(tau)) differs from (0, tau) by {err}", m.name);
+        }
+    }
+}
+
+#[test]
+fn crba_is_symmetric_positive_definite_and_matches_rnea_columns() {
+    let mut rng = Rng::new(3);
+    for robot in robots() {
+        let m = &robot.model;
+        let n = m.num_dofs();
+        for _ in 0..5 {
+            let s = random_state(m, &mut rng);
+            let mm = crba(m, &s);
+            for i in 0..n {
+                for j in 0..n {
+                    let (a, b) = (mm[i * n + j], mm[j * n + i]);
+                    assert!((a - b).abs() <= 1e-5 * (1.0 + a.abs()), "{}: M not symmetric at {i},{j}", m.name);
+                }
+            }
+            assert!(cholesky_ok(&mm, n), "{}: M not positive definite", m.name);
+            // M e_i = rnea(q, v, e_i) − rnea(q, v, 0), with gravity off.
+            let h = rnea(m, &s, &vec![0.0; n], Vec3::ZERO);
+            let scale = mm.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+            for i in 0..n {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                let col = rnea(m, &s, &e, Vec3::ZERO);
+                for r in 0..n {
+                    let d = (col[r] - h[r] - mm[r * n + i]).abs();
+                    assert!(d < 1e-4 * scale, "{}: M[{r},{i}] = {} but rnea gives {}", m.name, mm[r * n + i], col[r] - h[r]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn impulse_response_equals_inverse_mass_matrix() {
+    let mut rng = Rng::new(5);
+    let robot = shipped("a1");
+    let m = &robot.model;
+    let n = m.num_dofs();
+    let mut ws = AbaWorkspace::new(m);
+    let s = random_state(m, &mut rng);
+    assert!(aba(m, &s, &vec![0.0; m.num_joints()], &[], &[], G, &mut ws));
+    let mm = crba(m, &s);
+    // A unit force at the foot body; M · Δv must equal Jᵀ f (the generalized force).
+    let body = m.contacts[0].body;
+    let f = Force::new(Vec3::new(0.01, -0.02, 0.03), Vec3::new(0.0, 0.0, 1.0));
+    let mut dv = Motion::ZERO;
+    let mut dqd = vec![0.0; m.num_joints()];
+    assert!(ws.impulse_response(m, &[(body, f)], &mut dv, &mut dqd));
+    let mut x = dv.ang.to_array().to_vec();
+    x.extend(dv.lin.to_array());
+    x.extend(&dqd);
+    let mx: Vec<f32> = (0..n).map(|r| (0..n).map(|c| mm[r * n + c] * x[c]).sum()).collect();
+    // Generalized force of f: the RNEA of a zero-velocity, zero-gravity system
+    // with f as external force equals −Jᵀf; compare through ABA instead:
+    let mut f_ext = vec![Force::ZERO; m.num_bodies()];
+    f_ext[body] = f;
+    let zero = pronk::physics::RobotState { base_vel: Motion::ZERO, qd: vec![0.0; m.num_joints()], ..s.clone() };
+    let mut ws2 = AbaWorkspace::new(m);
+    assert!(aba(m, &zero, &vec![0.0; m.num_joints()], &f_ext, &[], Vec3::ZERO, &mut ws2));
+    let mut a = ws2.base_acc.ang.to_array().to_vec();
+    a.extend(ws2.base_acc.lin.to_array());
+    a.extend(&ws2.qdd);
+    assert!(max_rel_err(&x, &a) < TOL, "impulse response differs from ABA with the same force");
+    let ma: Vec<f32> = (0..n).map(|r| (0..n).map(|c| mm[r * n + c] * a[c]).sum()).collect();
+    assert!(max_rel_err(&mx, &ma) < TOL);
+}
+
+fn cholesky_ok(m: &[f32], n: usize) -> bool {
+    let mut l = vec![0.0f64; n * n];
+    for j in 0..n {
+        let mut d = m[j * n + j] as f64;
+        for k in 0..j {
+            d -= l[j * n + k] * l[j * n + k];
+        }
+        if d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        l[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = m[i * n + j] as f64;
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s / d;
+        }
+    }
+    true
+}

@@ -1,0 +1,59 @@
+//! The `pronk` binary: `info` prints a robot and its JSON, `sim` runs, and
+//! bad input exits non-zero with a one-line error and no panic.
+
+use std::process::Command;
+
+fn pronk(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_pronk")).args(args).output().expect("run pronk");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn info_json_reports_mass_joints_bodies_and_feet() {
+    let (code, out, err) = pronk(&["info", "a1", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["num_actuated"], 12);
+    assert_eq!(v["bodies"].as_array().unwrap().len(), 13);
+    assert_eq!(v["bodies"][0], "base");
+    assert_eq!(v["feet"].as_array().unwrap().len(), 4);
+    let m = v["total_mass"].as_f64().unwrap();
+    assert!((m - 12.45).abs() < 0.1, "A1 mass {m}");
+}
+
+#[test]
+fn info_text_prints_the_tree() {
+    let (code, out, _) = pronk(&["info", "go2"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("total mass"));
+    assert!(out.contains("FL_calf_joint"));
+    assert!(out.contains("foot"));
+}
+
+#[test]
+fn bad_robot_exits_nonzero_with_one_line_error() {
+    let (code, out, err) = pronk(&["info", "/nonexistent/x.urdf"]);
+    assert_ne!(code, 0);
+    assert!(out.is_empty());
+    assert!(err.contains("/nonexistent/x.urdf"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn sim_runs_and_reports_throughput() {
+    let (code, out, err) = pronk(&["sim", "--robot", "a1", "--envs", "8", "--seconds", "0.2", "--device", "cpu", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["envs"], 8);
+    assert_eq!(v["policy_steps"], 10);
+    assert_eq!(v["faulted"], 0);
+    assert!(v["env_steps_per_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn unavailable_device_is_a_clear_error() {
+    let (code, _, err) = pronk(&["sim", "--envs", "2", "--seconds", "0.1", "--device", "gpu"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("available: cpu"), "{err}");
+}

@@ -1,0 +1,60 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use glam::{Quat, Vec3};
+use pronk::model::{Robot, RobotModel};
+use pronk::physics::{Motion, RobotState};
+use pronk::rng::Rng;
+
+/// The robots shipped in robots/.
+pub const SHIPPED: [&str; 4] = ["a1", "go1", "go2", "mini_cheetah"];
+
+/// `../shared` beside the repository, or `None` (with a printed notice) when
+/// it is absent.
+pub fn shared_dir() -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared");
+    if p.is_dir() {
+        Some(p)
+    } else {
+        println!("NOTICE: {} is absent; skipping the checks that read it", p.display());
+        None
+    }
+}
+
+/// Load a shipped robot by name.
+pub fn shipped(name: &str) -> Robot {
+    Robot::load(name).unwrap_or_else(|e| panic!("loading {name}: {e}"))
+}
+
+/// Load a robot from `../shared/robots/<rel>`, if shared/ exists.
+pub fn shared_robot(rel: &str) -> Option<Robot> {
+    let p = shared_dir()?.join("robots").join(rel);
+    Some(Robot::load(p.to_str().unwrap()).unwrap_or_else(|e| panic!("loading {rel}: {e}")))
+}
+
+/// A random state: base anywhere near the origin with any orientation,
+/// joints within ±1 rad, velocities within ±2 (rad/s, m/s).
+pub fn random_state(model: &RobotModel, rng: &mut Rng) -> RobotState {
+    let mut v3 = |s: f32| Vec3::new(rng.range(-s, s), rng.range(-s, s), rng.range(-s, s));
+    let base_pos = v3(1.0);
+    let axis = v3(1.0).normalize_or(Vec3::Z);
+    let ang = v3(2.0);
+    let lin = v3(2.0);
+    let angle = rng.range(-3.0, 3.0);
+    let n = model.num_joints();
+    RobotState {
+        base_pos,
+        base_quat: Quat::from_axis_angle(axis, angle),
+        base_vel: Motion::new(ang, lin),
+        q: (0..n).map(|_| rng.range(-1.0, 1.0)).collect(),
+        qd: (0..n).map(|_| rng.range(-2.0, 2.0)).collect(),
+    }
+}
+
+/// Largest absolute difference, relative to `1 + |b|`.
+pub fn max_rel_err(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs() / (1.0 + y.abs())).fold(0.0, f32::max)
+}

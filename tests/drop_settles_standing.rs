@@ -1,0 +1,64 @@
+//! An A1 dropped with its base at 0.4 m onto flat ground, holding the
+//! standing pose under joint PD, lands, settles within 1 cm of its
+//! kinematic standing height (front feet touching, base level) and stays
+//! put: horizontal drift below 1 mm/s over the next 10 s, feet penetrating
+//! less than 5 mm.
+//!
+//! Default physics step (5 ms, 4 substeps) and the gains of robots/a1.toml.
+
+mod common;
+
+use common::*;
+use pronk::model::ContactKind;
+use pronk::physics::{BatchState, CpuStepper, EnvParams, Kinematics, SimParams};
+use pronk::terrain::Heightfield;
+
+#[test]
+fn a1_drop_settles_at_standing_height_and_stays_put() {
+    let robot = shipped("a1");
+    let model = robot.model.clone();
+    // Kinematic standing height: base at the origin, lowest foot sphere point.
+    let stand = robot.standing_state(0.0);
+    let mut kin = Kinematics::new(&model);
+    kin.update(&model, &stand);
+    let lowest = model.feet().map(|(_, c)| kin.point_world(c.body, c.center).z - c.radius).fold(f32::INFINITY, f32::min);
+    let standing_height = -lowest;
+    let sim = SimParams::default();
+    let policy_dt = sim.dt * sim.decimation as f32;
+    let stepper = CpuStepper::new(model.clone(), robot.actuators(), Heightfield::flat(), sim);
+    let mut state = BatchState::new(&model, 1, &robot.standing_state(0.4));
+    let params = EnvParams::uniform(1, 1.0);
+    let targets = robot.standing_joint_angles();
+    let steps = |s: f32| (s / policy_dt).round() as usize;
+    for _ in 0..steps(3.0) {
+        stepper.step(&mut state, &params, &targets);
+    }
+    let settled = state.env(0);
+    let mut worst_pen = 0.0f32;
+    for _ in 0..steps(10.0) {
+        stepper.step(&mut state, &params, &targets);
+        kin.update(&model, &state.env(0));
+        for (_, c) in model.feet() {
+            worst_pen = worst_pen.max(c.radius - kin.point_world(c.body, c.center).z);
+        }
+    }
+    assert_eq!(state.num_faulted(), 0);
+    let end = state.env(0);
+    let drift = (end.base_pos - settled.base_pos).truncate().length() / 10.0;
+    let dz = settled.base_pos.z - standing_height;
+    println!(
+        "standing height {standing_height:.4} m, settled {:.4} m (Δ {dz:+.4}), drift {:.3} mm/s, max foot penetration {:.2} mm",
+        settled.base_pos.z,
+        drift * 1000.0,
+        worst_pen * 1000.0
+    );
+    assert!(dz.abs() < 0.01, "settled {dz} m from the standing height");
+    assert!(drift < 1e-3, "horizontal drift {drift} m/s");
+    assert!(worst_pen < 5e-3, "foot penetration {worst_pen} m");
+    assert!(model.contacts.iter().any(|c| c.kind == ContactKind::Base));
+    let base_force = state.contact_force[(model.contacts.len() - 1) * 3 + 2];
+    assert_eq!(base_force, 0.0, "the base does not touch the ground");
+    let feet_fz: f32 = model.feet().map(|(i, _)| state.contact_force[i * 3 + 2]).sum();
+    let weight = model.total_mass() * 9.81;
+    assert!((feet_fz - weight).abs() < 0.02 * weight, "feet carry the weight: {feet_fz} N vs {weight} N");
+}
