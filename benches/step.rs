@@ -15,7 +15,17 @@ fn bench_aba(c: &mut Criterion) {
     let tau = vec![1.0; m.num_joints()];
     let mut ws = AbaWorkspace::new(m);
     c.bench_function("aba/a1", |b| {
-        b.iter(|| aba(m, std::hint::black_box(&s), &tau, &[], &[], Vec3::new(0.0, 0.0, -9.81), &mut ws))
+        b.iter(|| {
+            aba(
+                m,
+                std::hint::black_box(&s),
+                &tau,
+                &[],
+                &[],
+                Vec3::new(0.0, 0.0, -9.81),
+                &mut ws,
+            )
+        })
     });
 }
 
@@ -23,14 +33,25 @@ fn bench_step(c: &mut Criterion) {
     let robot = Robot::load("a1").unwrap();
     let m = robot.model.clone();
     let stand = robot.standing_joint_angles();
-    let stepper = CpuStepper::new(m.clone(), robot.actuators(), Heightfield::flat(), SimParams::default());
+    let stepper = CpuStepper::new(
+        m.clone(),
+        robot.actuators(),
+        Heightfield::flat(),
+        SimParams::default(),
+    );
     let mut group = c.benchmark_group("policy_step/a1");
     group.sample_size(10);
     for n in [1usize, 256, 4096] {
-        let mut state = BatchState::new(&m, n, &robot.standing_state(robot.defaults.stand.base_height));
+        let mut state = BatchState::new(
+            &m,
+            n,
+            &robot.standing_state(robot.defaults.stand.base_height),
+        );
         let params = EnvParams::uniform(n, 1.0);
         let mut rng = Rng::new(1);
-        let targets: Vec<f32> = (0..n * stand.len()).map(|i| stand[i % stand.len()] + rng.range(-0.25, 0.25)).collect();
+        let targets: Vec<f32> = (0..n * stand.len())
+            .map(|i| stand[i % stand.len()] + rng.range(-0.25, 0.25))
+            .collect();
         // Land first so the bench measures steady contact.
         for _ in 0..25 {
             stepper.step(&mut state, &params, &targets);

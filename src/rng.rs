@@ -10,7 +10,9 @@ pub struct Rng {
 impl Rng {
     /// Generator for `seed`.
     pub fn new(seed: u64) -> Self {
-        Self { state: seed ^ 0x9E37_79B9_7F4A_7C15 }
+        Self {
+            state: seed ^ 0x9E37_79B9_7F4A_7C15,
+        }
     }
 
     /// Next 64 random bits.

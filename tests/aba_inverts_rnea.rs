@@ -43,7 +43,11 @@ fn aba_of_rnea_torque_returns_the_acceleration() {
             got.extend(ws.base_acc.lin.to_array());
             got.extend(&ws.qdd);
             let err = max_rel_err(&got, &acc);
-            assert!(err < TOL, "{}: aba(rnea(a)) differs from a by {err}", m.name);
+            assert!(
+                err < TOL,
+                "{}: aba(rnea(a)) differs from a by {err}",
+                m.name
+            );
         }
     }
 }
@@ -56,7 +60,9 @@ fn rnea_of_aba_acceleration_gives_torques_and_zero_base_wrench() {
         let mut ws = AbaWorkspace::new(m);
         for _ in 0..20 {
             let s = random_state(m, &mut rng);
-            let tau: Vec<f32> = (0..m.num_joints()).map(|_| rng.range(-20.0, 20.0)).collect();
+            let tau: Vec<f32> = (0..m.num_joints())
+                .map(|_| rng.range(-20.0, 20.0))
+                .collect();
             assert!(aba(m, &s, &tau, &[], &[], G, &mut ws));
             let mut acc = ws.base_acc.ang.to_array().to_vec();
             acc.extend(ws.base_acc.lin.to_array());
@@ -65,8 +71,17 @@ fn rnea_of_aba_acceleration_gives_torques_and_zero_base_wrench() {
             let mut expect = vec![0.0; 6];
             expect.extend(&tau);
             // Scale by the torque magnitude so the check is relative.
-            let err = back.iter().zip(&expect).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max) / 20.0;
-            assert!(err < TOL, "{}: rnea(aba(tau)) differs from (0, tau) by {err}", m.name);
+            let err = back
+                .iter()
+                .zip(&expect)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f32::max)
+                / 20.0;
+            assert!(
+                err < TOL,
+                "{}: rnea(aba(tau)) differs from (0, tau) by {err}",
+                m.name
+            );
         }
     }
 }
@@ -83,7 +98,11 @@ fn crba_is_symmetric_positive_definite_and_matches_rnea_columns() {
             for i in 0..n {
                 for j in 0..n {
                     let (a, b) = (mm[i * n + j], mm[j * n + i]);
-                    assert!((a - b).abs() <= 1e-5 * (1.0 + a.abs()), "{}: M not symmetric at {i},{j}", m.name);
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + a.abs()),
+                        "{}: M not symmetric at {i},{j}",
+                        m.name
+                    );
                 }
             }
             assert!(cholesky_ok(&mm, n), "{}: M not positive definite", m.name);
@@ -96,7 +115,13 @@ fn crba_is_symmetric_positive_definite_and_matches_rnea_columns() {
                 let col = rnea(m, &s, &e, Vec3::ZERO);
                 for r in 0..n {
                     let d = (col[r] - h[r] - mm[r * n + i]).abs();
-                    assert!(d < 1e-4 * scale, "{}: M[{r},{i}] = {} but rnea gives {}", m.name, mm[r * n + i], col[r] - h[r]);
+                    assert!(
+                        d < 1e-4 * scale,
+                        "{}: M[{r},{i}] = {} but rnea gives {}",
+                        m.name,
+                        mm[r * n + i],
+                        col[r] - h[r]
+                    );
                 }
             }
         }
@@ -122,19 +147,38 @@ fn impulse_response_equals_inverse_mass_matrix() {
     let mut x = dv.ang.to_array().to_vec();
     x.extend(dv.lin.to_array());
     x.extend(&dqd);
-    let mx: Vec<f32> = (0..n).map(|r| (0..n).map(|c| mm[r * n + c] * x[c]).sum()).collect();
+    let mx: Vec<f32> = (0..n)
+        .map(|r| (0..n).map(|c| mm[r * n + c] * x[c]).sum())
+        .collect();
     // Generalized force of f: the RNEA of a zero-velocity, zero-gravity system
     // with f as external force equals −Jᵀf; compare through ABA instead:
     let mut f_ext = vec![Force::ZERO; m.num_bodies()];
     f_ext[body] = f;
-    let zero = pronk::physics::RobotState { base_vel: Motion::ZERO, qd: vec![0.0; m.num_joints()], ..s.clone() };
+    let zero = pronk::physics::RobotState {
+        base_vel: Motion::ZERO,
+        qd: vec![0.0; m.num_joints()],
+        ..s.clone()
+    };
     let mut ws2 = AbaWorkspace::new(m);
-    assert!(aba(m, &zero, &vec![0.0; m.num_joints()], &f_ext, &[], Vec3::ZERO, &mut ws2));
+    assert!(aba(
+        m,
+        &zero,
+        &vec![0.0; m.num_joints()],
+        &f_ext,
+        &[],
+        Vec3::ZERO,
+        &mut ws2
+    ));
     let mut a = ws2.base_acc.ang.to_array().to_vec();
     a.extend(ws2.base_acc.lin.to_array());
     a.extend(&ws2.qdd);
-    assert!(max_rel_err(&x, &a) < TOL, "impulse response differs from ABA with the same force");
-    let ma: Vec<f32> = (0..n).map(|r| (0..n).map(|c| mm[r * n + c] * a[c]).sum()).collect();
+    assert!(
+        max_rel_err(&x, &a) < TOL,
+        "impulse response differs from ABA with the same force"
+    );
+    let ma: Vec<f32> = (0..n)
+        .map(|r| (0..n).map(|c| mm[r * n + c] * a[c]).sum())
+        .collect();
     assert!(max_rel_err(&mx, &ma) < TOL);
 }
 

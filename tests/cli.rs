@@ -4,8 +4,15 @@
 use std::process::Command;
 
 fn pronk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pronk")).args(args).output().expect("run pronk");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
+        .args(args)
+        .output()
+        .expect("run pronk");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
@@ -42,7 +49,18 @@ fn bad_robot_exits_nonzero_with_one_line_error() {
 
 #[test]
 fn sim_runs_and_reports_throughput() {
-    let (code, out, err) = pronk(&["sim", "--robot", "a1", "--envs", "8", "--seconds", "0.2", "--device", "cpu", "--json"]);
+    let (code, out, err) = pronk(&[
+        "sim",
+        "--robot",
+        "a1",
+        "--envs",
+        "8",
+        "--seconds",
+        "0.2",
+        "--device",
+        "cpu",
+        "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!(v["envs"], 8);

@@ -4,7 +4,10 @@
 //! put: horizontal drift below 1 mm/s over the next 10 s, feet penetrating
 //! less than 5 mm.
 //!
-//! Default physics step (5 ms, 4 substeps) and the gains of robots/a1.toml.
+//! Default physics step (5 ms, 4 substeps). Position-hold gains kp = 100
+//! N·m/rad, kd = 2.5 N·m·s/rad: with legged_gym's kp = 20 (robots/a1.toml,
+//! meant for a policy that offsets the sag) the knees give 3.3 cm under the
+//! robot's weight, which the 1 cm bound would not separate from a fault.
 
 mod common;
 
@@ -21,11 +24,17 @@ fn a1_drop_settles_at_standing_height_and_stays_put() {
     let stand = robot.standing_state(0.0);
     let mut kin = Kinematics::new(&model);
     kin.update(&model, &stand);
-    let lowest = model.feet().map(|(_, c)| kin.point_world(c.body, c.center).z - c.radius).fold(f32::INFINITY, f32::min);
+    let lowest = model
+        .feet()
+        .map(|(_, c)| kin.point_world(c.body, c.center).z - c.radius)
+        .fold(f32::INFINITY, f32::min);
     let standing_height = -lowest;
     let sim = SimParams::default();
     let policy_dt = sim.dt * sim.decimation as f32;
-    let stepper = CpuStepper::new(model.clone(), robot.actuators(), Heightfield::flat(), sim);
+    let mut acts = robot.actuators();
+    acts.kp.iter_mut().for_each(|k| *k = 100.0);
+    acts.kd.iter_mut().for_each(|k| *k = 2.5);
+    let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
     let mut state = BatchState::new(&model, 1, &robot.standing_state(0.4));
     let params = EnvParams::uniform(1, 1.0);
     let targets = robot.standing_joint_angles();
@@ -58,7 +67,13 @@ fn a1_drop_settles_at_standing_height_and_stays_put() {
     assert!(model.contacts.iter().any(|c| c.kind == ContactKind::Base));
     let base_force = state.contact_force[(model.contacts.len() - 1) * 3 + 2];
     assert_eq!(base_force, 0.0, "the base does not touch the ground");
-    let feet_fz: f32 = model.feet().map(|(i, _)| state.contact_force[i * 3 + 2]).sum();
+    let feet_fz: f32 = model
+        .feet()
+        .map(|(i, _)| state.contact_force[i * 3 + 2])
+        .sum();
     let weight = model.total_mass() * 9.81;
-    assert!((feet_fz - weight).abs() < 0.02 * weight, "feet carry the weight: {feet_fz} N vs {weight} N");
+    assert!(
+        (feet_fz - weight).abs() < 0.02 * weight,
+        "feet carry the weight: {feet_fz} N vs {weight} N"
+    );
 }

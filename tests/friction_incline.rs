@@ -10,7 +10,9 @@ use std::path::PathBuf;
 
 use glam::{Quat, Vec3};
 use pronk::model::{load_urdf_str, LoadOptions};
-use pronk::physics::{Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams};
+use pronk::physics::{
+    Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams,
+};
 use pronk::terrain::Heightfield;
 
 fn stool() -> String {
@@ -19,7 +21,10 @@ fn stool() -> String {
         <inertia ixx="0.07" iyy="0.07" izz="0.13" ixy="0" ixz="0" iyz="0"/></inertial>
         <collision><geometry><box size="0.4 0.4 0.1"/></geometry></collision></link>"#,
     );
-    for (i, (x, y)) in [(0.15, 0.15), (0.15, -0.15), (-0.15, 0.15), (-0.15, -0.15)].iter().enumerate() {
+    for (i, (x, y)) in [(0.15, 0.15), (0.15, -0.15), (-0.15, 0.15), (-0.15, -0.15)]
+        .iter()
+        .enumerate()
+    {
         s += &format!(
             r#"<link name="foot{i}"><collision><geometry><sphere radius="0.02"/></geometry></collision></link>
             <joint name="leg{i}" type="fixed"><origin xyz="{x} {y} -0.05" rpy="0 0 0"/><parent link="base"/><child link="foot{i}"/></joint>"#
@@ -30,13 +35,28 @@ fn stool() -> String {
 
 /// Distance travelled down the slope in 1 s after 0.2 s of settling.
 fn slide(tan_theta: f32, mu: f32) -> f32 {
-    let model = load_urdf_str(&stool(), &PathBuf::from("stool.urdf"), &LoadOptions::default()).unwrap();
+    let model = load_urdf_str(
+        &stool(),
+        &PathBuf::from("stool.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     let theta = tan_theta.atan();
     let terrain = Heightfield::incline_x(theta, 20.0);
-    let acts = Actuators { kp: vec![], kd: vec![], effort_limit: vec![], damping: vec![], motor: MotorModel::Ideal };
+    let acts = Actuators {
+        kp: vec![],
+        kd: vec![],
+        effort_limit: vec![],
+        damping: vec![],
+        motor: MotorModel::Ideal,
+    };
     let sim = SimParams::default();
     let normal = Vec3::new(-theta.sin(), 0.0, theta.cos());
-    let init = RobotState { base_pos: normal * 0.07, base_quat: Quat::from_rotation_y(-theta), ..RobotState::zeros(&model) };
+    let init = RobotState {
+        base_pos: normal * 0.07,
+        base_quat: Quat::from_rotation_y(-theta),
+        ..RobotState::zeros(&model)
+    };
     let stepper = CpuStepper::new(model.clone(), acts, terrain, sim.clone());
     let mut state = BatchState::new(&model, 1, &init);
     let params = EnvParams::uniform(1, mu);
@@ -56,7 +76,10 @@ fn slide(tan_theta: f32, mu: f32) -> f32 {
 #[test]
 fn sticks_when_tan_theta_below_mu() {
     let d = slide(0.4, 0.5);
-    println!("tan θ = 0.4, μ = 0.5: travelled {:.3} mm in 1 s", d * 1000.0);
+    println!(
+        "tan θ = 0.4, μ = 0.5: travelled {:.3} mm in 1 s",
+        d * 1000.0
+    );
     assert!(d.abs() < 1e-3, "creep {d} m");
 }
 

@@ -8,7 +8,9 @@
 use std::path::PathBuf;
 
 use pronk::model::{load_urdf_str, LoadOptions};
-use pronk::physics::{Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams};
+use pronk::physics::{
+    Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams,
+};
 use pronk::terrain::Heightfield;
 
 const LEG: &str = r#"<robot name="leg">
@@ -23,13 +25,27 @@ const LEG: &str = r#"<robot name="leg">
 
 #[test]
 fn pd_leg_matches_second_order_step_response() {
-    let opts = LoadOptions { fixed_base: true, ..LoadOptions::default() };
+    let opts = LoadOptions {
+        fixed_base: true,
+        ..LoadOptions::default()
+    };
     let model = load_urdf_str(LEG, &PathBuf::from("leg.urdf"), &opts).unwrap();
     let inertia = 0.001 + 1.0 * 0.3 * 0.3; // about the joint axis (kg·m²)
     let (kp, zeta) = (10.0f32, 0.3f32);
     let kd = 2.0 * zeta * (kp * inertia).sqrt();
-    let acts = Actuators { kp: vec![kp], kd: vec![kd], effort_limit: vec![100.0], damping: vec![0.0], motor: MotorModel::Ideal };
-    let sim = SimParams { dt: 0.001, decimation: 1, gravity: [0.0; 3], ..SimParams::default() };
+    let acts = Actuators {
+        kp: vec![kp],
+        kd: vec![kd],
+        effort_limit: vec![100.0],
+        damping: vec![0.0],
+        motor: MotorModel::Ideal,
+    };
+    let sim = SimParams {
+        dt: 0.001,
+        decimation: 1,
+        gravity: [0.0; 3],
+        ..SimParams::default()
+    };
     let mut init = RobotState::zeros(&model);
     init.base_pos.z = 10.0;
     let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
@@ -43,7 +59,10 @@ fn pd_leg_matches_second_order_step_response() {
     for k in 1..=2000 {
         stepper.step(&mut state, &params, &[target]);
         let t = k as f32 * 0.001;
-        let analytic = target * (1.0 - (-zeta * wn * t).exp() * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin()));
+        let analytic = target
+            * (1.0
+                - (-zeta * wn * t).exp()
+                    * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin()));
         let q = state.joint_pos[0];
         worst = worst.max((q - analytic).abs());
         peak = peak.max(q);
@@ -52,6 +71,12 @@ fn pd_leg_matches_second_order_step_response() {
     let expected = (-zeta * std::f32::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
     println!("max |θ − θ_analytic| = {worst:.2e} rad; overshoot {overshoot:.4} vs {expected:.4}");
     assert!(worst < 0.02 * target, "trajectory error {worst}");
-    assert!((overshoot - expected).abs() < 0.02, "overshoot {overshoot} vs {expected}");
-    assert!((state.joint_pos[0] - target).abs() < 0.01, "settles at the target");
+    assert!(
+        (overshoot - expected).abs() < 0.02,
+        "overshoot {overshoot} vs {expected}"
+    );
+    assert!(
+        (state.joint_pos[0] - target).abs() < 0.01,
+        "settles at the target"
+    );
 }

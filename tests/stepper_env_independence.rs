@@ -15,7 +15,12 @@ use pronk::terrain::Heightfield;
 fn run(n: usize, steps: usize, poison: Option<usize>) -> BatchState {
     let robot = shipped("a1");
     let model = robot.model.clone();
-    let stepper = CpuStepper::new(model.clone(), robot.actuators(), Heightfield::flat(), SimParams::default());
+    let stepper = CpuStepper::new(
+        model.clone(),
+        robot.actuators(),
+        Heightfield::flat(),
+        SimParams::default(),
+    );
     let mut state = BatchState::new(&model, n, &robot.standing_state(0.35));
     let mut params = EnvParams::uniform(n, 0.8);
     for e in 0..n {
@@ -77,8 +82,15 @@ fn blown_up_env_is_flagged_and_contained() {
     let poisoned = run(10, 20, Some(4));
     assert_eq!(poisoned.faulted[4], 1);
     assert_eq!(poisoned.num_faulted(), 1);
-    assert!(poisoned.env(4).is_finite(), "the faulted env is held at a finite state");
+    assert!(
+        poisoned.env(4).is_finite(),
+        "the faulted env is held at a finite state"
+    );
     for e in (0..10).filter(|&e| e != 4) {
-        assert_eq!(env_bits(&clean, e), env_bits(&poisoned, e), "env {e} disturbed");
+        assert_eq!(
+            env_bits(&clean, e),
+            env_bits(&poisoned, e),
+            "env {e} disturbed"
+        );
     }
 }

@@ -29,21 +29,35 @@ fn robot(parts: &[String]) -> String {
 
 /// A valid base → thigh → foot chain.
 fn valid() -> Vec<String> {
-    vec![link("base", 1.0), link("thigh", 0.5), link("foot", 0.1), joint("hip", "revolute", "base", "thigh"), joint("ankle", "fixed", "thigh", "foot")]
+    vec![
+        link("base", 1.0),
+        link("thigh", 0.5),
+        link("foot", 0.1),
+        joint("hip", "revolute", "base", "thigh"),
+        joint("ankle", "fixed", "thigh", "foot"),
+    ]
 }
 
 fn load_err(text: &str) -> String {
     let origin = PathBuf::from("/tmp/bad_robot.urdf");
     let e = load_urdf_str(text, &origin, &LoadOptions::default()).expect_err("must fail");
     let msg = e.to_string();
-    assert!(msg.starts_with("/tmp/bad_robot.urdf: "), "error must name the file: {msg}");
+    assert!(
+        msg.starts_with("/tmp/bad_robot.urdf: "),
+        "error must name the file: {msg}"
+    );
     assert!(!msg.contains('\n'), "error must be one line: {msg}");
     msg
 }
 
 #[test]
 fn valid_chain_loads_and_lumps_the_foot() {
-    let m = load_urdf_str(&robot(&valid()), &PathBuf::from("t.urdf"), &LoadOptions::default()).unwrap();
+    let m = load_urdf_str(
+        &robot(&valid()),
+        &PathBuf::from("t.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     assert_eq!(m.num_bodies(), 2);
     assert_eq!(m.num_joints(), 1);
     assert!((m.total_mass() - 1.6).abs() < 1e-6);
@@ -71,11 +85,21 @@ fn bad_inputs_give_clear_errors() {
     two_parents.push(joint("again", "revolute", "base", "foot"));
     assert!(load_err(&robot(&two_parents)).contains("has two parents"));
 
-    let cycle = robot(&[link("a", 1.0), link("b", 1.0), joint("ab", "revolute", "a", "b"), joint("ba", "revolute", "b", "a")]);
+    let cycle = robot(&[
+        link("a", 1.0),
+        link("b", 1.0),
+        joint("ab", "revolute", "a", "b"),
+        joint("ba", "revolute", "b", "a"),
+    ]);
     assert!(load_err(&cycle).contains("cycle"));
 
     let mut loop_off_root = valid();
-    loop_off_root.extend([link("c", 1.0), link("d", 1.0), joint("cd", "revolute", "c", "d"), joint("dc", "revolute", "d", "c")]);
+    loop_off_root.extend([
+        link("c", 1.0),
+        link("d", 1.0),
+        joint("cd", "revolute", "c", "d"),
+        joint("dc", "revolute", "d", "c"),
+    ]);
     assert!(load_err(&robot(&loop_off_root)).contains("cycle"));
 
     let mut missing = valid();
@@ -109,22 +133,43 @@ fn bad_inputs_give_clear_errors() {
 
 #[test]
 fn missing_file_names_the_path() {
-    let e = load_urdf(&PathBuf::from("/nonexistent/robot.urdf"), &LoadOptions::default()).unwrap_err();
-    assert!(e.to_string().starts_with("/nonexistent/robot.urdf: cannot read file"), "{e}");
+    let e = load_urdf(
+        &PathBuf::from("/nonexistent/robot.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("/nonexistent/robot.urdf: cannot read file"),
+        "{e}"
+    );
     let e = Robot::load("/nonexistent/robot.urdf").unwrap_err();
     assert!(e.to_string().contains("/nonexistent/robot.urdf"), "{e}");
     let e = Robot::load("no_such_robot").unwrap_err();
-    assert!(e.to_string().contains("a1"), "the error lists the shipped robots: {e}");
+    assert!(
+        e.to_string().contains("a1"),
+        "the error lists the shipped robots: {e}"
+    );
 }
 
 #[test]
 fn real_world_urdfs_have_published_masses_and_joint_counts() {
-    let Some(a1) = shared_robot("legged_gym_a1/a1.urdf") else { return };
-    assert!((a1.model.total_mass() - 12.454).abs() < 1e-3, "A1 mass {}", a1.model.total_mass());
+    let Some(a1) = shared_robot("legged_gym_a1/a1.urdf") else {
+        return;
+    };
+    assert!(
+        (a1.model.total_mass() - 12.454).abs() < 1e-3,
+        "A1 mass {}",
+        a1.model.total_mass()
+    );
     assert_eq!(a1.model.num_joints(), 12);
     assert_eq!(a1.model.feet().count(), 4);
     let anymal = shared_robot("legged_gym_anymal_c/anymal_c.urdf").unwrap();
-    assert!((anymal.model.total_mass() - 52.135).abs() < 1e-3, "ANYmal C mass {}", anymal.model.total_mass());
+    assert!(
+        (anymal.model.total_mass() - 52.135).abs() < 1e-3,
+        "ANYmal C mass {}",
+        anymal.model.total_mass()
+    );
     assert_eq!(anymal.model.num_joints(), 12);
     assert_eq!(anymal.model.num_bodies(), 13);
     let feet: Vec<String> = anymal.model.feet().map(|(_, c)| c.name.clone()).collect();
@@ -142,13 +187,38 @@ fn shipped_robots_load_with_four_feet_knees_and_base() {
         assert_eq!(m.num_joints(), 12, "{name}");
         assert_eq!(m.num_bodies(), 13, "{name}");
         assert_eq!(m.feet().count(), 4, "{name}");
-        assert_eq!(m.contacts.iter().filter(|c| c.kind == ContactKind::Knee).count(), 4, "{name}");
-        assert_eq!(m.contacts.iter().filter(|c| c.kind == ContactKind::Base).count(), 1, "{name}");
+        assert_eq!(
+            m.contacts
+                .iter()
+                .filter(|c| c.kind == ContactKind::Knee)
+                .count(),
+            4,
+            "{name}"
+        );
+        assert_eq!(
+            m.contacts
+                .iter()
+                .filter(|c| c.kind == ContactKind::Base)
+                .count(),
+            1,
+            "{name}"
+        );
         for (i, b) in m.bodies.iter().enumerate().skip(1) {
             assert!(b.parent < i, "{name}: topological order");
         }
         let mass = m.total_mass();
-        assert!((8.0..16.0).contains(&mass), "{name}: implausible mass {mass}");
-        assert_eq!(r.standing_joint_angles().iter().filter(|a| **a != 0.0).count() >= 8, true, "{name}: standing pose set");
+        assert!(
+            (8.0..16.0).contains(&mass),
+            "{name}: implausible mass {mass}"
+        );
+        assert_eq!(
+            r.standing_joint_angles()
+                .iter()
+                .filter(|a| **a != 0.0)
+                .count()
+                >= 8,
+            true,
+            "{name}: standing pose set"
+        );
     }
 }

@@ -6,7 +6,11 @@ use crate::model::{ContactKind, Robot, RobotModel};
 pub fn info_text(robot: &Robot) -> String {
     let m = &robot.model;
     let mut s = String::new();
-    let base = if m.fixed_base { "fixed base" } else { "floating base" };
+    let base = if m.fixed_base {
+        "fixed base"
+    } else {
+        "floating base"
+    };
     s += &format!("robot {} ({}), {base}\n", m.name, m.source.display());
     if let Some(d) = &robot.defaults_path {
         s += &format!("defaults {}\n", d.display());
@@ -19,10 +23,20 @@ pub fn info_text(robot: &Robot) -> String {
             String::new()
         } else {
             let j = &m.joints[i - 1];
-            format!("  via {} axis ({:.3} {:.3} {:.3})", j.name, j.axis.x, j.axis.y, j.axis.z)
+            format!(
+                "  via {} axis ({:.3} {:.3} {:.3})",
+                j.name, j.axis.x, j.axis.y, j.axis.z
+            )
         };
-        let lumped = if b.links.len() > 1 { format!("  [lumped: {}]", b.links[1..].join(", ")) } else { String::new() };
-        s += &format!("{indent}{i:>2} {}  {:.4} kg{joint}{lumped}\n", b.name, b.mass);
+        let lumped = if b.links.len() > 1 {
+            format!("  [lumped: {}]", b.links[1..].join(", "))
+        } else {
+            String::new()
+        };
+        s += &format!(
+            "{indent}{i:>2} {}  {:.4} kg{joint}{lumped}\n",
+            b.name, b.mass
+        );
     }
     s += &format!("total mass {:.4} kg\n", m.total_mass());
     s += &format!("actuated joints ({}):\n", m.num_joints());

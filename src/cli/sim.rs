@@ -79,7 +79,12 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
     let mut state = BatchState::new(&robot.model, args.envs, &robot.standing_state(height));
     let params = EnvParams::uniform(args.envs, 1.0);
     let stand = robot.standing_joint_angles();
-    let stepper = CpuStepper::new(robot.model.clone(), robot.actuators(), Heightfield::flat(), sim.clone());
+    let stepper = CpuStepper::new(
+        robot.model.clone(),
+        robot.actuators(),
+        Heightfield::flat(),
+        sim.clone(),
+    );
     let mut rng = Rng::new(args.seed);
     let nj = stand.len();
     let mut targets = vec![0.0; args.envs * nj];
@@ -93,7 +98,10 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         step_seconds += t0.elapsed().as_secs_f64();
     }
     let env_steps = (steps * args.envs) as f64;
-    let mean_h = (0..args.envs).map(|e| state.base_pos[e * 3 + 2]).sum::<f32>() / args.envs as f32;
+    let mean_h = (0..args.envs)
+        .map(|e| state.base_pos[e * 3 + 2])
+        .sum::<f32>()
+        / args.envs as f32;
     Ok(SimReport {
         robot: robot.model.name.clone(),
         device: format!("{device:?}").to_lowercase(),

@@ -24,7 +24,10 @@ pub struct Robot {
 
 /// Folders searched for robot names: `./robots`, then the crate's `robots/`.
 pub fn robot_dirs() -> Vec<PathBuf> {
-    vec![PathBuf::from("robots"), Path::new(env!("CARGO_MANIFEST_DIR")).join("robots")]
+    vec![
+        PathBuf::from("robots"),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("robots"),
+    ]
 }
 
 /// Names of the robots shipped in `robots/`.
@@ -36,7 +39,11 @@ pub fn shipped_robots() -> Vec<String> {
         .filter_map(|e| e.ok())
         .filter_map(|e| {
             let p = e.path();
-            if p.extension()? == "urdf" { Some(p.file_stem()?.to_string_lossy().into_owned()) } else { None }
+            if p.extension()? == "urdf" {
+                Some(p.file_stem()?.to_string_lossy().into_owned())
+            } else {
+                None
+            }
         })
         .collect();
     names.sort();
@@ -56,9 +63,14 @@ impl Robot {
         let (urdf, toml_path) = resolve(spec)?;
         let (defaults, defaults_path) = match toml_path {
             Some(t) => {
-                let text = std::fs::read_to_string(&t)
-                    .map_err(|e| ModelError { path: t.clone(), message: format!("cannot read file: {e}") })?;
-                let d = RobotDefaults::parse(&text).map_err(|m| ModelError { path: t.clone(), message: m })?;
+                let text = std::fs::read_to_string(&t).map_err(|e| ModelError {
+                    path: t.clone(),
+                    message: format!("cannot read file: {e}"),
+                })?;
+                let d = RobotDefaults::parse(&text).map_err(|m| ModelError {
+                    path: t.clone(),
+                    message: m,
+                })?;
                 (d, Some(t))
             }
             None => (RobotDefaults::default(), None),
@@ -76,12 +88,19 @@ impl Robot {
                 if model.joint_index(name).is_none() {
                     return Err(ModelError {
                         path: t.clone(),
-                        message: format!("key `stand.joint_angles.{name}`: no revolute joint of that name in {}", urdf.display()),
+                        message: format!(
+                            "key `stand.joint_angles.{name}`: no revolute joint of that name in {}",
+                            urdf.display()
+                        ),
                     });
                 }
             }
         }
-        Ok(Robot { model, defaults, defaults_path })
+        Ok(Robot {
+            model,
+            defaults,
+            defaults_path,
+        })
     }
 
     /// Standing joint angles (rad), `[num_joints]`.
@@ -89,7 +108,14 @@ impl Robot {
         self.model
             .joints
             .iter()
-            .map(|j| self.defaults.stand.joint_angles.get(&j.name).copied().unwrap_or(0.0))
+            .map(|j| {
+                self.defaults
+                    .stand
+                    .joint_angles
+                    .get(&j.name)
+                    .copied()
+                    .unwrap_or(0.0)
+            })
             .collect()
     }
 
@@ -113,7 +139,10 @@ impl Robot {
             effort_limit: self.model.joints.iter().map(|j| j.effort).collect(),
             damping: self.model.joints.iter().map(|j| j.damping).collect(),
             motor: match &self.defaults.motor {
-                Some(m) => MotorModel::DcMotor { saturation_effort: m.saturation_effort, velocity_limit: m.velocity_limit },
+                Some(m) => MotorModel::DcMotor {
+                    saturation_effort: m.saturation_effort,
+                    velocity_limit: m.velocity_limit,
+                },
                 None => MotorModel::Ideal,
             },
         }
@@ -123,21 +152,36 @@ impl Robot {
 /// URDF path and defaults TOML (if any) for a robot spec.
 fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
     let p = Path::new(spec);
-    let is_path = spec.contains('/') || spec.ends_with(".urdf") || spec.ends_with(".toml") || p.exists();
+    let is_path =
+        spec.contains('/') || spec.ends_with(".urdf") || spec.ends_with(".toml") || p.exists();
     if is_path {
         if !p.is_file() {
-            return Err(ModelError { path: p.to_path_buf(), message: "file not found".into() });
+            return Err(ModelError {
+                path: p.to_path_buf(),
+                message: "file not found".into(),
+            });
         }
         if p.extension().is_some_and(|e| e == "toml") {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| ModelError { path: p.to_path_buf(), message: format!("cannot read file: {e}") })?;
-            let d = RobotDefaults::parse(&text).map_err(|m| ModelError { path: p.to_path_buf(), message: m })?;
+            let text = std::fs::read_to_string(p).map_err(|e| ModelError {
+                path: p.to_path_buf(),
+                message: format!("cannot read file: {e}"),
+            })?;
+            let d = RobotDefaults::parse(&text).map_err(|m| ModelError {
+                path: p.to_path_buf(),
+                message: m,
+            })?;
             if d.urdf.is_empty() {
-                return Err(ModelError { path: p.to_path_buf(), message: "key `urdf` is missing".into() });
+                return Err(ModelError {
+                    path: p.to_path_buf(),
+                    message: "key `urdf` is missing".into(),
+                });
             }
             let urdf = p.parent().unwrap_or(Path::new(".")).join(&d.urdf);
             if !urdf.is_file() {
-                return Err(ModelError { path: p.to_path_buf(), message: format!("key `urdf`: file {} not found", urdf.display()) });
+                return Err(ModelError {
+                    path: p.to_path_buf(),
+                    message: format!("key `urdf`: file {} not found", urdf.display()),
+                });
             }
             return Ok((urdf, Some(p.to_path_buf())));
         }
@@ -153,6 +197,9 @@ fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
     }
     Err(ModelError {
         path: PathBuf::from(spec),
-        message: format!("no such file and no robot of that name in robots/ (shipped: {})", shipped_robots().join(", ")),
+        message: format!(
+            "no such file and no robot of that name in robots/ (shipped: {})",
+            shipped_robots().join(", ")
+        ),
     })
 }

@@ -19,7 +19,11 @@ pub struct ContactDefaults {
 
 impl Default for ContactDefaults {
     fn default() -> Self {
-        Self { foot_radius: 0.02, knee_radius: 0.02, base_radius: None }
+        Self {
+            foot_radius: 0.02,
+            knee_radius: 0.02,
+            base_radius: None,
+        }
     }
 }
 
@@ -48,7 +52,11 @@ pub struct PdDefaults {
 impl Default for PdDefaults {
     /// legged_gym's A1 gains.
     fn default() -> Self {
-        Self { kp: 20.0, kd: 0.5, armature: 0.0 }
+        Self {
+            kp: 20.0,
+            kd: 0.5,
+            armature: 0.0,
+        }
     }
 }
 

@@ -129,7 +129,10 @@ impl RobotModel {
 
     /// Indices into [`Self::contacts`] of the feet.
     pub fn feet(&self) -> impl Iterator<Item = (usize, &ContactSphere)> {
-        self.contacts.iter().enumerate().filter(|(_, c)| c.kind == ContactKind::Foot)
+        self.contacts
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.kind == ContactKind::Foot)
     }
 
     /// Index of a joint by URDF name.

@@ -44,13 +44,22 @@ pub struct LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        Self { foot_radius: 0.02, knee_radius: 0.02, base_radius: None, armature: 0.0, fixed_base: false }
+        Self {
+            foot_radius: 0.02,
+            knee_radius: 0.02,
+            base_radius: None,
+            armature: 0.0,
+            fixed_base: false,
+        }
     }
 }
 
 /// Load a URDF file.
 pub fn load_urdf(path: &Path, opts: &LoadOptions) -> Result<RobotModel, ModelError> {
-    let err = |m: String| ModelError { path: path.to_path_buf(), message: m };
+    let err = |m: String| ModelError {
+        path: path.to_path_buf(),
+        message: m,
+    };
     let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read file: {e}")))?;
     let urdf = urdf_rs::read_from_string(&text)
         .map_err(|e| err(format!("malformed URDF: {}", one_line(&e.to_string()))))?;
@@ -58,8 +67,15 @@ pub fn load_urdf(path: &Path, opts: &LoadOptions) -> Result<RobotModel, ModelErr
 }
 
 /// Load a URDF document from a string (`origin` names it in errors).
-pub fn load_urdf_str(text: &str, origin: &Path, opts: &LoadOptions) -> Result<RobotModel, ModelError> {
-    let err = |m: String| ModelError { path: origin.to_path_buf(), message: m };
+pub fn load_urdf_str(
+    text: &str,
+    origin: &Path,
+    opts: &LoadOptions,
+) -> Result<RobotModel, ModelError> {
+    let err = |m: String| ModelError {
+        path: origin.to_path_buf(),
+        message: m,
+    };
     let urdf = urdf_rs::read_from_string(text)
         .map_err(|e| err(format!("malformed URDF: {}", one_line(&e.to_string()))))?;
     build_model(&urdf, origin, opts).map_err(err)
@@ -82,7 +98,11 @@ struct InertiaSum {
 impl Default for InertiaSum {
     // Not derived: glam's matrices default to the identity.
     fn default() -> Self {
-        Self { mass: 0.0, first: DVec3::ZERO, second: DMat3::ZERO }
+        Self {
+            mass: 0.0,
+            first: DVec3::ZERO,
+            second: DMat3::ZERO,
+        }
     }
 }
 
@@ -90,7 +110,8 @@ impl InertiaSum {
     fn add(&mut self, mass: f64, com: DVec3, inertia: DMat3) {
         self.mass += mass;
         self.first += mass * com;
-        self.second += inertia + mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
+        self.second +=
+            inertia + mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
     }
 }
 
@@ -109,7 +130,10 @@ struct LinkPlace {
 impl LinkPlace {
     fn then(&self, o: &urdf_rs::Pose) -> (DMat3, DVec3) {
         let r = rpy_to_dmat(o.rpy.0);
-        (self.rot * r, self.rot * DVec3::from_array(o.xyz.0) + self.trans)
+        (
+            self.rot * r,
+            self.rot * DVec3::from_array(o.xyz.0) + self.trans,
+        )
     }
 }
 
@@ -117,7 +141,11 @@ fn rpy_to_dmat(rpy: [f64; 3]) -> DMat3 {
     DMat3::from_rotation_z(rpy[2]) * DMat3::from_rotation_y(rpy[1]) * DMat3::from_rotation_x(rpy[0])
 }
 
-fn build_model(urdf: &urdf_rs::Robot, path: &Path, opts: &LoadOptions) -> Result<RobotModel, String> {
+fn build_model(
+    urdf: &urdf_rs::Robot,
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<RobotModel, String> {
     let link_index = index_links(urdf)?;
     let (children, root) = link_tree(urdf, &link_index)?;
 
@@ -128,7 +156,11 @@ fn build_model(urdf: &urdf_rs::Robot, path: &Path, opts: &LoadOptions) -> Result
     let mut joints: Vec<Joint> = Vec::new();
 
     // Depth-first walk from the root; the stack holds (link, joint into it).
-    place[root] = Some(LinkPlace { body: 0, rot: DMat3::IDENTITY, trans: DVec3::ZERO });
+    place[root] = Some(LinkPlace {
+        body: 0,
+        rot: DMat3::IDENTITY,
+        trans: DVec3::ZERO,
+    });
     bodies.push(empty_body(&urdf.links[root].name, 0));
     sums.push(InertiaSum::default());
     let mut order = vec![root];
@@ -141,7 +173,11 @@ fn build_model(urdf: &urdf_rs::Robot, path: &Path, opts: &LoadOptions) -> Result
         let (rot, trans) = pp.then(&j.origin);
         match j.joint_type {
             urdf_rs::JointType::Fixed => {
-                place[child_link] = Some(LinkPlace { body: pp.body, rot, trans });
+                place[child_link] = Some(LinkPlace {
+                    body: pp.body,
+                    rot,
+                    trans,
+                });
                 bodies[pp.body].links.push(j.child.link.clone());
             }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
@@ -149,7 +185,11 @@ fn build_model(urdf: &urdf_rs::Robot, path: &Path, opts: &LoadOptions) -> Result
                 joints.push(make_joint(j, rot, trans, opts.armature)?);
                 bodies.push(empty_body(&j.child.link, pp.body));
                 sums.push(InertiaSum::default());
-                place[child_link] = Some(LinkPlace { body: b, rot: DMat3::IDENTITY, trans: DVec3::ZERO });
+                place[child_link] = Some(LinkPlace {
+                    body: b,
+                    rot: DMat3::IDENTITY,
+                    trans: DVec3::ZERO,
+                });
             }
             ref other => {
                 return Err(format!(
@@ -196,17 +236,26 @@ fn index_links(urdf: &urdf_rs::Robot) -> Result<HashMap<&str, usize>, String> {
 }
 
 /// Children joints per link and the single root link.
-fn link_tree(urdf: &urdf_rs::Robot, idx: &HashMap<&str, usize>) -> Result<(Vec<Vec<usize>>, usize), String> {
+fn link_tree(
+    urdf: &urdf_rs::Robot,
+    idx: &HashMap<&str, usize>,
+) -> Result<(Vec<Vec<usize>>, usize), String> {
     let n = urdf.links.len();
     let mut children = vec![Vec::new(); n];
     let mut parent_joint: Vec<Option<usize>> = vec![None; n];
     for (ji, j) in urdf.joints.iter().enumerate() {
-        let p = *idx
-            .get(j.parent.link.as_str())
-            .ok_or_else(|| format!("joint '{}' names missing parent link '{}'", j.name, j.parent.link))?;
-        let c = *idx
-            .get(j.child.link.as_str())
-            .ok_or_else(|| format!("joint '{}' names missing child link '{}'", j.name, j.child.link))?;
+        let p = *idx.get(j.parent.link.as_str()).ok_or_else(|| {
+            format!(
+                "joint '{}' names missing parent link '{}'",
+                j.name, j.parent.link
+            )
+        })?;
+        let c = *idx.get(j.child.link.as_str()).ok_or_else(|| {
+            format!(
+                "joint '{}' names missing child link '{}'",
+                j.name, j.child.link
+            )
+        })?;
         if let Some(prev) = parent_joint[c] {
             return Err(format!(
                 "link '{}' has two parents (joints '{}' and '{}')",
@@ -219,10 +268,15 @@ fn link_tree(urdf: &urdf_rs::Robot, idx: &HashMap<&str, usize>) -> Result<(Vec<V
     let roots: Vec<usize> = (0..n).filter(|&i| parent_joint[i].is_none()).collect();
     let root = match roots.as_slice() {
         [r] => *r,
-        [] => return Err("no single root: every link has a parent (the joints form a cycle)".into()),
+        [] => {
+            return Err("no single root: every link has a parent (the joints form a cycle)".into())
+        }
         many => {
             let names: Vec<&str> = many.iter().map(|&i| urdf.links[i].name.as_str()).collect();
-            return Err(format!("no single root: links {} have no parent", names.join(", ")));
+            return Err(format!(
+                "no single root: links {} have no parent",
+                names.join(", ")
+            ));
         }
     };
     // Reachability: links not reached from the root lie on a cycle.
@@ -234,9 +288,15 @@ fn link_tree(urdf: &urdf_rs::Robot, idx: &HashMap<&str, usize>) -> Result<(Vec<V
             stack.push(idx[urdf.joints[ji].child.link.as_str()]);
         }
     }
-    let cyclic: Vec<&str> = (0..n).filter(|&i| !seen[i]).map(|i| urdf.links[i].name.as_str()).collect();
+    let cyclic: Vec<&str> = (0..n)
+        .filter(|&i| !seen[i])
+        .map(|i| urdf.links[i].name.as_str())
+        .collect();
     if !cyclic.is_empty() {
-        return Err(format!("the joints form a cycle through links {}", cyclic.join(", ")));
+        return Err(format!(
+            "the joints form a cycle through links {}",
+            cyclic.join(", ")
+        ));
     }
     Ok((children, root))
 }
@@ -261,7 +321,12 @@ fn finite_limit(x: f64) -> f32 {
     }
 }
 
-fn make_joint(j: &urdf_rs::Joint, rot: DMat3, trans: DVec3, armature: f32) -> Result<Joint, String> {
+fn make_joint(
+    j: &urdf_rs::Joint,
+    rot: DMat3,
+    trans: DVec3,
+    armature: f32,
+) -> Result<Joint, String> {
     let axis = DVec3::from_array(j.axis.xyz.0);
     if !(axis.length() > 1e-9) || !axis.is_finite() {
         return Err(format!("joint '{}' has a zero or invalid axis", j.name));
@@ -269,17 +334,24 @@ fn make_joint(j: &urdf_rs::Joint, rot: DMat3, trans: DVec3, armature: f32) -> Re
     let continuous = j.joint_type == urdf_rs::JointType::Continuous;
     // Older URDFs omit lower/upper (both read as 0): no position limit.
     let unlimited = j.limit.lower == 0.0 && j.limit.upper == 0.0;
-    let (lower, upper) = if continuous || unlimited || !(j.limit.lower.is_finite() && j.limit.upper.is_finite()) {
-        (f32::NEG_INFINITY, f32::INFINITY)
-    } else {
-        (j.limit.lower as f32, j.limit.upper as f32)
-    };
+    let (lower, upper) =
+        if continuous || unlimited || !(j.limit.lower.is_finite() && j.limit.upper.is_finite()) {
+            (f32::NEG_INFINITY, f32::INFINITY)
+        } else {
+            (j.limit.lower as f32, j.limit.upper as f32)
+        };
     if lower > upper {
-        return Err(format!("joint '{}' has lower limit {} above upper limit {}", j.name, lower, upper));
+        return Err(format!(
+            "joint '{}' has lower limit {} above upper limit {}",
+            j.name, lower, upper
+        ));
     }
     let damping = j.dynamics.as_ref().map_or(0.0, |d| d.damping);
     if !(damping >= 0.0) {
-        return Err(format!("joint '{}' has negative damping {}", j.name, damping));
+        return Err(format!(
+            "joint '{}' has negative damping {}",
+            j.name, damping
+        ));
     }
     Ok(Joint {
         name: j.name.clone(),
@@ -294,7 +366,11 @@ fn make_joint(j: &urdf_rs::Joint, rot: DMat3, trans: DVec3, armature: f32) -> Re
     })
 }
 
-fn add_link_inertia(link: &urdf_rs::Link, p: &LinkPlace, sum: &mut InertiaSum) -> Result<(), String> {
+fn add_link_inertia(
+    link: &urdf_rs::Link,
+    p: &LinkPlace,
+    sum: &mut InertiaSum,
+) -> Result<(), String> {
     let ine = &link.inertial;
     let m = ine.mass.value;
     if !m.is_finite() || m < 0.0 {
@@ -352,9 +428,13 @@ fn finish_body(b: &mut Body, s: &InertiaSum) -> Result<(), String> {
         ));
     }
     let com = s.first / s.mass;
-    let i_com = s.second - s.mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
+    let i_com =
+        s.second - s.mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
     if !positive_definite(&i_com) {
-        return Err(format!("body '{}' has an inertia that is not positive definite", b.name));
+        return Err(format!(
+            "body '{}' has an inertia that is not positive definite",
+            b.name
+        ));
     }
     b.mass = s.mass as f32;
     b.com = com.as_vec3();
@@ -392,11 +472,24 @@ fn find_contacts(
         let p = place[li].expect("placed");
         let (center, radius) = match sphere_of(link) {
             Some((o, r)) => (p.then(o).1.as_vec3(), r as f32),
-            None => (p.trans.as_vec3(), default_radius.unwrap_or(opts.foot_radius)),
+            None => (
+                p.trans.as_vec3(),
+                default_radius.unwrap_or(opts.foot_radius),
+            ),
         };
-        feet.push(ContactSphere { name: link.name.clone(), body: p.body, center, radius, kind: ContactKind::Foot });
+        feet.push(ContactSphere {
+            name: link.name.clone(),
+            body: p.body,
+            center,
+            radius,
+            kind: ContactKind::Foot,
+        });
     };
-    let named: Vec<usize> = order.iter().copied().filter(|&li| urdf.links[li].name.to_lowercase().contains("foot")).collect();
+    let named: Vec<usize> = order
+        .iter()
+        .copied()
+        .filter(|&li| urdf.links[li].name.to_lowercase().contains("foot"))
+        .collect();
     if !named.is_empty() {
         for li in named {
             add_foot(li, None);
@@ -417,7 +510,9 @@ fn find_contacts(
         }
     }
     if feet.is_empty() {
-        return Err("no feet found: no link named '*foot*' and no leaf link with a collision sphere".into());
+        return Err(
+            "no feet found: no link named '*foot*' and no leaf link with a collision sphere".into(),
+        );
     }
     let mut contacts = feet.clone();
     for f in &feet {
@@ -433,7 +528,9 @@ fn find_contacts(
     }
     let base_link = &urdf.links[order[0]];
     let base_radius = opts.base_radius.unwrap_or_else(|| {
-        box_of(base_link).map_or(0.05, |s| (s.iter().cloned().fold(f64::INFINITY, f64::min) * 0.5) as f32)
+        box_of(base_link).map_or(0.05, |s| {
+            (s.iter().cloned().fold(f64::INFINITY, f64::min) * 0.5) as f32
+        })
     });
     contacts.push(ContactSphere {
         name: base_link.name.clone(),

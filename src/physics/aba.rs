@@ -90,7 +90,11 @@ impl AbaWorkspace {
             let parent = model.bodies[i].parent;
             self.resp_force[parent] += self.kin.pose_up[i].force_to_parent(&pa);
         }
-        let a0 = if model.fixed_base { Motion::ZERO } else { self.base_chol.solve_force(&self.resp_force[0].scale(-1.0)) };
+        let a0 = if model.fixed_base {
+            Motion::ZERO
+        } else {
+            self.base_chol.solve_force(&self.resp_force[0].scale(-1.0))
+        };
         *dv_base = a0;
         self.resp_vel[0] = a0;
         for i in 1..nb {
@@ -137,7 +141,11 @@ pub fn aba(
             p -= *f;
         }
         ws.bias_force[i] = p;
-        ws.bias_acc[i] = if i == 0 { Motion::ZERO } else { v.cross_motion(&joint_motion(model, i - 1, state.qd[i - 1])) };
+        ws.bias_acc[i] = if i == 0 {
+            Motion::ZERO
+        } else {
+            v.cross_motion(&joint_motion(model, i - 1, state.qd[i - 1]))
+        };
     }
     // Pass 2: articulated inertias, leaves to root.
     for i in (1..nb).rev() {
@@ -159,7 +167,10 @@ pub fn aba(
         ws.bias_force[parent] += up.force_to_parent(&pa);
     }
     // Pass 3: accelerations, root to leaves.
-    let g_base = Motion::new(Vec3::ZERO, ws.kin.pose_world[0].rot.transpose() * gravity_world);
+    let g_base = Motion::new(
+        Vec3::ZERO,
+        ws.kin.pose_world[0].rot.transpose() * gravity_world,
+    );
     let mut ok = true;
     let a0 = if model.fixed_base {
         g_base.scale(-1.0)
@@ -184,6 +195,10 @@ pub fn aba(
         ws.qdd[i - 1] = qdd;
         ws.bias_acc[i] = a + joint_motion(model, i - 1, qdd);
     }
-    ws.base_acc = if model.fixed_base { Motion::ZERO } else { a0 + g_base };
+    ws.base_acc = if model.fixed_base {
+        Motion::ZERO
+    } else {
+        a0 + g_base
+    };
     ok
 }

@@ -53,10 +53,22 @@ impl Actuators {
         for j in 0..q.len() {
             let raw = strength * (self.kp[j] * (target[j] - q[j]) - self.kd[j] * qd[j]);
             let (lo, hi) = self.limits(j, qd[j]);
-            let clipped = raw.clamp(lo, hi);
+            // NaN (a bad target or state) passes through so the stepper flags
+            // the env; min/max rather than clamp, which panics on NaN bounds.
+            let clipped = if raw.is_nan() {
+                raw
+            } else {
+                raw.max(lo).min(hi)
+            };
             let saturated = clipped != raw;
             tau[j] = clipped - self.damping[j] * qd[j];
-            implicit[j] = dt * (self.damping[j] + if saturated { 0.0 } else { strength * self.kd[j] });
+            implicit[j] = dt
+                * (self.damping[j]
+                    + if saturated {
+                        0.0
+                    } else {
+                        strength * self.kd[j]
+                    });
         }
     }
 
@@ -65,9 +77,12 @@ impl Actuators {
         let e = self.effort_limit[j];
         match self.motor {
             MotorModel::Ideal => (-e, e),
-            MotorModel::DcMotor { saturation_effort: s, velocity_limit: v } => {
-                let hi = (s * (1.0 - qd / v)).clamp(0.0, e);
-                let lo = (s * (-1.0 - qd / v)).clamp(-e, 0.0);
+            MotorModel::DcMotor {
+                saturation_effort: s,
+                velocity_limit: v,
+            } => {
+                let hi = (s * (1.0 - qd / v)).max(0.0).min(e);
+                let lo = (s * (-1.0 - qd / v)).max(-e).min(0.0);
                 (lo, hi)
             }
         }
@@ -79,7 +94,13 @@ mod tests {
     use super::*;
 
     fn acts(motor: MotorModel) -> Actuators {
-        Actuators { kp: vec![20.0], kd: vec![0.5], effort_limit: vec![10.0], damping: vec![0.0], motor }
+        Actuators {
+            kp: vec![20.0],
+            kd: vec![0.5],
+            effort_limit: vec![10.0],
+            damping: vec![0.0],
+            motor,
+        }
     }
 
     #[test]
@@ -97,7 +118,10 @@ mod tests {
 
     #[test]
     fn dc_motor_loses_torque_with_speed() {
-        let a = acts(MotorModel::DcMotor { saturation_effort: 12.0, velocity_limit: 20.0 });
+        let a = acts(MotorModel::DcMotor {
+            saturation_effort: 12.0,
+            velocity_limit: 20.0,
+        });
         let (mut t, mut imp) = ([0.0], [0.0]);
         // Moving at half the no-load speed in the direction of the torque: 6 N·m.
         a.torques(&[0.0], &[10.0], &[10.0], 1.0, 0.005, &mut t, &mut imp);

@@ -80,7 +80,11 @@ pub struct ContactSolver {
 impl ContactSolver {
     /// Workspace sized for `model`.
     pub fn new(model: &RobotModel) -> Self {
-        Self { vel: vec![Motion::ZERO; model.num_bodies()], dqd: vec![0.0; model.num_joints()], ..Default::default() }
+        Self {
+            vel: vec![Motion::ZERO; model.num_bodies()],
+            dqd: vec![0.0; model.num_joints()],
+            ..Default::default()
+        }
     }
 
     /// Resolve contacts on the free-motion velocity `(base_vel, qd)` in
@@ -147,7 +151,13 @@ impl ContactSolver {
     }
 
     /// Spheres within `margin` of the terrain, with their contact frames.
-    fn detect(&mut self, model: &RobotModel, ws: &AbaWorkspace, terrain: &Heightfield, params: &ContactParams) {
+    fn detect(
+        &mut self,
+        model: &RobotModel,
+        ws: &AbaWorkspace,
+        terrain: &Heightfield,
+        params: &ContactParams,
+    ) {
         self.active.clear();
         for (si, s) in model.contacts.iter().enumerate() {
             let center = ws.kin.point_world(s.body, s.center);
@@ -158,14 +168,25 @@ impl ContactSolver {
             }
             let rot_t = ws.kin.pose_world[s.body].rot.transpose();
             let p_body = s.center - s.radius * (rot_t * n);
-            let t1 = if n.x.abs() < 0.9 { (Vec3::X - n.x * n).normalize() } else { (Vec3::Y - n.y * n).normalize() };
+            let t1 = if n.x.abs() < 0.9 {
+                (Vec3::X - n.x * n).normalize()
+            } else {
+                (Vec3::Y - n.y * n).normalize()
+            };
             let dirs = [n, t1, n.cross(t1)];
             let jac = dirs.map(|d| {
                 let f = rot_t * d;
                 Force::new(p_body.cross(f), f)
             });
             let vn_before = ws.kin.vel[s.body].dot(&jac[0]);
-            self.active.push(ActiveContact { sphere: si, body: s.body, gap, dirs, jac, vn_before });
+            self.active.push(ActiveContact {
+                sphere: si,
+                body: s.body,
+                gap,
+                dirs,
+                jac,
+                vn_before,
+            });
         }
     }
 

@@ -15,7 +15,8 @@ pub fn crba(model: &RobotModel, state: &RobotState) -> Vec<f32> {
     let n = model.num_dofs();
     let mut kin = Kinematics::new(model);
     kin.update(model, state);
-    let mut comp: Vec<ArticulatedInertia> = model.bodies.iter().map(|b| b.spatial_inertia).collect();
+    let mut comp: Vec<ArticulatedInertia> =
+        model.bodies.iter().map(|b| b.spatial_inertia).collect();
     for i in (1..nb).rev() {
         let p = model.bodies[i].parent;
         let c = kin.pose_up[i].inertia_to_parent(&comp[i]);

@@ -11,7 +11,10 @@ use crate::model::RobotModel;
 /// followed by a rotation `q` about the joint axis.
 pub fn joint_pose(model: &RobotModel, joint: usize, q: f32) -> Pose {
     let j = &model.joints[joint];
-    Pose::new(j.placement.rot * Mat3::from_axis_angle(j.axis, q), j.placement.trans)
+    Pose::new(
+        j.placement.rot * Mat3::from_axis_angle(j.axis, q),
+        j.placement.trans,
+    )
 }
 
 /// Per-body placements and velocities for one state.
@@ -29,7 +32,11 @@ impl Kinematics {
     /// Workspace sized for `model`.
     pub fn new(model: &RobotModel) -> Self {
         let n = model.num_bodies();
-        Self { pose_up: vec![Pose::IDENTITY; n], pose_world: vec![Pose::IDENTITY; n], vel: vec![Motion::ZERO; n] }
+        Self {
+            pose_up: vec![Pose::IDENTITY; n],
+            pose_world: vec![Pose::IDENTITY; n],
+            vel: vec![Motion::ZERO; n],
+        }
     }
 
     /// Compute placements and velocities of every body.
@@ -37,13 +44,18 @@ impl Kinematics {
         let base = state.base_pose();
         self.pose_up[0] = base;
         self.pose_world[0] = base;
-        self.vel[0] = if model.fixed_base { Motion::ZERO } else { state.base_vel };
+        self.vel[0] = if model.fixed_base {
+            Motion::ZERO
+        } else {
+            state.base_vel
+        };
         for i in 1..model.num_bodies() {
             let p = model.bodies[i].parent;
             let up = joint_pose(model, i - 1, state.q[i - 1]);
             self.pose_up[i] = up;
             self.pose_world[i] = self.pose_world[p].then(&up);
-            self.vel[i] = up.motion_from_parent(&self.vel[p]) + joint_motion(model, i - 1, state.qd[i - 1]);
+            self.vel[i] =
+                up.motion_from_parent(&self.vel[p]) + joint_motion(model, i - 1, state.qd[i - 1]);
         }
     }
 
@@ -68,11 +80,22 @@ impl Kinematics {
     /// Body twists for another generalized velocity on the same placements
     /// ([`Self::pose_up`] from the last [`Self::update`]), into `out`
     /// (`[num_bodies]`).
-    pub fn velocities_for(&self, model: &RobotModel, base_vel: &Motion, qd: &[f32], out: &mut [Motion]) {
-        out[0] = if model.fixed_base { Motion::ZERO } else { *base_vel };
+    pub fn velocities_for(
+        &self,
+        model: &RobotModel,
+        base_vel: &Motion,
+        qd: &[f32],
+        out: &mut [Motion],
+    ) {
+        out[0] = if model.fixed_base {
+            Motion::ZERO
+        } else {
+            *base_vel
+        };
         for i in 1..model.num_bodies() {
             let p = model.bodies[i].parent;
-            out[i] = self.pose_up[i].motion_from_parent(&out[p]) + joint_motion(model, i - 1, qd[i - 1]);
+            out[i] =
+                self.pose_up[i].motion_from_parent(&out[p]) + joint_motion(model, i - 1, qd[i - 1]);
         }
     }
 }

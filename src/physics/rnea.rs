@@ -20,7 +20,10 @@ pub fn rnea(model: &RobotModel, state: &RobotState, acc: &[f32], gravity_world: 
     let nbase = model.base_dofs();
     let mut kin = Kinematics::new(model);
     kin.update(model, state);
-    let g_base = Motion::new(Vec3::ZERO, kin.pose_world[0].rot.transpose() * gravity_world);
+    let g_base = Motion::new(
+        Vec3::ZERO,
+        kin.pose_world[0].rot.transpose() * gravity_world,
+    );
     let mut a = vec![Motion::ZERO; nb];
     let mut f = vec![Force::ZERO; nb];
     a[0] = if model.fixed_base {

@@ -29,7 +29,13 @@ impl RobotState {
     /// At rest at the origin with all joints at zero.
     pub fn zeros(model: &RobotModel) -> Self {
         let n = model.num_joints();
-        Self { base_pos: Vec3::ZERO, base_quat: Quat::IDENTITY, base_vel: Motion::ZERO, q: vec![0.0; n], qd: vec![0.0; n] }
+        Self {
+            base_pos: Vec3::ZERO,
+            base_quat: Quat::IDENTITY,
+            base_vel: Motion::ZERO,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+        }
     }
 
     /// Base pose in the world.

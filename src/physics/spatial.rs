@@ -32,7 +32,10 @@ pub struct Force {
 
 impl Motion {
     /// The zero motion.
-    pub const ZERO: Motion = Motion { ang: Vec3::ZERO, lin: Vec3::ZERO };
+    pub const ZERO: Motion = Motion {
+        ang: Vec3::ZERO,
+        lin: Vec3::ZERO,
+    };
 
     /// Build from angular and linear parts.
     pub fn new(ang: Vec3, lin: Vec3) -> Self {
@@ -62,7 +65,10 @@ impl Motion {
 
     /// `self * s`.
     pub fn scale(&self, s: f32) -> Motion {
-        Motion { ang: self.ang * s, lin: self.lin * s }
+        Motion {
+            ang: self.ang * s,
+            lin: self.lin * s,
+        }
     }
 
     /// True when every component is finite.
@@ -74,14 +80,20 @@ impl Motion {
 impl std::ops::Add for Motion {
     type Output = Motion;
     fn add(self, o: Motion) -> Motion {
-        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Motion {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
 impl std::ops::Sub for Motion {
     type Output = Motion;
     fn sub(self, o: Motion) -> Motion {
-        Motion { ang: self.ang - o.ang, lin: self.lin - o.lin }
+        Motion {
+            ang: self.ang - o.ang,
+            lin: self.lin - o.lin,
+        }
     }
 }
 
@@ -94,7 +106,10 @@ impl std::ops::AddAssign for Motion {
 
 impl Force {
     /// The zero force.
-    pub const ZERO: Force = Force { ang: Vec3::ZERO, lin: Vec3::ZERO };
+    pub const ZERO: Force = Force {
+        ang: Vec3::ZERO,
+        lin: Vec3::ZERO,
+    };
 
     /// Build from moment and force.
     pub fn new(ang: Vec3, lin: Vec3) -> Self {
@@ -103,26 +118,37 @@ impl Force {
 
     /// `self * s`.
     pub fn scale(&self, s: f32) -> Force {
-        Force { ang: self.ang * s, lin: self.lin * s }
+        Force {
+            ang: self.ang * s,
+            lin: self.lin * s,
+        }
     }
 
     /// The six components `[ang, lin]`.
     pub fn to_array(&self) -> [f32; 6] {
-        [self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z]
+        [
+            self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
+        ]
     }
 }
 
 impl std::ops::Add for Force {
     type Output = Force;
     fn add(self, o: Force) -> Force {
-        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Force {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
 impl std::ops::Sub for Force {
     type Output = Force;
     fn sub(self, o: Force) -> Force {
-        Force { ang: self.ang - o.ang, lin: self.lin - o.lin }
+        Force {
+            ang: self.ang - o.ang,
+            lin: self.lin - o.lin,
+        }
     }
 }
 
@@ -157,7 +183,10 @@ impl Default for Pose {
 
 impl Pose {
     /// B coincides with A.
-    pub const IDENTITY: Pose = Pose { rot: Mat3::IDENTITY, trans: Vec3::ZERO };
+    pub const IDENTITY: Pose = Pose {
+        rot: Mat3::IDENTITY,
+        trans: Vec3::ZERO,
+    };
 
     /// Build from rotation and translation.
     pub fn new(rot: Mat3, trans: Vec3) -> Self {
@@ -166,7 +195,10 @@ impl Pose {
 
     /// From a unit quaternion and translation.
     pub fn from_quat(q: Quat, trans: Vec3) -> Self {
-        Self { rot: Mat3::from_quat(q), trans }
+        Self {
+            rot: Mat3::from_quat(q),
+            trans,
+        }
     }
 
     /// URDF `<origin xyz rpy>`: rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`.
@@ -174,18 +206,27 @@ impl Pose {
         let r = Mat3::from_rotation_z(rpy[2] as f32)
             * Mat3::from_rotation_y(rpy[1] as f32)
             * Mat3::from_rotation_x(rpy[0] as f32);
-        Self { rot: r, trans: Vec3::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32) }
+        Self {
+            rot: r,
+            trans: Vec3::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32),
+        }
     }
 
     /// Composition: `self` is B in A, `child` is C in B; returns C in A.
     pub fn then(&self, child: &Pose) -> Pose {
-        Pose { rot: self.rot * child.rot, trans: self.rot * child.trans + self.trans }
+        Pose {
+            rot: self.rot * child.rot,
+            trans: self.rot * child.trans + self.trans,
+        }
     }
 
     /// A in B.
     pub fn inverse(&self) -> Pose {
         let rt = self.rot.transpose();
-        Pose { rot: rt, trans: -(rt * self.trans) }
+        Pose {
+            rot: rt,
+            trans: -(rt * self.trans),
+        }
     }
 
     /// A point given in B, in A coordinates.
@@ -196,25 +237,37 @@ impl Pose {
     /// Motion in B coordinates → A coordinates.
     pub fn motion_to_parent(&self, m: &Motion) -> Motion {
         let ang = self.rot * m.ang;
-        Motion { ang, lin: self.rot * m.lin + self.trans.cross(ang) }
+        Motion {
+            ang,
+            lin: self.rot * m.lin + self.trans.cross(ang),
+        }
     }
 
     /// Motion in A coordinates → B coordinates.
     pub fn motion_from_parent(&self, m: &Motion) -> Motion {
         let rt = self.rot.transpose();
-        Motion { ang: rt * m.ang, lin: rt * (m.lin - self.trans.cross(m.ang)) }
+        Motion {
+            ang: rt * m.ang,
+            lin: rt * (m.lin - self.trans.cross(m.ang)),
+        }
     }
 
     /// Force in B coordinates → A coordinates.
     pub fn force_to_parent(&self, f: &Force) -> Force {
         let lin = self.rot * f.lin;
-        Force { ang: self.rot * f.ang + self.trans.cross(lin), lin }
+        Force {
+            ang: self.rot * f.ang + self.trans.cross(lin),
+            lin,
+        }
     }
 
     /// Force in A coordinates → B coordinates.
     pub fn force_from_parent(&self, f: &Force) -> Force {
         let rt = self.rot.transpose();
-        Force { ang: rt * (f.ang - self.trans.cross(f.lin)), lin: rt * f.lin }
+        Force {
+            ang: rt * (f.ang - self.trans.cross(f.lin)),
+            lin: rt * f.lin,
+        }
     }
 
     /// An inertia about B's origin in B coordinates → about A's origin in A
@@ -236,7 +289,11 @@ impl Pose {
 
 /// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
 pub fn skew(v: Vec3) -> Mat3 {
-    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
+    Mat3::from_cols(
+        Vec3::new(0.0, v.z, -v.y),
+        Vec3::new(-v.z, 0.0, v.x),
+        Vec3::new(v.y, -v.x, 0.0),
+    )
 }
 
 /// Symmetric 6×6 spatial (articulated or rigid) inertia in block form
@@ -260,8 +317,11 @@ impl Default for ArticulatedInertia {
 
 impl ArticulatedInertia {
     /// The zero inertia.
-    pub const ZERO: ArticulatedInertia =
-        ArticulatedInertia { ang: Mat3::ZERO, cross: Mat3::ZERO, lin: Mat3::ZERO };
+    pub const ZERO: ArticulatedInertia = ArticulatedInertia {
+        ang: Mat3::ZERO,
+        cross: Mat3::ZERO,
+        lin: Mat3::ZERO,
+    };
 
     /// Rigid body of `mass` (kg) with centre of mass `com` (m) and rotational
     /// inertia `inertia_com` about the centre of mass (kg·m²), all in the
@@ -311,7 +371,11 @@ impl ArticulatedInertia {
 impl std::ops::Add for ArticulatedInertia {
     type Output = ArticulatedInertia;
     fn add(self, o: Self) -> Self {
-        ArticulatedInertia { ang: self.ang + o.ang, cross: self.cross + o.cross, lin: self.lin + o.lin }
+        ArticulatedInertia {
+            ang: self.ang + o.ang,
+            cross: self.cross + o.cross,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
@@ -383,7 +447,10 @@ impl Cholesky6 {
     /// Solve `I a = f` for a spatial force, returning a motion.
     pub fn solve_force(&self, f: &Force) -> Motion {
         let x = self.solve(f.to_array());
-        Motion { ang: Vec3::new(x[0], x[1], x[2]), lin: Vec3::new(x[3], x[4], x[5]) }
+        Motion {
+            ang: Vec3::new(x[0], x[1], x[2]),
+            lin: Vec3::new(x[3], x[4], x[5]),
+        }
     }
 }
 
@@ -410,7 +477,11 @@ mod tests {
     #[test]
     fn inertia_transform_matches_force_of_transformed_motion() {
         let p = pose();
-        let i_b = ArticulatedInertia::rigid(2.0, Vec3::new(0.1, 0.05, -0.2), Mat3::from_diagonal(Vec3::new(0.1, 0.2, 0.15)));
+        let i_b = ArticulatedInertia::rigid(
+            2.0,
+            Vec3::new(0.1, 0.05, -0.2),
+            Mat3::from_diagonal(Vec3::new(0.1, 0.2, 0.15)),
+        );
         let i_a = p.inertia_to_parent(&i_b);
         let m_a = Motion::new(Vec3::new(0.3, -1.0, 0.2), Vec3::new(0.5, 0.1, -0.7));
         let f_a = i_a.mul_motion(&m_a);
@@ -420,7 +491,11 @@ mod tests {
 
     #[test]
     fn cholesky_solves_inertia() {
-        let i = ArticulatedInertia::rigid(3.0, Vec3::new(0.1, -0.2, 0.05), Mat3::from_diagonal(Vec3::new(0.1, 0.3, 0.2)));
+        let i = ArticulatedInertia::rigid(
+            3.0,
+            Vec3::new(0.1, -0.2, 0.05),
+            Mat3::from_diagonal(Vec3::new(0.1, 0.3, 0.2)),
+        );
         let ch = Cholesky6::factor(&i.to_mat6()).unwrap();
         let f = Force::new(Vec3::new(1.0, 2.0, 3.0), Vec3::new(-1.0, 0.5, 2.0));
         let a = ch.solve_force(&f);

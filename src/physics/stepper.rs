@@ -33,7 +33,12 @@ pub struct SimParams {
 impl Default for SimParams {
     /// legged_gym's defaults: 5 ms physics step, 4 substeps (a 50 Hz policy).
     fn default() -> Self {
-        Self { dt: 0.005, decimation: 4, gravity: [0.0, 0.0, -9.81], contact: ContactParams::default() }
+        Self {
+            dt: 0.005,
+            decimation: 4,
+            gravity: [0.0, 0.0, -9.81],
+            contact: ContactParams::default(),
+        }
     }
 }
 
@@ -51,7 +56,11 @@ pub struct EnvParams {
 impl EnvParams {
     /// `num_envs` envs with the same friction, no restitution, full strength.
     pub fn uniform(num_envs: usize, friction: f32) -> Self {
-        Self { friction: vec![friction; num_envs], restitution: vec![0.0; num_envs], motor_strength: vec![1.0; num_envs] }
+        Self {
+            friction: vec![friction; num_envs],
+            restitution: vec![0.0; num_envs],
+            motor_strength: vec![1.0; num_envs],
+        }
     }
 }
 
@@ -156,8 +165,19 @@ const ABSURD: f32 = 1.0e4;
 
 impl CpuStepper {
     /// A stepper with rayon blocks of 16 envs.
-    pub fn new(model: RobotModel, actuators: Actuators, terrain: Heightfield, sim: SimParams) -> Self {
-        Self { model, actuators, terrain, sim, block: 16 }
+    pub fn new(
+        model: RobotModel,
+        actuators: Actuators,
+        terrain: Heightfield,
+        sim: SimParams,
+    ) -> Self {
+        Self {
+            model,
+            actuators,
+            terrain,
+            sim,
+            block: 16,
+        }
     }
 
     /// Advance every env by one policy step towards joint targets `targets`
@@ -166,8 +186,16 @@ impl CpuStepper {
         let n = state.num_envs;
         let nj = state.num_joints;
         let nc = state.num_contacts;
-        assert_eq!(targets.len(), n * nj, "targets must be [num_envs, num_joints]");
-        assert_eq!(params.friction.len(), n, "env params must have num_envs entries");
+        assert_eq!(
+            targets.len(),
+            n * nj,
+            "targets must be [num_envs, num_joints]"
+        );
+        assert_eq!(
+            params.friction.len(),
+            n,
+            "env params must have num_envs entries"
+        );
         let b = self.block.max(1);
         let mut rest = Block {
             base_pos: &mut state.base_pos,
@@ -193,9 +221,14 @@ impl CpuStepper {
         }
         let newly = blocks
             .into_par_iter()
-            .map_init(|| Workspace::new(&self.model), |ws, blk| self.step_block(ws, blk))
+            .map_init(
+                || Workspace::new(&self.model),
+                |ws, blk| self.step_block(ws, blk),
+            )
             .sum();
-        StepReport { newly_faulted: newly }
+        StepReport {
+            newly_faulted: newly,
+        }
     }
 
     fn step_block(&self, ws: &mut Workspace, mut blk: Block) -> usize {
@@ -211,7 +244,13 @@ impl CpuStepper {
             let target = &blk.targets[e * nj..(e + 1) * nj];
             let mut ok = true;
             for _ in 0..self.sim.decimation {
-                ok &= self.substep(ws, target, blk.friction[e], blk.restitution[e], blk.strength[e]);
+                ok &= self.substep(
+                    ws,
+                    target,
+                    blk.friction[e],
+                    blk.restitution[e],
+                    blk.strength[e],
+                );
             }
             ok &= sane(&ws.state);
             if !ok {
@@ -222,17 +261,33 @@ impl CpuStepper {
             store(&ws.state, &mut blk, e, nj);
             blk.joint_torque[e * nj..(e + 1) * nj].copy_from_slice(&ws.tau);
             for (c, f) in ws.forces.iter().enumerate() {
-                blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3].copy_from_slice(&f.to_array());
+                blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3]
+                    .copy_from_slice(&f.to_array());
             }
         }
         newly
     }
 
     /// One physics step of one env in `ws.state`.
-    fn substep(&self, ws: &mut Workspace, target: &[f32], friction: f32, restitution: f32, strength: f32) -> bool {
+    fn substep(
+        &self,
+        ws: &mut Workspace,
+        target: &[f32],
+        friction: f32,
+        restitution: f32,
+        strength: f32,
+    ) -> bool {
         let dt = self.sim.dt;
         let st = &mut ws.state;
-        self.actuators.torques(&st.q, &st.qd, target, strength, dt, &mut ws.tau, &mut ws.implicit);
+        self.actuators.torques(
+            &st.q,
+            &st.qd,
+            target,
+            strength,
+            dt,
+            &mut ws.tau,
+            &mut ws.implicit,
+        );
         let g = Vec3::from_array(self.sim.gravity);
         let mut ok = aba(&self.model, st, &ws.tau, &[], &ws.implicit, g, &mut ws.aba);
         integrate_velocity(st, &ws.aba.base_acc, &ws.aba.qdd, dt);

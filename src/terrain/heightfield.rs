@@ -22,7 +22,13 @@ pub struct Heightfield {
 impl Heightfield {
     /// Flat ground at height 0 everywhere.
     pub fn flat() -> Self {
-        Self { origin: [-1.0, -1.0], spacing: 2.0, nx: 2, ny: 2, heights: vec![0.0; 4] }
+        Self {
+            origin: [-1.0, -1.0],
+            spacing: 2.0,
+            nx: 2,
+            ny: 2,
+            heights: vec![0.0; 4],
+        }
     }
 
     /// A plane `z = x · tan(angle)` over `[-half, half]²` (exact under
@@ -41,9 +47,25 @@ impl Heightfield {
     /// Build from a row-major `[ny, nx]` height array; `None` if sizes do not
     /// match, fewer than 2 samples per axis, spacing not positive, or a
     /// height is not finite.
-    pub fn from_heights(origin: [f32; 2], spacing: f32, nx: usize, ny: usize, heights: Vec<f32>) -> Option<Self> {
-        (nx >= 2 && ny >= 2 && spacing > 0.0 && heights.len() == nx * ny && heights.iter().all(|h| h.is_finite()))
-            .then_some(Self { origin, spacing, nx, ny, heights })
+    pub fn from_heights(
+        origin: [f32; 2],
+        spacing: f32,
+        nx: usize,
+        ny: usize,
+        heights: Vec<f32>,
+    ) -> Option<Self> {
+        (nx >= 2
+            && ny >= 2
+            && spacing > 0.0
+            && heights.len() == nx * ny
+            && heights.iter().all(|h| h.is_finite()))
+        .then_some(Self {
+            origin,
+            spacing,
+            nx,
+            ny,
+            heights,
+        })
     }
 
     /// Bilinear height at world `(x, y)` and the true surface normal of the
@@ -57,7 +79,8 @@ impl Heightfield {
         let v = fy - iy as f32;
         let h = |i: usize, j: usize| self.heights[j * self.nx + i];
         let (h00, h10, h01, h11) = (h(ix, iy), h(ix + 1, iy), h(ix, iy + 1), h(ix + 1, iy + 1));
-        let height = h00 * (1.0 - u) * (1.0 - v) + h10 * u * (1.0 - v) + h01 * (1.0 - u) * v + h11 * u * v;
+        let height =
+            h00 * (1.0 - u) * (1.0 - v) + h10 * u * (1.0 - v) + h01 * (1.0 - u) * v + h11 * u * v;
         let dhdx = ((h10 - h00) * (1.0 - v) + (h11 - h01) * v) / self.spacing;
         let dhdy = ((h01 - h00) * (1.0 - u) + (h11 - h10) * u) / self.spacing;
         (height, Vec3::new(-dhdx, -dhdy, 1.0).normalize())
@@ -79,7 +102,8 @@ mod tests {
 
     #[test]
     fn bilinear_interpolates_corners() {
-        let hf = Heightfield::from_heights([0.0, 0.0], 1.0, 2, 2, vec![0.0, 1.0, 2.0, 3.0]).unwrap();
+        let hf =
+            Heightfield::from_heights([0.0, 0.0], 1.0, 2, 2, vec![0.0, 1.0, 2.0, 3.0]).unwrap();
         assert!((hf.height_and_normal(0.5, 0.5).0 - 1.5).abs() < 1e-6);
         assert!((hf.height_and_normal(1.0, 0.0).0 - 1.0).abs() < 1e-6);
     }

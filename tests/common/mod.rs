@@ -18,7 +18,10 @@ pub fn shared_dir() -> Option<PathBuf> {
     if p.is_dir() {
         Some(p)
     } else {
-        println!("NOTICE: {} is absent; skipping the checks that read it", p.display());
+        println!(
+            "NOTICE: {} is absent; skipping the checks that read it",
+            p.display()
+        );
         None
     }
 }
@@ -56,5 +59,8 @@ pub fn random_state(model: &RobotModel, rng: &mut Rng) -> RobotState {
 /// Largest absolute difference, relative to `1 + |b|`.
 pub fn max_rel_err(a: &[f32], b: &[f32]) -> f32 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs() / (1.0 + y.abs())).fold(0.0, f32::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / (1.0 + y.abs()))
+        .fold(0.0, f32::max)
 }
