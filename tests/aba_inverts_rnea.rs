@@ -143,7 +143,7 @@ fn impulse_response_equals_inverse_mass_matrix() {
     let f = Force::new(Vec3::new(0.01, -0.02, 0.03), Vec3::new(0.0, 0.0, 1.0));
     let mut dv = Motion::ZERO;
     let mut dqd = vec![0.0; m.num_joints()];
-    assert!(ws.impulse_response(m, &[(body, f)], &mut dv, &mut dqd));
+    assert!(ws.impulse_response(m, &[(body, f)], None, &mut dv, &mut dqd));
     let mut x = dv.ang.to_array().to_vec();
     x.extend(dv.lin.to_array());
     x.extend(&dqd);

@@ -1,4 +1,5 @@
-//! A free-floating robot with no gravity, damping, torque or contact keeps
+//! A free-floating robot with no gravity, damping, torque, joint limits or
+//! contact keeps
 //! its kinetic energy `½ νᵀ M(q) ν` and its total spatial momentum (linear,
 //! and angular about the world origin) over 1 s.
 //!

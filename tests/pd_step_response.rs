@@ -80,3 +80,46 @@ fn pd_leg_matches_second_order_step_response() {
         "settles at the target"
     );
 }
+
+/// A PD target beyond the joint's upper limit: the limit constraint stops the
+/// joint at the limit (within 10 mrad of soft-constraint give) instead.
+#[test]
+fn joint_limit_stops_the_leg() {
+    let limited = LEG.replace(r#"lower="-3" upper="3""#, r#"lower="-0.3" upper="0.3""#);
+    let opts = LoadOptions {
+        fixed_base: true,
+        ..LoadOptions::default()
+    };
+    let model = load_urdf_str(&limited, &PathBuf::from("leg.urdf"), &opts).unwrap();
+    let acts = Actuators {
+        kp: vec![10.0],
+        kd: vec![0.5],
+        effort_limit: vec![100.0],
+        damping: vec![0.0],
+        motor: MotorModel::Ideal,
+    };
+    let sim = SimParams {
+        gravity: [0.0; 3],
+        ..SimParams::default()
+    };
+    let mut init = RobotState::zeros(&model);
+    init.base_pos.z = 10.0;
+    let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
+    let mut state = BatchState::new(&model, 1, &init);
+    let params = EnvParams::uniform(1, 1.0);
+    let mut peak = 0.0f32;
+    for _ in 0..100 {
+        stepper.step(&mut state, &params, &[1.0]);
+        peak = peak.max(state.joint_pos[0]);
+    }
+    println!(
+        "target 1.0 rad, upper limit 0.3 rad: peak {peak:.4}, final {:.4}",
+        state.joint_pos[0]
+    );
+    assert!(peak < 0.31, "overshoot past the limit: {peak}");
+    assert!(
+        (state.joint_pos[0] - 0.3).abs() < 0.01,
+        "rests at the limit: {}",
+        state.joint_pos[0]
+    );
+}

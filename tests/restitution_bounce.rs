@@ -7,7 +7,9 @@ use std::path::PathBuf;
 
 use glam::Vec3;
 use pronk::model::{load_urdf_str, LoadOptions};
-use pronk::physics::{Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams};
+use pronk::physics::{
+    Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams,
+};
 use pronk::terrain::Heightfield;
 
 const STOOL: &str = r#"<robot name="stool"><link name="base"><inertial><mass value="5"/>
@@ -21,11 +23,27 @@ const STOOL: &str = r#"<robot name="stool"><link name="base"><inertial><mass val
 
 /// Largest upward speed after the first impact, and the impact speed.
 fn bounce(e: f32) -> (f32, f32) {
-    let opts = LoadOptions { foot_radius: 0.02, base_radius: Some(0.02), ..LoadOptions::default() };
+    let opts = LoadOptions {
+        foot_radius: 0.02,
+        base_radius: Some(0.02),
+        ..LoadOptions::default()
+    };
     let model = load_urdf_str(STOOL, &PathBuf::from("stool.urdf"), &opts).unwrap();
-    let acts = Actuators { kp: vec![], kd: vec![], effort_limit: vec![], damping: vec![], motor: MotorModel::Ideal };
-    let sim = SimParams { decimation: 1, ..SimParams::default() };
-    let init = RobotState { base_pos: Vec3::new(0.0, 0.0, 0.37), ..RobotState::zeros(&model) };
+    let acts = Actuators {
+        kp: vec![],
+        kd: vec![],
+        effort_limit: vec![],
+        damping: vec![],
+        motor: MotorModel::Ideal,
+    };
+    let sim = SimParams {
+        decimation: 1,
+        ..SimParams::default()
+    };
+    let init = RobotState {
+        base_pos: Vec3::new(0.0, 0.0, 0.37),
+        ..RobotState::zeros(&model)
+    };
     let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
     let mut state = BatchState::new(&model, 1, &init);
     let mut params = EnvParams::uniform(1, 0.5);
@@ -48,6 +66,9 @@ fn rebound_speed_is_restitution_times_impact_speed() {
         let (up, impact) = bounce(e);
         println!("e = {e}: impact {impact:.3} m/s, rebound {up:.3} m/s");
         assert!(impact > 2.0, "the stool falls 0.3 m first");
-        assert!((up - e * impact).abs() < 0.1 * impact, "e = {e}: rebound {up} for impact {impact}");
+        assert!(
+            (up - e * impact).abs() < 0.1 * impact,
+            "e = {e}: rebound {up} for impact {impact}"
+        );
     }
 }

@@ -64,14 +64,16 @@ impl AbaWorkspace {
     }
 
     /// Generalized velocity change `M⁻¹ Jᵀ f` caused by spatial impulses
-    /// `impulses` (body index, impulse in body coordinates) on the state of
-    /// the last [`aba`] call. Writes the base change and joint-rate changes
+    /// `impulses` (body index, impulse in body coordinates) and an optional
+    /// joint-space impulse `joint_impulse` (joint index, N·m·s) on the state
+    /// of the last [`aba`] call. Writes the base change and joint-rate changes
     /// into `dv_base`/`dqd` and every body's twist change into
     /// [`Self::resp_vel`]. Returns false if the last ABA factorisation failed.
     pub fn impulse_response(
         &mut self,
         model: &RobotModel,
         impulses: &[(usize, Force)],
+        joint_impulse: Option<(usize, f32)>,
         dv_base: &mut Motion,
         dqd: &mut [f32],
     ) -> bool {
@@ -84,7 +86,11 @@ impl AbaWorkspace {
         for i in (1..nb).rev() {
             let s = model.joints[i - 1].axis;
             let p = self.resp_force[i];
-            let u = -s.dot(p.ang);
+            let tau = match joint_impulse {
+                Some((j, t)) if j == i - 1 => t,
+                _ => 0.0,
+            };
+            let u = tau - s.dot(p.ang);
             self.u_scalar[i] = u;
             let pa = p + self.u_col[i].scale(u * self.d_inv[i]);
             let parent = model.bodies[i].parent;

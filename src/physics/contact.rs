@@ -1,12 +1,15 @@
-//! Sphere–heightfield contacts solved as velocity-level soft constraints.
+//! Sphere–heightfield contacts and joint position limits, solved together as
+//! velocity-level soft unilateral constraints.
 //!
-//! Per substep: find spheres within `margin` of the terrain; build the
+//! Per substep: find spheres within `margin` of the terrain and joints within
+//! `joint_limit_margin` of a limit; build the
 //! Delassus matrix `W = J M⁻¹ Jᵀ` in contact frames (normal, two tangents)
 //! from unit-impulse responses that reuse the substep's ABA factorisation;
 //! solve the impulses with projected Gauss–Seidel — normal rows softened as a
 //! spring–damper of natural frequency `stiffness_hz` and damping ratio
 //! `damping_ratio` (the "soft step" of Box2D v3), friction projected onto the
-//! Coulomb cone — and apply `M⁻¹ Jᵀ λ` as a velocity change.
+//! Coulomb cone, limit rows softened like normal rows — and apply
+//! `M⁻¹ Jᵀ λ` as a velocity change.
 
 use glam::Vec3;
 
@@ -32,6 +35,10 @@ pub struct ContactParams {
     pub iterations: usize,
     /// Approach speed above which restitution applies (m/s).
     pub restitution_threshold: f32,
+    /// Enforce the URDF joint position limits.
+    pub joint_limits: bool,
+    /// Joints closer than this to a limit are solved (rad).
+    pub joint_limit_margin: f32,
 }
 
 impl Default for ContactParams {
@@ -43,6 +50,8 @@ impl Default for ContactParams {
             margin: 0.01,
             iterations: 12,
             restitution_threshold: 0.5,
+            joint_limits: true,
+            joint_limit_margin: 0.02,
         }
     }
 }
@@ -62,10 +71,21 @@ struct ActiveContact {
     vn_before: f32,
 }
 
+/// One active joint-limit row.
+#[derive(Clone, Copy, Debug, Default)]
+struct ActiveLimit {
+    joint: usize,
+    /// +1 at the lower limit (`q̇ ≥ …`), −1 at the upper limit.
+    sign: f32,
+    /// Distance to the limit (rad), negative when past it.
+    gap: f32,
+}
+
 /// Reusable contact workspace for one env at a time.
 #[derive(Clone, Debug, Default)]
 pub struct ContactSolver {
     active: Vec<ActiveContact>,
+    limits: Vec<ActiveLimit>,
     /// Delassus matrix, row-major `[3k × 3k]`.
     w: Vec<f32>,
     /// Generalized velocity change per unit impulse, `[3k × num_dofs]`.
@@ -87,9 +107,9 @@ impl ContactSolver {
         }
     }
 
-    /// Resolve contacts on the free-motion velocity `(base_vel, qd)` in
-    /// place. `ws` holds the ABA of this substep (placements, pre-step
-    /// velocities and factorisation). Writes the world contact force (N) of
+    /// Resolve contacts and joint limits on the free-motion velocity
+    /// `(base_vel, qd)` in place, at joint angles `q`. `ws` holds the ABA of
+    /// this substep (placements, pre-step velocities and factorisation). Writes the world contact force (N) of
     /// every sphere into `force_world` (`[num_contacts]`). Returns false if a
     /// response was not finite.
     #[allow(clippy::too_many_arguments)]
@@ -102,24 +122,28 @@ impl ContactSolver {
         friction: f32,
         restitution: f32,
         dt: f32,
+        q: &[f32],
         base_vel: &mut Motion,
         qd: &mut [f32],
         force_world: &mut [Vec3],
     ) -> bool {
         force_world.iter_mut().for_each(|f| *f = Vec3::ZERO);
         self.detect(model, ws, terrain, params);
-        let k = self.active.len();
-        if k == 0 {
+        self.detect_limits(model, params, q);
+        let rows = 3 * self.active.len() + self.limits.len();
+        if rows == 0 {
             return true;
         }
         let ok = self.build_delassus(model, ws);
         ws.kin.velocities_for(model, base_vel, qd, &mut self.vel);
-        let rows = 3 * k;
         self.vc.clear();
         for c in &self.active {
             for d in 0..3 {
                 self.vc.push(self.vel[c.body].dot(&c.jac[d]));
             }
+        }
+        for l in &self.limits {
+            self.vc.push(l.sign * qd[l.joint]);
         }
         self.lambda.clear();
         self.lambda.resize(rows, 0.0);
@@ -190,27 +214,75 @@ impl ContactSolver {
         }
     }
 
-    /// Columns of `M⁻¹ Jᵀ` and the Delassus matrix `J M⁻¹ Jᵀ`.
+    /// Joints within `joint_limit_margin` of a finite limit.
+    fn detect_limits(&mut self, model: &RobotModel, params: &ContactParams, q: &[f32]) {
+        self.limits.clear();
+        if !params.joint_limits {
+            return;
+        }
+        for (j, jt) in model.joints.iter().enumerate() {
+            let q = q[j];
+            let lo = q - jt.lower;
+            let hi = jt.upper - q;
+            if lo < params.joint_limit_margin {
+                self.limits.push(ActiveLimit {
+                    joint: j,
+                    sign: 1.0,
+                    gap: lo,
+                });
+            } else if hi < params.joint_limit_margin {
+                self.limits.push(ActiveLimit {
+                    joint: j,
+                    sign: -1.0,
+                    gap: hi,
+                });
+            }
+        }
+    }
+
+    /// Columns of `M⁻¹ Jᵀ` and the Delassus matrix `J M⁻¹ Jᵀ`; rows are the
+    /// contact triples, then the limit rows.
     fn build_delassus(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
-        let rows = 3 * self.active.len();
+        let nc = 3 * self.active.len();
+        let rows = nc + self.limits.len();
         let ndof = model.num_dofs();
         let nbase = model.base_dofs();
         self.w.resize(rows * rows, 0.0);
         self.cols.resize(rows * ndof, 0.0);
         let mut ok = true;
         for r in 0..rows {
-            let c = self.active[r / 3];
             let mut dv = Motion::ZERO;
-            ok &= ws.impulse_response(model, &[(c.body, c.jac[r % 3])], &mut dv, &mut self.dqd);
+            if r < nc {
+                let c = self.active[r / 3];
+                ok &= ws.impulse_response(
+                    model,
+                    &[(c.body, c.jac[r % 3])],
+                    None,
+                    &mut dv,
+                    &mut self.dqd,
+                );
+            } else {
+                let l = self.limits[r - nc];
+                ok &= ws.impulse_response(
+                    model,
+                    &[],
+                    Some((l.joint, l.sign)),
+                    &mut dv,
+                    &mut self.dqd,
+                );
+            }
             let col = &mut self.cols[r * ndof..(r + 1) * ndof];
             if nbase == 6 {
                 col[..3].copy_from_slice(&dv.ang.to_array());
                 col[3..6].copy_from_slice(&dv.lin.to_array());
             }
             col[nbase..].copy_from_slice(&self.dqd);
-            for r2 in 0..rows {
+            for r2 in 0..nc {
                 let c2 = &self.active[r2 / 3];
                 self.w[r2 * rows + r] = ws.resp_vel[c2.body].dot(&c2.jac[r2 % 3]);
+            }
+            for (i, l2) in self.limits.iter().enumerate() {
+                self.w[(nc + i) * rows + r] = l2.sign * self.dqd[l2.joint];
             }
         }
         ok
@@ -219,7 +291,8 @@ impl ContactSolver {
     /// Projected Gauss–Seidel on `vc + W λ` with soft normal rows and the
     /// friction cone `|λ_t| ≤ μ λ_n`.
     fn gauss_seidel(&mut self, p: &ContactParams, mu: f32, restitution: f32, dt: f32) {
-        let rows = 3 * self.active.len();
+        let nc = 3 * self.active.len();
+        let rows = nc + self.limits.len();
         let omega = 2.0 * std::f32::consts::PI * p.stiffness_hz;
         let zeta = p.damping_ratio;
         let hw = dt * omega;
@@ -227,7 +300,25 @@ impl ContactSolver {
         let bias_rate = omega / (2.0 * zeta + hw);
         let mass_scale = hw * (2.0 * zeta + hw) / denom;
         let impulse_scale = 1.0 / denom;
+        let soft = |v: f32, gap: f32, lambda: f32, w: f32| {
+            if gap > 0.0 {
+                -(v + gap / dt) / w
+            } else {
+                let bias = (bias_rate * gap).max(-p.max_push_velocity);
+                -mass_scale * (v + bias) / w - impulse_scale * lambda
+            }
+        };
         for _ in 0..p.iterations {
+            for (i, l) in self.limits.iter().enumerate() {
+                let r = nc + i;
+                let w = self.w[r * rows + r];
+                if !(w > 0.0) {
+                    continue;
+                }
+                let new = (self.lambda[r] + soft(self.vc[r], l.gap, self.lambda[r], w)).max(0.0);
+                apply(&self.w, rows, r, new - self.lambda[r], &mut self.vc);
+                self.lambda[r] = new;
+            }
             for (i, c) in self.active.iter().enumerate() {
                 let rn = 3 * i;
                 let wnn = self.w[rn * rows + rn];
@@ -236,13 +327,10 @@ impl ContactSolver {
                 }
                 let vn = self.vc[rn];
                 let bounce = restitution > 0.0 && c.vn_before < -p.restitution_threshold;
-                let delta = if c.gap > 0.0 {
-                    -(vn + c.gap / dt) / wnn
-                } else if bounce {
+                let delta = if bounce && c.gap <= 0.0 {
                     -(vn + restitution * c.vn_before) / wnn
                 } else {
-                    let bias = (bias_rate * c.gap).max(-p.max_push_velocity);
-                    -mass_scale * (vn + bias) / wnn - impulse_scale * self.lambda[rn]
+                    soft(vn, c.gap, self.lambda[rn], wnn)
                 };
                 let new = (self.lambda[rn] + delta).max(0.0);
                 apply(&self.w, rows, rn, new - self.lambda[rn], &mut self.vc);

@@ -299,6 +299,7 @@ impl CpuStepper {
             friction,
             restitution,
             dt,
+            &st.q,
             &mut st.base_vel,
             &mut st.qd,
             &mut ws.forces,
