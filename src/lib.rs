@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod gpu;
 pub mod model;
 pub mod physics;
 pub mod rng;

@@ -1,5 +1,7 @@
 //! `--device auto|gpu|lavapipe|cpu`: which stepper runs the physics.
 
+use crate::gpu::device::{gpu_device, lavapipe_device, probe};
+
 /// A requested compute device.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum DeviceArg {
@@ -13,13 +15,48 @@ pub enum DeviceArg {
     Cpu,
 }
 
+/// Where the physics will run.
+#[derive(Clone, Debug)]
+pub enum Selected {
+    /// The CPU stepper.
+    Cpu,
+    /// The WGSL stepper on this Burn device; the string names the adapter.
+    Wgpu(burn::tensor::Device, String),
+}
+
+impl Selected {
+    /// Short name for reports: `cpu`, `gpu (NAME)` or `lavapipe (NAME)`.
+    pub fn label(&self) -> String {
+        match self {
+            Selected::Cpu => "cpu".into(),
+            Selected::Wgpu(_, name) => name.clone(),
+        }
+    }
+}
+
 /// The device that will run, or an error naming what is available.
-pub fn select(arg: DeviceArg) -> Result<DeviceArg, String> {
+pub fn select(arg: DeviceArg) -> Result<Selected, String> {
+    let adapters = probe();
     match arg {
-        DeviceArg::Auto | DeviceArg::Cpu => Ok(DeviceArg::Cpu),
-        DeviceArg::Gpu | DeviceArg::Lavapipe => Err(format!(
-            "device '{}' is not available: this build has only the CPU stepper (the WGSL stepper is not written yet); available: cpu, auto",
-            if arg == DeviceArg::Gpu { "gpu" } else { "lavapipe" }
-        )),
+        DeviceArg::Cpu => Ok(Selected::Cpu),
+        DeviceArg::Auto => match &adapters.gpu {
+            Some((_, name)) => Ok(Selected::Wgpu(gpu_device()?, format!("gpu ({name})"))),
+            None => Ok(Selected::Cpu),
+        },
+        DeviceArg::Gpu => {
+            let name = adapters
+                .gpu
+                .as_ref()
+                .map(|(_, n)| n.clone())
+                .unwrap_or_default();
+            Ok(Selected::Wgpu(gpu_device()?, format!("gpu ({name})")))
+        }
+        DeviceArg::Lavapipe => {
+            let name = adapters.lavapipe.clone().unwrap_or_default();
+            Ok(Selected::Wgpu(
+                lavapipe_device()?,
+                format!("lavapipe ({name})"),
+            ))
+        }
     }
 }

@@ -2,7 +2,10 @@
 
 use std::time::Instant;
 
-use super::device::{select, DeviceArg};
+use burn::tensor::{Distribution, Tensor};
+
+use super::device::{select, DeviceArg, Selected};
+use crate::gpu::GpuStepper;
 use crate::model::Robot;
 use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use crate::rng::Rng;
@@ -49,7 +52,7 @@ pub struct SimReport {
     pub dt: f32,
     /// Substeps per policy step.
     pub decimation: usize,
-    /// Worker threads.
+    /// CPU worker threads (0 on a wgpu device).
     pub threads: usize,
     /// Wall time inside the stepper (s).
     pub step_seconds: f64,
@@ -79,24 +82,18 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
     let mut state = BatchState::new(&robot.model, args.envs, &robot.standing_state(height));
     let params = EnvParams::uniform(args.envs, 1.0);
     let stand = robot.standing_joint_angles();
-    let stepper = CpuStepper::new(
-        robot.model.clone(),
-        robot.actuators(),
-        Heightfield::flat(),
-        sim.clone(),
-    );
-    let mut rng = Rng::new(args.seed);
-    let nj = stand.len();
-    let mut targets = vec![0.0; args.envs * nj];
-    let mut step_seconds = 0.0;
-    for _ in 0..steps {
-        for (i, t) in targets.iter_mut().enumerate() {
-            *t = stand[i % nj] + rng.range(-args.target_noise, args.target_noise);
+    let acts = robot.actuators();
+    let terrain = Heightfield::flat();
+    let step_seconds = match &device {
+        Selected::Cpu => {
+            let stepper = CpuStepper::new(robot.model.clone(), acts, terrain, sim.clone());
+            run_cpu(&stepper, &mut state, &params, &stand, steps, args)
         }
-        let t0 = Instant::now();
-        stepper.step(&mut state, &params, &targets);
-        step_seconds += t0.elapsed().as_secs_f64();
-    }
+        Selected::Wgpu(dev, _) => {
+            let stepper = GpuStepper::new(&robot.model, &acts, &terrain, &sim, args.envs, dev)?;
+            run_gpu(&stepper, &mut state, &params, &stand, steps, args)?
+        }
+    };
     let env_steps = (steps * args.envs) as f64;
     let mean_h = (0..args.envs)
         .map(|e| state.base_pos[e * 3 + 2])
@@ -104,12 +101,16 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         / args.envs as f32;
     Ok(SimReport {
         robot: robot.model.name.clone(),
-        device: format!("{device:?}").to_lowercase(),
+        device: device.label(),
         envs: args.envs,
         policy_steps: steps,
         dt: sim.dt,
         decimation: sim.decimation,
-        threads: rayon::current_num_threads(),
+        threads: if matches!(device, Selected::Cpu) {
+            rayon::current_num_threads()
+        } else {
+            0
+        },
         step_seconds,
         env_steps_per_s: env_steps / step_seconds,
         physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
@@ -136,4 +137,62 @@ pub fn report_text(r: &SimReport) -> String {
         r.faulted,
         r.mean_base_height
     )
+}
+
+/// CPU stepper loop; returns the seconds spent stepping.
+fn run_cpu(
+    stepper: &CpuStepper,
+    state: &mut BatchState,
+    params: &EnvParams,
+    stand: &[f32],
+    steps: usize,
+    args: &SimArgs,
+) -> f64 {
+    let mut rng = Rng::new(args.seed);
+    let nj = stand.len();
+    let mut targets = vec![0.0; args.envs * nj];
+    let mut seconds = 0.0;
+    for _ in 0..steps {
+        for (i, t) in targets.iter_mut().enumerate() {
+            *t = stand[i % nj] + rng.range(-args.target_noise, args.target_noise);
+        }
+        let t0 = Instant::now();
+        stepper.step(state, params, &targets);
+        seconds += t0.elapsed().as_secs_f64();
+    }
+    seconds
+}
+
+/// WGSL stepper loop: targets are drawn on the device, nothing leaves it
+/// until the end. One warm-up step (shader compilation) is not timed.
+fn run_gpu(
+    stepper: &GpuStepper,
+    state: &mut BatchState,
+    params: &EnvParams,
+    stand: &[f32],
+    steps: usize,
+    args: &SimArgs,
+) -> Result<f64, String> {
+    let dev = &stepper.device;
+    dev.seed(args.seed);
+    let n = args.envs;
+    let nj = stand.len();
+    let stand_col: Vec<f32> = stand
+        .iter()
+        .flat_map(|a| std::iter::repeat_n(*a, n))
+        .collect();
+    let stand_t = Tensor::<2>::from_data(burn::tensor::TensorData::new(stand_col, [nj, n]), dev);
+    let noise = Distribution::Uniform(-args.target_noise as f64, args.target_noise as f64);
+    let mut gs = stepper.upload(state, params);
+    let draw = || stand_t.clone() + Tensor::<2>::random([nj, n], noise, dev);
+    stepper.step(&mut gs, &draw());
+    dev.sync().map_err(|e| format!("{e:?}"))?;
+    let t0 = Instant::now();
+    for _ in 1..steps {
+        stepper.step(&mut gs, &draw());
+    }
+    dev.sync().map_err(|e| format!("{e:?}"))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    stepper.download(&gs, state)?;
+    Ok(seconds * steps as f64 / (steps - 1).max(1) as f64)
 }

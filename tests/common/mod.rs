@@ -64,3 +64,26 @@ pub fn max_rel_err(a: &[f32], b: &[f32]) -> f32 {
         .map(|(x, y)| (x - y).abs() / (1.0 + y.abs()))
         .fold(0.0, f32::max)
 }
+
+/// The lavapipe device, or `None` with a printed notice where there is no
+/// adapter; with `PRONK_REQUIRE_GPU=1` a missing adapter fails the test.
+pub fn lavapipe_or_skip() -> Option<burn::tensor::Device> {
+    match pronk::gpu::lavapipe_device() {
+        Ok(d) => Some(d),
+        Err(e) if std::env::var("PRONK_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("PRONK_REQUIRE_GPU=1 but the WGSL path cannot run: {e}")
+        }
+        Err(e) => {
+            println!("NOTICE: skipping the WGSL check: {e}");
+            None
+        }
+    }
+}
+
+/// Serialises the tests of one binary that use the shared wgpu device
+/// (concurrent submissions from several test threads slow lavapipe down by
+/// two orders of magnitude).
+pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}

@@ -1,0 +1,149 @@
+// Articulated-body algorithm with a floating base and its impulse response,
+// mirrors src/physics/aba.rs (same passes, same gravity trick).
+
+#include "kinematics.wgsl"
+
+var<private> w_bias_acc: array<Motion, NB>;
+var<private> w_ia: array<Inertia6, NB>;
+var<private> w_bias_force: array<Force, NB>;
+var<private> w_u_col: array<Force, NB>;
+var<private> w_d_inv: array<f32, NB>;
+var<private> w_u: array<f32, NB>;
+var<private> w_chol: array<f32, 36>;
+var<private> w_resp_force: array<Force, NB>;
+var<private> w_resp_vel: array<Motion, NB>;
+var<private> w_base_acc: Motion;
+var<private> w_qdd: array<f32, NJA>;
+var<private> w_tau: array<f32, NJA>;
+var<private> w_implicit: array<f32, NJA>;
+
+// Factor the base articulated inertia into w_chol (lower, row-major).
+fn cholesky6(i: Inertia6) -> bool {
+    var m: array<f32, 36>;
+    for (var r = 0u; r < 3u; r++) {
+        for (var c = 0u; c < 3u; c++) {
+            m[r * 6u + c] = i.ang[c][r];
+            m[r * 6u + c + 3u] = i.cross[c][r];
+            m[(r + 3u) * 6u + c] = i.cross[r][c];
+            m[(r + 3u) * 6u + c + 3u] = i.lin[c][r];
+        }
+    }
+    for (var j = 0u; j < 6u; j++) {
+        var d = m[j * 6u + j];
+        for (var k = 0u; k < j; k++) { d -= w_chol[j * 6u + k] * w_chol[j * 6u + k]; }
+        if (!(d > 0.0)) { return false; }
+        d = sqrt(d);
+        w_chol[j * 6u + j] = d;
+        for (var r = j + 1u; r < 6u; r++) {
+            var s = m[r * 6u + j];
+            for (var k = 0u; k < j; k++) { s -= w_chol[r * 6u + k] * w_chol[j * 6u + k]; }
+            w_chol[r * 6u + j] = s / d;
+        }
+    }
+    return true;
+}
+
+// Solve I a = f with the factor in w_chol.
+fn chol_solve(f: Force) -> Motion {
+    var b = array<f32, 6>(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z);
+    var y: array<f32, 6>;
+    for (var i = 0u; i < 6u; i++) {
+        var s = b[i];
+        for (var k = 0u; k < i; k++) { s -= w_chol[i * 6u + k] * y[k]; }
+        y[i] = s / w_chol[i * 6u + i];
+    }
+    var x: array<f32, 6>;
+    for (var ii = 0u; ii < 6u; ii++) {
+        let i = 5u - ii;
+        var s = y[i];
+        for (var k = i + 1u; k < 6u; k++) { s -= w_chol[k * 6u + i] * x[k]; }
+        x[i] = s / w_chol[i * 6u + i];
+    }
+    return Motion(vec3<f32>(x[0], x[1], x[2]), vec3<f32>(x[3], x[4], x[5]));
+}
+
+// Forward dynamics for w_tau, w_implicit; writes w_base_acc and w_qdd.
+fn aba(gravity: vec3<f32>) -> bool {
+    update_kinematics();
+    for (var i = 0u; i < NB; i++) {
+        let v = w_vel[i];
+        let ri = body_inertia(i);
+        w_ia[i] = ri;
+        w_bias_force[i] = cross_force(v, inertia_mul(ri, v));
+        if (i == 0u) {
+            w_bias_acc[i] = motion_zero();
+        } else {
+            w_bias_acc[i] = cross_motion(v, joint_motion(i, s_qd[i - 1u]));
+        }
+    }
+    for (var ii = 1u; ii < NB; ii++) {
+        let i = NB - ii;
+        let s = joint_axis(i);
+        let ia = w_ia[i];
+        let u_col = Force(ia.ang * s, transpose(ia.cross) * s);
+        let d = dot(s, u_col.ang) + bf(i, B_ARMATURE) + w_implicit[i - 1u];
+        let d_inv = 1.0 / d;
+        let u = w_tau[i - 1u] - dot(s, w_bias_force[i].ang);
+        w_u_col[i] = u_col;
+        w_d_inv[i] = d_inv;
+        w_u[i] = u;
+        let ia_a = inertia_sub_outer(ia, u_col, d);
+        let pa = fadd(fadd(w_bias_force[i], inertia_mul(ia_a, w_bias_acc[i])), fscale(u_col, u * d_inv));
+        let p = body_parent(i);
+        let up = w_pose_up[i];
+        w_ia[p] = inertia_add(w_ia[p], inertia_to_parent(up, ia_a));
+        w_bias_force[p] = fadd(w_bias_force[p], force_to_parent(up, pa));
+    }
+    let g_base = Motion(vec3<f32>(0.0), transpose(w_pose_world[0].rot) * gravity);
+    var ok = true;
+    var a0 = mscale(g_base, -1.0);
+    if (!fixed_base()) {
+        ok = cholesky6(w_ia[0]);
+        a0 = chol_solve(fscale(w_bias_force[0], -1.0));
+    }
+    w_bias_acc[0] = a0;
+    for (var i = 1u; i < NB; i++) {
+        let p = body_parent(i);
+        let a = madd(motion_from_parent(w_pose_up[i], w_bias_acc[p]), w_bias_acc[i]);
+        let qdd = (w_u[i] - mdot(a, w_u_col[i])) * w_d_inv[i];
+        w_qdd[i - 1u] = qdd;
+        w_bias_acc[i] = madd(a, joint_motion(i, qdd));
+    }
+    w_base_acc = madd(a0, g_base);
+    if (fixed_base()) { w_base_acc = motion_zero(); }
+    return ok;
+}
+
+// Velocity change for a unit impulse: spatial impulse f on body `body`
+// (body coordinates), or (when joint < NJ) a joint impulse `jimp` on `joint`.
+// Writes the base change into the returned Motion, joint changes into
+// w_dqd and body twist changes into w_resp_vel.
+var<private> w_dqd: array<f32, NJA>;
+
+fn impulse_response(body: u32, f: Force, joint: u32, jimp: f32) -> Motion {
+    for (var i = 0u; i < NB; i++) { w_resp_force[i] = force_zero(); }
+    if (joint >= NJ) { w_resp_force[body] = fscale(f, -1.0); }
+    for (var ii = 1u; ii < NB; ii++) {
+        let i = NB - ii;
+        let s = joint_axis(i);
+        let p = w_resp_force[i];
+        var tau = 0.0;
+        if (joint == i - 1u) { tau = jimp; }
+        let u = tau - dot(s, p.ang);
+        w_u[i] = u;
+        let pa = fadd(p, fscale(w_u_col[i], u * w_d_inv[i]));
+        let par = body_parent(i);
+        w_resp_force[par] = fadd(w_resp_force[par], force_to_parent(w_pose_up[i], pa));
+    }
+    var a0 = motion_zero();
+    if (!fixed_base()) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
+    w_resp_vel[0] = a0;
+    for (var i = 1u; i < NB; i++) {
+        let par = body_parent(i);
+        let a = motion_from_parent(w_pose_up[i], w_resp_vel[par]);
+        let qdd = (w_u[i] - mdot(a, w_u_col[i])) * w_d_inv[i];
+        w_dqd[i - 1u] = qdd;
+        w_resp_vel[i] = madd(a, joint_motion(i, qdd));
+    }
+    return a0;
+}

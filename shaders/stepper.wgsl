@@ -1,0 +1,80 @@
+// One policy step of one env per invocation: decimation x (actuator ->
+// kinematics + ABA -> integrate velocity -> contacts -> integrate position),
+// mirrors src/physics/stepper.rs. State is field-major: field k of env e at
+// state[k * num_envs + e].
+
+#include "actuator.wgsl"
+#include "contact.wgsl"
+#include "integrate.wgsl"
+
+fn st(k: u32, env: u32, n: u32) -> f32 { return state[k * n + env]; }
+
+fn load_env(env: u32, n: u32) {
+    s_pos = vec3<f32>(st(S_POS, env, n), st(S_POS + 1u, env, n), st(S_POS + 2u, env, n));
+    s_quat = vec4<f32>(st(S_QUAT, env, n), st(S_QUAT + 1u, env, n), st(S_QUAT + 2u, env, n), st(S_QUAT + 3u, env, n));
+    s_vel = Motion(vec3<f32>(st(S_ANG, env, n), st(S_ANG + 1u, env, n), st(S_ANG + 2u, env, n)),
+                   vec3<f32>(st(S_LIN, env, n), st(S_LIN + 1u, env, n), st(S_LIN + 2u, env, n)));
+    for (var j = 0u; j < NJ; j++) {
+        s_q[j] = st(S_Q + j, env, n);
+        s_qd[j] = st(S_QD + j, env, n);
+    }
+}
+
+fn store_env(env: u32, n: u32) {
+    state[S_POS * n + env] = s_pos.x; state[(S_POS + 1u) * n + env] = s_pos.y; state[(S_POS + 2u) * n + env] = s_pos.z;
+    state[S_QUAT * n + env] = s_quat.x; state[(S_QUAT + 1u) * n + env] = s_quat.y;
+    state[(S_QUAT + 2u) * n + env] = s_quat.z; state[(S_QUAT + 3u) * n + env] = s_quat.w;
+    state[S_ANG * n + env] = s_vel.ang.x; state[(S_ANG + 1u) * n + env] = s_vel.ang.y; state[(S_ANG + 2u) * n + env] = s_vel.ang.z;
+    state[S_LIN * n + env] = s_vel.lin.x; state[(S_LIN + 1u) * n + env] = s_vel.lin.y; state[(S_LIN + 2u) * n + env] = s_vel.lin.z;
+    for (var j = 0u; j < NJ; j++) {
+        state[(S_Q + j) * n + env] = s_q[j];
+        state[(S_QD + j) * n + env] = s_qd[j];
+    }
+}
+
+fn finite(x: f32) -> bool { return x == x && abs(x) < ABSURD; }
+
+fn sane() -> bool {
+    var ok = finite(s_pos.x) && finite(s_pos.y) && finite(s_pos.z);
+    ok = ok && finite(s_quat.x) && finite(s_quat.y) && finite(s_quat.z) && finite(s_quat.w);
+    ok = ok && finite(s_vel.ang.x) && finite(s_vel.ang.y) && finite(s_vel.ang.z);
+    ok = ok && finite(s_vel.lin.x) && finite(s_vel.lin.y) && finite(s_vel.lin.z);
+    for (var j = 0u; j < NJ; j++) { ok = ok && finite(s_q[j]) && finite(s_qd[j]); }
+    return ok;
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let n = u32(params[P_NUM_ENVS]);
+    let env = gid.x;
+    if (env >= n) { return; }
+    if (out[O_FAULT * n + env] != 0.0) { return; }
+    let dt = params[P_DT];
+    let gravity = pv3(P_GRAVITY);
+    let friction = env_params[E_FRICTION * n + env];
+    let restitution = env_params[E_RESTITUTION * n + env];
+    let strength = env_params[E_STRENGTH * n + env];
+    load_env(env, n);
+    var ok = true;
+    let substeps = u32(params[P_DECIMATION]);
+    for (var k = 0u; k < substeps; k++) {
+        actuator_torques(env, strength, dt);
+        ok = aba(gravity) && ok;
+        integrate_velocity(dt);
+        solve_contacts(friction, restitution, dt);
+        if (fixed_base()) { s_vel = motion_zero(); }
+        integrate_position(dt);
+    }
+    ok = ok && sane();
+    if (!ok) {
+        out[O_FAULT * n + env] = 1.0;
+        return;
+    }
+    store_env(env, n);
+    for (var j = 0u; j < NJ; j++) { out[(O_TORQUE + j) * n + env] = w_tau[j]; }
+    for (var c = 0u; c < NC; c++) {
+        out[(O_FORCE + 3u * c) * n + env] = k_forces[c].x;
+        out[(O_FORCE + 3u * c + 1u) * n + env] = k_forces[c].y;
+        out[(O_FORCE + 3u * c + 2u) * n + env] = k_forces[c].z;
+    }
+}

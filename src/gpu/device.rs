@@ -1,0 +1,106 @@
+//! Finding wgpu adapters and opening Burn devices on them, without panics.
+//!
+//! `gpu` = a hardware Vulkan adapter (discrete, else integrated); `lavapipe`
+//! = Mesa's software Vulkan adapter (device type CPU). Each is opened once
+//! per process (Burn refuses a second setup of the same selector).
+
+use std::sync::OnceLock;
+
+use burn::tensor::wgpu::WgpuBackend;
+use burn::tensor::{Device, DeviceKind};
+use wgpu::{Backends, DeviceType, Instance, InstanceDescriptor};
+
+/// The Vulkan adapters this machine has.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Adapters {
+    /// A hardware GPU: its kind and name.
+    pub gpu: Option<(DeviceKindName, String)>,
+    /// The software adapter's name (lavapipe / llvmpipe).
+    pub lavapipe: Option<String>,
+}
+
+/// Which hardware adapter type was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeviceKindName {
+    /// A discrete GPU.
+    Discrete,
+    /// An integrated GPU.
+    Integrated,
+}
+
+impl Adapters {
+    /// What exists, for error messages: e.g. `cpu, lavapipe (llvmpipe (LLVM 15.0.6, 256 bits))`.
+    pub fn available(&self) -> String {
+        let mut v = vec!["cpu".to_string()];
+        if let Some((_, name)) = &self.gpu {
+            v.push(format!("gpu ({name})"));
+        }
+        if let Some(name) = &self.lavapipe {
+            v.push(format!("lavapipe ({name})"));
+        }
+        v.join(", ")
+    }
+}
+
+/// Enumerate Vulkan adapters (empty where Vulkan has no driver).
+pub fn probe() -> &'static Adapters {
+    static PROBE: OnceLock<Adapters> = OnceLock::new();
+    PROBE.get_or_init(|| {
+        let instance = Instance::new(InstanceDescriptor {
+            backends: Backends::VULKAN,
+            ..InstanceDescriptor::new_without_display_handle()
+        });
+        let infos: Vec<_> = pollster::block_on(instance.enumerate_adapters(Backends::VULKAN))
+            .iter()
+            .map(|a| a.get_info())
+            .collect();
+        let find = |t: DeviceType| {
+            infos
+                .iter()
+                .find(|i| i.device_type == t)
+                .map(|i| i.name.clone())
+        };
+        let gpu = find(DeviceType::DiscreteGpu)
+            .map(|n| (DeviceKindName::Discrete, n))
+            .or_else(|| find(DeviceType::IntegratedGpu).map(|n| (DeviceKindName::Integrated, n)));
+        Adapters {
+            gpu,
+            lavapipe: find(DeviceType::Cpu),
+        }
+    })
+}
+
+fn open(kind: DeviceKind) -> Result<Device, String> {
+    Device::wgpu_options()
+        .device_kind(kind)
+        .graphics_api(WgpuBackend::Vulkan)
+        .init()
+        .map_err(|e| e.to_string())
+}
+
+/// The Burn device on the hardware GPU.
+pub fn gpu_device() -> Result<Device, String> {
+    static DEV: OnceLock<Result<Device, String>> = OnceLock::new();
+    DEV.get_or_init(|| match &probe().gpu {
+        Some((DeviceKindName::Discrete, _)) => open(DeviceKind::DiscreteGpu(0)),
+        Some((DeviceKindName::Integrated, _)) => open(DeviceKind::IntegratedGpu(0)),
+        None => Err(format!(
+            "no GPU adapter found; available: {}",
+            probe().available()
+        )),
+    })
+    .clone()
+}
+
+/// The Burn device on lavapipe.
+pub fn lavapipe_device() -> Result<Device, String> {
+    static DEV: OnceLock<Result<Device, String>> = OnceLock::new();
+    DEV.get_or_init(|| match &probe().lavapipe {
+        Some(_) => open(DeviceKind::Cpu),
+        None => Err(format!(
+            "no lavapipe adapter found (install mesa-vulkan-drivers); available: {}",
+            probe().available()
+        )),
+    })
+    .clone()
+}

@@ -1,0 +1,220 @@
+//! The WGSL batched stepper (`shaders/stepper.wgsl`): one dispatch per policy
+//! step, one invocation per env looping over the substeps, launched on Burn's
+//! own compute client over Burn tensors' buffers. No CPU round trip inside
+//! a step; [`GpuStepper::upload`] and [`GpuStepper::download`] are the only
+//! transfers.
+
+use std::hash::{DefaultHasher, Hash, Hasher};
+
+use burn::backend::wgpu::{
+    into_contiguous, CubeDim, CubeTensor, KernelSource, SourceKernel, SourceTemplate,
+};
+use burn::backend::Wgpu;
+use burn::cubecl::prelude::KernelId;
+use burn::cubecl::server::KernelArguments;
+use burn::cubecl::CubeCount;
+use burn::tensor::{Device, Tensor, TensorData};
+
+use super::layout::{env_param, GpuLayout};
+use super::shader_source::compose;
+use crate::model::RobotModel;
+use crate::physics::{Actuators, BatchState, EnvParams, SimParams};
+use crate::terrain::Heightfield;
+
+/// Invocations per workgroup.
+pub const WORKGROUP: u32 = 64;
+
+/// The composed stepper shader for one robot layout.
+struct StepperKernel {
+    source: String,
+    hash: u64,
+}
+
+impl KernelSource for StepperKernel {
+    fn source(&self) -> SourceTemplate {
+        SourceTemplate::new(self.source.clone())
+    }
+    fn id(&self) -> KernelId {
+        KernelId::new::<Self>()
+            .info(self.hash)
+            .cube_dim(CubeDim::new_1d(WORKGROUP).0)
+    }
+    fn lang(&self) -> &'static str {
+        "wgsl"
+    }
+}
+
+/// Per-env buffers on the device, field-major `[fields, num_envs]`.
+pub struct GpuState {
+    /// Positions and velocities, `[state_width, num_envs]`.
+    pub state: Tensor<2>,
+    /// Friction, restitution, motor strength, `[3, num_envs]`.
+    pub env_params: Tensor<2>,
+    /// Torques, contact forces, fault flags, `[out_width, num_envs]`.
+    pub out: Tensor<2>,
+}
+
+/// The WGSL stepper for one robot, terrain and env count.
+pub struct GpuStepper {
+    /// Buffer sizes.
+    pub layout: GpuLayout,
+    /// The device the tensors live on.
+    pub device: Device,
+    /// Number of envs.
+    pub num_envs: usize,
+    source: String,
+    hash: u64,
+    model: Tensor<1>,
+    params: Tensor<1>,
+    heights: Tensor<1>,
+}
+
+fn cube<const D: usize>(t: Tensor<D>) -> CubeTensor {
+    let c = t
+        .without_autodiff()
+        .try_into_primitive::<Wgpu>()
+        .expect("pronk tensors live on a wgpu device");
+    into_contiguous(c)
+}
+
+fn upload1(v: Vec<f32>, device: &Device) -> Tensor<1> {
+    let n = v.len();
+    Tensor::<1>::from_data(TensorData::new(v, [n]), device)
+}
+
+impl GpuStepper {
+    /// Compose the shader and upload the model, parameters and terrain.
+    pub fn new(
+        model: &RobotModel,
+        acts: &Actuators,
+        terrain: &Heightfield,
+        sim: &SimParams,
+        num_envs: usize,
+        device: &Device,
+    ) -> Result<Self, String> {
+        if model.num_joints() == 0 {
+            return Err("the WGSL stepper needs a robot with at least one joint".into());
+        }
+        let max_envs = 65_535 * WORKGROUP as usize;
+        if num_envs == 0 || num_envs > max_envs {
+            return Err(format!(
+                "the WGSL stepper takes 1 to {max_envs} envs, got {num_envs}"
+            ));
+        }
+        let layout = GpuLayout::new(model);
+        let source = compose("stepper.wgsl", &layout.wgsl_constants(WORKGROUP))?;
+        let mut h = DefaultHasher::new();
+        source.hash(&mut h);
+        let device = device.clone().without_autodiff();
+        Ok(Self {
+            layout,
+            num_envs,
+            hash: h.finish(),
+            source,
+            model: upload1(layout.pack_model(model, acts), &device),
+            params: upload1(
+                layout.pack_params(sim, acts.motor, terrain, num_envs, model.fixed_base),
+                &device,
+            ),
+            heights: upload1(terrain.heights.clone(), &device),
+            device,
+        })
+    }
+
+    /// Copy a CPU batch and its env parameters to the device.
+    pub fn upload(&self, batch: &BatchState, params: &EnvParams) -> GpuState {
+        let n = self.num_envs;
+        assert_eq!(batch.num_envs, n, "batch size must match the stepper");
+        let sw = self.layout.state_width() as usize;
+        let state = Tensor::<2>::from_data(
+            TensorData::new(self.layout.pack_state(batch), [sw, n]),
+            &self.device,
+        );
+        let mut ep = vec![0.0f32; env_param::COUNT as usize * n];
+        ep[env_param::FRICTION as usize * n..][..n].copy_from_slice(&params.friction);
+        ep[env_param::RESTITUTION as usize * n..][..n].copy_from_slice(&params.restitution);
+        ep[env_param::STRENGTH as usize * n..][..n].copy_from_slice(&params.motor_strength);
+        let env_params = Tensor::<2>::from_data(
+            TensorData::new(ep, [env_param::COUNT as usize, n]),
+            &self.device,
+        );
+        let ow = self.layout.out_width() as usize;
+        let mut out = vec![0.0f32; ow * n];
+        let fault = (self.layout.out_width() - 1) as usize;
+        for e in 0..n {
+            out[fault * n + e] = batch.faulted[e] as f32;
+        }
+        let out = Tensor::<2>::from_data(TensorData::new(out, [ow, n]), &self.device);
+        GpuState {
+            state,
+            env_params,
+            out,
+        }
+    }
+
+    /// Joint targets `[num_envs, num_joints]` (env-major, as the CPU stepper
+    /// takes them) as a device tensor `[num_joints, num_envs]`.
+    pub fn targets(&self, targets: &[f32]) -> Tensor<2> {
+        let n = self.num_envs;
+        let nj = self.layout.nj as usize;
+        let mut t = vec![0.0f32; n * nj];
+        for e in 0..n {
+            for j in 0..nj {
+                t[j * n + e] = targets[e * nj + j];
+            }
+        }
+        Tensor::<2>::from_data(TensorData::new(t, [nj, n]), &self.device)
+    }
+
+    /// Advance every env by one policy step towards `targets`
+    /// (`[num_joints, num_envs]`, on the device): one kernel dispatch.
+    pub fn step(&self, st: &mut GpuState, targets: &Tensor<2>) {
+        let state = cube(st.state.clone());
+        let out = cube(st.out.clone());
+        let model = cube(self.model.clone());
+        let params = cube(self.params.clone());
+        let heights = cube(self.heights.clone());
+        let targets = cube(targets.clone());
+        let env_params = cube(st.env_params.clone());
+        let kernel = StepperKernel {
+            source: self.source.clone(),
+            hash: self.hash,
+        };
+        let groups = (self.num_envs as u32).div_ceil(WORKGROUP);
+        state.client.launch(
+            Box::new(SourceKernel::new(kernel, CubeDim::new_1d(WORKGROUP))),
+            CubeCount::Static(groups, 1, 1),
+            KernelArguments::new()
+                .with_buffer(model.handle.clone().binding())
+                .with_buffer(params.handle.clone().binding())
+                .with_buffer(heights.handle.clone().binding())
+                .with_buffer(state.handle.clone().binding())
+                .with_buffer(targets.handle.clone().binding())
+                .with_buffer(env_params.handle.clone().binding())
+                .with_buffer(out.handle.clone().binding()),
+        );
+        st.state = Tensor::from_primitive::<Wgpu>(state);
+        st.out = Tensor::from_primitive::<Wgpu>(out);
+    }
+
+    /// Copy the device state back into a CPU batch (positions, velocities,
+    /// torques, contact forces, fault flags).
+    pub fn download(&self, st: &GpuState, batch: &mut BatchState) -> Result<(), String> {
+        let state = st
+            .state
+            .clone()
+            .try_into_data()
+            .map_err(|e| format!("{e:?}"))?
+            .try_to_vec::<f32>()
+            .map_err(|e| format!("{e:?}"))?;
+        let out = st
+            .out
+            .clone()
+            .try_into_data()
+            .map_err(|e| format!("{e:?}"))?
+            .try_to_vec::<f32>()
+            .map_err(|e| format!("{e:?}"))?;
+        self.layout.unpack(&state, &out, batch);
+        Ok(())
+    }
+}

@@ -1,0 +1,79 @@
+//! Every WGSL file, composed with its includes and the layout constants of
+//! each shipped robot, parses and validates with naga (no GPU needed), and
+//! the constants the shaders index with are exactly the Rust layout's.
+
+mod common;
+
+use common::*;
+use pronk::gpu::layout::{body, param};
+use pronk::gpu::shader_source::{compose, SHADERS};
+use pronk::gpu::GpuLayout;
+use wgpu::naga;
+
+fn validate(src: &str) -> Result<naga::Module, String> {
+    let module = naga::front::wgsl::parse_str(src).map_err(|e| e.emit_to_string(src))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| format!("{e:?}"))?;
+    Ok(module)
+}
+
+#[test]
+fn every_shader_validates_for_every_robot() {
+    for name in SHIPPED {
+        let layout = GpuLayout::new(&shipped(name).model);
+        let consts = layout.wgsl_constants(64);
+        for (file, _) in SHADERS {
+            let src = compose(file, &consts).unwrap();
+            if let Err(e) = validate(&src) {
+                panic!("{file} for {name} does not validate:\n{e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn stepper_has_one_entry_point_with_the_declared_bindings() {
+    let layout = GpuLayout::new(&shipped("a1").model);
+    let src = compose("stepper.wgsl", &layout.wgsl_constants(64)).unwrap();
+    let m = validate(&src).unwrap();
+    assert_eq!(m.entry_points.len(), 1);
+    assert_eq!(m.entry_points[0].name, "main");
+    assert_eq!(m.entry_points[0].workgroup_size, [64, 1, 1]);
+    let bindings: Vec<u32> = m
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+        .collect();
+    assert_eq!(bindings, (0..7).collect::<Vec<u32>>());
+}
+
+#[test]
+fn wgsl_constants_mirror_the_rust_layout() {
+    let layout = GpuLayout::new(&shipped("a1").model);
+    let consts = layout.wgsl_constants(64);
+    let m = validate(&consts).unwrap();
+    let value = |name: &str| -> u32 {
+        let (_, c) = m
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("{name}"));
+        match m.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref other => panic!("{name}: {other:?}"),
+        }
+    };
+    assert_eq!(value("BODY_STRIDE"), body::STRIDE);
+    assert_eq!(value("B_ICOM"), body::ICOM);
+    assert_eq!(value("P_NUM_ENVS"), param::NUM_ENVS);
+    assert_eq!(value("NB"), 13);
+    assert_eq!(value("NJ"), 12);
+    assert_eq!(value("S_QD"), 13 + 12);
+    assert_eq!(value("O_FAULT"), 12 + 3 * 9);
+    // Every field of a body record fits in the stride, with no overlap.
+    assert!(body::UPPER < body::STRIDE && body::ICOM + 9 <= body::ARMATURE);
+}
