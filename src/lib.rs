@@ -5,6 +5,7 @@
 //! stepper) over a [`terrain::Heightfield`].
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod cli;
 pub mod gpu;
 pub mod model;

@@ -3,6 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use pronk::bench::throughput;
 use pronk::cli::{info, sim};
 use pronk::model::Robot;
 
@@ -26,6 +27,8 @@ enum Command {
     },
     /// Step many envs under random PD targets and print env-steps/s.
     Sim(sim::SimArgs),
+    /// Throughput table over env counts and devices, optionally against rapier3d.
+    Bench(throughput::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +48,9 @@ fn main() -> ExitCode {
                 print!("{}", sim::report_text(&r));
             }
         }),
+        Command::Bench(args) => {
+            throughput::run(&args).map(|(rows, mem)| print!("{}", throughput::table(&rows, &mem)))
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,4 @@
-//! Cross-check against an independent engine: the same robot as a rapier3d
+//! Cross-check against an independent engine (needs `--features rapier`): the same robot as a rapier3d
 //! reduced-coordinate multibody, same initial state (random base twist and
 //! joint rates), same constant joint torques, gravity, no contact. Base
 //! position, orientation and joint angles agree after 0.2 s.
@@ -11,177 +11,31 @@
 //! (plus 2 mrad). Measured on
 //! the A1 at 0.25 ms: 0.15 mm, 1.0 mrad, 6.5 mrad on a joint that moved 1.4 rad.
 
+#![cfg(feature = "rapier")]
+
 mod common;
 
 use common::*;
-use glam::{Mat3, Quat, Vec3};
+use glam::{Quat, Vec3};
+use pronk::bench::rapier_world::RapierWorld;
 use pronk::model::RobotModel;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{aba, AbaWorkspace, RobotState};
 use pronk::rng::Rng;
-use rapier3d::prelude::*;
 
 const DURATION: f32 = 0.2;
 const G: [f32; 3] = [0.0, 0.0, -9.81];
 
-fn rv(v: Vec3) -> Vector {
-    Vector::from_array(v.to_array())
-}
-
-fn rq(q: Quat) -> Rotation {
-    Rotation::from_array(q.to_array())
-}
-
-fn rm(m: Mat3) -> Matrix {
-    Matrix::from_cols_array(&m.to_cols_array())
-}
-
-fn gv(v: Vector) -> Vec3 {
-    Vec3::from_array(v.to_array())
-}
-
-fn gq(q: Rotation) -> Quat {
-    Quat::from_array(q.to_array())
-}
-
-struct RapierRobot {
-    bodies: RigidBodySet,
-    multibodies: MultibodyJointSet,
-    handles: Vec<RigidBodyHandle>,
-}
-
-/// The model as a rapier multibody; the root's rapier frame sits at the base
-/// centre of mass (rapier integrates a free root about its origin).
-fn build(model: &RobotModel, s: &RobotState) -> RapierRobot {
-    let mut bodies = RigidBodySet::new();
-    let mut multibodies = MultibodyJointSet::new();
-    let com0 = model.bodies[0].com;
-    let mut handles = Vec::new();
-    for (i, b) in model.bodies.iter().enumerate() {
-        let com = if i == 0 { Vec3::ZERO } else { b.com };
-        let mut rb = RigidBodyBuilder::dynamic()
-            .additional_mass_properties(MassProperties::with_inertia_matrix(
-                rv(com),
-                b.mass,
-                rm(b.inertia_com),
-            ))
-            .can_sleep(false);
-        if i == 0 {
-            rb = rb.pose(Pose::from_parts(
-                rv(s.base_pos + s.base_quat * com0),
-                rq(s.base_quat),
-            ));
-        }
-        handles.push(bodies.insert(rb));
-    }
-    for i in 1..model.num_bodies() {
-        let j = &model.joints[i - 1];
-        let p = model.bodies[i].parent;
-        let a = Rotation::from_rotation_arc(Vector::X, rv(j.axis));
-        let shift = if p == 0 { -com0 } else { Vec3::ZERO };
-        let placement = Pose::from_parts(
-            rv(j.placement.trans + shift),
-            rq(Quat::from_mat3(&j.placement.rot)),
-        );
-        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-            .local_frame1(placement * Pose::from_rotation(a))
-            .local_frame2(Pose::from_rotation(a))
-            .build();
-        multibodies
-            .insert(handles[p], handles[i], joint, true)
-            .expect("tree joint");
-    }
-    let id = *multibodies.rigid_body_link(handles[1]).unwrap();
-    let mb = multibodies.get_multibody_mut(id.multibody).unwrap();
-    mb.damping_mut().fill(0.0);
-    let mut disp = vec![0.0; mb.ndofs()];
-    let assembly: Vec<usize> = (1..model.num_bodies())
-        .map(|i| {
-            let l = *multibodies.rigid_body_link(handles[i]).unwrap();
-            multibodies[l.multibody].link(l.id).unwrap().assembly_id()
-        })
-        .collect();
-    let mb = multibodies.get_multibody_mut(id.multibody).unwrap();
-    for (k, &a) in assembly.iter().enumerate() {
-        disp[a] = s.q[k];
-    }
-    mb.apply_displacements(&disp);
-    let mut v = mb.generalized_velocity_mut();
-    let w = s.base_quat * s.base_vel.ang;
-    let v_com = s.base_quat * (s.base_vel.lin + s.base_vel.ang.cross(com0));
-    for k in 0..3 {
-        v[k] = v_com[k];
-        v[3 + k] = w[k];
-    }
-    for (k, &a) in assembly.iter().enumerate() {
-        v[a] = s.qd[k];
-    }
-    RapierRobot {
-        bodies,
-        multibodies,
-        handles,
-    }
-}
-
-/// Base pose and joint angles after rapier's steps.
+/// Base pose and joint angles after rapier's steps with constant torques.
 fn run_rapier(model: &RobotModel, s: &RobotState, tau: &[f32], dt: f32) -> (Vec3, Quat, Vec<f32>) {
-    let mut r = build(model, s);
-    let params = IntegrationParameters {
-        dt,
-        num_solver_iterations: 1,
-        ..Default::default()
-    };
-    let mut pipeline = PhysicsPipeline::new();
-    let mut islands = IslandManager::new();
-    let mut broad = DefaultBroadPhase::new();
-    let mut narrow = NarrowPhase::new();
-    let mut colliders = ColliderSet::new();
-    let mut impulse = ImpulseJointSet::new();
-    let mut soft = SoftBodySet::new();
-    let mut ccd = CCDSolver::new();
-    let gravity = Vector::from_array(G);
+    let mut world = RapierWorld::new(dt, Vec3::from_array(G), false);
+    let r = world.add(model, s, false);
     for _ in 0..(DURATION / dt).round() as usize {
-        for h in &r.handles {
-            r.bodies[*h].reset_torques(false);
-        }
-        for i in 1..model.num_bodies() {
-            let axis_world =
-                gq(r.bodies[r.handles[i]].position().rotation) * model.joints[i - 1].axis;
-            let t = rv(axis_world * tau[i - 1]);
-            r.bodies[r.handles[i]].add_torque(t, true);
-            let p = model.bodies[i].parent;
-            r.bodies[r.handles[p]].add_torque(-t, true);
-        }
-        pipeline.step(
-            gravity,
-            &params,
-            &mut islands,
-            &mut broad,
-            &mut narrow,
-            &mut r.bodies,
-            &mut colliders,
-            &mut impulse,
-            &mut r.multibodies,
-            &mut soft,
-            &mut ccd,
-            &(),
-            &(),
-        );
+        world.set_torques(r, model, tau);
+        world.step();
     }
-    let root = r.bodies[r.handles[0]].position();
-    let quat = gq(root.rotation);
-    let base_pos = gv(root.translation) - quat * model.bodies[0].com;
-    let q = (1..model.num_bodies())
-        .map(|i| {
-            let l = *r.multibodies.rigid_body_link(r.handles[i]).unwrap();
-            r.multibodies[l.multibody]
-                .link(l.id)
-                .unwrap()
-                .joint()
-                .coords()[3]
-        })
-        .collect();
-    (base_pos, quat, q)
+    let (pos, quat) = world.base(r, model);
+    (pos, quat, world.joints(r).0)
 }
 
 fn run_pronk(model: &RobotModel, s: &RobotState, tau: &[f32], dt: f32) -> RobotState {

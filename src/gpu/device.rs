@@ -17,6 +17,8 @@ pub struct Adapters {
     pub gpu: Option<(DeviceKindName, String)>,
     /// The software adapter's name (lavapipe / llvmpipe).
     pub lavapipe: Option<String>,
+    /// Largest storage-buffer binding (bytes) of the GPU and of lavapipe.
+    pub max_binding: (Option<u64>, Option<u64>),
 }
 
 /// Which hardware adapter type was found.
@@ -50,22 +52,28 @@ pub fn probe() -> &'static Adapters {
             backends: Backends::VULKAN,
             ..InstanceDescriptor::new_without_display_handle()
         });
-        let infos: Vec<_> = pollster::block_on(instance.enumerate_adapters(Backends::VULKAN))
+        let adapters = pollster::block_on(instance.enumerate_adapters(Backends::VULKAN));
+        let infos: Vec<_> = adapters
             .iter()
-            .map(|a| a.get_info())
+            .map(|a| {
+                (
+                    a.get_info(),
+                    a.limits().max_storage_buffer_binding_size as u64,
+                )
+            })
             .collect();
-        let find = |t: DeviceType| {
-            infos
-                .iter()
-                .find(|i| i.device_type == t)
-                .map(|i| i.name.clone())
-        };
-        let gpu = find(DeviceType::DiscreteGpu)
+        let find = |t: DeviceType| infos.iter().find(|(i, _)| i.device_type == t);
+        let name = |t: DeviceType| find(t).map(|(i, _)| i.name.clone());
+        let gpu = name(DeviceType::DiscreteGpu)
             .map(|n| (DeviceKindName::Discrete, n))
-            .or_else(|| find(DeviceType::IntegratedGpu).map(|n| (DeviceKindName::Integrated, n)));
+            .or_else(|| name(DeviceType::IntegratedGpu).map(|n| (DeviceKindName::Integrated, n)));
+        let gpu_limit = find(DeviceType::DiscreteGpu)
+            .or_else(|| find(DeviceType::IntegratedGpu))
+            .map(|(_, l)| *l);
         Adapters {
             gpu,
-            lavapipe: find(DeviceType::Cpu),
+            lavapipe: name(DeviceType::Cpu),
+            max_binding: (gpu_limit, find(DeviceType::Cpu).map(|(_, l)| *l)),
         }
     })
 }

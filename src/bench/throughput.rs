@@ -1,0 +1,215 @@
+//! `pronk bench`: env-steps/s of the physics over a grid of env counts and
+//! devices, optionally against rapier3d on the same robots, as a table and
+//! as JSON, with the device memory each env needs.
+
+use std::time::Instant;
+
+use crate::cli::sim::{self, SimArgs};
+use crate::cli::DeviceArg;
+use crate::gpu::layout::{env_param, GpuLayout};
+use crate::gpu::stepper::WORKGROUP;
+use crate::model::Robot;
+
+/// What to compare against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Versus {
+    /// rapier3d multibodies, one world holding every env (needs `--features rapier`).
+    Rapier,
+}
+
+/// Arguments of `pronk bench`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Robot name in robots/ or a URDF path.
+    #[arg(long, default_value = "a1")]
+    pub robot: String,
+    /// Env counts, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,64,256,1024,4096")]
+    pub envs: Vec<usize>,
+    /// Devices, comma-separated (auto, cpu, gpu, lavapipe).
+    #[arg(long, value_delimiter = ',', value_enum, default_value = "cpu")]
+    pub device: Vec<DeviceArg>,
+    /// Simulated seconds per measurement.
+    #[arg(long, default_value_t = 1.0)]
+    pub seconds: f32,
+    /// Also run this engine on the same robots and print the ratio.
+    #[arg(long, value_enum)]
+    pub vs: Option<Versus>,
+    /// Write the results as JSON to this file (refuses to overwrite).
+    #[arg(long)]
+    pub json: Option<std::path::PathBuf>,
+}
+
+/// One measured row.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchRow {
+    /// Device label (`cpu`, `lavapipe (…)`, `gpu (…)`, `rapier`).
+    pub device: String,
+    /// Envs.
+    pub envs: usize,
+    /// Env (policy) steps per second.
+    pub env_steps_per_s: f64,
+    /// Physics steps per second.
+    pub physics_steps_per_s: f64,
+    /// pronk / rapier env-steps/s at this N (when `--vs rapier`).
+    pub vs_rapier: Option<f64>,
+}
+
+/// Device memory of the WGSL stepper.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MemoryReport {
+    /// Bytes per env: state, outputs, env params and targets.
+    pub bytes_per_env: u64,
+    /// Of which the state (positions and velocities).
+    pub state_bytes_per_env: u64,
+    /// Largest env count one dispatch covers (65 535 workgroups).
+    pub max_envs_dispatch: u64,
+    /// Largest env count lavapipe's storage-binding limit allows, if present.
+    pub max_envs_lavapipe: Option<u64>,
+    /// Largest env count an 80 GB GPU holds by memory alone.
+    pub max_envs_80gb: u64,
+}
+
+/// Memory per env for `robot`.
+pub fn memory(robot: &Robot) -> MemoryReport {
+    let l = GpuLayout::new(&robot.model);
+    let words = (l.state_width() + l.out_width() + env_param::COUNT + l.nj) as u64;
+    let widest = l.state_width().max(l.out_width()) as u64 * 4;
+    MemoryReport {
+        bytes_per_env: words * 4,
+        state_bytes_per_env: l.state_width() as u64 * 4,
+        max_envs_dispatch: 65_535 * WORKGROUP as u64,
+        max_envs_lavapipe: crate::gpu::probe().max_binding.1.map(|b| b / widest),
+        max_envs_80gb: 80_000_000_000 / (words * 4),
+    }
+}
+
+/// Run the grid; print the table; write JSON if asked.
+pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
+    if let Some(p) = &args.json {
+        if p.exists() {
+            return Err(format!(
+                "{}: already exists; not overwriting it",
+                p.display()
+            ));
+        }
+    }
+    if args.envs.is_empty() || args.envs.contains(&0) {
+        return Err("--envs needs positive env counts".into());
+    }
+    let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    let rapier: Vec<Option<f64>> = match args.vs {
+        Some(Versus::Rapier) => args
+            .envs
+            .iter()
+            .map(|&n| rapier_rate(&robot, n, args.seconds).map(Some))
+            .collect::<Result<_, _>>()?,
+        None => vec![None; args.envs.len()],
+    };
+    for &d in &args.device {
+        for (k, &n) in args.envs.iter().enumerate() {
+            let r = sim::run(&SimArgs {
+                robot: args.robot.clone(),
+                envs: n,
+                seconds: args.seconds,
+                device: d,
+                seed: 0,
+                target_noise: 0.25,
+                json: false,
+            })?;
+            rows.push(BenchRow {
+                device: r.device,
+                envs: n,
+                env_steps_per_s: r.env_steps_per_s,
+                physics_steps_per_s: r.physics_steps_per_s,
+                vs_rapier: rapier[k].map(|x| r.env_steps_per_s / x),
+            });
+        }
+    }
+    for (k, &n) in args.envs.iter().enumerate() {
+        if let Some(x) = rapier[k] {
+            rows.push(BenchRow {
+                device: "rapier".into(),
+                envs: n,
+                env_steps_per_s: x,
+                physics_steps_per_s: x * 4.0,
+                vs_rapier: Some(1.0),
+            });
+        }
+    }
+    let mem = memory(&robot);
+    if let Some(p) = &args.json {
+        let v = serde_json::json!({ "robot": robot.model.name, "dt": 0.005, "decimation": 4, "rows": rows, "memory": mem });
+        std::fs::write(p, serde_json::to_string_pretty(&v).expect("serialises"))
+            .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok((rows, mem))
+}
+
+/// The table as text.
+pub fn table(rows: &[BenchRow], mem: &MemoryReport) -> String {
+    let mut s = String::from("physics: 5 ms step, 4 substeps per policy step, contacts and joint limits on, random PD targets\n");
+    s += &format!(
+        "{:<44} {:>8} {:>14} {:>16} {:>10}\n",
+        "device", "envs", "env-steps/s", "physics-steps/s", "vs rapier"
+    );
+    for r in rows {
+        let vs = r
+            .vs_rapier
+            .map_or(String::from("-"), |x| format!("{x:.1}x"));
+        s += &format!(
+            "{:<44} {:>8} {:>14.0} {:>16.0} {:>10}\n",
+            r.device, r.envs, r.env_steps_per_s, r.physics_steps_per_s, vs
+        );
+    }
+    s += &format!(
+        "WGSL memory: {} B per env ({} B state); largest N per dispatch {}, on lavapipe's binding limit {}, on an 80 GB GPU {}\n",
+        mem.bytes_per_env,
+        mem.state_bytes_per_env,
+        mem.max_envs_dispatch,
+        mem.max_envs_lavapipe.map_or("n/a".into(), |x| x.to_string()),
+        mem.max_envs_80gb
+    );
+    s
+}
+
+/// rapier3d env-steps/s for `n` robots standing on flat ground under the
+/// same random PD targets (torques recomputed every 5 ms step).
+#[cfg(feature = "rapier")]
+fn rapier_rate(robot: &Robot, n: usize, seconds: f32) -> Result<f64, String> {
+    use crate::bench::rapier_world::RapierWorld;
+    use crate::rng::Rng;
+    let sim = crate::physics::SimParams::default();
+    let mut world = RapierWorld::new(sim.dt, glam::Vec3::from_array(sim.gravity), true);
+    let h = robot.defaults.stand.base_height;
+    for e in 0..n {
+        let mut s = robot.standing_state(h);
+        s.base_pos.x = (e % 64) as f32 * 2.0;
+        s.base_pos.y = (e / 64) as f32 * 2.0;
+        world.add(&robot.model, &s, true);
+    }
+    let acts = robot.actuators();
+    let stand = robot.standing_joint_angles();
+    let nj = stand.len();
+    let mut rng = Rng::new(0);
+    let steps = ((seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
+    let mut targets = vec![0.0; n * nj];
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        for (i, t) in targets.iter_mut().enumerate() {
+            *t = stand[i % nj] + rng.range(-0.25, 0.25);
+        }
+        for _ in 0..sim.decimation {
+            world.set_pd_torques(&robot.model, &acts, &targets, sim.dt);
+            world.step();
+        }
+    }
+    Ok((steps * n) as f64 / t0.elapsed().as_secs_f64())
+}
+
+#[cfg(not(feature = "rapier"))]
+fn rapier_rate(_: &Robot, _: usize, _: f32) -> Result<f64, String> {
+    let _ = Instant::now;
+    Err("--vs rapier needs a build with the rapier feature: cargo run --release --features rapier -- bench --vs rapier".into())
+}
