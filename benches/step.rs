@@ -1,31 +1,93 @@
-//! Criterion benches: one ABA call, and one full policy step of the batched
-//! CPU stepper (4 substeps of 5 ms, contacts on) at 1, 256 and 4096 envs.
+//! Criterion benches of the CPU physics: each stage of one substep of one A1
+//! standing on flat ground (actuator, kinematics, ABA, contacts, integrate),
+//! and one full policy step of the batched stepper (4 substeps of 5 ms,
+//! contacts on) at 1, 256 and 4096 envs.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::Vec3;
 use pronk::model::Robot;
-use pronk::physics::{aba, AbaWorkspace, BatchState, CpuStepper, EnvParams, SimParams};
+use pronk::physics::integrate::{integrate_position, integrate_velocity};
+use pronk::physics::{
+    aba, AbaWorkspace, BatchState, ContactSolver, CpuStepper, EnvParams, Kinematics, SimParams,
+};
 use pronk::rng::Rng;
 use pronk::terrain::Heightfield;
 
-fn bench_aba(c: &mut Criterion) {
+fn bench_stages(c: &mut Criterion) {
     let robot = Robot::load("a1").unwrap();
     let m = &robot.model;
-    let s = robot.standing_state(0.3);
-    let tau = vec![1.0; m.num_joints()];
+    let sim = SimParams::default();
+    let g = Vec3::from_array(sim.gravity);
+    // A settled standing state, so the four feet are in contact.
+    let stepper = CpuStepper::new(
+        m.clone(),
+        robot.actuators(),
+        Heightfield::flat(),
+        sim.clone(),
+    );
+    let mut batch = BatchState::new(
+        m,
+        1,
+        &robot.standing_state(robot.defaults.stand.base_height),
+    );
+    let params = EnvParams::uniform(1, 1.0);
+    let stand = robot.standing_joint_angles();
+    for _ in 0..50 {
+        stepper.step(&mut batch, &params, &stand);
+    }
+    let s = batch.env(0);
+    let acts = robot.actuators();
+    let nj = m.num_joints();
+    let (mut tau, mut implicit) = (vec![0.0; nj], vec![0.0; nj]);
+    c.bench_function("stage/actuator/a1", |b| {
+        b.iter(|| acts.torques(&s.q, &s.qd, &stand, 1.0, sim.dt, &mut tau, &mut implicit))
+    });
+    let mut kin = Kinematics::new(m);
+    c.bench_function("stage/kinematics/a1", |b| {
+        b.iter(|| kin.update(m, std::hint::black_box(&s)))
+    });
     let mut ws = AbaWorkspace::new(m);
-    c.bench_function("aba/a1", |b| {
+    c.bench_function("stage/aba/a1", |b| {
         b.iter(|| {
             aba(
                 m,
                 std::hint::black_box(&s),
                 &tau,
                 &[],
-                &[],
-                Vec3::new(0.0, 0.0, -9.81),
+                &implicit,
+                g,
                 &mut ws,
             )
         })
+    });
+    aba(m, &s, &tau, &[], &implicit, g, &mut ws);
+    let mut free = s.clone();
+    integrate_velocity(&mut free, &ws.base_acc.clone(), &ws.qdd.clone(), sim.dt);
+    let mut solver = ContactSolver::new(m);
+    let mut forces = vec![Vec3::ZERO; m.contacts.len()];
+    let mut v = free.clone();
+    c.bench_function("stage/contact/a1_standing", |b| {
+        b.iter(|| {
+            v.base_vel = free.base_vel;
+            v.qd.copy_from_slice(&free.qd);
+            solver.solve(
+                m,
+                &mut ws,
+                &Heightfield::flat(),
+                &sim.contact,
+                1.0,
+                0.0,
+                sim.dt,
+                &free.q,
+                &mut v.base_vel,
+                &mut v.qd,
+                &mut forces,
+            )
+        })
+    });
+    let mut st = s.clone();
+    c.bench_function("stage/integrate/a1", |b| {
+        b.iter(|| integrate_position(&mut st, sim.dt))
     });
 }
 
@@ -64,5 +126,5 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_aba, bench_step);
+criterion_group!(benches, bench_stages, bench_step);
 criterion_main!(benches);

@@ -3,6 +3,7 @@
 
 #include "kinematics.wgsl"
 
+var<private> w_body_inertia: array<Inertia6, NB>;
 var<private> w_bias_acc: array<Motion, NB>;
 var<private> w_ia: array<Inertia6, NB>;
 var<private> w_bias_force: array<Force, NB>;
@@ -62,12 +63,24 @@ fn chol_solve(f: Force) -> Motion {
     return Motion(vec3<f32>(x[0], x[1], x[2]), vec3<f32>(x[3], x[4], x[5]));
 }
 
+// Body inertias of one env (mirrors stepper.rs env_inertias): every link
+// scaled by `scale`, plus a point payload (mass, position) on the base.
+fn env_inertias(scale: f32, payload_mass: f32, payload_pos: vec3<f32>) {
+    for (var i = 0u; i < NB; i++) {
+        let o = i * BODY_STRIDE;
+        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * scale, mv3(o + B_COM), mm3(o + B_ICOM) * scale);
+    }
+    if (payload_mass != 0.0) {
+        w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));
+    }
+}
+
 // Forward dynamics for w_tau, w_implicit; writes w_base_acc and w_qdd.
 fn aba(gravity: vec3<f32>) -> bool {
     update_kinematics();
     for (var i = 0u; i < NB; i++) {
         let v = w_vel[i];
-        let ri = body_inertia(i);
+        let ri = w_body_inertia[i];
         w_ia[i] = ri;
         w_bias_force[i] = cross_force(v, inertia_mul(ri, v));
         if (i == 0u) {

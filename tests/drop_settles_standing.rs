@@ -77,3 +77,42 @@ fn a1_drop_settles_at_standing_height_and_stays_put() {
         "feet carry the weight: {feet_fz} N vs {weight} N"
     );
 }
+
+/// Per-env mass randomisation reaches the dynamics: with every link 20 %
+/// heavier and a 3 kg payload off-centre on the base, the feet of a settled
+/// A1 carry `(1.2 M + 3 kg) g`.
+#[test]
+fn feet_carry_the_randomised_mass() {
+    let robot = shipped("a1");
+    let model = robot.model.clone();
+    let mut acts = robot.actuators();
+    acts.kp.iter_mut().for_each(|k| *k = 100.0);
+    acts.kd.iter_mut().for_each(|k| *k = 2.5);
+    let stepper = CpuStepper::new(
+        model.clone(),
+        acts,
+        Heightfield::flat(),
+        SimParams::default(),
+    );
+    let mut state = BatchState::new(&model, 2, &robot.standing_state(0.35));
+    let mut params = EnvParams::uniform(2, 1.0);
+    params.mass_scale[1] = 1.2;
+    params.payload[4..8].copy_from_slice(&[3.0, 0.05, -0.02, 0.03]);
+    let targets = [robot.standing_joint_angles(), robot.standing_joint_angles()].concat();
+    for _ in 0..150 {
+        stepper.step(&mut state, &params, &targets);
+    }
+    let nc = model.contacts.len();
+    for (e, mass) in [(0, model.total_mass()), (1, 1.2 * model.total_mass() + 3.0)] {
+        let fz: f32 = model
+            .feet()
+            .map(|(i, _)| state.contact_force[(e * nc + i) * 3 + 2])
+            .sum();
+        println!("env {e}: feet carry {fz:.1} N, weight {:.1} N", mass * 9.81);
+        assert!(
+            (fz - mass * 9.81).abs() < 0.02 * mass * 9.81,
+            "env {e}: {fz} N vs {} N",
+            mass * 9.81
+        );
+    }
+}

@@ -1,7 +1,8 @@
 //! The WGSL stepper on lavapipe against the CPU reference stepper: from the
 //! same random states (robots dropped near standing, some sliding sideways,
 //! under random walking targets, contacts and joint limits active) every
-//! shipped robot agrees after 1 and after 100 policy steps. Same inputs give
+//! shipped robot agrees after 1 and after 100 policy steps, with per-env
+//! friction, restitution, motor strength, mass scale and payload. Same inputs give
 //! bit-identical GPU results, an env's trajectory does not depend on the env
 //! count, and a blown-up env is flagged without disturbing its neighbours.
 //!
@@ -50,6 +51,11 @@ fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {
         p.friction[e] = rng.range(0.3, 1.2);
         p.restitution[e] = if e % 4 == 0 { 0.3 } else { 0.0 };
         p.motor_strength[e] = rng.range(0.8, 1.2);
+        p.mass_scale[e] = rng.range(0.8, 1.2);
+        p.payload[e * 4] = rng.range(0.0, 5.0);
+        for k in 1..4 {
+            p.payload[e * 4 + k] = rng.range(-0.1, 0.1);
+        }
     }
     (s, p)
 }

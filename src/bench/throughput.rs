@@ -13,7 +13,8 @@ use crate::model::Robot;
 /// What to compare against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Versus {
-    /// rapier3d multibodies, one world holding every env (needs `--features rapier`).
+    /// rapier3d multibodies, one world for all envs or one per env, whichever
+    /// is faster (needs `--features rapier`).
     Rapier,
 }
 
@@ -99,7 +100,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     }
     let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
-    let rapier: Vec<Option<f64>> = match args.vs {
+    let rapier: Vec<Option<(f64, &str)>> = match args.vs {
         Some(Versus::Rapier) => args
             .envs
             .iter()
@@ -123,14 +124,14 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 envs: n,
                 env_steps_per_s: r.env_steps_per_s,
                 physics_steps_per_s: r.physics_steps_per_s,
-                vs_rapier: rapier[k].map(|x| r.env_steps_per_s / x),
+                vs_rapier: rapier[k].map(|(x, _)| r.env_steps_per_s / x),
             });
         }
     }
     for (k, &n) in args.envs.iter().enumerate() {
-        if let Some(x) = rapier[k] {
+        if let Some((x, layout)) = rapier[k] {
             rows.push(BenchRow {
-                device: "rapier".into(),
+                device: layout.into(),
                 envs: n,
                 env_steps_per_s: x,
                 physics_steps_per_s: x * 4.0,
@@ -175,41 +176,77 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport) -> String {
 }
 
 /// rapier3d env-steps/s for `n` robots standing on flat ground under the
-/// same random PD targets (torques recomputed every 5 ms step).
+/// same random PD targets (torques recomputed every 5 ms step): the faster of
+/// one world holding every robot and one world per robot stepped on all
+/// cores, with the layout that won.
 #[cfg(feature = "rapier")]
-fn rapier_rate(robot: &Robot, n: usize, seconds: f32) -> Result<f64, String> {
+fn rapier_rate(robot: &Robot, n: usize, seconds: f32) -> Result<(f64, &'static str), String> {
     use crate::bench::rapier_world::RapierWorld;
     use crate::rng::Rng;
+    use rayon::prelude::*;
     let sim = crate::physics::SimParams::default();
-    let mut world = RapierWorld::new(sim.dt, glam::Vec3::from_array(sim.gravity), true);
+    let g = glam::Vec3::from_array(sim.gravity);
     let h = robot.defaults.stand.base_height;
-    for e in 0..n {
-        let mut s = robot.standing_state(h);
-        s.base_pos.x = (e % 64) as f32 * 2.0;
-        s.base_pos.y = (e / 64) as f32 * 2.0;
-        world.add(&robot.model, &s, true);
-    }
     let acts = robot.actuators();
     let stand = robot.standing_joint_angles();
     let nj = stand.len();
-    let mut rng = Rng::new(0);
     let steps = ((seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
+    let place = |e: usize| {
+        let mut s = robot.standing_state(h);
+        s.base_pos.x = (e % 64) as f32 * 2.0;
+        s.base_pos.y = (e / 64) as f32 * 2.0;
+        s
+    };
+    let draw = |rng: &mut Rng, t: &mut [f32]| {
+        t.iter_mut()
+            .enumerate()
+            .for_each(|(i, x)| *x = stand[i % nj] + rng.range(-0.25, 0.25))
+    };
+    // One world holding every robot.
+    let mut world = RapierWorld::new(sim.dt, g, true);
+    for e in 0..n {
+        world.add(&robot.model, &place(e), true);
+    }
+    let mut rng = Rng::new(0);
     let mut targets = vec![0.0; n * nj];
     let t0 = Instant::now();
     for _ in 0..steps {
-        for (i, t) in targets.iter_mut().enumerate() {
-            *t = stand[i % nj] + rng.range(-0.25, 0.25);
-        }
+        draw(&mut rng, &mut targets);
         for _ in 0..sim.decimation {
             world.set_pd_torques(&robot.model, &acts, &targets, sim.dt);
             world.step();
         }
     }
-    Ok((steps * n) as f64 / t0.elapsed().as_secs_f64())
+    let one_world = (steps * n) as f64 / t0.elapsed().as_secs_f64();
+    drop(world);
+    // One world per robot, worlds stepped in parallel.
+    let mut worlds: Vec<RapierWorld> = (0..n)
+        .map(|e| {
+            let mut w = RapierWorld::new(sim.dt, g, true);
+            w.add(&robot.model, &place(e), true);
+            w
+        })
+        .collect();
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        draw(&mut rng, &mut targets);
+        worlds.par_iter_mut().enumerate().for_each(|(e, w)| {
+            for _ in 0..sim.decimation {
+                w.set_pd_torques(&robot.model, &acts, &targets[e * nj..(e + 1) * nj], sim.dt);
+                w.step();
+            }
+        });
+    }
+    let per_env = (steps * n) as f64 / t0.elapsed().as_secs_f64();
+    Ok(if per_env > one_world {
+        (per_env, "rapier (one world per env, all cores)")
+    } else {
+        (one_world, "rapier (one world)")
+    })
 }
 
 #[cfg(not(feature = "rapier"))]
-fn rapier_rate(_: &Robot, _: usize, _: f32) -> Result<f64, String> {
+fn rapier_rate(_: &Robot, _: usize, _: f32) -> Result<(f64, &'static str), String> {
     let _ = Instant::now;
     Err("--vs rapier needs a build with the rapier feature: cargo run --release --features rapier -- bench --vs rapier".into())
 }

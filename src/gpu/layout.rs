@@ -104,7 +104,7 @@ pub mod param {
     pub const COUNT: u32 = 23;
 }
 
-/// Fields of the per-env parameter buffer `[3, num_envs]`.
+/// Fields of the per-env parameter buffer `[COUNT, num_envs]`.
 pub mod env_param {
     /// Friction coefficient.
     pub const FRICTION: u32 = 0;
@@ -112,8 +112,12 @@ pub mod env_param {
     pub const RESTITUTION: u32 = 1;
     /// Motor strength.
     pub const STRENGTH: u32 = 2;
+    /// Scale on every link's mass and inertia.
+    pub const MASS_SCALE: u32 = 3;
+    /// Base payload: mass, then its position in the base frame (4 fields).
+    pub const PAYLOAD: u32 = 4;
     /// Number of fields.
-    pub const COUNT: u32 = 3;
+    pub const COUNT: u32 = 8;
 }
 
 /// Largest sane speed or distance; mirrors the CPU stepper's.
@@ -212,6 +216,8 @@ impl GpuLayout {
             ("E_FRICTION", env_param::FRICTION),
             ("E_RESTITUTION", env_param::RESTITUTION),
             ("E_STRENGTH", env_param::STRENGTH),
+            ("E_MASS_SCALE", env_param::MASS_SCALE),
+            ("E_PAYLOAD", env_param::PAYLOAD),
         ] {
             c.push((n.into(), v));
         }

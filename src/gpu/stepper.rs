@@ -48,7 +48,8 @@ impl KernelSource for StepperKernel {
 pub struct GpuState {
     /// Positions and velocities, `[state_width, num_envs]`.
     pub state: Tensor<2>,
-    /// Friction, restitution, motor strength, `[3, num_envs]`.
+    /// Friction, restitution, motor strength, mass scale, payload
+    /// (`layout::env_param`), `[8, num_envs]`.
     pub env_params: Tensor<2>,
     /// Torques, contact forces, fault flags, `[out_width, num_envs]`.
     pub out: Tensor<2>,
@@ -134,6 +135,12 @@ impl GpuStepper {
         ep[env_param::FRICTION as usize * n..][..n].copy_from_slice(&params.friction);
         ep[env_param::RESTITUTION as usize * n..][..n].copy_from_slice(&params.restitution);
         ep[env_param::STRENGTH as usize * n..][..n].copy_from_slice(&params.motor_strength);
+        ep[env_param::MASS_SCALE as usize * n..][..n].copy_from_slice(&params.mass_scale);
+        for e in 0..n {
+            for k in 0..4 {
+                ep[(env_param::PAYLOAD as usize + k) * n + e] = params.payload[e * 4 + k];
+            }
+        }
         let env_params = Tensor::<2>::from_data(
             TensorData::new(ep, [env_param::COUNT as usize, n]),
             &self.device,

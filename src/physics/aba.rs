@@ -17,6 +17,10 @@ use crate::model::RobotModel;
 /// until the next call.
 #[derive(Clone, Debug, Default)]
 pub struct AbaWorkspace {
+    /// Spatial inertia of each body (body frame) that ABA simulates with:
+    /// the model's, unless the caller writes per-env values (mass scale,
+    /// payload) here. `[num_bodies]`.
+    pub body_inertia: Vec<ArticulatedInertia>,
     /// Placements and velocities of the state ABA was called on.
     pub kin: Kinematics,
     /// Velocity-product acceleration `c_i = v_i ×ₘ s_i q̇_i`, `[num_bodies]`.
@@ -48,6 +52,7 @@ impl AbaWorkspace {
     pub fn new(model: &RobotModel) -> Self {
         let n = model.num_bodies();
         Self {
+            body_inertia: model.bodies.iter().map(|b| b.spatial_inertia).collect(),
             kin: Kinematics::new(model),
             bias_acc: vec![Motion::ZERO; n],
             inertia: vec![ArticulatedInertia::ZERO; n],
@@ -122,6 +127,8 @@ impl AbaWorkspace {
 /// articulated-inertia diagonal, next to the armature: the stepper passes
 /// `dt · damping` there to make joint damping implicit.
 ///
+/// Body inertias come from [`AbaWorkspace::body_inertia`].
+///
 /// Results: [`AbaWorkspace::base_acc`] (spatial acceleration in base
 /// coordinates; zero for a fixed base) and [`AbaWorkspace::qdd`]. Returns
 /// false when the base's articulated inertia is not positive definite (a
@@ -140,7 +147,7 @@ pub fn aba(
     // Pass 1: velocities (done by kinematics), bias accelerations and forces.
     for i in 0..nb {
         let v = ws.kin.vel[i];
-        let ri = &model.bodies[i].spatial_inertia;
+        let ri = &ws.body_inertia[i];
         ws.inertia[i] = *ri;
         let mut p = v.cross_force(&ri.mul_motion(&v));
         if let Some(f) = f_ext.get(i) {

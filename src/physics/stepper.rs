@@ -13,6 +13,7 @@ use super::batch_state::BatchState;
 use super::contact::{ContactParams, ContactSolver};
 use super::integrate::{integrate_position, integrate_velocity};
 use super::robot_state::RobotState;
+use super::spatial::ArticulatedInertia;
 use crate::model::RobotModel;
 use crate::terrain::Heightfield;
 
@@ -51,15 +52,23 @@ pub struct EnvParams {
     pub restitution: Vec<f32>,
     /// Scale on the PD torque (1 = nominal motor).
     pub motor_strength: Vec<f32>,
+    /// Scale on every link's mass and inertia (1 = nominal).
+    pub mass_scale: Vec<f32>,
+    /// Payload on the base, `[num_envs, 4]`: mass (kg) and its position in
+    /// the base frame (m).
+    pub payload: Vec<f32>,
 }
 
 impl EnvParams {
-    /// `num_envs` envs with the same friction, no restitution, full strength.
+    /// `num_envs` envs with the same friction, no restitution, full
+    /// strength, nominal masses and no payload.
     pub fn uniform(num_envs: usize, friction: f32) -> Self {
         Self {
             friction: vec![friction; num_envs],
             restitution: vec![0.0; num_envs],
             motor_strength: vec![1.0; num_envs],
+            mass_scale: vec![1.0; num_envs],
+            payload: vec![0.0; num_envs * 4],
         }
     }
 }
@@ -127,6 +136,8 @@ struct Block<'a> {
     friction: &'a [f32],
     restitution: &'a [f32],
     strength: &'a [f32],
+    mass_scale: &'a [f32],
+    payload: &'a [f32],
 }
 
 impl<'a> Block<'a> {
@@ -156,6 +167,8 @@ impl<'a> Block<'a> {
             friction: front_ref(&mut self.friction, k),
             restitution: front_ref(&mut self.restitution, k),
             strength: front_ref(&mut self.strength, k),
+            mass_scale: front_ref(&mut self.mass_scale, k),
+            payload: front_ref(&mut self.payload, k * 4),
         }
     }
 }
@@ -211,6 +224,8 @@ impl CpuStepper {
             friction: &params.friction,
             restitution: &params.restitution,
             strength: &params.motor_strength,
+            mass_scale: &params.mass_scale,
+            payload: &params.payload,
         };
         let mut blocks = Vec::with_capacity(n.div_ceil(b));
         let mut left = n;
@@ -240,6 +255,12 @@ impl CpuStepper {
                 continue;
             }
             load(&mut ws.state, &blk, e, nj);
+            env_inertias(
+                &self.model,
+                blk.mass_scale[e],
+                &blk.payload[e * 4..e * 4 + 4],
+                &mut ws.aba.body_inertia,
+            );
             ws.backup.clone_from(&ws.state);
             let target = &blk.targets[e * nj..(e + 1) * nj];
             let mut ok = true;
@@ -309,6 +330,26 @@ impl CpuStepper {
         }
         integrate_position(st, dt);
         ok
+    }
+}
+
+/// Body inertias of one env: every link scaled by `scale`, plus a point
+/// payload `[mass, x, y, z]` on the base.
+pub fn env_inertias(
+    model: &RobotModel,
+    scale: f32,
+    payload: &[f32],
+    out: &mut [ArticulatedInertia],
+) {
+    for (o, b) in out.iter_mut().zip(&model.bodies) {
+        *o = ArticulatedInertia::rigid(b.mass * scale, b.com, b.inertia_com * scale);
+    }
+    if payload[0] != 0.0 {
+        out[0] += ArticulatedInertia::rigid(
+            payload[0],
+            Vec3::new(payload[1], payload[2], payload[3]),
+            glam::Mat3::ZERO,
+        );
     }
 }
 
