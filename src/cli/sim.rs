@@ -122,7 +122,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
 /// One-paragraph text form of a report.
 pub fn report_text(r: &SimReport) -> String {
     format!(
-        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {} ({} threads)\n\
+        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}\n\
          env-steps/s {:.0}   physics-steps/s {:.0}   stepper time {:.3} s   faulted {}   mean base height {:.3} m\n",
         r.robot,
         r.envs,
@@ -130,7 +130,7 @@ pub fn report_text(r: &SimReport) -> String {
         r.decimation,
         r.dt * 1000.0,
         r.device,
-        r.threads,
+        if r.threads > 0 { format!(" ({} threads)", r.threads) } else { String::new() },
         r.env_steps_per_s,
         r.physics_steps_per_s,
         r.step_seconds,

@@ -95,6 +95,11 @@ impl AbaWorkspace {
                 Some((j, t)) if j == i - 1 => t,
                 _ => 0.0,
             };
+            if tau == 0.0 && p == Force::ZERO {
+                // Off the impulse's path to the root: nothing to propagate.
+                self.u_scalar[i] = 0.0;
+                continue;
+            }
             let u = tau - s.dot(p.ang);
             self.u_scalar[i] = u;
             let pa = p + self.u_col[i].scale(u * self.d_inv[i]);
