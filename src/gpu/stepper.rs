@@ -83,6 +83,16 @@ fn upload1(v: Vec<f32>, device: &Device) -> Tensor<1> {
     Tensor::<1>::from_data(TensorData::new(v, [n]), device)
 }
 
+/// Copy a device tensor to the host.
+fn read(t: &Tensor<2>) -> Result<Vec<f32>, String> {
+    let data = t
+        .clone()
+        .try_into_data()
+        .map_err(|e| format!("reading the device state: {e:?}"))?;
+    data.try_to_vec::<f32>()
+        .map_err(|e| format!("reading the device state: {e:?}"))
+}
+
 impl GpuStepper {
     /// Compose the shader and upload the model, parameters and terrain.
     pub fn new(
@@ -207,20 +217,8 @@ impl GpuStepper {
     /// Copy the device state back into a CPU batch (positions, velocities,
     /// torques, contact forces, fault flags).
     pub fn download(&self, st: &GpuState, batch: &mut BatchState) -> Result<(), String> {
-        let state = st
-            .state
-            .clone()
-            .try_into_data()
-            .map_err(|e| format!("{e:?}"))?
-            .try_to_vec::<f32>()
-            .map_err(|e| format!("{e:?}"))?;
-        let out = st
-            .out
-            .clone()
-            .try_into_data()
-            .map_err(|e| format!("{e:?}"))?
-            .try_to_vec::<f32>()
-            .map_err(|e| format!("{e:?}"))?;
+        let state = read(&st.state)?;
+        let out = read(&st.out)?;
         self.layout.unpack(&state, &out, batch);
         Ok(())
     }

@@ -62,17 +62,7 @@ impl Robot {
     pub fn load_with(spec: &str, fixed_base: bool) -> Result<Robot, ModelError> {
         let (urdf, toml_path) = resolve(spec)?;
         let (defaults, defaults_path) = match toml_path {
-            Some(t) => {
-                let text = std::fs::read_to_string(&t).map_err(|e| ModelError {
-                    path: t.clone(),
-                    message: format!("cannot read file: {e}"),
-                })?;
-                let d = RobotDefaults::parse(&text).map_err(|m| ModelError {
-                    path: t.clone(),
-                    message: m,
-                })?;
-                (d, Some(t))
-            }
+            Some(t) => (read_defaults(&t)?, Some(t)),
             None => (RobotDefaults::default(), None),
         };
         let opts = LoadOptions {
@@ -149,6 +139,16 @@ impl Robot {
     }
 }
 
+/// Read and check a defaults TOML; errors name the file.
+fn read_defaults(path: &Path) -> Result<RobotDefaults, ModelError> {
+    let err = |message: String| ModelError {
+        path: path.to_path_buf(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read file: {e}")))?;
+    RobotDefaults::parse(&text).map_err(err)
+}
+
 /// URDF path and defaults TOML (if any) for a robot spec.
 fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
     let p = Path::new(spec);
@@ -162,14 +162,7 @@ fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
             });
         }
         if p.extension().is_some_and(|e| e == "toml") {
-            let text = std::fs::read_to_string(p).map_err(|e| ModelError {
-                path: p.to_path_buf(),
-                message: format!("cannot read file: {e}"),
-            })?;
-            let d = RobotDefaults::parse(&text).map_err(|m| ModelError {
-                path: p.to_path_buf(),
-                message: m,
-            })?;
+            let d = read_defaults(p)?;
             if d.urdf.is_empty() {
                 return Err(ModelError {
                     path: p.to_path_buf(),
