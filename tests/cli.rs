@@ -75,3 +75,25 @@ fn unavailable_device_is_a_clear_error() {
     assert_ne!(code, 0);
     assert!(err.contains("available: cpu"), "{err}");
 }
+
+#[test]
+fn sim_runs_on_every_terrain_preset_without_faults() {
+    for terrain in ["rough", "slopes", "stairs", "obstacles", "boxes", "grid"] {
+        let (code, out, err) = pronk(&[
+            "sim",
+            "--envs",
+            "6",
+            "--seconds",
+            "0.3",
+            "--device",
+            "cpu",
+            "--terrain",
+            terrain,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{terrain}: {err}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(v["faulted"], 0, "{terrain}");
+        assert_eq!(v["terrain"], terrain);
+    }
+}

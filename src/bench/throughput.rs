@@ -117,6 +117,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 device: d,
                 seed: 0,
                 target_noise: 0.25,
+                terrain: crate::terrain::TerrainPreset::Flat,
                 json: false,
             })?;
             rows.push(BenchRow {

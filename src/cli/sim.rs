@@ -9,7 +9,7 @@ use crate::gpu::GpuStepper;
 use crate::model::Robot;
 use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use crate::rng::Rng;
-use crate::terrain::Heightfield;
+use crate::terrain::TerrainPreset;
 
 /// Arguments of `pronk sim`.
 #[derive(Clone, Debug, clap::Args)]
@@ -32,6 +32,9 @@ pub struct SimArgs {
     /// Half-width of the uniform random joint targets around the standing pose (rad).
     #[arg(long, default_value_t = 0.25)]
     pub target_noise: f32,
+    /// Ground under the envs.
+    #[arg(long, value_enum, default_value = "flat")]
+    pub terrain: TerrainPreset,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -62,6 +65,8 @@ pub struct SimReport {
     pub physics_steps_per_s: f64,
     /// Envs that faulted.
     pub faulted: usize,
+    /// Terrain.
+    pub terrain: TerrainPreset,
     /// Mean base height at the end (m).
     pub mean_base_height: f32,
 }
@@ -79,11 +84,18 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
     let sim = SimParams::default();
     let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
     let height = robot.defaults.stand.base_height.max(0.05);
+    let (terrain, spawn) = args.terrain.build(args.seed);
     let mut state = BatchState::new(&robot.model, args.envs, &robot.standing_state(height));
+    for e in 0..args.envs {
+        let [x, y] = spawn[e % spawn.len()];
+        let mut s = robot.standing_state(height + terrain.height_and_normal(x, y).0);
+        s.base_pos.x = x;
+        s.base_pos.y = y;
+        state.set_env(e, &s);
+    }
     let params = EnvParams::uniform(args.envs, 1.0);
     let stand = robot.standing_joint_angles();
     let acts = robot.actuators();
-    let terrain = Heightfield::flat();
     let step_seconds = match &device {
         Selected::Cpu => {
             let stepper = CpuStepper::new(robot.model.clone(), acts, terrain, sim.clone());
@@ -115,6 +127,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         env_steps_per_s: env_steps / step_seconds,
         physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
         faulted: state.num_faulted(),
+        terrain: args.terrain,
         mean_base_height: mean_h,
     })
 }

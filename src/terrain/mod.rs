@@ -1,5 +1,11 @@
-//! Terrain: heightfields the contacts collide with.
+//! Terrain: heightfields the contacts collide with, their generators and the
+//! legged_gym-style grid of tiles by type and difficulty.
 
+pub mod generators;
+pub mod grid;
 pub mod heightfield;
+pub mod presets;
 
+pub use grid::{terrain_grid, TerrainGrid, TileKind};
 pub use heightfield::Heightfield;
+pub use presets::TerrainPreset;

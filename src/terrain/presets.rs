@@ -1,0 +1,65 @@
+//! Named terrains for the command line (`--terrain`), each with the points
+//! where envs start.
+
+use super::generators::{
+    discrete_obstacles, flat, pyramid_slope, pyramid_stairs, random_boxes, random_uniform, Tile,
+};
+use super::{terrain_grid, Heightfield};
+use crate::rng::Rng;
+
+/// A terrain preset.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum TerrainPreset {
+    /// Flat ground.
+    Flat,
+    /// Random uniform heights ±5 cm in 5 mm steps.
+    Rough,
+    /// Pyramid slope up, 0.3 rise over run.
+    Slopes,
+    /// Pyramid stairs up, 0.31 m × 0.1 m steps.
+    Stairs,
+    /// Discrete obstacles up to ±15 cm.
+    Obstacles,
+    /// Bellegarda's 100 random boxes up to 2 cm, walls at ±3 m.
+    Boxes,
+    /// legged_gym's 10 × 20 grid of tiles by difficulty and type.
+    Grid,
+}
+
+impl TerrainPreset {
+    /// The heightfield and the x, y where envs start (env `e` uses point
+    /// `e % len`).
+    pub fn build(self, seed: u64) -> (Heightfield, Vec<[f32; 2]>) {
+        let tile = Tile::default();
+        let mut rng = Rng::new(seed);
+        let centre = vec![[4.0, 4.0]];
+        match self {
+            TerrainPreset::Flat => (Heightfield::flat(), vec![[0.0, 0.0]]),
+            TerrainPreset::Rough => (
+                random_uniform(&tile, [0.0, 0.0], &mut rng, -0.05, 0.05, 0.005),
+                centre,
+            ),
+            TerrainPreset::Slopes => (pyramid_slope(&tile, [0.0, 0.0], 0.3, true), centre),
+            TerrainPreset::Stairs => (pyramid_stairs(&tile, [0.0, 0.0], 0.31, 0.1, true), centre),
+            TerrainPreset::Obstacles => (
+                discrete_obstacles(&tile, [0.0, 0.0], &mut rng, 0.15, 1.0, 2.0, 20),
+                centre,
+            ),
+            TerrainPreset::Boxes => (
+                random_boxes(&mut rng, 20.0, 6.0, 0.05, 100, 0.02, 1.0, 1.0),
+                vec![[0.0, 0.0]],
+            ),
+            TerrainPreset::Grid => {
+                let g = terrain_grid(10, 20, &tile, [0.1, 0.1, 0.35, 0.25, 0.2], seed);
+                let points = (0..g.rows)
+                    .flat_map(|r| (0..g.cols).map(move |c| (r, c)))
+                    .map(|(r, c)| g.tile_center(r, c))
+                    .collect();
+                (g.heightfield, points)
+            }
+        }
+    }
+}
