@@ -23,16 +23,13 @@ const LEG: &str = r#"<robot name="leg">
   <joint name="tip" type="fixed"><origin xyz="0.3 0 0" rpy="0 0 0"/><parent link="shank"/><child link="foot"/></joint>
 </robot>"#;
 
-#[test]
-fn pd_leg_matches_second_order_step_response() {
+/// The leg `urdf` (fixed base, 10 m up, no gravity) under PD gains `kp`, `kd`.
+fn leg(urdf: &str, kp: f32, kd: f32, sim: SimParams) -> (CpuStepper, BatchState) {
     let opts = LoadOptions {
         fixed_base: true,
         ..LoadOptions::default()
     };
-    let model = load_urdf_str(LEG, &PathBuf::from("leg.urdf"), &opts).unwrap();
-    let inertia = 0.001 + 1.0 * 0.3 * 0.3; // about the joint axis (kg·m²)
-    let (kp, zeta) = (10.0f32, 0.3f32);
-    let kd = 2.0 * zeta * (kp * inertia).sqrt();
+    let model = load_urdf_str(urdf, &PathBuf::from("leg.urdf"), &opts).unwrap();
     let acts = Actuators {
         kp: vec![kp],
         kd: vec![kd],
@@ -40,16 +37,30 @@ fn pd_leg_matches_second_order_step_response() {
         damping: vec![0.0],
         motor: MotorModel::Ideal,
     };
+    let mut init = RobotState::zeros(&model);
+    init.base_pos.z = 10.0;
+    let state = BatchState::new(&model, 1, &init);
+    let sim = SimParams {
+        gravity: [0.0; 3],
+        ..sim
+    };
+    (
+        CpuStepper::new(model, acts, Heightfield::flat(), sim),
+        state,
+    )
+}
+
+#[test]
+fn pd_leg_matches_second_order_step_response() {
+    let inertia = 0.001 + 1.0 * 0.3 * 0.3; // about the joint axis (kg·m²)
+    let (kp, zeta) = (10.0f32, 0.3f32);
+    let kd = 2.0 * zeta * (kp * inertia).sqrt();
     let sim = SimParams {
         dt: 0.001,
         decimation: 1,
-        gravity: [0.0; 3],
         ..SimParams::default()
     };
-    let mut init = RobotState::zeros(&model);
-    init.base_pos.z = 10.0;
-    let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
-    let mut state = BatchState::new(&model, 1, &init);
+    let (stepper, mut state) = leg(LEG, kp, kd, sim);
     let params = EnvParams::uniform(1, 1.0);
     let target = 0.5f32;
     let wn = (kp / inertia).sqrt();
@@ -86,26 +97,7 @@ fn pd_leg_matches_second_order_step_response() {
 #[test]
 fn joint_limit_stops_the_leg() {
     let limited = LEG.replace(r#"lower="-3" upper="3""#, r#"lower="-0.3" upper="0.3""#);
-    let opts = LoadOptions {
-        fixed_base: true,
-        ..LoadOptions::default()
-    };
-    let model = load_urdf_str(&limited, &PathBuf::from("leg.urdf"), &opts).unwrap();
-    let acts = Actuators {
-        kp: vec![10.0],
-        kd: vec![0.5],
-        effort_limit: vec![100.0],
-        damping: vec![0.0],
-        motor: MotorModel::Ideal,
-    };
-    let sim = SimParams {
-        gravity: [0.0; 3],
-        ..SimParams::default()
-    };
-    let mut init = RobotState::zeros(&model);
-    init.base_pos.z = 10.0;
-    let stepper = CpuStepper::new(model.clone(), acts, Heightfield::flat(), sim);
-    let mut state = BatchState::new(&model, 1, &init);
+    let (stepper, mut state) = leg(&limited, 10.0, 0.5, SimParams::default());
     let params = EnvParams::uniform(1, 1.0);
     let mut peak = 0.0f32;
     for _ in 0..100 {

@@ -5,6 +5,7 @@
 //! transfers.
 
 use std::hash::{DefaultHasher, Hash, Hasher};
+use std::sync::Arc;
 
 use burn::backend::wgpu::{
     into_contiguous, CubeDim, CubeTensor, KernelSource, SourceKernel, SourceTemplate,
@@ -26,13 +27,13 @@ pub const WORKGROUP: u32 = 64;
 
 /// The composed stepper shader for one robot layout.
 struct StepperKernel {
-    source: String,
+    source: Arc<str>,
     hash: u64,
 }
 
 impl KernelSource for StepperKernel {
     fn source(&self) -> SourceTemplate {
-        SourceTemplate::new(self.source.clone())
+        SourceTemplate::new(self.source.to_string())
     }
     fn id(&self) -> KernelId {
         KernelId::new::<Self>()
@@ -63,7 +64,7 @@ pub struct GpuStepper {
     pub device: Device,
     /// Number of envs.
     pub num_envs: usize,
-    source: String,
+    source: Arc<str>,
     hash: u64,
     model: Tensor<1>,
     params: Tensor<1>,
@@ -121,7 +122,7 @@ impl GpuStepper {
             layout,
             num_envs,
             hash: h.finish(),
-            source,
+            source: source.into(),
             model: upload1(layout.pack_model(model, acts), &device),
             params: upload1(
                 layout.pack_params(sim, acts.motor, terrain, num_envs, model.fixed_base),

@@ -2,7 +2,7 @@
 //! where envs start.
 
 use super::generators::{
-    discrete_obstacles, flat, pyramid_slope, pyramid_stairs, random_boxes, random_uniform, Tile,
+    discrete_obstacles, pyramid_slope, pyramid_stairs, random_boxes, random_uniform, Tile,
 };
 use super::{terrain_grid, Heightfield};
 use crate::rng::Rng;
