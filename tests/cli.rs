@@ -97,3 +97,59 @@ fn sim_runs_on_every_terrain_preset_without_faults() {
         assert_eq!(v["terrain"], terrain);
     }
 }
+
+#[test]
+fn bad_numbers_and_existing_output_files_are_refused() {
+    let (code, _, err) = pronk(&["sim", "--envs", "0"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--envs"), "{err}");
+    let (code, _, err) = pronk(&["sim", "--seconds=-1", "--envs", "2"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--seconds"), "{err}");
+    let path = std::env::temp_dir().join(format!("pronk_bench_{}.json", std::process::id()));
+    std::fs::write(&path, "keep me").unwrap();
+    let (code, _, err) = pronk(&[
+        "bench",
+        "--envs",
+        "2",
+        "--seconds",
+        "0.1",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("already exists"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        "keep me",
+        "nothing overwritten"
+    );
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn bench_writes_a_table_and_json() {
+    let path = std::env::temp_dir().join(format!("pronk_bench_new_{}.json", std::process::id()));
+    std::fs::remove_file(&path).ok();
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--envs",
+        "1,4",
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.1",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("env-steps/s") && out.contains("B per env"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v["rows"].as_array().unwrap().len(), 2);
+    assert!(v["memory"]["bytes_per_env"].as_u64().unwrap() > 0);
+    std::fs::remove_file(&path).ok();
+}
