@@ -1,11 +1,13 @@
-//! Terrain: heightfields the contacts collide with, their generators and the
-//! legged_gym-style grid of tiles by type and difficulty.
+//! Terrain: heightfields the contacts collide with, their generators, the
+//! legged_gym-style grid of tiles by type and difficulty, and its curriculum.
 
+pub mod curriculum;
 pub mod generators;
 pub mod grid;
 pub mod heightfield;
 pub mod presets;
 
+pub use curriculum::TerrainCurriculum;
 pub use grid::{terrain_grid, TerrainGrid, TileKind};
 pub use heightfield::Heightfield;
 pub use presets::TerrainPreset;
