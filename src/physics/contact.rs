@@ -109,9 +109,9 @@ impl ContactSolver {
 
     /// Resolve contacts and joint limits on the free-motion velocity
     /// `(base_vel, qd)` in place, at joint angles `q`. `ws` holds the ABA of
-    /// this substep (placements, pre-step velocities and factorisation). Writes the world contact force (N) of
-    /// every sphere into `force_world` (`[num_contacts]`). Returns false if a
-    /// response was not finite.
+    /// this substep (placements, pre-step velocities and factorisation).
+    /// Writes the world contact force (N) of every sphere into `force_world`
+    /// (`[num_contacts]`). Returns false if a response was not finite.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,

@@ -100,7 +100,6 @@ struct Workspace {
     aba: AbaWorkspace,
     contact: ContactSolver,
     state: RobotState,
-    backup: RobotState,
     tau: Vec<f32>,
     implicit: Vec<f32>,
     forces: Vec<Vec3>,
@@ -113,7 +112,6 @@ impl Workspace {
             aba: AbaWorkspace::new(model),
             contact: ContactSolver::new(model),
             state: RobotState::zeros(model),
-            backup: RobotState::zeros(model),
             tau: vec![0.0; nj],
             implicit: vec![0.0; nj],
             forces: vec![Vec3::ZERO; model.contacts.len()],
@@ -261,7 +259,6 @@ impl CpuStepper {
                 &blk.payload[e * 4..e * 4 + 4],
                 &mut ws.aba.body_inertia,
             );
-            ws.backup.clone_from(&ws.state);
             let target = &blk.targets[e * nj..(e + 1) * nj];
             let mut ok = true;
             for _ in 0..self.sim.decimation {
@@ -275,9 +272,10 @@ impl CpuStepper {
             }
             ok &= sane(&ws.state);
             if !ok {
-                ws.state.clone_from(&ws.backup);
+                // Keep the last good state (already in the buffers) and flag.
                 blk.faulted[e] = 1;
                 newly += 1;
+                continue;
             }
             store(&ws.state, &mut blk, e, nj);
             blk.joint_torque[e * nj..(e + 1) * nj].copy_from_slice(&ws.tau);
