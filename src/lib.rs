@@ -11,4 +11,5 @@ pub mod gpu;
 pub mod model;
 pub mod physics;
 pub mod rng;
+pub mod task;
 pub mod terrain;
