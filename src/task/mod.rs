@@ -1,6 +1,8 @@
 //! The locomotion task layer over Burn tensors (runs on the simulation's
-//! device): commands so far.
+//! device): velocity commands and their curricula so far.
 
+pub mod command_curriculum;
 pub mod commands;
 
+pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
