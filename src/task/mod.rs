@@ -1,11 +1,13 @@
 //! The locomotion task layer over Burn tensors (runs on the simulation's
-//! device): velocity commands and their curricula, and the gait director,
-//! so far.
+//! device): a view of the physics state, velocity commands and their
+//! curricula, and the gait director, so far.
 
 pub mod command_curriculum;
 pub mod commands;
 pub mod gait;
+pub mod state_view;
 
 pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
 pub use gait::{gait_director, Gait};
+pub use state_view::StateView;

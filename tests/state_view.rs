@@ -1,0 +1,100 @@
+//! The task layer's view of the physics state: the `[N, k]` tensors equal the
+//! batch's fields; projected gravity is `q⁻¹ · (0, 0, −1)` and yaw the
+//! heading, checked against glam on random orientations; on flex and on
+//! lavapipe (where the view is of the WGSL stepper's own state tensor).
+
+mod common;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use common::*;
+use glam::{EulerRot, Quat, Vec3};
+use pronk::gpu::{GpuLayout, GpuStepper};
+use pronk::physics::{BatchState, EnvParams, SimParams};
+use pronk::rng::Rng;
+use pronk::task::StateView;
+use pronk::terrain::Heightfield;
+
+fn rows(t: Tensor<2>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+#[test]
+fn view_fields_gravity_and_yaw_match_the_batch() {
+    let _guard = gpu_lock();
+    let robot = shipped("a1");
+    let layout = GpuLayout::new(&robot.model);
+    let n = 16;
+    let mut rng = Rng::new(4);
+    let mut batch = BatchState::new(&robot.model, n, &robot.standing_state(0.3));
+    for e in 0..n {
+        let mut s = random_state(&robot.model, &mut rng);
+        s.base_quat = Quat::from_euler(
+            EulerRot::ZYX,
+            rng.range(-3.0, 3.0),
+            rng.range(-0.5, 0.5),
+            rng.range(-0.5, 0.5),
+        );
+        batch.set_env(e, &s);
+    }
+    let mut devices = vec![Device::flex()];
+    devices.extend(lavapipe_or_skip());
+    for dev in devices {
+        let sw = layout.state_width() as usize;
+        let state =
+            Tensor::<2>::from_data(TensorData::new(layout.pack_state(&batch), [sw, n]), &dev);
+        let view = StateView::new(&state, &layout);
+        assert_eq!(rows(view.base_quat.clone()), batch.base_quat);
+        assert_eq!(rows(view.joint_vel.clone()), batch.joint_vel);
+        assert_eq!(rows(view.base_lin_vel.clone()), batch.base_lin_vel);
+        let g = rows(view.projected_gravity());
+        let yaw: Vec<f32> = view
+            .yaw()
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec()
+            .unwrap();
+        for e in 0..n {
+            let q = batch.env(e).base_quat;
+            let want = q.inverse() * Vec3::new(0.0, 0.0, -1.0);
+            assert!(
+                (Vec3::from_slice(&g[e * 3..]) - want).length() < 1e-5,
+                "env {e}: gravity"
+            );
+            let (want_yaw, _, _) = q.to_euler(EulerRot::ZYX);
+            assert!(
+                (yaw[e] - want_yaw).abs() < 1e-4,
+                "env {e}: yaw {} vs {want_yaw}",
+                yaw[e]
+            );
+        }
+    }
+}
+
+#[test]
+fn view_of_the_wgsl_state_matches_the_download() {
+    let _guard = gpu_lock();
+    let Some(dev) = lavapipe_or_skip() else {
+        return;
+    };
+    let robot = shipped("go2");
+    let n = 8;
+    let stepper = GpuStepper::new(
+        &robot.model,
+        &robot.actuators(),
+        &Heightfield::flat(),
+        &SimParams::default(),
+        n,
+        &dev,
+    )
+    .unwrap();
+    let mut batch = BatchState::new(&robot.model, n, &robot.standing_state(0.35));
+    let mut gs = stepper.upload(&batch, &EnvParams::uniform(n, 0.8));
+    let t = stepper.targets(&vec![robot.standing_joint_angles(); n].concat());
+    for _ in 0..5 {
+        stepper.step(&mut gs, &t);
+    }
+    stepper.download(&gs, &mut batch).unwrap();
+    let view = StateView::new(&gs.state, &stepper.layout);
+    assert_eq!(rows(view.base_pos), batch.base_pos);
+    assert_eq!(rows(view.joint_pos), batch.joint_pos);
+}
