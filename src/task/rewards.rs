@@ -1,0 +1,159 @@
+//! Reward terms as an enum, each a small function over `[N]` tensors, and a
+//! weighted sum with per-term values for episode logging (legged_gym's
+//! `_reward_*` functions, without dispatch by string). Terms with a zero
+//! scale are dropped when the set is built, so they cost nothing.
+//!
+//! legged_gym multiplies every scale by the policy step `dt`; so does
+//! [`RewardSet::new`].
+
+use burn::tensor::Tensor;
+
+use super::{Commands, StateView};
+
+/// One reward term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardTerm {
+    /// `exp(−|v*_xy − v_xy|² / σ)`, base frame.
+    TrackingLinVel,
+    /// `exp(−(ω*_z − ω_z)² / σ)`.
+    TrackingAngVel,
+    /// `v_z²`.
+    LinVelZ,
+    /// `ω_x² + ω_y²`.
+    AngVelXy,
+    /// `g_x² + g_y²` of the projected gravity (non-flat base).
+    Orientation,
+    /// `(z − z*)²` of the base height.
+    BaseHeight,
+    /// `Σ τ²`.
+    Torques,
+    /// `Σ q̇²`.
+    DofVel,
+    /// `Σ (a_t − a_{t−1})²`.
+    ActionRate,
+    /// Number of collision spheres (knees, base) pressing with more than 0.1 N.
+    Collision,
+}
+
+impl RewardTerm {
+    /// Config and log name (`tracking_lin_vel`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            RewardTerm::TrackingLinVel => "tracking_lin_vel",
+            RewardTerm::TrackingAngVel => "tracking_ang_vel",
+            RewardTerm::LinVelZ => "lin_vel_z",
+            RewardTerm::AngVelXy => "ang_vel_xy",
+            RewardTerm::Orientation => "orientation",
+            RewardTerm::BaseHeight => "base_height",
+            RewardTerm::Torques => "torques",
+            RewardTerm::DofVel => "dof_vel",
+            RewardTerm::ActionRate => "action_rate",
+            RewardTerm::Collision => "collision",
+        }
+    }
+}
+
+/// What the terms read, all `[N, k]` (or `[N]`) on one device.
+pub struct RewardInputs<'a> {
+    /// Physics state.
+    pub state: &'a StateView,
+    /// Commands.
+    pub commands: &'a Commands,
+    /// Applied joint torques, `[N, nj]`.
+    pub torques: Tensor<2>,
+    /// Actions this step and the last, `[N, nj]`.
+    pub actions: Tensor<2>,
+    /// Actions of the previous step, `[N, nj]`.
+    pub last_actions: Tensor<2>,
+    /// Contact forces of the collision spheres (knees, base), `[N, 3 · k]`.
+    pub collision_forces: Tensor<2>,
+    /// Tracking width σ (legged_gym: 0.25).
+    pub tracking_sigma: f32,
+    /// Target base height (m).
+    pub base_height_target: f32,
+}
+
+fn col(t: &Tensor<2>, k: usize) -> Tensor<1> {
+    t.clone().narrow(1, k, 1).squeeze_dim::<1>(1)
+}
+
+fn sum_sq(t: Tensor<2>) -> Tensor<1> {
+    t.square().sum_dim(1).squeeze_dim::<1>(1)
+}
+
+impl RewardTerm {
+    /// The unscaled term, `[N]`.
+    pub fn compute(self, x: &RewardInputs) -> Tensor<1> {
+        let s = x.state;
+        let c = x.commands;
+        match self {
+            RewardTerm::TrackingLinVel => {
+                let ex = c.lin_vel_x.clone() - col(&s.base_lin_vel, 0);
+                let ey = c.lin_vel_y.clone() - col(&s.base_lin_vel, 1);
+                (ex.square() + ey.square())
+                    .div_scalar(-x.tracking_sigma)
+                    .exp()
+            }
+            RewardTerm::TrackingAngVel => (c.ang_vel_yaw.clone() - col(&s.base_ang_vel, 2))
+                .square()
+                .div_scalar(-x.tracking_sigma)
+                .exp(),
+            RewardTerm::LinVelZ => col(&s.base_lin_vel, 2).square(),
+            RewardTerm::AngVelXy => sum_sq(s.base_ang_vel.clone().narrow(1, 0, 2)),
+            RewardTerm::Orientation => sum_sq(s.projected_gravity().narrow(1, 0, 2)),
+            RewardTerm::BaseHeight => col(&s.base_pos, 2)
+                .sub_scalar(x.base_height_target)
+                .square(),
+            RewardTerm::Torques => sum_sq(x.torques.clone()),
+            RewardTerm::DofVel => sum_sq(s.joint_vel.clone()),
+            RewardTerm::ActionRate => sum_sq(x.actions.clone() - x.last_actions.clone()),
+            RewardTerm::Collision => {
+                let k = x.collision_forces.dims()[1] / 3;
+                let n = x.collision_forces.dims()[0];
+                let f = x
+                    .collision_forces
+                    .clone()
+                    .reshape([n, k, 3])
+                    .square()
+                    .sum_dim(2)
+                    .sqrt()
+                    .reshape([n, k]);
+                f.greater_elem(0.1).float().sum_dim(1).squeeze_dim::<1>(1)
+            }
+        }
+    }
+}
+
+/// The terms with non-zero scales.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RewardSet {
+    /// (term, scale × dt), zero scales dropped.
+    pub terms: Vec<(RewardTerm, f32)>,
+}
+
+impl RewardSet {
+    /// From (term, scale) pairs; scales are multiplied by the policy step `dt`.
+    pub fn new(scales: &[(RewardTerm, f32)], dt: f32) -> Self {
+        Self {
+            terms: scales
+                .iter()
+                .filter(|(_, s)| *s != 0.0)
+                .map(|(t, s)| (*t, s * dt))
+                .collect(),
+        }
+    }
+
+    /// Total reward `[N]` and each term's scaled value `[N]` (for episode sums).
+    pub fn compute(&self, x: &RewardInputs) -> (Tensor<1>, Vec<(RewardTerm, Tensor<1>)>) {
+        let n = x.state.base_pos.dims()[0];
+        let mut total = Tensor::<1>::zeros([n], &x.state.base_pos.device());
+        let mut parts = Vec::with_capacity(self.terms.len());
+        for (term, scale) in &self.terms {
+            let v = term.compute(x).mul_scalar(*scale);
+            total = total + v.clone();
+            parts.push((*term, v));
+        }
+        (total, parts)
+    }
+}

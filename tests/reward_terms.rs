@@ -1,0 +1,150 @@
+//! legged_gym's standard reward terms on crafted states with hand-computed
+//! values; zero scales are dropped and the total is the sum of the scaled
+//! terms (scales multiplied by the policy step).
+
+mod common;
+
+use burn::tensor::{Device, Tensor, TensorData};
+use common::*;
+use glam::{Quat, Vec3};
+use pronk::gpu::GpuLayout;
+use pronk::physics::{BatchState, Motion};
+use pronk::task::{Commands, RewardInputs, RewardSet, RewardTerm, StateView};
+
+fn t1(v: Vec<f32>, dev: &Device) -> Tensor<1> {
+    let n = v.len();
+    Tensor::<1>::from_data(TensorData::new(v, [n]), dev)
+}
+
+fn t2(v: Vec<f32>, cols: usize, dev: &Device) -> Tensor<2> {
+    let n = v.len() / cols;
+    Tensor::<2>::from_data(TensorData::new(v, [n, cols]), dev)
+}
+
+fn vals(t: Tensor<1>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+#[test]
+fn terms_match_hand_computed_values() {
+    let dev = Device::flex();
+    let robot = shipped("a1");
+    let layout = GpuLayout::new(&robot.model);
+    let nj = 12;
+    let mut batch = BatchState::new(&robot.model, 2, &robot.standing_state(0.3));
+    // Env 0: level, moving 0.8 m/s forward, 0.1 m/s up, spinning 0.3 rad/s, at 0.28 m.
+    let mut s0 = robot.standing_state(0.28);
+    s0.base_vel = Motion::new(Vec3::new(0.2, -0.1, 0.3), Vec3::new(0.8, 0.0, 0.1));
+    s0.qd = vec![0.5; nj];
+    // Env 1: rolled by 0.3 rad, still.
+    let mut s1 = robot.standing_state(0.3);
+    s1.base_quat = Quat::from_rotation_x(0.3);
+    batch.set_env(0, &s0);
+    batch.set_env(1, &s1);
+    let state = Tensor::<2>::from_data(
+        TensorData::new(
+            layout.pack_state(&batch),
+            [layout.state_width() as usize, 2],
+        ),
+        &dev,
+    );
+    let view = StateView::new(&state, &layout);
+    let commands = Commands {
+        lin_vel_x: t1(vec![1.0, 0.0], &dev),
+        lin_vel_y: t1(vec![0.0, 0.0], &dev),
+        ang_vel_yaw: t1(vec![0.5, 0.0], &dev),
+        heading: t1(vec![0.0, 0.0], &dev),
+        time_left: t1(vec![10.0, 10.0], &dev),
+    };
+    let mut torques = vec![0.0f32; 2 * nj];
+    torques[0] = 3.0;
+    torques[1] = 4.0;
+    let mut actions = vec![0.0f32; 2 * nj];
+    actions[nj] = 0.5;
+    // Collision spheres: two per env; env 1's first presses with 5 N.
+    let forces = vec![0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 3.0, 0.0, 4.0, 0.0, 0.0, 0.0];
+    let x = RewardInputs {
+        state: &view,
+        commands: &commands,
+        torques: t2(torques, nj, &dev),
+        actions: t2(actions, nj, &dev),
+        last_actions: t2(vec![0.0; 2 * nj], nj, &dev),
+        collision_forces: t2(forces, 6, &dev),
+        tracking_sigma: 0.25,
+        base_height_target: 0.3,
+    };
+    let close = |got: Vec<f32>, want: [f32; 2], what: &str| {
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-5,
+                "{what}[{k}]: {} vs {}",
+                got[k],
+                want[k]
+            );
+        }
+    };
+    close(
+        vals(RewardTerm::TrackingLinVel.compute(&x)),
+        [(-0.04f32 / 0.25).exp(), 1.0],
+        "tracking_lin_vel",
+    );
+    close(
+        vals(RewardTerm::TrackingAngVel.compute(&x)),
+        [(-0.04f32 / 0.25).exp(), 1.0],
+        "tracking_ang_vel",
+    );
+    close(
+        vals(RewardTerm::LinVelZ.compute(&x)),
+        [0.01, 0.0],
+        "lin_vel_z",
+    );
+    close(
+        vals(RewardTerm::AngVelXy.compute(&x)),
+        [0.05, 0.0],
+        "ang_vel_xy",
+    );
+    close(
+        vals(RewardTerm::Orientation.compute(&x)),
+        [0.0, 0.3f32.sin().powi(2)],
+        "orientation",
+    );
+    close(
+        vals(RewardTerm::BaseHeight.compute(&x)),
+        [0.0004, 0.0],
+        "base_height",
+    );
+    close(
+        vals(RewardTerm::Torques.compute(&x)),
+        [25.0, 0.0],
+        "torques",
+    );
+    close(
+        vals(RewardTerm::DofVel.compute(&x)),
+        [12.0 * 0.25, 0.0],
+        "dof_vel",
+    );
+    close(
+        vals(RewardTerm::ActionRate.compute(&x)),
+        [0.0, 0.25],
+        "action_rate",
+    );
+    close(
+        vals(RewardTerm::Collision.compute(&x)),
+        [0.0, 1.0],
+        "collision",
+    );
+    // The set: zero scales dropped, scales × dt, total = Σ parts.
+    let set = RewardSet::new(
+        &[
+            (RewardTerm::TrackingLinVel, 1.0),
+            (RewardTerm::Torques, -1e-4),
+            (RewardTerm::DofVel, 0.0),
+        ],
+        0.02,
+    );
+    assert_eq!(set.terms.len(), 2);
+    let (total, parts) = set.compute(&x);
+    let want0 = 0.02 * (-0.16f32).exp() - 0.02 * 1e-4 * 25.0;
+    close(vals(total), [want0, 0.02], "total");
+    assert_eq!(parts.len(), 2);
+}
