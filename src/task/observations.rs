@@ -1,0 +1,69 @@
+//! Observation presets over the [`StateView`]. So far legged_gym's 48-dim
+//! proprioception: base linear velocity × 2, angular velocity × 0.25,
+//! projected gravity, commands (vx, vy × 2, ωz × 0.25), joint angles minus
+//! the standing pose, joint rates × 0.05, last actions; clipped to ±100.
+
+use burn::tensor::Tensor;
+
+use super::{Commands, StateView};
+
+/// legged_gym's observation scales.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObsScales {
+    /// Base linear velocity.
+    pub lin_vel: f32,
+    /// Base angular velocity.
+    pub ang_vel: f32,
+    /// Joint angles (after subtracting the standing pose).
+    pub dof_pos: f32,
+    /// Joint rates.
+    pub dof_vel: f32,
+    /// Clip of every entry.
+    pub clip: f32,
+}
+
+impl Default for ObsScales {
+    fn default() -> Self {
+        Self {
+            lin_vel: 2.0,
+            ang_vel: 0.25,
+            dof_pos: 1.0,
+            dof_vel: 0.05,
+            clip: 100.0,
+        }
+    }
+}
+
+/// legged_gym's proprioceptive observation, `[N, 12 + 3 nj]` (48 for 12
+/// joints): `default_pos` is the standing pose `[N, nj]` (or `[1, nj]`,
+/// broadcast), `last_actions` `[N, nj]`.
+pub fn legged_gym_obs(
+    s: &StateView,
+    c: &Commands,
+    default_pos: Tensor<2>,
+    last_actions: Tensor<2>,
+    k: &ObsScales,
+) -> Tensor<2> {
+    let cmd = Tensor::stack::<2>(
+        vec![
+            c.lin_vel_x.clone().mul_scalar(k.lin_vel),
+            c.lin_vel_y.clone().mul_scalar(k.lin_vel),
+            c.ang_vel_yaw.clone().mul_scalar(k.ang_vel),
+        ],
+        1,
+    );
+    Tensor::cat(
+        vec![
+            s.base_lin_vel.clone().mul_scalar(k.lin_vel),
+            s.base_ang_vel.clone().mul_scalar(k.ang_vel),
+            s.projected_gravity(),
+            cmd,
+            (s.joint_pos.clone() - default_pos).mul_scalar(k.dof_pos),
+            s.joint_vel.clone().mul_scalar(k.dof_vel),
+            last_actions,
+        ],
+        1,
+    )
+    .clamp(-k.clip, k.clip)
+}
