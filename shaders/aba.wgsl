@@ -67,7 +67,7 @@ fn chol_solve(f: Force) -> Motion {
 // scaled by `scale`, plus a point payload (mass, position) on the base.
 fn env_inertias(scale: f32, payload_mass: f32, payload_pos: vec3<f32>) {
     for (var i = 0u; i < NB; i++) {
-        let o = i * BODY_STRIDE;
+        let o = i * B_STRIDE;
         w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * scale, mv3(o + B_COM), mm3(o + B_ICOM) * scale);
     }
     if (payload_mass != 0.0) {

@@ -14,7 +14,7 @@ var<private> w_pose_world: array<Pose, NB>;
 var<private> w_vel: array<Motion, NB>;
 
 fn joint_pose(b: u32, q: f32) -> Pose {
-    let o = b * BODY_STRIDE;
+    let o = b * B_STRIDE;
     return Pose(mm3(o + B_ROT) * axis_angle_mat(joint_axis(b), q), mv3(o + B_TRANS));
 }
 

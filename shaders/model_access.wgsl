@@ -13,9 +13,9 @@
 
 fn mv3(o: u32) -> vec3<f32> { return vec3<f32>(model[o], model[o + 1u], model[o + 2u]); }
 fn mm3(o: u32) -> mat3x3<f32> { return mat3x3<f32>(mv3(o), mv3(o + 3u), mv3(o + 6u)); }
-fn bf(i: u32, field: u32) -> f32 { return model[i * BODY_STRIDE + field]; }
+fn bf(i: u32, field: u32) -> f32 { return model[i * B_STRIDE + field]; }
 fn body_parent(i: u32) -> u32 { return u32(bf(i, B_PARENT)); }
-fn joint_axis(i: u32) -> vec3<f32> { return mv3(i * BODY_STRIDE + B_AXIS); }
-fn cf(c: u32, field: u32) -> f32 { return model[NB * BODY_STRIDE + c * CONTACT_STRIDE + field]; }
-fn contact_center(c: u32) -> vec3<f32> { return mv3(NB * BODY_STRIDE + c * CONTACT_STRIDE + C_CENTER); }
+fn joint_axis(i: u32) -> vec3<f32> { return mv3(i * B_STRIDE + B_AXIS); }
+fn cf(c: u32, field: u32) -> f32 { return model[NB * B_STRIDE + c * C_STRIDE + field]; }
+fn contact_center(c: u32) -> vec3<f32> { return mv3(NB * B_STRIDE + c * C_STRIDE + C_CENTER); }
 fn pv3(o: u32) -> vec3<f32> { return vec3<f32>(params[o], params[o + 1u], params[o + 2u]); }

@@ -6,10 +6,11 @@
 use pronk::rng::Rng;
 use pronk::task::{CommandCurriculum, CurriculumRule};
 
-fn grid() -> CommandCurriculum {
-    // vx ∈ [-1, 3], ωz ∈ [-2, 2], 0.5 bins; start with vx ∈ [-0.5, 0.5], ωz ∈ [-0.5, 0.5].
+/// vx ∈ [-1, 3], ωz ∈ [-2, 2], 0.5 bins, γ = 0.8; starting with
+/// vx ∈ [-0.5, 0.5], ωz ∈ [-0.5, 0.5].
+fn curriculum(rule: CurriculumRule) -> CommandCurriculum {
     CommandCurriculum::new(
-        CurriculumRule::Grid,
+        rule,
         [-1.0, 3.0],
         [-2.0, 2.0],
         0.5,
@@ -18,6 +19,10 @@ fn grid() -> CommandCurriculum {
         0.8,
     )
     .unwrap()
+}
+
+fn grid() -> CommandCurriculum {
+    curriculum(CurriculumRule::Grid)
 }
 
 #[test]
@@ -62,16 +67,7 @@ fn grid_success_opens_the_four_neighbours_only() {
 
 #[test]
 fn box_success_opens_each_marginal_and_respects_edges() {
-    let mut c = CommandCurriculum::new(
-        CurriculumRule::Box,
-        [-1.0, 3.0],
-        [-2.0, 2.0],
-        0.5,
-        [-0.5, 0.5],
-        [-0.5, 0.5],
-        0.8,
-    )
-    .unwrap();
+    let mut c = curriculum(CurriculumRule::Box);
     c.update(&[2.9], &[-1.9], &[1.0], &[1.0]);
     let (vx, wz) = c.weights.split_at(8);
     assert_eq!(

@@ -67,7 +67,7 @@ fn wgsl_constants_mirror_the_rust_layout() {
             ref other => panic!("{name}: {other:?}"),
         }
     };
-    assert_eq!(value("BODY_STRIDE"), body::STRIDE);
+    assert_eq!(value("B_STRIDE"), body::STRIDE);
     assert_eq!(value("B_ICOM"), body::ICOM);
     assert_eq!(value("P_NUM_ENVS"), param::NUM_ENVS);
     assert_eq!(value("NB"), 13);

@@ -11,113 +11,134 @@ use crate::model::RobotModel;
 use crate::physics::{Actuators, BatchState, MotorModel, SimParams};
 use crate::terrain::Heightfield;
 
-/// Offsets in one body record of the model buffer (body `i > 0` carries
-/// the data of joint `i − 1`).
-pub mod body {
-    /// Parent body index.
-    pub const PARENT: u32 = 0;
-    /// Joint placement rotation, 9 floats, column-major.
-    pub const ROT: u32 = 1;
-    /// Joint placement translation, 3 floats.
-    pub const TRANS: u32 = 10;
-    /// Joint axis in the body frame, 3 floats.
-    pub const AXIS: u32 = 13;
-    /// Mass (kg).
-    pub const MASS: u32 = 16;
-    /// Centre of mass, 3 floats.
-    pub const COM: u32 = 17;
-    /// Inertia about the centre of mass, 9 floats, column-major.
-    pub const ICOM: u32 = 20;
-    /// Armature.
-    pub const ARMATURE: u32 = 29;
-    /// PD position gain.
-    pub const KP: u32 = 30;
-    /// PD velocity gain.
-    pub const KD: u32 = 31;
-    /// Effort limit.
-    pub const EFFORT: u32 = 32;
-    /// Viscous damping.
-    pub const DAMPING: u32 = 33;
-    /// Lower position limit.
-    pub const LOWER: u32 = 34;
-    /// Upper position limit.
-    pub const UPPER: u32 = 35;
-    /// Floats per body.
-    pub const STRIDE: u32 = 36;
+/// Define a module of `u32` offsets and its table of WGSL names
+/// (`prefix` + field name), so each offset is written once.
+macro_rules! fields {
+    ($(#[$m:meta])* $module:ident, $prefix:literal { $($(#[doc = $d:literal])* $name:ident = $v:expr,)* }) => {
+        $(#[$m])*
+        pub mod $module {
+            $($(#[doc = $d])* pub const $name: u32 = $v;)*
+            /// Every field as (WGSL constant name, offset).
+            pub const WGSL: &[(&str, u32)] = &[$((concat!($prefix, stringify!($name)), $name)),*];
+        }
+    };
 }
 
-/// Offsets in one contact-sphere record (after the bodies).
-pub mod contact {
-    /// Body index.
-    pub const BODY: u32 = 0;
-    /// Centre in the body frame, 3 floats.
-    pub const CENTER: u32 = 1;
-    /// Radius.
-    pub const RADIUS: u32 = 4;
-    /// Floats per sphere.
-    pub const STRIDE: u32 = 5;
+fields! {
+    /// Offsets in one body record of the model buffer (body `i > 0` carries
+    /// the data of joint `i − 1`).
+    body, "B_" {
+        /// Parent body index.
+        PARENT = 0,
+        /// Joint placement rotation, 9 floats, column-major.
+        ROT = 1,
+        /// Joint placement translation, 3 floats.
+        TRANS = 10,
+        /// Joint axis in the body frame, 3 floats.
+        AXIS = 13,
+        /// Mass (kg).
+        MASS = 16,
+        /// Centre of mass, 3 floats.
+        COM = 17,
+        /// Inertia about the centre of mass, 9 floats, column-major.
+        ICOM = 20,
+        /// Armature.
+        ARMATURE = 29,
+        /// PD position gain.
+        KP = 30,
+        /// PD velocity gain.
+        KD = 31,
+        /// Effort limit.
+        EFFORT = 32,
+        /// Viscous damping.
+        DAMPING = 33,
+        /// Lower position limit.
+        LOWER = 34,
+        /// Upper position limit.
+        UPPER = 35,
+        /// Floats per body.
+        STRIDE = 36,
+    }
 }
 
-/// Offsets in the params buffer.
-pub mod param {
-    /// Physics step (s).
-    pub const DT: u32 = 0;
-    /// Substeps per policy step.
-    pub const DECIMATION: u32 = 1;
-    /// Gravity, 3 floats.
-    pub const GRAVITY: u32 = 2;
-    /// Soft contact natural frequency (Hz).
-    pub const STIFFNESS_HZ: u32 = 5;
-    /// Soft contact damping ratio.
-    pub const DAMPING_RATIO: u32 = 6;
-    /// Largest push-out speed.
-    pub const MAX_PUSH: u32 = 7;
-    /// Contact margin.
-    pub const MARGIN: u32 = 8;
-    /// PGS sweeps.
-    pub const ITERATIONS: u32 = 9;
-    /// Restitution threshold speed.
-    pub const RESTITUTION_THRESHOLD: u32 = 10;
-    /// 1 when joint limits are enforced.
-    pub const LIMITS_ON: u32 = 11;
-    /// Joint-limit margin.
-    pub const LIMIT_MARGIN: u32 = 12;
-    /// 0 ideal motor, 1 DC motor.
-    pub const MOTOR_KIND: u32 = 13;
-    /// DC-motor stall torque.
-    pub const MOTOR_SAT: u32 = 14;
-    /// DC-motor no-load speed.
-    pub const MOTOR_VLIM: u32 = 15;
-    /// Number of envs.
-    pub const NUM_ENVS: u32 = 16;
-    /// Heightfield origin, 2 floats.
-    pub const HF_ORIGIN: u32 = 17;
-    /// Heightfield spacing.
-    pub const HF_SPACING: u32 = 19;
-    /// Heightfield samples along x.
-    pub const HF_NX: u32 = 20;
-    /// Heightfield samples along y.
-    pub const HF_NY: u32 = 21;
-    /// 1 for a fixed base.
-    pub const FIXED_BASE: u32 = 22;
-    /// Floats in the params buffer.
-    pub const COUNT: u32 = 23;
+fields! {
+    /// Offsets in one contact-sphere record (after the bodies).
+    contact, "C_" {
+        /// Body index.
+        BODY = 0,
+        /// Centre in the body frame, 3 floats.
+        CENTER = 1,
+        /// Radius.
+        RADIUS = 4,
+        /// Floats per sphere.
+        STRIDE = 5,
+    }
 }
 
-/// Fields of the per-env parameter buffer `[COUNT, num_envs]`.
-pub mod env_param {
-    /// Friction coefficient.
-    pub const FRICTION: u32 = 0;
-    /// Restitution.
-    pub const RESTITUTION: u32 = 1;
-    /// Motor strength.
-    pub const STRENGTH: u32 = 2;
-    /// Scale on every link's mass and inertia.
-    pub const MASS_SCALE: u32 = 3;
-    /// Base payload: mass, then its position in the base frame (4 fields).
-    pub const PAYLOAD: u32 = 4;
-    /// Number of fields.
-    pub const COUNT: u32 = 8;
+fields! {
+    /// Offsets in the params buffer.
+    param, "P_" {
+        /// Physics step (s).
+        DT = 0,
+        /// Substeps per policy step.
+        DECIMATION = 1,
+        /// Gravity, 3 floats.
+        GRAVITY = 2,
+        /// Soft contact natural frequency (Hz).
+        STIFFNESS_HZ = 5,
+        /// Soft contact damping ratio.
+        DAMPING_RATIO = 6,
+        /// Largest push-out speed.
+        MAX_PUSH = 7,
+        /// Contact margin.
+        MARGIN = 8,
+        /// PGS sweeps.
+        ITERATIONS = 9,
+        /// Restitution threshold speed.
+        RESTITUTION_THRESHOLD = 10,
+        /// 1 when joint limits are enforced.
+        LIMITS_ON = 11,
+        /// Joint-limit margin.
+        LIMIT_MARGIN = 12,
+        /// 0 ideal motor, 1 DC motor.
+        MOTOR_KIND = 13,
+        /// DC-motor stall torque.
+        MOTOR_SAT = 14,
+        /// DC-motor no-load speed.
+        MOTOR_VLIM = 15,
+        /// Number of envs.
+        NUM_ENVS = 16,
+        /// Heightfield origin, 2 floats.
+        HF_ORIGIN = 17,
+        /// Heightfield spacing.
+        HF_SPACING = 19,
+        /// Heightfield samples along x.
+        HF_NX = 20,
+        /// Heightfield samples along y.
+        HF_NY = 21,
+        /// 1 for a fixed base.
+        FIXED_BASE = 22,
+        /// Floats in the params buffer.
+        COUNT = 23,
+    }
+}
+
+fields! {
+    /// Fields of the per-env parameter buffer `[COUNT, num_envs]`.
+    env_param, "E_" {
+        /// Friction coefficient.
+        FRICTION = 0,
+        /// Restitution.
+        RESTITUTION = 1,
+        /// Motor strength.
+        STRENGTH = 2,
+        /// Scale on every link's mass and inertia.
+        MASS_SCALE = 3,
+        /// Base payload: mass, then its position in the base frame (4 fields).
+        PAYLOAD = 4,
+        /// Number of fields.
+        COUNT = 8,
+    }
 }
 
 /// Largest sane speed or distance; mirrors the CPU stepper's.
@@ -192,59 +213,8 @@ impl GpuLayout {
             ("NDOF".into(), 6 + self.nj),
             ("WORKGROUP_SIZE".into(), workgroup_size),
         ];
-        use body as b;
-        for (n, v) in [
-            ("B_PARENT", b::PARENT),
-            ("B_ROT", b::ROT),
-            ("B_TRANS", b::TRANS),
-            ("B_AXIS", b::AXIS),
-            ("B_MASS", b::MASS),
-            ("B_COM", b::COM),
-            ("B_ICOM", b::ICOM),
-            ("B_ARMATURE", b::ARMATURE),
-            ("B_KP", b::KP),
-            ("B_KD", b::KD),
-            ("B_EFFORT", b::EFFORT),
-            ("B_DAMPING", b::DAMPING),
-            ("B_LOWER", b::LOWER),
-            ("B_UPPER", b::UPPER),
-            ("BODY_STRIDE", b::STRIDE),
-            ("C_BODY", contact::BODY),
-            ("C_CENTER", contact::CENTER),
-            ("C_RADIUS", contact::RADIUS),
-            ("CONTACT_STRIDE", contact::STRIDE),
-            ("E_FRICTION", env_param::FRICTION),
-            ("E_RESTITUTION", env_param::RESTITUTION),
-            ("E_STRENGTH", env_param::STRENGTH),
-            ("E_MASS_SCALE", env_param::MASS_SCALE),
-            ("E_PAYLOAD", env_param::PAYLOAD),
-        ] {
-            c.push((n.into(), v));
-        }
-        use param as p;
-        for (n, v) in [
-            ("P_DT", p::DT),
-            ("P_DECIMATION", p::DECIMATION),
-            ("P_GRAVITY", p::GRAVITY),
-            ("P_STIFFNESS_HZ", p::STIFFNESS_HZ),
-            ("P_DAMPING_RATIO", p::DAMPING_RATIO),
-            ("P_MAX_PUSH", p::MAX_PUSH),
-            ("P_MARGIN", p::MARGIN),
-            ("P_ITERATIONS", p::ITERATIONS),
-            ("P_RESTITUTION_THRESHOLD", p::RESTITUTION_THRESHOLD),
-            ("P_LIMITS_ON", p::LIMITS_ON),
-            ("P_LIMIT_MARGIN", p::LIMIT_MARGIN),
-            ("P_MOTOR_KIND", p::MOTOR_KIND),
-            ("P_MOTOR_SAT", p::MOTOR_SAT),
-            ("P_MOTOR_VLIM", p::MOTOR_VLIM),
-            ("P_NUM_ENVS", p::NUM_ENVS),
-            ("P_HF_ORIGIN", p::HF_ORIGIN),
-            ("P_HF_SPACING", p::HF_SPACING),
-            ("P_HF_NX", p::HF_NX),
-            ("P_HF_NY", p::HF_NY),
-            ("P_FIXED_BASE", p::FIXED_BASE),
-        ] {
-            c.push((n.into(), v));
+        for table in [body::WGSL, contact::WGSL, param::WGSL, env_param::WGSL] {
+            c.extend(table.iter().map(|(n, v)| (n.to_string(), *v)));
         }
         c.extend(
             self.state_offsets()
