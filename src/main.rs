@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
 use pronk::cli::{info, sim};
+use pronk::config::Config;
 use pronk::model::Robot;
 
 /// pronk: batched quadruped simulation and learning.
@@ -29,6 +30,11 @@ enum Command {
     Sim(sim::SimArgs),
     /// Throughput table over env counts and devices, optionally against rapier3d.
     Bench(throughput::BenchArgs),
+    /// Print a run configuration with every default filled in, as TOML.
+    Config {
+        /// A TOML file (configs/*.toml); without one, the defaults.
+        file: Option<std::path::PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -48,6 +54,9 @@ fn main() -> ExitCode {
                 print!("{}", sim::report_text(&r));
             }
         }),
+        Command::Config { file } => file
+            .map_or(Ok(Config::default()), |f| Config::load(&f))
+            .map(|c| print!("{}", c.to_toml())),
         Command::Bench(args) => {
             throughput::run(&args).map(|(rows, mem)| print!("{}", throughput::table(&rows, &mem)))
         }

@@ -72,6 +72,19 @@ fn terms_match_hand_computed_values() {
         collision_forces: t2(forces, 6, &dev),
         tracking_sigma: 0.25,
         base_height_target: 0.3,
+        last_joint_vel: t2(vec![0.0; 2 * nj], nj, &dev),
+        dt: 0.02,
+        // Env 0: feet 0 and 1 touch down after 0.7 s and 0.2 s in the air;
+        // env 1: foot 0 after 0.9 s, but env 1 is commanded to stand.
+        feet_air_time: t2(vec![0.7, 0.2, 0.0, 0.0, 0.9, 0.0, 0.0, 0.0], 4, &dev),
+        first_contact: t2(vec![1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], 4, &dev),
+        // Joint 2's soft upper limit 0.1 rad below the standing angle.
+        soft_limits: [t2(vec![-10.0; nj], nj, &dev), {
+            let mut up = vec![10.0; nj];
+            up[2] = robot.standing_joint_angles()[2] - 0.1;
+            t2(up, nj, &dev)
+        }],
+        terminated: t1(vec![0.0, 1.0], &dev),
     };
     let close = |got: Vec<f32>, want: [f32; 2], what: &str| {
         for k in 0..2 {
@@ -133,6 +146,36 @@ fn terms_match_hand_computed_values() {
         [0.0, 1.0],
         "collision",
     );
+    close(
+        vals(RewardTerm::DofAcc.compute(&x)),
+        [12.0 * (0.5f32 / 0.02).powi(2), 0.0],
+        "dof_acc",
+    );
+    close(
+        vals(RewardTerm::FeetAirTime.compute(&x)),
+        [(0.7 - 0.5) + (0.2 - 0.5), 0.0],
+        "feet_air_time",
+    );
+    close(
+        vals(RewardTerm::DofPosLimits.compute(&x)),
+        [0.1, 0.1],
+        "dof_pos_limits",
+    );
+    close(
+        vals(RewardTerm::Termination.compute(&x)),
+        [0.0, 1.0],
+        "termination",
+    );
+    // only_positive clips the total at zero before the termination term.
+    let clipped = RewardSet::new(
+        &[
+            (RewardTerm::Torques, -1.0),
+            (RewardTerm::Termination, -10.0),
+        ],
+        0.02,
+        true,
+    );
+    close(vals(clipped.compute(&x).0), [0.0, -0.2], "clipped total");
     // The set: zero scales dropped, scales × dt, total = Σ parts.
     let set = RewardSet::new(
         &[
@@ -141,6 +184,7 @@ fn terms_match_hand_computed_values() {
             (RewardTerm::DofVel, 0.0),
         ],
         0.02,
+        false,
     );
     assert_eq!(set.terms.len(), 2);
     let (total, parts) = set.compute(&x);

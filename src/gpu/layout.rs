@@ -8,7 +8,7 @@
 //! words.
 
 use crate::model::RobotModel;
-use crate::physics::{Actuators, BatchState, MotorModel, SimParams};
+use crate::physics::{Actuators, BatchState, EnvParams, MotorModel, SimParams};
 use crate::terrain::Heightfield;
 
 /// Define a module of `u32` offsets and its table of WGSL names
@@ -331,6 +331,56 @@ impl GpuLayout {
             }
         }
         v
+    }
+
+    /// Field-major output buffer `[out_width, num_envs]` from a batch
+    /// (torques, contact forces, fault flags).
+    pub fn pack_out(&self, s: &BatchState) -> Vec<f32> {
+        let n = s.num_envs;
+        let nj = self.nj as usize;
+        let nc3 = 3 * self.nc as usize;
+        let mut v = vec![0.0f32; self.out_width() as usize * n];
+        for e in 0..n {
+            for j in 0..nj {
+                v[j * n + e] = s.joint_torque[e * nj + j];
+            }
+            for c in 0..nc3 {
+                v[(nj + c) * n + e] = s.contact_force[e * nc3 + c];
+            }
+            v[(nj + nc3) * n + e] = s.faulted[e] as f32;
+        }
+        v
+    }
+
+    /// Field-major env-parameter buffer `[env_param::COUNT, num_envs]`.
+    pub fn pack_env_params(p: &EnvParams) -> Vec<f32> {
+        let n = p.friction.len();
+        let mut v = vec![0.0f32; env_param::COUNT as usize * n];
+        let mut row = |k: u32, src: &[f32]| v[k as usize * n..][..n].copy_from_slice(src);
+        row(env_param::FRICTION, &p.friction);
+        row(env_param::RESTITUTION, &p.restitution);
+        row(env_param::STRENGTH, &p.motor_strength);
+        row(env_param::MASS_SCALE, &p.mass_scale);
+        for e in 0..n {
+            for k in 0..4 {
+                v[(env_param::PAYLOAD as usize + k) * n + e] = p.payload[e * 4 + k];
+            }
+        }
+        v
+    }
+
+    /// [`EnvParams`] from a field-major env-parameter buffer of `n` envs.
+    pub fn unpack_env_params(v: &[f32], n: usize) -> EnvParams {
+        let row = |k: u32| v[k as usize * n..][..n].to_vec();
+        EnvParams {
+            friction: row(env_param::FRICTION),
+            restitution: row(env_param::RESTITUTION),
+            motor_strength: row(env_param::STRENGTH),
+            mass_scale: row(env_param::MASS_SCALE),
+            payload: (0..n * 4)
+                .map(|i| v[(env_param::PAYLOAD as usize + i % 4) * n + i / 4])
+                .collect(),
+        }
     }
 
     /// Write a field-major state buffer and output buffer back into a batch.

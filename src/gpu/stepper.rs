@@ -142,26 +142,13 @@ impl GpuStepper {
             TensorData::new(self.layout.pack_state(batch), [sw, n]),
             &self.device,
         );
-        let mut ep = vec![0.0f32; env_param::COUNT as usize * n];
-        ep[env_param::FRICTION as usize * n..][..n].copy_from_slice(&params.friction);
-        ep[env_param::RESTITUTION as usize * n..][..n].copy_from_slice(&params.restitution);
-        ep[env_param::STRENGTH as usize * n..][..n].copy_from_slice(&params.motor_strength);
-        ep[env_param::MASS_SCALE as usize * n..][..n].copy_from_slice(&params.mass_scale);
-        for e in 0..n {
-            for k in 0..4 {
-                ep[(env_param::PAYLOAD as usize + k) * n + e] = params.payload[e * 4 + k];
-            }
-        }
+        let ep = GpuLayout::pack_env_params(params);
         let env_params = Tensor::<2>::from_data(
             TensorData::new(ep, [env_param::COUNT as usize, n]),
             &self.device,
         );
         let ow = self.layout.out_width() as usize;
-        let mut out = vec![0.0f32; ow * n];
-        let fault = (self.layout.out_width() - 1) as usize;
-        for e in 0..n {
-            out[fault * n + e] = batch.faulted[e] as f32;
-        }
+        let out = self.layout.pack_out(batch);
         let out = Tensor::<2>::from_data(TensorData::new(out, [ow, n]), &self.device);
         GpuState {
             state,

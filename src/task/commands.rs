@@ -4,8 +4,10 @@
 //! in heading mode, a target heading that a proportional controller turns
 //! into the yaw-rate command.
 
-use burn::tensor::{Bool, Device, Distribution, Tensor};
+use burn::tensor::{Bool, Device, Tensor};
 use serde::{Deserialize, Serialize};
+
+use super::randomization::uniform;
 
 /// Command ranges; legged_gym's defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -80,13 +82,6 @@ pub struct Commands {
     pub heading: Tensor<1>,
     /// Seconds until each env's next resample.
     pub time_left: Tensor<1>,
-}
-
-fn uniform([lo, hi]: [f32; 2], n: usize, device: &Device) -> Tensor<1> {
-    if lo == hi {
-        return Tensor::<1>::zeros([n], device).add_scalar(lo);
-    }
-    Tensor::<1>::random([n], Distribution::Uniform(lo as f64, hi as f64), device)
 }
 
 /// `x` wrapped into `[-π, π)`.

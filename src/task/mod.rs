@@ -1,20 +1,29 @@
 //! The locomotion task layer over Burn tensors (runs on the simulation's
-//! device): a view of the physics state, velocity commands and their
-//! curricula, the gait director, legged_gym's observation, standard reward
-//! terms and episode ends, so far.
+//! device): either stepper behind one tensor interface, a view of the
+//! physics state, velocity commands and their curricula, the gait director,
+//! legged_gym's observation, reward terms, episode ends, resets, domain
+//! randomisation, and the [`VecEnv`] that strings them together.
 
 pub mod command_curriculum;
 pub mod commands;
 pub mod gait;
 pub mod observations;
+pub mod randomization;
+pub mod resets;
 pub mod rewards;
+pub mod simulator;
 pub mod state_view;
 pub mod terminations;
+pub mod vec_env;
 
 pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
 pub use gait::{gait_director, Gait};
 pub use observations::{legged_gym_obs, ObsScales};
+pub use randomization::Randomization;
+pub use resets::InitNoise;
 pub use rewards::{RewardInputs, RewardSet, RewardTerm};
+pub use simulator::Simulator;
 pub use state_view::StateView;
 pub use terminations::{episode_ends, TerminationLimits};
+pub use vec_env::{EpisodeLog, StepResult, VecEnv};

@@ -6,6 +6,7 @@
 use burn::tensor::Tensor;
 
 use super::{Commands, StateView};
+use crate::config::ObsNoise;
 
 /// legged_gym's observation scales.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -66,4 +67,20 @@ pub fn legged_gym_obs(
         1,
     )
     .clamp(-k.clip, k.clip)
+}
+
+/// Half-width of the uniform noise on each slot of [`legged_gym_obs`],
+/// `[12 + 3 nj]`: the noise scales times the observation scales; zero on
+/// the commands and the last actions (legged_gym's `noise_scale_vec`).
+pub fn legged_gym_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    let l = if noise.enabled { noise.level } else { 0.0 };
+    let mut v = Vec::with_capacity(12 + 3 * nj);
+    v.extend([noise.lin_vel * l * k.lin_vel; 3]);
+    v.extend([noise.ang_vel * l * k.ang_vel; 3]);
+    v.extend([noise.gravity * l; 3]);
+    v.extend([0.0; 3]);
+    v.extend(std::iter::repeat_n(noise.dof_pos * l * k.dof_pos, nj));
+    v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
+    v.extend(std::iter::repeat_n(0.0, nj));
+    v
 }

@@ -11,7 +11,9 @@ use burn::tensor::Tensor;
 use super::{Commands, StateView};
 
 /// One reward term.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum RewardTerm {
     /// `exp(−|v*_xy − v_xy|² / σ)`, base frame.
@@ -34,6 +36,15 @@ pub enum RewardTerm {
     ActionRate,
     /// Number of collision spheres (knees, base) pressing with more than 0.1 N.
     Collision,
+    /// `Σ ((q̇_t − q̇_{t−1}) / dt)²`.
+    DofAcc,
+    /// `Σ_feet (t_air − 0.5) · first_contact`, when the planar command is
+    /// faster than 0.1 m/s (legged_gym's reward for long steps).
+    FeetAirTime,
+    /// `Σ` how far each joint is outside its soft limits (rad).
+    DofPosLimits,
+    /// 1 on an episode's last step when it ended by termination (not time-out).
+    Termination,
 }
 
 impl RewardTerm {
@@ -50,6 +61,10 @@ impl RewardTerm {
             RewardTerm::DofVel => "dof_vel",
             RewardTerm::ActionRate => "action_rate",
             RewardTerm::Collision => "collision",
+            RewardTerm::DofAcc => "dof_acc",
+            RewardTerm::FeetAirTime => "feet_air_time",
+            RewardTerm::DofPosLimits => "dof_pos_limits",
+            RewardTerm::Termination => "termination",
         }
     }
 }
@@ -72,6 +87,18 @@ pub struct RewardInputs<'a> {
     pub tracking_sigma: f32,
     /// Target base height (m).
     pub base_height_target: f32,
+    /// Joint rates of the previous policy step, `[N, nj]`.
+    pub last_joint_vel: Tensor<2>,
+    /// Policy step (s).
+    pub dt: f32,
+    /// Seconds each foot was in the air before this step, `[N, feet]`.
+    pub feet_air_time: Tensor<2>,
+    /// 1 where a foot touched down this step, else 0, `[N, feet]`.
+    pub first_contact: Tensor<2>,
+    /// Soft joint limits (rad), each `[1, nj]` (or `[N, nj]`).
+    pub soft_limits: [Tensor<2>; 2],
+    /// 1 where the episode ended by termination this step, `[N]`.
+    pub terminated: Tensor<1>,
 }
 
 fn col(t: &Tensor<2>, k: usize) -> Tensor<1> {
@@ -121,6 +148,26 @@ impl RewardTerm {
                     .reshape([n, k]);
                 f.greater_elem(0.1).float().sum_dim(1).squeeze_dim::<1>(1)
             }
+            RewardTerm::DofAcc => {
+                sum_sq((s.joint_vel.clone() - x.last_joint_vel.clone()).div_scalar(x.dt))
+            }
+            RewardTerm::FeetAirTime => {
+                let moving = (c.lin_vel_x.clone().square() + c.lin_vel_y.clone().square())
+                    .sqrt()
+                    .greater_elem(0.1)
+                    .float();
+                let steps = (x.feet_air_time.clone().sub_scalar(0.5) * x.first_contact.clone())
+                    .sum_dim(1)
+                    .squeeze_dim::<1>(1);
+                steps * moving
+            }
+            RewardTerm::DofPosLimits => {
+                let [lower, upper] = x.soft_limits.clone();
+                let below = (lower - s.joint_pos.clone()).clamp_min(0.0);
+                let above = (s.joint_pos.clone() - upper).clamp_min(0.0);
+                (below + above).sum_dim(1).squeeze_dim::<1>(1)
+            }
+            RewardTerm::Termination => x.terminated.clone(),
         }
     }
 }
@@ -130,12 +177,16 @@ impl RewardTerm {
 pub struct RewardSet {
     /// (term, scale × dt), zero scales dropped.
     pub terms: Vec<(RewardTerm, f32)>,
+    /// Clip the total (without the termination term) at zero, as
+    /// legged_gym's `only_positive_rewards` does.
+    pub only_positive: bool,
 }
 
 impl RewardSet {
     /// From (term, scale) pairs; scales are multiplied by the policy step `dt`.
-    pub fn new(scales: &[(RewardTerm, f32)], dt: f32) -> Self {
+    pub fn new(scales: &[(RewardTerm, f32)], dt: f32, only_positive: bool) -> Self {
         Self {
+            only_positive,
             terms: scales
                 .iter()
                 .filter(|(_, s)| *s != 0.0)
@@ -149,10 +200,21 @@ impl RewardSet {
         let n = x.state.base_pos.dims()[0];
         let mut total = Tensor::<1>::zeros([n], &x.state.base_pos.device());
         let mut parts = Vec::with_capacity(self.terms.len());
+        let mut termination = None;
         for (term, scale) in &self.terms {
             let v = term.compute(x).mul_scalar(*scale);
-            total = total + v.clone();
+            if *term == RewardTerm::Termination {
+                termination = Some(v.clone());
+            } else {
+                total = total + v.clone();
+            }
             parts.push((*term, v));
+        }
+        if self.only_positive {
+            total = total.clamp_min(0.0);
+        }
+        if let Some(t) = termination {
+            total = total + t;
         }
         (total, parts)
     }

@@ -98,3 +98,10 @@ pub fn quat_rotate_inverse(q: Tensor<2>, v: Tensor<2>) -> Tensor<2> {
     let c = u.clone() * (u * v).sum_dim(1).mul_scalar(2.0);
     a - b + c
 }
+
+/// Rotate `v` (`[N, 3]`) by the unit quaternions `q` (`[N, 4]`, `x, y, z,
+/// w`): base → world for base orientations.
+pub fn quat_rotate(q: Tensor<2>, v: Tensor<2>) -> Tensor<2> {
+    let conj = q.clone().narrow(1, 0, 3).neg();
+    quat_rotate_inverse(Tensor::cat(vec![conj, q.narrow(1, 3, 1)], 1), v)
+}

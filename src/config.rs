@@ -1,0 +1,284 @@
+//! The typed run configuration (`configs/*.toml`): robot, envs, terrain,
+//! physics, control, initial states, commands, observations, rewards,
+//! episode ends and domain randomisation. Every table has defaults
+//! (legged_gym's A1 setup) and rejects unknown keys; [`Config::load`] names
+//! the file and key of anything wrong. `pronk config FILE` prints the
+//! resolved file.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use crate::physics::SimParams;
+use crate::task::{
+    CommandRanges, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
+};
+use crate::terrain::TerrainPreset;
+
+/// A whole run's configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Robot name in robots/ or a URDF path.
+    pub robot: String,
+    /// Parallel envs.
+    pub num_envs: usize,
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+    /// Ground under the envs.
+    pub terrain: TerrainPreset,
+    /// Physics step, substeps per policy step, gravity, contact model.
+    pub sim: SimParams,
+    /// How actions become joint targets.
+    pub control: ControlConfig,
+    /// Randomness of the initial states.
+    pub init: InitNoise,
+    /// Velocity command ranges.
+    pub commands: CommandRanges,
+    /// Observation preset, scales and noise.
+    pub observations: ObsConfig,
+    /// Reward terms and their constants.
+    pub rewards: RewardConfig,
+    /// Episode ends.
+    pub terminations: TerminationLimits,
+    /// Domain randomisation.
+    pub randomization: Randomization,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            robot: "a1".into(),
+            num_envs: 4096,
+            seed: 1,
+            terrain: TerrainPreset::Flat,
+            sim: SimParams::default(),
+            control: ControlConfig::default(),
+            init: InitNoise::default(),
+            commands: CommandRanges::default(),
+            observations: ObsConfig::default(),
+            rewards: RewardConfig::default(),
+            terminations: TerminationLimits::default(),
+            randomization: Randomization::default(),
+        }
+    }
+}
+
+/// Joint-position actions: `q* = q_stand + action_scale · clip(a, ±clip_actions)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlConfig {
+    /// Radians per unit action (legged_gym: 0.25).
+    pub action_scale: f32,
+    /// Actions are clipped to ± this.
+    pub clip_actions: f32,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        Self {
+            action_scale: 0.25,
+            clip_actions: 100.0,
+        }
+    }
+}
+
+/// Observation presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObsPreset {
+    /// legged_gym's 48-dim proprioception (for 12 joints).
+    LeggedGym,
+}
+
+/// Uniform observation noise, `±scale · level` per quantity, before the
+/// observation scales (legged_gym's `noise_scales`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObsNoise {
+    /// Add noise to the policy's observation (never to the critic's).
+    pub enabled: bool,
+    /// Multiplier on every scale.
+    pub level: f32,
+    /// Base linear velocity (m/s).
+    pub lin_vel: f32,
+    /// Base angular velocity (rad/s).
+    pub ang_vel: f32,
+    /// Projected gravity.
+    pub gravity: f32,
+    /// Joint angles (rad).
+    pub dof_pos: f32,
+    /// Joint rates (rad/s).
+    pub dof_vel: f32,
+}
+
+impl Default for ObsNoise {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            level: 1.0,
+            lin_vel: 0.1,
+            ang_vel: 0.2,
+            gravity: 0.05,
+            dof_pos: 0.01,
+            dof_vel: 1.5,
+        }
+    }
+}
+
+/// Observations of the policy and the critic.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObsConfig {
+    /// Which observation.
+    pub preset: ObsPreset,
+    /// Scales per quantity.
+    pub scales: ObsScales,
+    /// Noise on the policy's observation.
+    pub noise: ObsNoise,
+    /// Append the env's physical parameters (friction, restitution, motor
+    /// strength, mass scale, payload mass and offset: 8 values) to the
+    /// critic's noise-free observation.
+    pub privileged: bool,
+}
+
+impl Default for ObsConfig {
+    fn default() -> Self {
+        Self {
+            preset: ObsPreset::LeggedGym,
+            scales: ObsScales::default(),
+            noise: ObsNoise::default(),
+            privileged: false,
+        }
+    }
+}
+
+/// Reward terms (scales per second of policy time: multiplied by the policy
+/// step) and their constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// Scale per term; a file's table is merged over the defaults, so
+    /// `torques = 0.0` switches a default term off.
+    #[serde(deserialize_with = "merge_scales")]
+    pub scales: BTreeMap<RewardTerm, f32>,
+    /// Width of the tracking kernels (legged_gym: 0.25).
+    pub tracking_sigma: f32,
+    /// Target base height for `base_height` (m).
+    pub base_height_target: f32,
+    /// Soft joint limits as a fraction of the URDF range, about its middle.
+    pub soft_dof_pos_limit: f32,
+    /// Clip the total (termination excepted) at zero.
+    pub only_positive_rewards: bool,
+}
+
+/// legged_gym's A1 reward scales (`LeggedRobotCfg` with `A1RoughCfg`'s
+/// overrides).
+fn default_scales() -> BTreeMap<RewardTerm, f32> {
+    use RewardTerm::*;
+    BTreeMap::from([
+        (TrackingLinVel, 1.0),
+        (TrackingAngVel, 0.5),
+        (LinVelZ, -2.0),
+        (AngVelXy, -0.05),
+        (Torques, -0.0002),
+        (DofAcc, -2.5e-7),
+        (FeetAirTime, 1.0),
+        (Collision, -1.0),
+        (ActionRate, -0.01),
+        (DofPosLimits, -10.0),
+    ])
+}
+
+fn merge_scales<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<RewardTerm, f32>, D::Error> {
+    let mut scales = default_scales();
+    scales.extend(BTreeMap::<RewardTerm, f32>::deserialize(d)?);
+    Ok(scales)
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self {
+            scales: default_scales(),
+            tracking_sigma: 0.25,
+            base_height_target: 0.25,
+            soft_dof_pos_limit: 0.9,
+            only_positive_rewards: true,
+        }
+    }
+}
+
+impl Config {
+    /// Read and check a TOML file; errors name the file and the key.
+    pub fn load(path: &Path) -> Result<Config, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let cfg: Config = toml::from_str(&text)
+            .map_err(|e| format!("{}: {}", path.display(), one_line(&e.to_string())))?;
+        cfg.validate()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(cfg)
+    }
+
+    /// The configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a config serialises")
+    }
+
+    /// Check values serde cannot: ranges, positivity, finiteness.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |key: &str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("key `{key}` must be a positive number, got {v}"))
+            }
+        };
+        if self.num_envs == 0 {
+            return Err("key `num_envs` must be at least 1".into());
+        }
+        positive("sim.dt", self.sim.dt)?;
+        if self.sim.decimation == 0 {
+            return Err("key `sim.decimation` must be at least 1".into());
+        }
+        positive("control.action_scale", self.control.action_scale)?;
+        positive("control.clip_actions", self.control.clip_actions)?;
+        positive("rewards.tracking_sigma", self.rewards.tracking_sigma)?;
+        positive(
+            "rewards.soft_dof_pos_limit",
+            self.rewards.soft_dof_pos_limit,
+        )?;
+        positive("observations.scales.clip", self.observations.scales.clip)?;
+        for (term, s) in &self.rewards.scales {
+            if !s.is_finite() {
+                return Err(format!(
+                    "key `rewards.scales.{}` must be finite",
+                    term.name()
+                ));
+            }
+        }
+        if self.terminations.max_episode_steps < 1 {
+            return Err("key `terminations.max_episode_steps` must be at least 1".into());
+        }
+        self.commands.validate()?;
+        self.init.validate()?;
+        self.randomization.validate()
+    }
+
+    /// Policy step (s): physics step × substeps.
+    pub fn policy_dt(&self) -> f32 {
+        self.sim.dt * self.sim.decimation as f32
+    }
+}
+
+/// toml's multi-line error (with a source excerpt) as one line.
+fn one_line(e: &str) -> String {
+    e.lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with('|') && !l.chars().all(|c| c == '^' || c == ' ')
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}

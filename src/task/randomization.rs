@@ -1,0 +1,146 @@
+//! Domain randomisation (legged_gym's `domain_rand`): per-env friction,
+//! restitution, motor strength, link-mass scale and a base payload at a
+//! random offset, drawn at every reset; and periodic pushes that set each
+//! base's horizontal world velocity to a random value.
+
+use burn::tensor::{Bool, Device, Distribution, Tensor};
+use serde::{Deserialize, Serialize};
+
+use super::state_view::{quat_rotate, quat_rotate_inverse};
+use crate::gpu::layout::env_param;
+use crate::gpu::GpuLayout;
+
+/// Uniform ranges `[low, high]`; equal ends disable a term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Randomization {
+    /// Friction coefficient (legged_gym: 0.5–1.25).
+    pub friction: [f32; 2],
+    /// Restitution in `[0, 1]`.
+    pub restitution: [f32; 2],
+    /// Scale on the PD torque.
+    pub motor_strength: [f32; 2],
+    /// Scale on every link's mass and inertia (Bellegarda, MASQ: ±20 %).
+    pub mass_scale: [f32; 2],
+    /// Payload on the base (kg).
+    pub payload_mass: [f32; 2],
+    /// Half-extents of the box, base frame, where the payload sits (m).
+    pub payload_offset: [f32; 3],
+    /// Seconds between pushes; 0 = no pushes.
+    pub push_interval_s: f32,
+    /// Largest horizontal speed a push sets (m/s).
+    pub push_max_vel: f32,
+}
+
+impl Default for Randomization {
+    /// legged_gym's defaults: friction 0.5–1.25, pushes of up to 1 m/s
+    /// every 15 s, nothing else randomised.
+    fn default() -> Self {
+        Self {
+            friction: [0.5, 1.25],
+            restitution: [0.0, 0.0],
+            motor_strength: [1.0, 1.0],
+            mass_scale: [1.0, 1.0],
+            payload_mass: [0.0, 0.0],
+            payload_offset: [0.0; 3],
+            push_interval_s: 15.0,
+            push_max_vel: 1.0,
+        }
+    }
+}
+
+/// Uniform `[n]` samples in `[lo, hi]` (a constant where the ends meet).
+pub fn uniform([lo, hi]: [f32; 2], n: usize, device: &Device) -> Tensor<1> {
+    if lo == hi {
+        return Tensor::<1>::zeros([n], device).add_scalar(lo);
+    }
+    Tensor::<1>::random([n], Distribution::Uniform(lo as f64, hi as f64), device)
+}
+
+impl Randomization {
+    /// Reject inverted or out-of-range intervals, naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let ranges = [
+            ("friction", self.friction, 0.0, f32::INFINITY),
+            ("restitution", self.restitution, 0.0, 1.0),
+            ("motor_strength", self.motor_strength, 0.0, f32::INFINITY),
+            ("mass_scale", self.mass_scale, 0.01, f32::INFINITY),
+            ("payload_mass", self.payload_mass, 0.0, f32::INFINITY),
+        ];
+        for (key, [lo, hi], min, max) in ranges {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= min && hi <= max) {
+                return Err(format!(
+                    "key `randomization.{key}` must be [low, high] with {min} <= low <= high <= {max}, got [{lo}, {hi}]"
+                ));
+            }
+        }
+        let offsets_ok = self
+            .payload_offset
+            .iter()
+            .all(|o| o.is_finite() && *o >= 0.0);
+        for (key, ok) in [
+            ("payload_offset", offsets_ok),
+            (
+                "push_interval_s",
+                self.push_interval_s.is_finite() && self.push_interval_s >= 0.0,
+            ),
+            (
+                "push_max_vel",
+                self.push_max_vel.is_finite() && self.push_max_vel >= 0.0,
+            ),
+        ] {
+            if !ok {
+                return Err(format!("key `randomization.{key}` must be finite and >= 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Fresh per-env parameters, field-major `[env_param::COUNT, n]`.
+    pub fn sample_env_params(&self, n: usize, device: &Device) -> Tensor<2> {
+        let mut rows = vec![Tensor::<1>::zeros([n], device); env_param::COUNT as usize];
+        rows[env_param::FRICTION as usize] = uniform(self.friction, n, device);
+        rows[env_param::RESTITUTION as usize] = uniform(self.restitution, n, device);
+        rows[env_param::STRENGTH as usize] = uniform(self.motor_strength, n, device);
+        rows[env_param::MASS_SCALE as usize] = uniform(self.mass_scale, n, device);
+        let p = env_param::PAYLOAD as usize;
+        rows[p] = uniform(self.payload_mass, n, device);
+        for k in 0..3 {
+            let h = self.payload_offset[k];
+            rows[p + 1 + k] = uniform([-h, h], n, device);
+        }
+        Tensor::stack::<2>(rows, 0)
+    }
+
+    /// Policy steps between pushes (0 = never) at policy step `dt` (s).
+    pub fn push_every(&self, dt: f32) -> u64 {
+        if self.push_interval_s <= 0.0 || self.push_max_vel <= 0.0 {
+            return 0;
+        }
+        ((self.push_interval_s / dt).round() as u64).max(1)
+    }
+
+    /// Set the horizontal world velocity of the bases in `mask` (`[N]`) to
+    /// uniform values in `±push_max_vel`; `state` is field-major
+    /// `[state_width, N]`, whose linear velocity is in the base frame.
+    pub fn push(&self, state: Tensor<2>, layout: &GpuLayout, mask: Tensor<1, Bool>) -> Tensor<2> {
+        let n = state.dims()[1];
+        let device = state.device();
+        let quat = state.clone().narrow(0, 3, 4).transpose();
+        let lin = layout.state_offsets()[3].1 as usize;
+        let v_base = state.clone().narrow(0, lin, 3).transpose();
+        let v_world = quat_rotate(quat.clone(), v_base);
+        let m = self.push_max_vel;
+        let pushed = Tensor::cat(
+            vec![
+                uniform([-m, m], n, &device).reshape([n, 1]),
+                uniform([-m, m], n, &device).reshape([n, 1]),
+                v_world.clone().narrow(1, 2, 1),
+            ],
+            1,
+        );
+        let v_world = v_world.mask_where(mask.reshape([n, 1]).expand([n, 3]), pushed);
+        let v_base = quat_rotate_inverse(quat, v_world).transpose();
+        state.slice_assign([lin..lin + 3, 0..n], v_base)
+    }
+}

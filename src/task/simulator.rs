@@ -1,0 +1,166 @@
+//! Either stepper behind one tensor interface, so the task layer above it
+//! is written once: the state, per-env parameters and outputs are Burn
+//! tensors in the shared field-major layout ([`crate::gpu::layout`]) on the
+//! simulation's device. On wgpu the WGSL kernel updates them in place (one
+//! dispatch per policy step, nothing leaves the device); on the CPU the Rust
+//! stepper reads and writes the `flex` tensors' host data.
+
+use burn::tensor::{Bool, Device, Tensor, TensorData};
+
+use crate::cli::device::Selected;
+use crate::gpu::layout::env_param;
+use crate::gpu::{GpuLayout, GpuState, GpuStepper};
+use crate::model::Robot;
+use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
+use crate::terrain::Heightfield;
+
+enum Engine {
+    Cpu {
+        stepper: CpuStepper,
+        batch: BatchState,
+    },
+    Wgpu(GpuStepper),
+}
+
+/// The physics of `num_envs` envs of one robot on one device.
+pub struct Simulator {
+    engine: Engine,
+    /// State `[state_width, N]`, env parameters `[env_param::COUNT, N]` and
+    /// outputs (torques, contact forces, fault flags) `[out_width, N]`.
+    pub tensors: GpuState,
+    /// Buffer layout.
+    pub layout: GpuLayout,
+    /// Where the tensors live (`flex` for the CPU stepper).
+    pub device: Device,
+    /// Number of envs.
+    pub num_envs: usize,
+}
+
+fn host(t: &Tensor<2>) -> Vec<f32> {
+    t.clone()
+        .into_data()
+        .convert::<f32>()
+        .try_to_vec()
+        .expect("f32 tensor data")
+}
+
+impl Simulator {
+    /// All envs standing at the origin with nominal parameters; the caller
+    /// resets them to where they start.
+    pub fn new(
+        robot: &Robot,
+        terrain: &Heightfield,
+        sim: &SimParams,
+        num_envs: usize,
+        device: &Selected,
+    ) -> Result<Self, String> {
+        let h = robot.defaults.stand.base_height;
+        let batch = BatchState::new(&robot.model, num_envs, &robot.standing_state(h));
+        let params = EnvParams::uniform(num_envs, 1.0);
+        let layout = GpuLayout::new(&robot.model);
+        let acts = robot.actuators();
+        let (engine, tensors, device) = match device {
+            Selected::Cpu => {
+                let dev = Device::flex();
+                let t = GpuState {
+                    state: tensor2(layout.pack_state(&batch), layout.state_width(), &dev),
+                    env_params: tensor2(
+                        GpuLayout::pack_env_params(&params),
+                        env_param::COUNT,
+                        &dev,
+                    ),
+                    out: tensor2(layout.pack_out(&batch), layout.out_width(), &dev),
+                };
+                let stepper =
+                    CpuStepper::new(robot.model.clone(), acts, terrain.clone(), sim.clone());
+                (Engine::Cpu { stepper, batch }, t, dev)
+            }
+            Selected::Wgpu(dev, _) => {
+                let stepper = GpuStepper::new(&robot.model, &acts, terrain, sim, num_envs, dev)?;
+                let t = stepper.upload(&batch, &params);
+                let dev = stepper.device.clone();
+                (Engine::Wgpu(stepper), t, dev)
+            }
+        };
+        Ok(Self {
+            engine,
+            tensors,
+            layout,
+            device,
+            num_envs,
+        })
+    }
+
+    /// Advance every env one policy step towards joint targets `[N, nj]` (rad).
+    pub fn step(&mut self, targets: Tensor<2>) {
+        match &mut self.engine {
+            Engine::Wgpu(stepper) => stepper.step(&mut self.tensors, &targets.transpose()),
+            Engine::Cpu { stepper, batch } => {
+                let t = &mut self.tensors;
+                self.layout.unpack(&host(&t.state), &host(&t.out), batch);
+                let params = GpuLayout::unpack_env_params(&host(&t.env_params), self.num_envs);
+                stepper.step(batch, &params, &host(&targets));
+                t.state = tensor2(
+                    self.layout.pack_state(batch),
+                    self.layout.state_width(),
+                    &self.device,
+                );
+                t.out = tensor2(
+                    self.layout.pack_out(batch),
+                    self.layout.out_width(),
+                    &self.device,
+                );
+            }
+        }
+    }
+
+    /// Replace the state `[state_width, N]` and env parameters
+    /// `[env_param::COUNT, N]` of the envs in `mask` (`[N]`) and clear their
+    /// outputs (fault flags included); the other envs are untouched.
+    pub fn set_envs(&mut self, mask: Tensor<1, Bool>, state: Tensor<2>, env_params: Tensor<2>) {
+        let t = &mut self.tensors;
+        let n = self.num_envs;
+        let rows = |w: u32| mask.clone().reshape([1, n]).expand([w as usize, n]);
+        t.state = t
+            .state
+            .clone()
+            .mask_where(rows(self.layout.state_width()), state);
+        t.env_params = t
+            .env_params
+            .clone()
+            .mask_where(rows(env_param::COUNT), env_params);
+        t.out = t.out.clone().mask_fill(rows(self.layout.out_width()), 0.0);
+    }
+
+    /// Envs flagged as faulted (held at their last good state), `[N]`.
+    pub fn faulted(&self) -> Tensor<1, Bool> {
+        let fault = self.layout.out_width() as usize - 1;
+        self.tensors
+            .out
+            .clone()
+            .narrow(0, fault, 1)
+            .reshape([self.num_envs])
+            .not_equal_elem(0.0)
+    }
+
+    /// Joint torques of the last substep, `[N, nj]`.
+    pub fn torques(&self) -> Tensor<2> {
+        self.tensors
+            .out
+            .clone()
+            .narrow(0, 0, self.layout.nj as usize)
+            .transpose()
+    }
+
+    /// World contact force on each sphere, `[N, 3 · nc]` (sphere-major).
+    pub fn contact_forces(&self) -> Tensor<2> {
+        let nj = self.layout.nj as usize;
+        let nc = self.layout.nc as usize;
+        self.tensors.out.clone().narrow(0, nj, 3 * nc).transpose()
+    }
+}
+
+fn tensor2(v: Vec<f32>, rows: u32, dev: &Device) -> Tensor<2> {
+    let n = v.len() / rows as usize;
+    Tensor::<2>::from_data(TensorData::new(v, [rows as usize, n]), dev)
+}

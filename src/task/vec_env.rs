@@ -1,0 +1,448 @@
+//! The locomotion task as a batched, `VecEnv`-style environment over Burn
+//! tensors on the simulation's device (legged_gym's `LeggedRobot`).
+//!
+//! One [`VecEnv::step`] is the pipeline: actions → joint targets → physics
+//! (one dispatch on wgpu) → state view → commands → pushes → episode ends →
+//! rewards → reset of the finished envs → observations. Nothing in it reads
+//! device data back to the host; [`VecEnv::take_episode_log`] does, once per
+//! call (e.g. once per learner iteration).
+
+use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
+
+use super::simulator::Simulator;
+use super::{
+    episode_ends, legged_gym_obs, observations::legged_gym_noise, Commands, RewardInputs,
+    RewardSet, RewardTerm, StateView,
+};
+use crate::cli::device::Selected;
+use crate::config::Config;
+use crate::model::{ContactKind, Robot};
+
+/// What one step returns; `N = num_envs`.
+#[derive(Clone, Debug)]
+pub struct StepResult {
+    /// Policy observation (noisy), `[N, num_obs]`; after a reset, the new
+    /// episode's first observation.
+    pub obs: Tensor<2>,
+    /// Critic observation (noise-free, privileged when configured),
+    /// `[N, num_critic_obs]`.
+    pub critic_obs: Tensor<2>,
+    /// Reward of this step, `[N]`.
+    pub rewards: Tensor<1>,
+    /// The episode ended by failure (or a physics fault), `[N]`.
+    pub terminated: Tensor<1, Bool>,
+    /// The episode ran out of time (learners bootstrap these), `[N]`.
+    pub timed_out: Tensor<1, Bool>,
+    /// Each reward term's scaled value this step, `[N]`.
+    pub reward_terms: Vec<(RewardTerm, Tensor<1>)>,
+}
+
+/// Means over the episodes that ended since the last
+/// [`VecEnv::take_episode_log`].
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct EpisodeLog {
+    /// Episodes that ended.
+    pub episodes: usize,
+    /// Of those, ended by termination.
+    pub terminated: usize,
+    /// Envs that faulted in the physics (counted among the terminated).
+    pub faulted: usize,
+    /// Mean return (sum of rewards).
+    pub mean_return: f32,
+    /// Mean length (policy steps).
+    pub mean_length: f32,
+    /// Mean episode sum of each term, per second of episode (legged_gym's
+    /// `rew_*` logs).
+    pub terms: Vec<(String, f32)>,
+}
+
+/// Device-side running sums behind [`EpisodeLog`].
+struct LogSums {
+    episodes: Tensor<1>,
+    terminated: Tensor<1>,
+    faulted: Tensor<1>,
+    returns: Tensor<1>,
+    lengths: Tensor<1>,
+    terms: Vec<Tensor<1>>,
+}
+
+impl LogSums {
+    fn zeros(k: usize, d: &Device) -> Self {
+        let z = || Tensor::<1>::zeros([1], d);
+        Self {
+            episodes: z(),
+            terminated: z(),
+            faulted: z(),
+            returns: z(),
+            lengths: z(),
+            terms: (0..k).map(|_| z()).collect(),
+        }
+    }
+}
+
+/// The batched locomotion environment.
+pub struct VecEnv {
+    /// The resolved configuration.
+    pub cfg: Config,
+    /// The physics.
+    pub sim: Simulator,
+    /// Envs.
+    pub num_envs: usize,
+    /// Policy observation width.
+    pub num_obs: usize,
+    /// Critic observation width.
+    pub num_critic_obs: usize,
+    /// Action width (joints).
+    pub num_actions: usize,
+    /// Device of every tensor.
+    pub device: Device,
+    /// Velocity commands.
+    pub commands: Commands,
+    /// Policy steps into each env's episode, `[N]`.
+    pub episode_steps: Tensor<1, Int>,
+    rewards: RewardSet,
+    dt: f32,
+    base_height: f32,
+    origins: Tensor<2>,
+    stand: Tensor<2>,
+    soft_limits: [Tensor<2>; 2],
+    noise: Tensor<2>,
+    actions: Tensor<2>,
+    last_joint_vel: Tensor<2>,
+    feet_air_time: Tensor<2>,
+    last_contacts: Tensor<2>,
+    episode_return: Tensor<1>,
+    episode_terms: Vec<Tensor<1>>,
+    log: LogSums,
+    step_count: u64,
+    push_every: u64,
+    foot_z_cols: Tensor<1, Int>,
+    base_cols: Tensor<1, Int>,
+    knee_cols: Tensor<1, Int>,
+}
+
+fn cols(idx: &[usize], d: &Device) -> Tensor<1, Int> {
+    let v: Vec<i64> = idx.iter().map(|i| *i as i64).collect();
+    Tensor::<1, Int>::from_data(TensorData::new(v, [idx.len()]), d)
+}
+
+fn row(v: Vec<f32>, d: &Device) -> Tensor<2> {
+    let n = v.len();
+    Tensor::<2>::from_data(TensorData::new(v, [1, n]), d)
+}
+
+fn sum1(t: Tensor<1>) -> Tensor<1> {
+    t.sum().reshape([1])
+}
+
+impl VecEnv {
+    /// Build the terrain, robot and physics of `cfg` on `device` and reset
+    /// every env.
+    pub fn new(cfg: &Config, device: &Selected) -> Result<Self, String> {
+        cfg.validate()?;
+        let robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
+        let n = cfg.num_envs;
+        let (terrain, spawn) = cfg.terrain.build(cfg.seed);
+        let sim = Simulator::new(&robot, &terrain, &cfg.sim, n, device)?;
+        let d = sim.device.clone();
+        d.seed(cfg.seed);
+        let m = &robot.model;
+        let nj = m.num_joints();
+        let origins: Vec<f32> = (0..n)
+            .flat_map(|e| {
+                let [x, y] = spawn[e % spawn.len()];
+                [x, y, terrain.height_and_normal(x, y).0]
+            })
+            .collect();
+        let sphere_cols = |kind: ContactKind, axes: &[usize]| {
+            let idx: Vec<usize> = m
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.kind == kind)
+                .flat_map(|(i, _)| axes.iter().map(move |a| 3 * i + a))
+                .collect();
+            cols(&idx, &d)
+        };
+        let soft = cfg.rewards.soft_dof_pos_limit;
+        let limit = |pick: fn(f32, f32, f32) -> f32| {
+            let v = m
+                .joints
+                .iter()
+                .map(|j| pick(j.lower, j.upper, soft))
+                .collect();
+            row(v, &d)
+        };
+        let limits = [
+            limit(|lo, hi, s| {
+                if lo < hi {
+                    0.5 * (lo + hi) - 0.5 * s * (hi - lo)
+                } else {
+                    f32::MIN
+                }
+            }),
+            limit(|lo, hi, s| {
+                if lo < hi {
+                    0.5 * (lo + hi) + 0.5 * s * (hi - lo)
+                } else {
+                    f32::MAX
+                }
+            }),
+        ];
+        let scales: Vec<(RewardTerm, f32)> =
+            cfg.rewards.scales.iter().map(|(t, s)| (*t, *s)).collect();
+        let rewards = RewardSet::new(&scales, cfg.policy_dt(), cfg.rewards.only_positive_rewards);
+        let k = rewards.terms.len();
+        let num_obs = 12 + 3 * nj;
+        let num_feet = m.feet().count();
+        let zeros2 = |w: usize| Tensor::<2>::zeros([n, w], &d);
+        let obs_k = &cfg.observations;
+        let mut env = Self {
+            num_envs: n,
+            num_obs,
+            num_critic_obs: num_obs + if obs_k.privileged { 8 } else { 0 },
+            num_actions: nj,
+            commands: Commands::sample(&cfg.commands, n, &d),
+            episode_steps: Tensor::<1, Int>::zeros([n], &d),
+            rewards,
+            dt: cfg.policy_dt(),
+            base_height: robot.defaults.stand.base_height,
+            origins: Tensor::<2>::from_data(TensorData::new(origins, [n, 3]), &d),
+            stand: row(robot.standing_joint_angles(), &d),
+            soft_limits: limits,
+            noise: row(legged_gym_noise(nj, &obs_k.noise, &obs_k.scales), &d),
+            actions: zeros2(nj),
+            last_joint_vel: zeros2(nj),
+            feet_air_time: zeros2(num_feet),
+            last_contacts: zeros2(num_feet),
+            episode_return: Tensor::zeros([n], &d),
+            episode_terms: (0..k).map(|_| Tensor::zeros([n], &d)).collect(),
+            log: LogSums::zeros(k, &d),
+            step_count: 0,
+            push_every: cfg.randomization.push_every(cfg.policy_dt()),
+            foot_z_cols: sphere_cols(ContactKind::Foot, &[2]),
+            base_cols: sphere_cols(ContactKind::Base, &[0, 1, 2]),
+            knee_cols: sphere_cols(ContactKind::Knee, &[0, 1, 2]),
+            cfg: cfg.clone(),
+            sim,
+            device: d,
+        };
+        env.reset_envs(Tensor::<1, Bool>::full([n], true, &env.device));
+        Ok(env)
+    }
+
+    /// Reset every env; the first `(obs, critic_obs)`.
+    pub fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
+        let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
+        self.reset_envs(all);
+        self.observations()
+    }
+
+    /// Joint targets `[N, nj]` for actions `[N, nj]`.
+    fn targets(&self, actions: Tensor<2>) -> Tensor<2> {
+        actions.mul_scalar(self.cfg.control.action_scale) + self.stand.clone()
+    }
+
+    /// Advance every env one policy step with `actions` `[N, num_actions]`.
+    pub fn step(&mut self, actions: Tensor<2>) -> StepResult {
+        let clip = self.cfg.control.clip_actions;
+        let actions = actions.clamp(-clip, clip);
+        self.sim.step(self.targets(actions.clone()));
+        self.step_count += 1;
+        self.episode_steps = self.episode_steps.clone().add_scalar(1);
+        if self.push_every > 0 && self.step_count % self.push_every == 0 {
+            let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
+            let st = self.sim.tensors.state.clone();
+            self.sim.tensors.state = self.cfg.randomization.push(st, &self.sim.layout, all);
+        }
+        let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
+        let r = &self.cfg.commands;
+        self.commands = self
+            .commands
+            .clone()
+            .tick(r, self.dt, &self.device)
+            .apply_heading(r, view.yaw());
+        let forces = self.sim.contact_forces();
+        let faulted = self.sim.faulted();
+        let (terminated, timed_out) = episode_ends(
+            &view,
+            forces.clone().select(1, self.base_cols.clone()),
+            self.episode_steps.clone(),
+            &self.cfg.terminations,
+        );
+        let terminated = terminated.bool_or(faulted.clone());
+        let timed_out = timed_out.bool_and(faulted.clone().bool_not());
+        let (feet_air_time, first_contact) = self.update_feet(&forces);
+        let inputs = RewardInputs {
+            state: &view,
+            commands: &self.commands,
+            torques: self.sim.torques(),
+            actions: actions.clone(),
+            last_actions: self.actions.clone(),
+            collision_forces: forces.select(1, self.knee_cols.clone()),
+            tracking_sigma: self.cfg.rewards.tracking_sigma,
+            base_height_target: self.cfg.rewards.base_height_target,
+            last_joint_vel: self.last_joint_vel.clone(),
+            dt: self.dt,
+            feet_air_time,
+            first_contact,
+            soft_limits: self.soft_limits.clone(),
+            terminated: terminated.clone().float(),
+        };
+        let (rewards, reward_terms) = self.rewards.compute(&inputs);
+        self.actions = actions;
+        self.last_joint_vel = view.joint_vel;
+        self.episode_return = self.episode_return.clone() + rewards.clone();
+        for (sum, (_, v)) in self.episode_terms.iter_mut().zip(&reward_terms) {
+            *sum = sum.clone() + v.clone();
+        }
+        let done = terminated.clone().bool_or(timed_out.clone());
+        self.log_episodes(&done, &terminated, &faulted);
+        self.reset_envs(done);
+        let (obs, critic_obs) = self.observations();
+        StepResult {
+            obs,
+            critic_obs,
+            rewards,
+            terminated,
+            timed_out,
+            reward_terms,
+        }
+    }
+
+    /// legged_gym's foot bookkeeping: a foot is in contact with more than
+    /// 1 N upwards, filtered with the previous step; returns the air time
+    /// before this step and the touch-down mask, both `[N, feet]`, and
+    /// advances the air times.
+    fn update_feet(&mut self, forces: &Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let contact = forces
+            .clone()
+            .select(1, self.foot_z_cols.clone())
+            .greater_elem(1.0)
+            .float();
+        let filt = (contact.clone() + self.last_contacts.clone()).clamp_max(1.0);
+        self.last_contacts = contact;
+        let air = self.feet_air_time.clone().add_scalar(self.dt);
+        let first = self.feet_air_time.clone().greater_elem(0.0).float() * filt.clone();
+        self.feet_air_time = air.clone() * filt.neg().add_scalar(1.0);
+        (air, first)
+    }
+
+    /// Add the envs ending now to the running episode sums.
+    fn log_episodes(
+        &mut self,
+        done: &Tensor<1, Bool>,
+        terminated: &Tensor<1, Bool>,
+        faulted: &Tensor<1, Bool>,
+    ) {
+        let d = done.clone().float();
+        let secs = self
+            .episode_steps
+            .clone()
+            .float()
+            .mul_scalar(self.dt)
+            .clamp_min(self.dt);
+        let l = &mut self.log;
+        l.episodes = l.episodes.clone() + sum1(d.clone());
+        l.terminated = l.terminated.clone() + sum1(terminated.clone().float());
+        l.faulted = l.faulted.clone() + sum1(faulted.clone().float());
+        l.returns = l.returns.clone() + sum1(self.episode_return.clone() * d.clone());
+        l.lengths = l.lengths.clone() + sum1(self.episode_steps.clone().float() * d.clone());
+        for (acc, ep) in l.terms.iter_mut().zip(&self.episode_terms) {
+            *acc = acc.clone() + sum1(ep.clone() * d.clone() / secs.clone());
+        }
+    }
+
+    /// Put the envs in `mask` (`[N]`) at a fresh start: state, parameters,
+    /// commands and per-episode buffers.
+    fn reset_envs(&mut self, mask: Tensor<1, Bool>) {
+        let n = self.num_envs;
+        let state = self.cfg.init.sample(
+            &self.sim.layout,
+            self.origins.clone(),
+            self.base_height,
+            self.stand.clone(),
+        );
+        let params = self.cfg.randomization.sample_env_params(n, &self.device);
+        self.sim.set_envs(mask.clone(), state, params);
+        self.commands =
+            self.commands
+                .clone()
+                .resample(&self.cfg.commands, mask.clone(), &self.device);
+        let m2 = |w: usize| mask.clone().reshape([n, 1]).expand([n, w]);
+        let nj = self.num_actions;
+        let feet = self.feet_air_time.dims()[1];
+        self.actions = self.actions.clone().mask_fill(m2(nj), 0.0);
+        self.last_joint_vel = self.last_joint_vel.clone().mask_fill(m2(nj), 0.0);
+        self.feet_air_time = self.feet_air_time.clone().mask_fill(m2(feet), 0.0);
+        self.last_contacts = self.last_contacts.clone().mask_fill(m2(feet), 0.0);
+        self.episode_steps = self.episode_steps.clone().mask_fill(mask.clone(), 0);
+        self.episode_return = self.episode_return.clone().mask_fill(mask.clone(), 0.0);
+        for t in &mut self.episode_terms {
+            *t = t.clone().mask_fill(mask.clone(), 0.0);
+        }
+    }
+
+    /// `(obs, critic_obs)` of the current state.
+    pub fn observations(&self) -> (Tensor<2>, Tensor<2>) {
+        let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
+        let k = &self.cfg.observations;
+        let clean = legged_gym_obs(
+            &view,
+            &self.commands,
+            self.stand.clone(),
+            self.actions.clone(),
+            &k.scales,
+        );
+        let obs = if k.noise.enabled {
+            let u = Tensor::<2>::random(
+                clean.dims(),
+                burn::tensor::Distribution::Uniform(-1.0, 1.0),
+                &self.device,
+            );
+            clean.clone() + u * self.noise.clone()
+        } else {
+            clean.clone()
+        };
+        let critic = if k.privileged {
+            Tensor::cat(
+                vec![clean, self.sim.tensors.env_params.clone().transpose()],
+                1,
+            )
+        } else {
+            clean
+        };
+        (obs, critic)
+    }
+
+    /// Read and clear the episode statistics (one device→host copy).
+    pub fn take_episode_log(&mut self) -> EpisodeLog {
+        let l = std::mem::replace(
+            &mut self.log,
+            LogSums::zeros(self.episode_terms.len(), &self.device),
+        );
+        let mut all = vec![l.episodes, l.terminated, l.faulted, l.returns, l.lengths];
+        all.extend(l.terms);
+        let v: Vec<f32> = Tensor::cat(all, 0)
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec()
+            .expect("f32 data");
+        let eps = v[0];
+        let per = |x: f32| if eps > 0.0 { x / eps } else { 0.0 };
+        EpisodeLog {
+            episodes: eps as usize,
+            terminated: v[1] as usize,
+            faulted: v[2] as usize,
+            mean_return: per(v[3]),
+            mean_length: per(v[4]),
+            terms: self
+                .rewards
+                .terms
+                .iter()
+                .zip(&v[5..])
+                .map(|((t, _), x)| (t.name().to_string(), per(*x)))
+                .collect(),
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! The `VecEnv`: resetting an env touches only that env, time-outs are
+//! returned apart from terminations and logged, observation widths follow
+//! the config, and a whole env step (physics + task layer) agrees between
+//! the CPU path and the WGSL path on lavapipe.
+
+mod common;
+
+use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
+use common::*;
+use pronk::cli::device::Selected;
+use pronk::config::Config;
+use pronk::task::VecEnv;
+
+fn host2(t: &Tensor<2>) -> Vec<f32> {
+    t.clone().into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+fn host1(t: &Tensor<1>) -> Vec<f32> {
+    t.clone().into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+fn bools(t: &Tensor<1, Bool>) -> Vec<bool> {
+    t.clone()
+        .int()
+        .into_data()
+        .convert::<i64>()
+        .try_to_vec::<i64>()
+        .unwrap()
+        .iter()
+        .map(|v| *v != 0)
+        .collect()
+}
+
+fn ints(t: &Tensor<1, Int>) -> Vec<i64> {
+    t.clone().into_data().convert::<i64>().try_to_vec().unwrap()
+}
+
+fn small(n: usize) -> Config {
+    Config {
+        num_envs: n,
+        seed: 3,
+        ..Config::default()
+    }
+}
+
+fn zeros(env: &VecEnv) -> Tensor<2> {
+    Tensor::zeros([env.num_envs, env.num_actions], &env.device)
+}
+
+/// `k` steps of zero actions from a fresh env; `tip` rolls env 2 over
+/// before the last one.
+fn run(cfg: &Config, k: usize, tip: bool) -> (VecEnv, pronk::task::StepResult) {
+    let mut env = VecEnv::new(cfg, &Selected::Cpu).unwrap();
+    for _ in 1..k {
+        env.step(zeros(&env));
+    }
+    if tip {
+        let n = env.num_envs;
+        let st = env.sim.tensors.state.clone();
+        // Quaternion of a 90° roll in env 2's column.
+        let half = std::f32::consts::FRAC_1_SQRT_2;
+        let q = Tensor::<2>::from_data(
+            TensorData::new(vec![half, 0.0, 0.0, half], [4, 1]),
+            &env.device,
+        );
+        env.sim.tensors.state = st.slice_assign([3..7, 2..3], q);
+        assert_eq!(env.sim.tensors.state.dims()[1], n);
+    }
+    let r = env.step(zeros(&env));
+    (env, r)
+}
+
+#[test]
+fn resetting_one_env_leaves_the_others_untouched() {
+    let cfg = small(6);
+    let (a, ra) = run(&cfg, 4, false);
+    let (b, rb) = run(&cfg, 4, true);
+    assert_eq!(
+        bools(&ra.terminated),
+        vec![false; 6],
+        "nobody falls in 4 steps"
+    );
+    let tb = bools(&rb.terminated);
+    assert_eq!(tb, vec![false, false, true, false, false, false]);
+    assert_eq!(ints(&b.episode_steps), vec![4, 4, 0, 4, 4, 4]);
+    let (sa, sb) = (host2(&a.sim.tensors.state), host2(&b.sim.tensors.state));
+    let w = sa.len() / 6;
+    for e in 0..6 {
+        let col = |s: &[f32]| (0..w).map(|k| s[k * 6 + e]).collect::<Vec<f32>>();
+        if e == 2 {
+            assert_ne!(col(&sa), col(&sb), "env 2 was reset");
+            let z = col(&sb)[2];
+            let h = shipped("a1").defaults.stand.base_height;
+            assert!(
+                (z - h).abs() < 1e-6,
+                "env 2 restarts at the standing height {h}, got {z}"
+            );
+        } else {
+            assert_eq!(col(&sa), col(&sb), "env {e} must be bit-identical");
+        }
+    }
+    let (oa, ob) = (host2(&ra.obs), host2(&rb.obs));
+    let m = a.num_obs;
+    for e in [0, 1, 3, 4, 5] {
+        assert_eq!(oa[e * m..][..m], ob[e * m..][..m], "obs of env {e}");
+    }
+}
+
+#[test]
+fn time_outs_are_separate_from_terminations_and_logged() {
+    let mut cfg = small(4);
+    cfg.terminations.max_episode_steps = 5;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    for k in 1..=5 {
+        let r = env.step(zeros(&env));
+        assert_eq!(bools(&r.terminated), vec![false; 4]);
+        assert_eq!(bools(&r.timed_out), vec![k == 5; 4], "step {k}");
+    }
+    assert_eq!(ints(&env.episode_steps), vec![0; 4]);
+    let log = env.take_episode_log();
+    assert_eq!(log.episodes, 4);
+    assert_eq!(log.terminated, 0);
+    assert_eq!(log.mean_length, 5.0);
+    assert!(log.terms.iter().any(|(n, _)| n == "tracking_lin_vel"));
+    assert_eq!(env.take_episode_log().episodes, 0, "the log is cleared");
+}
+
+#[test]
+fn observation_widths_follow_the_config() {
+    let mut cfg = small(3);
+    cfg.observations.privileged = true;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    assert_eq!(
+        (env.num_obs, env.num_critic_obs, env.num_actions),
+        (48, 56, 12)
+    );
+    let (obs, critic) = env.reset();
+    assert_eq!(obs.dims(), [3, 48]);
+    assert_eq!(critic.dims(), [3, 56]);
+    // The privileged tail holds friction from the configured range.
+    let c = host2(&critic);
+    for e in 0..3 {
+        let mu = c[e * 56 + 48];
+        assert!((0.5..=1.25).contains(&mu), "friction {mu}");
+    }
+}
+
+/// A config whose every draw is a constant, so the two devices' different
+/// random generators cannot make the runs differ.
+fn deterministic(n: usize) -> Config {
+    let mut cfg = small(n);
+    cfg.observations.noise.enabled = false;
+    cfg.init.joint_pos_scale = [1.0, 1.0];
+    cfg.init.base_vel = 0.0;
+    cfg.randomization.friction = [0.8, 0.8];
+    cfg.randomization.push_interval_s = 0.0;
+    cfg.commands.lin_vel_x = [0.5, 0.5];
+    cfg.commands.lin_vel_y = [0.0, 0.0];
+    cfg.commands.heading_command = false;
+    cfg.commands.ang_vel_yaw = [0.2, 0.2];
+    cfg.commands.min_speed = 0.0;
+    cfg
+}
+
+fn actions(t: usize, n: usize, dev: &Device) -> Tensor<2> {
+    let v: Vec<f32> = (0..n * 12)
+        .map(|i| 0.8 * (0.3 * t as f32 + 0.7 * (i / 12) as f32 + 0.4 * (i % 12) as f32).sin())
+        .collect();
+    Tensor::<2>::from_data(TensorData::new(v, [n, 12]), dev)
+}
+
+#[test]
+fn env_step_agrees_between_cpu_and_lavapipe() {
+    let Some(lava) = lavapipe_or_skip() else {
+        return;
+    };
+    let _g = gpu_lock();
+    let cfg = deterministic(8);
+    let steps = 25;
+    let record = |sel: Selected| {
+        let mut env = VecEnv::new(&cfg, &sel).unwrap();
+        let mut out = Vec::new();
+        for t in 0..steps {
+            let r = env.step(actions(t, 8, &env.device));
+            out.push((host2(&r.obs), host1(&r.rewards)));
+        }
+        out
+    };
+    let cpu = record(Selected::Cpu);
+    let gpu = record(Selected::Wgpu(lava, "lavapipe".into()));
+    // f32 sums in a different order, amplified by the contact solver: 1.8e-7
+    // after 1 step and 3.9e-6 after 25 were measured on lavapipe.
+    for (t, tol) in [(0, 1e-5), (9, 1e-4), (steps - 1, 1e-3)] {
+        let obs_err = max_rel_err(&gpu[t].0, &cpu[t].0);
+        let rew_err = max_rel_err(&gpu[t].1, &cpu[t].1);
+        println!(
+            "step {}: obs err {obs_err:.2e}, reward err {rew_err:.2e}",
+            t + 1
+        );
+        assert!(obs_err < tol, "obs after {} steps: {obs_err}", t + 1);
+        assert!(rew_err < tol, "reward after {} steps: {rew_err}", t + 1);
+    }
+}
