@@ -1,6 +1,6 @@
 //! The typed run configuration (`configs/*.toml`): robot, envs, terrain,
 //! physics, control, initial states, commands, observations, rewards,
-//! episode ends and domain randomisation. Every table has defaults
+//! episode ends, domain randomisation, PPO and the run length. Every table has defaults
 //! (legged_gym's A1 setup) and rejects unknown keys; [`Config::load`] names
 //! the file and key of anything wrong. `pronk config FILE` prints the
 //! resolved file.
@@ -10,6 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::learn::{PpoConfig, RunnerConfig};
 use crate::physics::SimParams;
 use crate::task::{
     CommandRanges, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
@@ -44,6 +45,10 @@ pub struct Config {
     pub terminations: TerminationLimits,
     /// Domain randomisation.
     pub randomization: Randomization,
+    /// PPO hyper-parameters and network sizes.
+    pub ppo: PpoConfig,
+    /// Run length and checkpoints.
+    pub runner: RunnerConfig,
 }
 
 impl Default for Config {
@@ -61,6 +66,8 @@ impl Default for Config {
             rewards: RewardConfig::default(),
             terminations: TerminationLimits::default(),
             randomization: Randomization::default(),
+            ppo: PpoConfig::default(),
+            runner: RunnerConfig::default(),
         }
     }
 }
@@ -261,6 +268,12 @@ impl Config {
         if self.terminations.max_episode_steps < 1 {
             return Err("key `terminations.max_episode_steps` must be at least 1".into());
         }
+        if self.runner.max_iterations == 0 || self.runner.save_interval == 0 {
+            return Err(
+                "keys `runner.max_iterations` and `runner.save_interval` must be at least 1".into(),
+            );
+        }
+        self.ppo.validate()?;
         self.commands.validate()?;
         self.init.validate()?;
         self.randomization.validate()

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
-use pronk::cli::{info, sim};
+use pronk::cli::{evaluate, info, sim, train};
 use pronk::config::Config;
 use pronk::model::Robot;
 
@@ -30,6 +30,12 @@ enum Command {
     Sim(sim::SimArgs),
     /// Throughput table over env counts and devices, optionally against rapier3d.
     Bench(throughput::BenchArgs),
+    /// Train a policy with PPO (default: A1 velocity tracking on flat ground).
+    Train(train::TrainArgs),
+    /// Run a trained policy under fixed forward commands and print its tracking.
+    Play(evaluate::PlayArgs),
+    /// Trials of a trained policy: success rate, distance, tracking error (JSON).
+    Eval(evaluate::EvalArgs),
     /// Print a run configuration with every default filled in, as TOML.
     Config {
         /// A TOML file (configs/*.toml); without one, the defaults.
@@ -53,6 +59,21 @@ fn main() -> ExitCode {
             } else {
                 print!("{}", sim::report_text(&r));
             }
+        }),
+        Command::Train(args) => train::run(&args).map(|r| {
+            println!(
+                "trained {} iterations in {:.1} s; newest checkpoint {}",
+                r.iterations,
+                r.seconds,
+                r.checkpoint.display()
+            )
+        }),
+        Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
+        Command::Eval(args) => evaluate::eval(&args).map(|r| {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&r).expect("report serialises")
+            )
         }),
         Command::Config { file } => file
             .map_or(Ok(Config::default()), |f| Config::load(&f))

@@ -415,6 +415,72 @@ impl VecEnv {
         (obs, critic)
     }
 
+    /// Every tensor of the env's evolving state (physics, commands, episode
+    /// buffers) as `[N, k]` tensors, for checkpoints; [`Self::restore`]
+    /// puts them back. The episode log is not included: take it first.
+    pub fn snapshot(&self) -> Vec<Tensor<2>> {
+        let n = self.num_envs;
+        let col = |t: &Tensor<1>| t.clone().reshape([n, 1]);
+        let c = &self.commands;
+        let t = &self.sim.tensors;
+        let mut v = vec![
+            t.state.clone().transpose(),
+            t.env_params.clone().transpose(),
+            t.out.clone().transpose(),
+            col(&c.lin_vel_x),
+            col(&c.lin_vel_y),
+            col(&c.ang_vel_yaw),
+            col(&c.heading),
+            col(&c.time_left),
+            col(&self.episode_steps.clone().float()),
+            self.actions.clone(),
+            self.last_joint_vel.clone(),
+            self.feet_air_time.clone(),
+            self.last_contacts.clone(),
+            col(&self.episode_return),
+            Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
+        ];
+        v.extend(self.episode_terms.iter().map(col));
+        v
+    }
+
+    /// Restore a [`Self::snapshot`] of an env with the same config.
+    pub fn restore(&mut self, mut v: Vec<Tensor<2>>) -> Result<(), String> {
+        let want: Vec<[usize; 2]> = self.snapshot().iter().map(|t| t.dims()).collect();
+        let got: Vec<[usize; 2]> = v.iter().map(|t| t.dims()).collect();
+        if want != got {
+            return Err(format!(
+                "env snapshot has shapes {got:?}, this env needs {want:?}"
+            ));
+        }
+        let col = |t: Tensor<2>| t.reshape([self.num_envs]);
+        let terms = v.split_off(15);
+        let mut it = v.into_iter();
+        let mut next = || it.next().expect("length checked");
+        self.sim.tensors.state = next().transpose();
+        self.sim.tensors.env_params = next().transpose();
+        self.sim.tensors.out = next().transpose();
+        self.commands.lin_vel_x = col(next());
+        self.commands.lin_vel_y = col(next());
+        self.commands.ang_vel_yaw = col(next());
+        self.commands.heading = col(next());
+        self.commands.time_left = col(next());
+        self.episode_steps = col(next()).int();
+        self.actions = next();
+        self.last_joint_vel = next();
+        self.feet_air_time = next();
+        self.last_contacts = next();
+        self.episode_return = col(next());
+        let steps = next()
+            .narrow(0, 0, 1)
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>();
+        self.step_count = steps.map_err(|e| format!("{e:?}"))?[0] as u64;
+        self.episode_terms = terms.into_iter().map(col).collect();
+        Ok(())
+    }
+
     /// Read and clear the episode statistics (one device→host copy).
     pub fn take_episode_log(&mut self) -> EpisodeLog {
         let l = std::mem::replace(

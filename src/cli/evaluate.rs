@@ -1,0 +1,287 @@
+//! `pronk play` and `pronk eval`: run a trained policy deterministically
+//! (the actor's mean, no observation noise, no pushes) under fixed forward
+//! velocity commands and measure what it does. `eval` follows Bellegarda et
+//! al.'s protocol: trials of a fixed length, success = no fall, distance
+//! travelled, plus the tracking error per commanded speed.
+
+use std::path::{Path, PathBuf};
+
+use burn::tensor::{Tensor, TensorData};
+
+use super::device::{select, DeviceArg};
+use crate::config::Config;
+use crate::learn::{checkpoint, Ppo};
+use crate::task::VecEnv;
+
+/// Arguments of `pronk play`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct PlayArgs {
+    /// Run directory written by `pronk train`.
+    #[arg(long)]
+    pub run: PathBuf,
+    /// Where to run.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub device: DeviceArg,
+    /// Forward velocity commands (m/s), one env each.
+    #[arg(long, value_delimiter = ',', default_value = "0.0,0.5,1.0")]
+    pub speeds: Vec<f32>,
+    /// Seconds to run.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f32,
+}
+
+/// Arguments of `pronk eval`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct EvalArgs {
+    /// Run directory written by `pronk train`.
+    #[arg(long)]
+    pub run: PathBuf,
+    /// Where to run.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub device: DeviceArg,
+    /// Trials per commanded speed.
+    #[arg(long, default_value_t = 10)]
+    pub trials: usize,
+    /// Seconds per trial.
+    #[arg(long, default_value_t = 20.0)]
+    pub seconds: f32,
+    /// Forward velocity commands (m/s).
+    #[arg(long, value_delimiter = ',', default_value = "0.5,0.75,1.0")]
+    pub speeds: Vec<f32>,
+    /// Keep the config's domain randomisation (friction, masses, …) in the
+    /// trials; pushes stay off.
+    #[arg(long)]
+    pub randomize: bool,
+    /// Write the JSON report here as well as printing it (must not exist).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// What one env did.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Trial {
+    /// Commanded forward velocity (m/s).
+    pub command: f32,
+    /// Mean forward velocity in the base frame after the first second (m/s).
+    pub mean_speed: f32,
+    /// Mean |command − forward velocity| after the first second (m/s).
+    pub tracking_error: f32,
+    /// Horizontal distance from the start when the trial ended (m).
+    pub distance: f32,
+    /// Seconds until a fall, or `None` if it never fell.
+    pub fell_at: Option<f32>,
+}
+
+/// One env per entry of `commands`, run for `seconds`.
+fn run_trials(
+    run: &Path,
+    device: DeviceArg,
+    commands: &[f32],
+    seconds: f32,
+    randomize: bool,
+) -> Result<Vec<Trial>, String> {
+    if commands.is_empty() {
+        return Err("give at least one speed".into());
+    }
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!("--seconds must be positive, got {seconds}"));
+    }
+    let mut cfg = Config::load(&run.join("config.toml"))?;
+    let ckpt = checkpoint::newest(run)?;
+    cfg.num_envs = commands.len();
+    cfg.observations.noise.enabled = false;
+    cfg.randomization.push_interval_s = 0.0;
+    if !randomize {
+        let mid = |[lo, hi]: [f32; 2]| [0.5 * (lo + hi); 2];
+        let r = &mut cfg.randomization;
+        r.friction = mid(r.friction);
+        r.restitution = mid(r.restitution);
+        r.motor_strength = [1.0, 1.0];
+        r.mass_scale = [1.0, 1.0];
+        r.payload_mass = [0.0, 0.0];
+    }
+    cfg.init.joint_pos_scale = [1.0, 1.0];
+    cfg.init.base_vel = 0.0;
+    let lo = commands.iter().copied().fold(f32::INFINITY, f32::min);
+    let hi = commands.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    cfg.commands.lin_vel_x = [lo, hi];
+    cfg.commands.lin_vel_y = [0.0, 0.0];
+    cfg.commands.heading = [0.0, 0.0];
+    cfg.commands.heading_command = true;
+    cfg.commands.min_speed = 0.0;
+    cfg.commands.resampling_time = 1.0e9;
+    let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
+    cfg.terminations.max_episode_steps = steps as i64 + 10;
+    let mut env = VecEnv::new(&cfg, &select(device)?)?;
+    let n = commands.len();
+    env.commands.lin_vel_x =
+        Tensor::<1>::from_data(TensorData::new(commands.to_vec(), [n]), &env.device);
+    let mut ppo = Ppo::new(
+        &cfg.ppo,
+        env.num_obs,
+        env.num_critic_obs,
+        env.num_actions,
+        &env.device,
+    );
+    checkpoint::load(
+        &ckpt,
+        &mut ppo,
+        [env.num_obs, env.num_critic_obs, env.num_actions],
+    )?;
+    let policy = ppo.inference();
+    let (mut obs, _) = env.observations();
+    let host = |t: Tensor<2>| {
+        t.into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>()
+            .expect("f32")
+    };
+    let xy = |env: &VecEnv| host(env.sim.tensors.state.clone().narrow(0, 0, 2));
+    let start = xy(&env);
+    let mut last = start.clone();
+    let mut fell_at = vec![None; n];
+    let (mut speed_sum, mut err_sum, mut count) =
+        (vec![0.0f32; n], vec![0.0f32; n], vec![0usize; n]);
+    let warmup = (1.0 / cfg.policy_dt()).round() as usize;
+    let lin = env.sim.layout.state_offsets()[3].1 as usize;
+    for k in 0..steps {
+        let r = env.step(policy.act_inference(obs));
+        obs = r.obs;
+        let done = host(r.terminated.float().reshape([1, n]));
+        let vx = host(env.sim.tensors.state.clone().narrow(0, lin, 1));
+        let now = xy(&env);
+        for e in 0..n {
+            if fell_at[e].is_some() {
+                continue;
+            }
+            if done[e] != 0.0 {
+                fell_at[e] = Some((k + 1) as f32 * cfg.policy_dt());
+                continue;
+            }
+            last[e] = now[e];
+            last[n + e] = now[n + e];
+            if k >= warmup {
+                speed_sum[e] += vx[e];
+                err_sum[e] += (commands[e] - vx[e]).abs();
+                count[e] += 1;
+            }
+        }
+    }
+    Ok((0..n)
+        .map(|e| {
+            let c = count[e].max(1) as f32;
+            Trial {
+                command: commands[e],
+                mean_speed: speed_sum[e] / c,
+                tracking_error: err_sum[e] / c,
+                distance: (last[e] - start[e]).hypot(last[n + e] - start[n + e]),
+                fell_at: fell_at[e],
+            }
+        })
+        .collect())
+}
+
+/// `pronk play`: one line per commanded speed.
+pub fn play(args: &PlayArgs) -> Result<String, String> {
+    let trials = run_trials(&args.run, args.device, &args.speeds, args.seconds, false)?;
+    let mut s = format!(
+        "{:>10} {:>10} {:>10} {:>10} {:>8}\n",
+        "cmd m/s", "mean m/s", "|err| m/s", "dist m", "fell at"
+    );
+    for t in &trials {
+        let fell = t.fell_at.map_or("-".to_string(), |f| format!("{f:.2} s"));
+        s += &format!(
+            "{:>10.2} {:>10.3} {:>10.3} {:>10.2} {:>8}\n",
+            t.command, t.mean_speed, t.tracking_error, t.distance, fell
+        );
+    }
+    Ok(s)
+}
+
+/// Per commanded speed, over its trials.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SpeedSummary {
+    /// Commanded forward velocity (m/s).
+    pub command: f32,
+    /// Trials without a fall / trials.
+    pub success_rate: f32,
+    /// Mean distance travelled (m).
+    pub mean_distance: f32,
+    /// Mean forward velocity (m/s).
+    pub mean_speed: f32,
+    /// Mean |command − forward velocity| (m/s).
+    pub tracking_error: f32,
+}
+
+/// The JSON report of `pronk eval`.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EvalReport {
+    /// Run directory.
+    pub run: PathBuf,
+    /// Trials per speed.
+    pub trials: usize,
+    /// Seconds per trial.
+    pub seconds: f32,
+    /// Successful trials / all trials.
+    pub success_rate: f32,
+    /// Mean distance over all trials (m).
+    pub mean_distance: f32,
+    /// Per commanded speed.
+    pub speeds: Vec<SpeedSummary>,
+}
+
+/// `pronk eval`.
+pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
+    if args.trials == 0 {
+        return Err("--trials must be at least 1".into());
+    }
+    if let Some(p) = &args.json {
+        if p.exists() {
+            return Err(format!(
+                "{}: already exists; not overwriting it",
+                p.display()
+            ));
+        }
+    }
+    let commands: Vec<f32> = args
+        .speeds
+        .iter()
+        .flat_map(|v| std::iter::repeat_n(*v, args.trials))
+        .collect();
+    let trials = run_trials(
+        &args.run,
+        args.device,
+        &commands,
+        args.seconds,
+        args.randomize,
+    )?;
+    let mean =
+        |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
+    let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };
+    let all: Vec<&Trial> = trials.iter().collect();
+    let report = EvalReport {
+        run: args.run.clone(),
+        trials: args.trials,
+        seconds: args.seconds,
+        success_rate: mean(&all, ok),
+        mean_distance: mean(&all, |t| t.distance),
+        speeds: all
+            .chunks(args.trials)
+            .map(|c| SpeedSummary {
+                command: c[0].command,
+                success_rate: mean(c, ok),
+                mean_distance: mean(c, |t| t.distance),
+                mean_speed: mean(c, |t| t.mean_speed),
+                tracking_error: mean(c, |t| t.tracking_error),
+            })
+            .collect(),
+    };
+    if let Some(p) = &args.json {
+        std::fs::write(
+            p,
+            serde_json::to_string_pretty(&report).expect("serialises"),
+        )
+        .map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(report)
+}

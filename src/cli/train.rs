@@ -1,0 +1,302 @@
+//! `pronk train`: PPO on the configured task, with a run directory of the
+//! resolved config, per-iteration metrics (`metrics.csv` and TensorBoard
+//! event files in `tensorboard/`), checkpoints and `learning_curve.png`;
+//! `--resume DIR` continues a run from its newest checkpoint.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::device::{select, DeviceArg};
+use crate::config::Config;
+use crate::learn::checkpoint::{self, CheckpointState};
+use crate::learn::{IterationStats, Trainer};
+use crate::record::{write_learning_curve, EventWriter};
+use crate::task::VecEnv;
+
+/// Arguments of `pronk train`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Run configuration (TOML); default: legged_gym-style A1 on flat ground.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Where simulation and learning run.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub device: DeviceArg,
+    /// Seed (overrides the config's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Parallel envs (overrides `num_envs`).
+    #[arg(long)]
+    pub envs: Option<usize>,
+    /// Iterations (overrides `runner.max_iterations`; with `--resume`, the total).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Run directory (must not exist); default `runs/<config>_<seed>_<time>`.
+    #[arg(long)]
+    pub run_dir: Option<PathBuf>,
+    /// Continue the run in this directory from its newest checkpoint.
+    #[arg(long, conflicts_with_all = ["config", "run_dir"])]
+    pub resume: Option<PathBuf>,
+    /// Print nothing per iteration.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The configuration of a fresh run or of the run being resumed, with the
+/// command-line overrides applied.
+fn resolve(args: &TrainArgs) -> Result<(Config, PathBuf), String> {
+    let (mut cfg, dir) = match &args.resume {
+        Some(dir) => (Config::load(&dir.join("config.toml"))?, dir.clone()),
+        None => {
+            let cfg = match &args.config {
+                Some(p) => Config::load(p)?,
+                None => Config::default(),
+            };
+            let dir = match &args.run_dir {
+                Some(d) => d.clone(),
+                None => {
+                    let stem = args
+                        .config
+                        .as_ref()
+                        .and_then(|p| p.file_stem())
+                        .and_then(|s| s.to_str())
+                        .unwrap_or("a1_flat");
+                    let secs = std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(0, |d| d.as_secs());
+                    let seed = args.seed.unwrap_or(cfg.seed);
+                    PathBuf::from("runs").join(format!("{stem}_{seed}_{secs}"))
+                }
+            };
+            if dir.exists() {
+                return Err(format!(
+                    "{}: run directory already exists; pass --resume {} to continue it, or choose another --run-dir",
+                    dir.display(),
+                    dir.display()
+                ));
+            }
+            (cfg, dir)
+        }
+    };
+    if args.resume.is_none() {
+        if let Some(s) = args.seed {
+            cfg.seed = s;
+        }
+        if let Some(n) = args.envs {
+            cfg.num_envs = n;
+        }
+    } else if args.seed.is_some() || args.envs.is_some() {
+        return Err("--seed and --envs cannot change a run being resumed".into());
+    }
+    if let Some(i) = args.iterations {
+        cfg.runner.max_iterations = i;
+    }
+    cfg.validate().map_err(|e| format!("command line: {e}"))?;
+    Ok((cfg, dir))
+}
+
+/// The CSV header for a run whose reward terms are `terms`.
+fn csv_header(terms: &[(String, f32)]) -> String {
+    let mut h = String::from(
+        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std",
+    );
+    for (t, _) in terms {
+        h.push_str(&format!(",rew_{t}"));
+    }
+    h
+}
+
+fn csv_row(s: &IterationStats) -> String {
+    let e = &s.episodes;
+    let u = &s.update;
+    let mut r = format!(
+        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{}",
+        s.iteration,
+        s.env_steps,
+        s.sim_seconds,
+        s.learn_seconds,
+        s.steps_per_s(),
+        e.mean_return,
+        e.mean_length,
+        e.episodes,
+        e.terminated,
+        e.faulted,
+        u.value_loss,
+        u.surrogate_loss,
+        u.entropy,
+        u.kl,
+        u.learning_rate,
+        u.noise_std
+    );
+    for (_, v) in &e.terms {
+        r.push_str(&format!(",{v}"));
+    }
+    r
+}
+
+/// rsl_rl's TensorBoard tags for one iteration.
+fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
+    let e = &s.episodes;
+    let u = &s.update;
+    let mut v: Vec<(String, f32)> = [
+        ("Loss/value_function", u.value_loss),
+        ("Loss/surrogate", u.surrogate_loss),
+        ("Loss/entropy", u.entropy),
+        ("Loss/kl", u.kl),
+        ("Loss/learning_rate", u.learning_rate as f32),
+        ("Policy/mean_noise_std", u.noise_std),
+        ("Train/mean_reward", e.mean_return),
+        ("Train/mean_episode_length", e.mean_length),
+        ("Perf/total_fps", s.steps_per_s() as f32),
+        ("Perf/collection_time", s.sim_seconds as f32),
+        ("Perf/learning_time", s.learn_seconds as f32),
+    ]
+    .iter()
+    .map(|(k, x)| (k.to_string(), *x))
+    .collect();
+    v.extend(
+        e.terms
+            .iter()
+            .map(|(t, x)| (format!("Episode/rew_{t}"), *x)),
+    );
+    v
+}
+
+/// Plot mean return and episode length over the iterations of `metrics.csv`.
+fn plot(metrics: &Path, png: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let text =
+        std::fs::read_to_string(metrics).map_err(|e| format!("{}: {e}", metrics.display()))?;
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|f| f.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let series = |col: usize| rows.iter().map(|r| (r[0], r[col])).collect::<Vec<_>>();
+    write_learning_curve(png, &[series(5), series(6)])
+}
+
+/// One progress line.
+pub fn progress_line(s: &IterationStats, total: usize) -> String {
+    format!(
+        "it {:>5}/{total} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | return {:>7.3} | len {:>6.1} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
+        s.iteration,
+        s.steps_per_s(),
+        s.sim_seconds,
+        s.learn_seconds,
+        s.episodes.mean_return,
+        s.episodes.mean_length,
+        s.update.value_loss,
+        s.update.kl,
+        s.update.learning_rate,
+        s.update.noise_std
+    )
+}
+
+/// What a finished `pronk train` reports.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TrainReport {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// Iterations completed.
+    pub iterations: usize,
+    /// The newest checkpoint.
+    pub checkpoint: PathBuf,
+    /// Wall time of this invocation (s).
+    pub seconds: f64,
+}
+
+/// Train.
+pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
+    let (cfg, dir) = resolve(args)?;
+    let device = select(args.device)?;
+    let env = VecEnv::new(&cfg, &device)?;
+    let mut trainer = Trainer::new(env, &cfg.ppo, cfg.seed);
+    let metrics = dir.join("metrics.csv");
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    if let Some(run) = &args.resume {
+        let ckpt = checkpoint::newest(run)?;
+        let sizes = trainer.sizes();
+        let st = checkpoint::load(&ckpt, &mut trainer.ppo, sizes)?;
+        let env = checkpoint::load_env(&ckpt, &trainer.env.device)?;
+        trainer
+            .restore(env)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+        trainer.iteration = st.iteration;
+        if !args.quiet {
+            println!("resuming {} at iteration {}", ckpt.display(), st.iteration);
+        }
+    } else {
+        std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+        let c = dir.join("config.toml");
+        std::fs::write(&c, cfg.to_toml()).map_err(|e| io(&c, e))?;
+    }
+    if !args.quiet {
+        println!(
+            "training {} × {} envs on {} into {}",
+            cfg.robot,
+            cfg.num_envs,
+            device.label(),
+            dir.display()
+        );
+    }
+    let mut events = EventWriter::create(&dir.join("tensorboard"))?;
+    let started = std::time::Instant::now();
+    let total = cfg.runner.max_iterations;
+    let mut last = checkpoint::newest(&dir).ok();
+    while trainer.iteration < total {
+        let s = trainer.iterate();
+        if !metrics.exists() {
+            std::fs::write(&metrics, csv_header(&s.episodes.terms) + "\n")
+                .map_err(|e| io(&metrics, e))?;
+        }
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&metrics)
+            .map_err(|e| io(&metrics, e))?;
+        writeln!(f, "{}", csv_row(&s)).map_err(|e| io(&metrics, e))?;
+        events.scalars(s.iteration as i64, &scalars(&s))?;
+        if !args.quiet {
+            println!("{}", progress_line(&s, total));
+        }
+        if trainer.iteration % cfg.runner.save_interval == 0 || trainer.iteration == total {
+            let sizes = trainer.sizes();
+            let state = CheckpointState {
+                iteration: trainer.iteration,
+                learning_rate: trainer.ppo.learning_rate,
+                num_obs: sizes[0],
+                num_critic_obs: sizes[1],
+                num_actions: sizes[2],
+            };
+            last = Some(checkpoint::save(
+                &dir,
+                &trainer.ppo,
+                &state,
+                &trainer.snapshot(),
+            )?);
+        }
+    }
+    let png = dir.join("learning_curve.png");
+    if metrics.exists() {
+        let r = plot(&metrics, &png)?;
+        if !args.quiet {
+            println!(
+                "learning curve {}: mean return (blue) {:.3} … {:.3}, episode length (red) {:.1} … {:.1} steps",
+                png.display(),
+                r[0].0,
+                r[0].1,
+                r[1].0,
+                r[1].1
+            );
+        }
+    }
+    Ok(TrainReport {
+        run_dir: dir,
+        iterations: trainer.iteration,
+        checkpoint: last.ok_or("no iterations were run")?,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}

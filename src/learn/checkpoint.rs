@@ -1,0 +1,173 @@
+//! Checkpoints in a run directory: `checkpoints/model_NNNNNN/` holding the
+//! networks (`model.bpk`), the Adam state (`optim.bpk`), the envs' state
+//! (`env.bin`: every evolving tensor, so a resumed run continues exactly)
+//! and `state.json` (iteration, learning rate, observation sizes). Each is written into a
+//! `.tmp` directory first and renamed into place, so a killed run never
+//! leaves a half-written checkpoint where `--resume` would find it.
+
+use std::path::{Path, PathBuf};
+
+use burn::module::Module;
+use burn::optim::AdamConfig;
+use burn::tensor::{Device, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+
+use super::ppo::Ppo;
+
+/// The scalars of a checkpoint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckpointState {
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Learning rate after them.
+    pub learning_rate: f64,
+    /// Policy observation width.
+    pub num_obs: usize,
+    /// Critic observation width.
+    pub num_critic_obs: usize,
+    /// Action width.
+    pub num_actions: usize,
+}
+
+/// `run_dir/checkpoints`.
+pub fn checkpoint_dir(run_dir: &Path) -> PathBuf {
+    run_dir.join("checkpoints")
+}
+
+/// Write the learner after `state.iteration` iterations; returns its directory.
+pub fn save(
+    run_dir: &Path,
+    ppo: &Ppo,
+    state: &CheckpointState,
+    env: &[Tensor<2>],
+) -> Result<PathBuf, String> {
+    let dir = checkpoint_dir(run_dir);
+    let name = format!("model_{:06}", state.iteration);
+    let tmp = dir.join(format!("{name}.tmp"));
+    let fin = dir.join(&name);
+    let err = |what: &str, e: &dyn std::fmt::Display| {
+        format!("writing checkpoint {}: {what}: {e}", fin.display())
+    };
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(|e| err("clearing the temp dir", &e))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(|e| err("creating the temp dir", &e))?;
+    ppo.model
+        .clone()
+        .save_file(tmp.join("model.bpk"))
+        .map_err(|e| err("model", &format!("{e:?}")))?;
+    ppo.optim
+        .save(tmp.join("optim.bpk"))
+        .map_err(|e| err("optimiser", &format!("{e:?}")))?;
+    std::fs::write(tmp.join("env.bin"), tensors_to_bytes(env)).map_err(|e| err("env.bin", &e))?;
+    let json = serde_json::to_string_pretty(state).expect("state serialises");
+    std::fs::write(tmp.join("state.json"), json).map_err(|e| err("state.json", &e))?;
+    if fin.exists() {
+        std::fs::remove_dir_all(&fin).map_err(|e| err("replacing the old one", &e))?;
+    }
+    std::fs::rename(&tmp, &fin).map_err(|e| err("renaming into place", &e))?;
+    Ok(fin)
+}
+
+/// The newest complete checkpoint of a run, or an error naming the run dir.
+pub fn newest(run_dir: &Path) -> Result<PathBuf, String> {
+    let dir = checkpoint_dir(run_dir);
+    let entries =
+        std::fs::read_dir(&dir).map_err(|e| format!("{}: no checkpoints: {e}", dir.display()))?;
+    entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("model_") && !n.ends_with(".tmp"))
+        })
+        .max()
+        .ok_or_else(|| format!("{}: no checkpoints in this run", dir.display()))
+}
+
+/// Read a checkpoint's state.
+pub fn read_state(ckpt: &Path) -> Result<CheckpointState, String> {
+    let p = ckpt.join("state.json");
+    let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    serde_json::from_str(&text)
+        .map_err(|e| format!("{}: corrupt checkpoint state: {e}", p.display()))
+}
+
+/// Load a checkpoint into `ppo` (built with the same sizes), checking the
+/// sizes against the ones it was saved with.
+pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointState, String> {
+    let state = read_state(ckpt)?;
+    let saved = [state.num_obs, state.num_critic_obs, state.num_actions];
+    if saved != sizes {
+        return Err(format!(
+            "{}: checkpoint has (obs, critic obs, actions) = {saved:?} but the config gives {sizes:?}",
+            ckpt.display()
+        ));
+    }
+    let model_path = ckpt.join("model.bpk");
+    ppo.model = ppo.model.clone().try_load_file(&model_path).map_err(|e| {
+        format!(
+            "{}: corrupt or mismatched model: {e:?}",
+            model_path.display()
+        )
+    })?;
+    let optim_path = ckpt.join("optim.bpk");
+    ppo.optim = AdamConfig::new()
+        .with_epsilon(1e-8)
+        .init()
+        .load(&optim_path)
+        .map_err(|e| format!("{}: corrupt optimiser state: {e:?}", optim_path.display()))?;
+    ppo.learning_rate = state.learning_rate;
+    Ok(state)
+}
+
+/// `[u32 count]`, then per tensor `[u64 rows, u64 cols, f32 × rows·cols]`,
+/// little-endian.
+fn tensors_to_bytes(ts: &[Tensor<2>]) -> Vec<u8> {
+    let mut out = (ts.len() as u32).to_le_bytes().to_vec();
+    for t in ts {
+        let [r, c] = t.dims();
+        out.extend((r as u64).to_le_bytes());
+        out.extend((c as u64).to_le_bytes());
+        let v: Vec<f32> = t
+            .clone()
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec()
+            .expect("f32 data");
+        out.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    out
+}
+
+/// The envs' tensors of a checkpoint, on `device`.
+pub fn load_env(ckpt: &Path, device: &Device) -> Result<Vec<Tensor<2>>, String> {
+    let p = ckpt.join("env.bin");
+    let b = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let bad = || format!("{}: corrupt env state", p.display());
+    let mut at = 0usize;
+    let mut take = |k: usize| -> Result<&[u8], String> {
+        let s = b.get(at..at + k).ok_or_else(bad)?;
+        at += k;
+        Ok(s)
+    };
+    let count = u32::from_le_bytes(take(4)?.try_into().expect("4 bytes"));
+    let mut ts = Vec::with_capacity(count as usize);
+    for _ in 0..count {
+        let r = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+        let c = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
+        let len = r
+            .checked_mul(c)
+            .and_then(|n| n.checked_mul(4))
+            .ok_or_else(bad)?;
+        let v: Vec<f32> = take(len)?
+            .chunks_exact(4)
+            .map(|w| f32::from_le_bytes(w.try_into().expect("4 bytes")))
+            .collect();
+        ts.push(Tensor::<2>::from_data(TensorData::new(v, [r, c]), device));
+    }
+    if at != b.len() {
+        return Err(bad());
+    }
+    Ok(ts)
+}

@@ -1,0 +1,39 @@
+//! A multilayer perceptron with ELU between layers (rsl_rl's default).
+
+use burn::module::Module;
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::elu;
+use burn::tensor::{Device, Tensor};
+
+/// `input → hidden… → output`, ELU after every layer but the last.
+#[derive(Module, Debug)]
+pub struct Mlp {
+    layers: Vec<Linear>,
+}
+
+impl Mlp {
+    /// Layers of widths `input, hidden…, output` on `device`.
+    pub fn new(input: usize, hidden: &[usize], output: usize, device: &Device) -> Self {
+        let mut widths = vec![input];
+        widths.extend_from_slice(hidden);
+        widths.push(output);
+        Self {
+            layers: widths
+                .windows(2)
+                .map(|w| LinearConfig::new(w[0], w[1]).init(device))
+                .collect(),
+        }
+    }
+
+    /// `[B, input] → [B, output]`.
+    pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
+        let last = self.layers.len() - 1;
+        for (i, layer) in self.layers.iter().enumerate() {
+            x = layer.forward(x);
+            if i < last {
+                x = elu(x, 1.0);
+            }
+        }
+        x
+    }
+}

@@ -1,0 +1,21 @@
+//! Learners over Burn on the simulation's device: rsl_rl-style PPO with
+//! separate actor and critic MLPs, rollout storage, GAE, checkpoints and
+//! the training loop.
+
+pub mod actor_critic;
+pub mod checkpoint;
+pub mod environment;
+pub mod gae;
+pub mod gaussian;
+pub mod grad_clip;
+pub mod mlp;
+pub mod ppo;
+pub mod rollout_storage;
+pub mod runner;
+
+pub use actor_critic::ActorCritic;
+pub use environment::Environment;
+pub use gae::gae;
+pub use ppo::{Ppo, PpoConfig, Schedule, UpdateStats};
+pub use rollout_storage::{Batch, RolloutStorage, Transition};
+pub use runner::{IterationStats, RunnerConfig, Trainer};

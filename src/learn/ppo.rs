@@ -1,0 +1,316 @@
+//! rsl_rl's PPO: clipped surrogate, clipped value loss, entropy bonus,
+//! mini-batches over epochs, Adam with global-norm clipping and the
+//! adaptive-KL learning-rate schedule.
+
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Int, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+
+use super::actor_critic::ActorCritic;
+use super::gaussian::kl;
+use super::grad_clip::clip_global_norm;
+use super::rollout_storage::Batch;
+use crate::rng::Rng;
+
+/// Learning-rate schedules.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// Keep the learning rate.
+    Fixed,
+    /// Divide by 1.5 when the KL exceeds twice the target, multiply by 1.5
+    /// when it is under half of it (within 1e-5 … 1e-2).
+    Adaptive,
+}
+
+/// PPO hyper-parameters; rsl_rl's / legged_gym's defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Env steps per env per iteration.
+    pub num_steps_per_env: usize,
+    /// Passes over each rollout.
+    pub num_learning_epochs: usize,
+    /// Mini-batches per pass.
+    pub num_mini_batches: usize,
+    /// Ratio clip ε.
+    pub clip_param: f32,
+    /// Discount γ.
+    pub gamma: f32,
+    /// GAE λ.
+    pub lam: f32,
+    /// Weight of the value loss.
+    pub value_loss_coef: f32,
+    /// Weight of the entropy bonus.
+    pub entropy_coef: f32,
+    /// Initial learning rate.
+    pub learning_rate: f64,
+    /// Learning-rate schedule.
+    pub schedule: Schedule,
+    /// KL target of the adaptive schedule.
+    pub desired_kl: f32,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f32,
+    /// Clip the value update around the old values.
+    pub use_clipped_value_loss: bool,
+    /// Initial action noise std.
+    pub init_noise_std: f32,
+    /// Actor hidden widths.
+    pub actor_hidden_dims: Vec<usize>,
+    /// Critic hidden widths.
+    pub critic_hidden_dims: Vec<usize>,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            num_steps_per_env: 24,
+            num_learning_epochs: 5,
+            num_mini_batches: 4,
+            clip_param: 0.2,
+            gamma: 0.99,
+            lam: 0.95,
+            value_loss_coef: 1.0,
+            entropy_coef: 0.01,
+            learning_rate: 1e-3,
+            schedule: Schedule::Adaptive,
+            desired_kl: 0.01,
+            max_grad_norm: 1.0,
+            use_clipped_value_loss: true,
+            init_noise_std: 1.0,
+            actor_hidden_dims: vec![512, 256, 128],
+            critic_hidden_dims: vec![512, 256, 128],
+        }
+    }
+}
+
+impl PpoConfig {
+    /// Reject values PPO cannot run with, naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let counts = [
+            ("num_steps_per_env", self.num_steps_per_env),
+            ("num_learning_epochs", self.num_learning_epochs),
+            ("num_mini_batches", self.num_mini_batches),
+        ];
+        for (k, v) in counts {
+            if v == 0 {
+                return Err(format!("key `ppo.{k}` must be at least 1"));
+            }
+        }
+        let unit = [("gamma", self.gamma), ("lam", self.lam)];
+        for (k, v) in unit {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("key `ppo.{k}` must be in [0, 1], got {v}"));
+            }
+        }
+        let pos = [
+            ("clip_param", self.clip_param),
+            ("learning_rate", self.learning_rate as f32),
+            ("desired_kl", self.desired_kl),
+            ("max_grad_norm", self.max_grad_norm),
+            ("init_noise_std", self.init_noise_std),
+        ];
+        for (k, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("key `ppo.{k}` must be positive, got {v}"));
+            }
+        }
+        let nonneg = [
+            ("value_loss_coef", self.value_loss_coef),
+            ("entropy_coef", self.entropy_coef),
+        ];
+        for (k, v) in nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("key `ppo.{k}` must be >= 0, got {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// PPO's clipped surrogate loss `mean(max(−A·r, −A·clip(r, 1±ε)))` of
+/// probability ratios `r` and advantages `A`, both `[B]`; `[1]`.
+pub fn surrogate_loss(ratio: Tensor<1>, advantages: Tensor<1>, clip: f32) -> Tensor<1> {
+    let unclipped = -advantages.clone() * ratio.clone();
+    let clipped = -advantages * ratio.clamp(1.0 - clip, 1.0 + clip);
+    unclipped.max_pair(clipped).mean()
+}
+
+/// The value loss: `mean(max((V − R)², (V_old + clip(V − V_old, ±ε) − R)²))`
+/// when clipped, else `mean((V − R)²)`; all `[B]`, result `[1]`.
+pub fn value_loss(
+    values: Tensor<1>,
+    old_values: Tensor<1>,
+    returns: Tensor<1>,
+    clip: Option<f32>,
+) -> Tensor<1> {
+    let plain = (values.clone() - returns.clone()).square();
+    match clip {
+        Some(c) => {
+            let v_clip = old_values.clone() + (values - old_values).clamp(-c, c);
+            plain.max_pair((v_clip - returns).square()).mean()
+        }
+        None => plain.mean(),
+    }
+}
+
+/// Means over one update's mini-batches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UpdateStats {
+    /// Value loss.
+    pub value_loss: f32,
+    /// Surrogate loss.
+    pub surrogate_loss: f32,
+    /// Policy entropy.
+    pub entropy: f32,
+    /// KL(old ‖ new).
+    pub kl: f32,
+    /// Learning rate after the update.
+    pub learning_rate: f64,
+    /// Mean action noise std.
+    pub noise_std: f32,
+}
+
+/// The learner: networks (on the autodiff device), optimiser, schedule.
+pub struct Ppo {
+    /// Hyper-parameters.
+    pub cfg: PpoConfig,
+    /// Networks, trainable.
+    pub model: ActorCritic,
+    /// Adam state.
+    pub optim: ModuleOptimizer,
+    /// Current learning rate.
+    pub learning_rate: f64,
+}
+
+fn scalar(t: Tensor<1>) -> f32 {
+    t.into_data()
+        .convert::<f32>()
+        .try_to_vec::<f32>()
+        .expect("f32")[0]
+}
+
+impl Ppo {
+    /// Fresh networks for these sizes on `device` (made autodiff here).
+    pub fn new(
+        cfg: &PpoConfig,
+        num_obs: usize,
+        num_critic_obs: usize,
+        num_actions: usize,
+        device: &Device,
+    ) -> Self {
+        let ad = device.clone().autodiff();
+        let model = ActorCritic::new(
+            num_obs,
+            num_critic_obs,
+            num_actions,
+            &cfg.actor_hidden_dims,
+            &cfg.critic_hidden_dims,
+            cfg.init_noise_std,
+            &ad,
+        );
+        Self {
+            cfg: cfg.clone(),
+            model,
+            optim: AdamConfig::new().with_epsilon(1e-8).init(),
+            learning_rate: cfg.learning_rate,
+        }
+    }
+
+    /// A copy of the networks without autodiff, for rollouts.
+    pub fn inference(&self) -> ActorCritic {
+        burn::module::Module::valid(&self.model)
+    }
+
+    /// Epochs of mini-batch updates on `batch`; `rng` orders the samples.
+    pub fn update(&mut self, batch: &Batch, rng: &mut Rng) -> UpdateStats {
+        let c = self.cfg.clone();
+        let b = batch.advantages.dims()[0];
+        let mb = (b / c.num_mini_batches).max(1);
+        let device = batch.advantages.device();
+        let mut sums = [0.0f32; 4];
+        let mut count = 0;
+        // The noise std of the policy that collected the batch.
+        let old_log_std = self.inference().log_std_row();
+        for _ in 0..c.num_learning_epochs {
+            let perm = permutation(b, rng);
+            for k in 0..c.num_mini_batches {
+                let idx = &perm[(k * mb).min(b)..((k + 1) * mb).min(b)];
+                if idx.is_empty() {
+                    continue;
+                }
+                let idx = Tensor::<1, Int>::from_data(
+                    TensorData::new(idx.to_vec(), [idx.len()]),
+                    &device,
+                );
+                let pick1 = |t: &Tensor<1>| t.clone().select(0, idx.clone());
+                let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
+                let ev = self.model.evaluate(
+                    pick2(&batch.obs),
+                    pick2(&batch.critic_obs),
+                    pick2(&batch.actions),
+                );
+                let old_means = pick2(&batch.means);
+                let new_mean = ev.mean.clone().detach().without_autodiff();
+                let new_log_std = ev.log_std.clone().detach().without_autodiff();
+                let kl_mean =
+                    scalar(kl(old_means, old_log_std.clone(), new_mean, new_log_std).mean());
+                if c.schedule == Schedule::Adaptive {
+                    if kl_mean > 2.0 * c.desired_kl {
+                        self.learning_rate = (self.learning_rate / 1.5).max(1e-5);
+                    } else if kl_mean < 0.5 * c.desired_kl && kl_mean > 0.0 {
+                        self.learning_rate = (self.learning_rate * 1.5).min(1e-2);
+                    }
+                }
+                let ratio = (ev.log_prob - pick1(&batch.log_probs)).exp();
+                let surrogate = surrogate_loss(ratio, pick1(&batch.advantages), c.clip_param);
+                let vloss = value_loss(
+                    ev.value,
+                    pick1(&batch.values),
+                    pick1(&batch.returns),
+                    c.use_clipped_value_loss.then_some(c.clip_param),
+                );
+                let ent = ev.entropy.mean();
+                let loss = surrogate.clone() + vloss.clone().mul_scalar(c.value_loss_coef)
+                    - ent.clone().mul_scalar(c.entropy_coef);
+                let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
+                clip_global_norm(&self.model, &mut grads, c.max_grad_norm);
+                self.model = self
+                    .optim
+                    .step(self.learning_rate, self.model.clone(), grads);
+                let vals = Tensor::cat(vec![vloss.detach(), surrogate.detach(), ent.detach()], 0)
+                    .without_autodiff();
+                let v = vals
+                    .into_data()
+                    .convert::<f32>()
+                    .try_to_vec::<f32>()
+                    .expect("f32");
+                for i in 0..3 {
+                    sums[i] += v[i];
+                }
+                sums[3] += kl_mean;
+                count += 1;
+            }
+        }
+        let n = count.max(1) as f32;
+        let std = self.inference().log_std.val().exp().mean();
+        UpdateStats {
+            value_loss: sums[0] / n,
+            surrogate_loss: sums[1] / n,
+            entropy: sums[2] / n,
+            kl: sums[3] / n,
+            learning_rate: self.learning_rate,
+            noise_std: scalar(std),
+        }
+    }
+}
+
+/// A uniformly random permutation of `0..n` (Fisher–Yates).
+pub fn permutation(n: usize, rng: &mut Rng) -> Vec<i64> {
+    let mut v: Vec<i64> = (0..n as i64).collect();
+    for i in (1..n).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        v.swap(i, j);
+    }
+    v
+}

@@ -1,0 +1,176 @@
+//! The on-policy training loop (rsl_rl's `OnPolicyRunner`): collect a
+//! rollout with the inference copy of the networks, bootstrap time-outs,
+//! compute advantages, update, log.
+
+use std::time::Instant;
+
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use super::environment::Environment;
+use super::ppo::{Ppo, PpoConfig, UpdateStats};
+use super::rollout_storage::{RolloutStorage, Transition};
+use crate::rng::Rng;
+use crate::task::EpisodeLog;
+
+/// Run length and checkpointing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunnerConfig {
+    /// Iterations to train.
+    pub max_iterations: usize,
+    /// Iterations between checkpoints (the last one is always saved).
+    pub save_interval: usize,
+}
+
+impl Default for RunnerConfig {
+    fn default() -> Self {
+        Self {
+            max_iterations: 1500,
+            save_interval: 50,
+        }
+    }
+}
+
+/// What one iteration did.
+#[derive(Clone, Debug, Serialize)]
+pub struct IterationStats {
+    /// Iterations completed, this one included.
+    pub iteration: usize,
+    /// Env steps of this iteration (`N · T`).
+    pub env_steps: usize,
+    /// Seconds collecting the rollout.
+    pub sim_seconds: f64,
+    /// Seconds in the update.
+    pub learn_seconds: f64,
+    /// The update's losses.
+    pub update: UpdateStats,
+    /// Episodes that ended during the rollout.
+    pub episodes: EpisodeLog,
+}
+
+impl IterationStats {
+    /// Env steps per second over the whole iteration.
+    pub fn steps_per_s(&self) -> f64 {
+        self.env_steps as f64 / (self.sim_seconds + self.learn_seconds)
+    }
+}
+
+/// The learner and its environment.
+pub struct Trainer<E: Environment> {
+    /// The environment.
+    pub env: E,
+    /// The learner.
+    pub ppo: Ppo,
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Seed of the run.
+    pub seed: u64,
+    obs: Tensor<2>,
+    critic_obs: Tensor<2>,
+}
+
+impl<E: Environment> Trainer<E> {
+    /// Fresh networks for `env`; resets the env.
+    pub fn new(mut env: E, cfg: &PpoConfig, seed: u64) -> Self {
+        let device = env.device();
+        device.seed(seed);
+        let ppo = Ppo::new(
+            cfg,
+            env.num_obs(),
+            env.num_critic_obs(),
+            env.num_actions(),
+            &device,
+        );
+        let (obs, critic_obs) = env.reset();
+        Self {
+            env,
+            ppo,
+            iteration: 0,
+            seed,
+            obs,
+            critic_obs,
+        }
+    }
+
+    /// The (obs, critic obs, action) widths.
+    pub fn sizes(&self) -> [usize; 3] {
+        [
+            self.env.num_obs(),
+            self.env.num_critic_obs(),
+            self.env.num_actions(),
+        ]
+    }
+
+    /// The env's snapshot followed by the current observations.
+    pub fn snapshot(&self) -> Vec<Tensor<2>> {
+        let mut v = self.env.snapshot();
+        v.push(self.obs.clone());
+        v.push(self.critic_obs.clone());
+        v
+    }
+
+    /// Restore a [`Self::snapshot`].
+    pub fn restore(&mut self, mut v: Vec<Tensor<2>>) -> Result<(), String> {
+        let (Some(critic_obs), Some(obs)) = (v.pop(), v.pop()) else {
+            return Err("env snapshot is empty".into());
+        };
+        if obs.dims() != self.obs.dims() || critic_obs.dims() != self.critic_obs.dims() {
+            return Err("env snapshot has other observation shapes".into());
+        }
+        self.env.restore(v)?;
+        self.obs = obs;
+        self.critic_obs = critic_obs;
+        Ok(())
+    }
+
+    /// Collect one rollout and update once.
+    pub fn iterate(&mut self) -> IterationStats {
+        let device: Device = self.env.device();
+        // Every draw of an iteration follows from (seed, iteration).
+        let iter_seed = self
+            .seed
+            .wrapping_mul(0x9E37_79B9)
+            .wrapping_add(self.iteration as u64);
+        device.seed(iter_seed);
+        let mut rng = Rng::new(iter_seed);
+        let c = self.ppo.cfg.clone();
+        let t0 = Instant::now();
+        let policy = self.ppo.inference();
+        let mut storage = RolloutStorage::default();
+        for _ in 0..c.num_steps_per_env {
+            let (actions, log_probs, means) = policy.act(self.obs.clone());
+            let values = policy.value(self.critic_obs.clone());
+            let r = self.env.step(actions.clone());
+            let timed_out = r.timed_out.clone().float();
+            let rewards = r.rewards + values.clone() * timed_out.mul_scalar(c.gamma);
+            let dones = r.terminated.bool_or(r.timed_out).float();
+            storage.push(Transition {
+                obs: std::mem::replace(&mut self.obs, r.obs),
+                critic_obs: std::mem::replace(&mut self.critic_obs, r.critic_obs),
+                actions,
+                means,
+                log_probs,
+                values,
+                rewards,
+                dones,
+            });
+        }
+        let last_values = policy.value(self.critic_obs.clone());
+        let batch = storage.finish(last_values, c.gamma, c.lam);
+        let _ = device.sync();
+        let sim_seconds = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let update = self.ppo.update(&batch, &mut rng);
+        let learn_seconds = t1.elapsed().as_secs_f64();
+        self.iteration += 1;
+        IterationStats {
+            iteration: self.iteration,
+            env_steps: self.env.num_envs() * c.num_steps_per_env,
+            sim_seconds,
+            learn_seconds,
+            update,
+            episodes: self.env.take_episode_log(),
+        }
+    }
+}

@@ -1,0 +1,305 @@
+//! PPO's pieces against closed forms and hand computations (Gaussian
+//! log-density, entropy and KL; GAE with a termination and a bootstrapped
+//! time-out; the clipped surrogate and value losses; global-norm gradient
+//! clipping; a bit-exact checkpoint round trip), and PPO solving a small
+//! continuous-control task in seconds.
+
+use burn::optim::GradientsParams;
+use burn::tensor::{Bool, Device, Distribution, Tensor, TensorData};
+use pronk::learn::gaussian::{entropy, kl, log_prob};
+use pronk::learn::grad_clip::clip_global_norm;
+use pronk::learn::ppo::{surrogate_loss, value_loss};
+use pronk::learn::{checkpoint, gae, Environment, PpoConfig, Trainer};
+use pronk::task::{EpisodeLog, StepResult};
+
+fn t1(v: &[f32], d: &Device) -> Tensor<1> {
+    Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), d)
+}
+
+fn t2(v: &[f32], cols: usize, d: &Device) -> Tensor<2> {
+    Tensor::<2>::from_data(TensorData::new(v.to_vec(), [v.len() / cols, cols]), d)
+}
+
+fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+fn close(got: &[f32], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}");
+    for (g, w) in got.iter().zip(want) {
+        assert!((*g as f64 - w).abs() < tol, "{what}: {got:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn gaussian_log_prob_entropy_and_kl_match_closed_forms() {
+    let d = Device::flex();
+    let mean = [0.5f64, -1.0, 0.0, 2.0];
+    let log_std = [0.2f64, -0.7];
+    let a = [1.0f64, -1.5, -0.3, 2.2];
+    let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<_>>();
+    let lp = host(log_prob(
+        t2(&f(&mean), 2, &d),
+        t2(&f(&log_std), 2, &d),
+        t2(&f(&a), 2, &d),
+    ));
+    let want: Vec<f64> = (0..2)
+        .map(|b| {
+            (0..2)
+                .map(|k| {
+                    let s = log_std[k].exp();
+                    let z = (a[b * 2 + k] - mean[b * 2 + k]) / s;
+                    -0.5 * z * z - s.ln() - 0.5 * (2.0 * std::f64::consts::PI).ln()
+                })
+                .sum()
+        })
+        .collect();
+    close(&lp, &want, 1e-5, "log_prob");
+    let h = host(entropy(t2(&f(&log_std), 2, &d)));
+    let hw: f64 = log_std
+        .iter()
+        .map(|l| 0.5 + 0.5 * (2.0 * std::f64::consts::PI).ln() + l)
+        .sum();
+    close(&h, &[hw], 1e-5, "entropy");
+    // KL of N(0, 1) from N(1, 2²): ln 2 + (1 + 1) / 8 − ½.
+    let k = host(kl(
+        t2(&[0.0], 1, &d),
+        t2(&[0.0], 1, &d),
+        t2(&[1.0], 1, &d),
+        t2(&[2f32.ln()], 1, &d),
+    ));
+    close(&k, &[2f64.ln() + 2.0 / 8.0 - 0.5], 1e-6, "kl");
+    let same = host(kl(
+        t2(&[0.3], 1, &d),
+        t2(&[0.1], 1, &d),
+        t2(&[0.3], 1, &d),
+        t2(&[0.1], 1, &d),
+    ));
+    close(&same, &[0.0], 1e-7, "kl of equal Gaussians");
+}
+
+#[test]
+fn gae_matches_a_hand_computed_trajectory() {
+    let d = Device::flex();
+    // One env, three steps; the episode ends after step 1 (a termination).
+    let (g, l) = (0.9f32, 0.8f32);
+    let rewards = t2(&[1.0, 2.0, 3.0], 1, &d);
+    let values = t2(&[0.5, 0.6, 0.7], 1, &d);
+    let dones = t2(&[0.0, 1.0, 0.0], 1, &d);
+    let (adv, ret) = gae(rewards, values, dones, t1(&[0.8], &d), g, l);
+    let a2 = 3.0 + 0.9 * 0.8 - 0.7;
+    let a1 = 2.0 - 0.6;
+    let a0 = 1.0 + 0.9 * 0.6 - 0.5 + 0.9 * 0.8 * a1;
+    close(&host(adv), &[a0, a1, a2], 1e-5, "advantages");
+    close(&host(ret), &[a0 + 0.5, a1 + 0.6, a2 + 0.7], 1e-5, "returns");
+}
+
+#[test]
+fn clipped_losses_on_crafted_ratios() {
+    let d = Device::flex();
+    let s = surrogate_loss(
+        t1(&[0.5, 1.0, 1.5, 1.5], &d),
+        t1(&[1.0, 1.0, 1.0, -1.0], &d),
+        0.2,
+    );
+    // max(−A r, −A clip(r)): −0.5, −1, −1.2, 1.5.
+    close(
+        &host(s),
+        &[(-0.5 - 1.0 - 1.2 + 1.5) / 4.0],
+        1e-6,
+        "surrogate",
+    );
+    let v = |clip| {
+        host(value_loss(
+            t1(&[1.0, 2.0], &d),
+            t1(&[0.5, 2.0], &d),
+            t1(&[1.5, 1.0], &d),
+            clip,
+        ))
+    };
+    close(
+        &v(Some(0.2)),
+        &[(0.64 + 1.0) / 2.0],
+        1e-6,
+        "clipped value loss",
+    );
+    close(&v(None), &[(0.25 + 1.0) / 2.0], 1e-6, "plain value loss");
+}
+
+#[test]
+fn global_norm_clipping_bounds_the_gradient_norm() {
+    let d = Device::flex().autodiff();
+    d.seed(5);
+    let m = pronk::learn::mlp::Mlp::new(3, &[8], 2, &d);
+    let x = Tensor::<2>::random([16, 3], Distribution::Normal(0.0, 1.0), &d);
+    let loss = m.forward(x).sum().mul_scalar(100.0);
+    let mut grads = GradientsParams::from_grads(loss.backward(), &m);
+    let before = host(clip_global_norm(&m, &mut grads, 1.0).unwrap())[0];
+    assert!(
+        before > 1.0,
+        "the test needs a large gradient, got {before}"
+    );
+    let after = host(clip_global_norm(&m, &mut grads, 1e9).unwrap())[0];
+    assert!((after - 1.0).abs() < 1e-4, "norm after clipping {after}");
+}
+
+/// `N` independent one-step problems: observe `x ∈ U(−1, 1)²`, act `a`,
+/// reward `1 − (a − (x₀ − ½ x₁))²`; every step ends an episode.
+struct Regression {
+    n: usize,
+    obs: Tensor<2>,
+    d: Device,
+}
+
+impl Regression {
+    fn target(&self) -> Tensor<1> {
+        let x0 = self.obs.clone().narrow(1, 0, 1).reshape([self.n]);
+        let x1 = self.obs.clone().narrow(1, 1, 1).reshape([self.n]);
+        x0 - x1.mul_scalar(0.5)
+    }
+    fn draw(&mut self) {
+        self.obs = Tensor::<2>::random([self.n, 2], Distribution::Uniform(-1.0, 1.0), &self.d);
+    }
+}
+
+impl Environment for Regression {
+    fn num_envs(&self) -> usize {
+        self.n
+    }
+    fn num_obs(&self) -> usize {
+        2
+    }
+    fn num_critic_obs(&self) -> usize {
+        2
+    }
+    fn num_actions(&self) -> usize {
+        1
+    }
+    fn device(&self) -> Device {
+        self.d.clone()
+    }
+    fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
+        self.draw();
+        (self.obs.clone(), self.obs.clone())
+    }
+    fn step(&mut self, actions: Tensor<2>) -> StepResult {
+        let err = actions.reshape([self.n]) - self.target();
+        let rewards = err.square().neg().add_scalar(1.0);
+        self.draw();
+        StepResult {
+            obs: self.obs.clone(),
+            critic_obs: self.obs.clone(),
+            rewards,
+            terminated: Tensor::<1, Bool>::full([self.n], true, &self.d),
+            timed_out: Tensor::<1, Bool>::full([self.n], false, &self.d),
+            reward_terms: vec![],
+        }
+    }
+    fn take_episode_log(&mut self) -> EpisodeLog {
+        EpisodeLog::default()
+    }
+    fn snapshot(&self) -> Vec<Tensor<2>> {
+        vec![self.obs.clone()]
+    }
+    fn restore(&mut self, mut v: Vec<Tensor<2>>) -> Result<(), String> {
+        self.obs = v.pop().ok_or("empty")?;
+        Ok(())
+    }
+}
+
+fn small_ppo() -> PpoConfig {
+    PpoConfig {
+        num_steps_per_env: 4,
+        actor_hidden_dims: vec![32, 32],
+        critic_hidden_dims: vec![32, 32],
+        entropy_coef: 0.0,
+        ..PpoConfig::default()
+    }
+}
+
+/// Mean squared error of the deterministic policy on fresh inputs.
+fn policy_error(tr: &Trainer<Regression>) -> f32 {
+    let d = tr.env.d.clone();
+    let mut probe = Regression {
+        n: 512,
+        obs: Tensor::zeros([1, 2], &d),
+        d,
+    };
+    probe.draw();
+    let a = tr
+        .ppo
+        .inference()
+        .act_inference(probe.obs.clone())
+        .reshape([512]);
+    host((a - probe.target()).square().mean())[0]
+}
+
+#[test]
+fn ppo_learns_a_small_regression_task_quickly() {
+    let d = Device::flex();
+    let env = Regression {
+        n: 256,
+        obs: Tensor::zeros([1, 2], &d),
+        d,
+    };
+    let mut tr = Trainer::new(env, &small_ppo(), 7);
+    let before = policy_error(&tr);
+    let mut std = 1.0;
+    for _ in 0..40 {
+        std = tr.iterate().update.noise_std;
+    }
+    let after = policy_error(&tr);
+    println!("policy MSE {before:.4} -> {after:.4}, noise std {std:.3}");
+    assert!(after < 0.02, "PPO did not learn: MSE {before} -> {after}");
+    assert!(
+        std < 0.8,
+        "the noise should shrink as the policy improves, std {std}"
+    );
+}
+
+#[test]
+fn checkpoints_round_trip_bit_exactly() {
+    let d = Device::flex();
+    let mk = |seed| {
+        let env = Regression {
+            n: 64,
+            obs: Tensor::zeros([1, 2], &d),
+            d: d.clone(),
+        };
+        Trainer::new(env, &small_ppo(), seed)
+    };
+    let mut a = mk(1);
+    for _ in 0..3 {
+        a.iterate();
+    }
+    let dir = std::env::temp_dir().join(format!("pronk_ckpt_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let state = checkpoint::CheckpointState {
+        iteration: a.iteration,
+        learning_rate: a.ppo.learning_rate,
+        num_obs: 2,
+        num_critic_obs: 2,
+        num_actions: 1,
+    };
+    let ck = checkpoint::save(&dir, &a.ppo, &state, &a.snapshot()).unwrap();
+    assert_eq!(checkpoint::newest(&dir).unwrap(), ck);
+    let mut b = mk(2);
+    checkpoint::load(&ck, &mut b.ppo, [2, 2, 1]).unwrap();
+    b.restore(checkpoint::load_env(&ck, &d).unwrap()).unwrap();
+    b.iteration = a.iteration;
+    b.seed = a.seed;
+    let probe = Tensor::<2>::random([8, 2], Distribution::Uniform(-1.0, 1.0), &d);
+    let out = |t: &Trainer<Regression>| host(t.ppo.inference().act_inference(probe.clone()));
+    assert_eq!(out(&a), out(&b), "weights after loading");
+    // One more iteration each: the same only if Adam's state came back too.
+    a.iterate();
+    b.iterate();
+    assert_eq!(out(&a), out(&b), "after an update from the loaded state");
+    // Wrong sizes and a corrupt file are refused.
+    let e = checkpoint::load(&ck, &mut mk(3).ppo, [3, 2, 1]).unwrap_err();
+    assert!(e.contains("[2, 2, 1]") && e.contains("[3, 2, 1]"), "{e}");
+    std::fs::write(ck.join("model.bpk"), b"not a model").unwrap();
+    let e = checkpoint::load(&ck, &mut mk(3).ppo, [2, 2, 1]).unwrap_err();
+    assert!(e.contains("model.bpk"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,218 @@
+//! `pronk train` end to end on the CPU path with a tiny config: it writes
+//! the run directory, refuses to overwrite one, and `--resume` from a
+//! checkpoint gives exactly the run that was not interrupted.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor, TensorData};
+use pronk::learn::ActorCritic;
+
+const TINY: &str = r#"
+robot = "a1"
+num_envs = 8
+seed = 11
+
+[ppo]
+num_steps_per_env = 4
+num_learning_epochs = 2
+num_mini_batches = 2
+actor_hidden_dims = [16]
+critic_hidden_dims = [16]
+
+[runner]
+max_iterations = 4
+save_interval = 1
+"#;
+
+fn pronk(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
+        .args(args)
+        .output()
+        .expect("run pronk");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("pronk_train_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&p);
+    p
+}
+
+/// The metrics without the wall-clock columns.
+fn metrics(run: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    text.lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [&f[..2], &f[5..]].concat().join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
+    let cfg = scratch("cfg.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let (a, b) = (scratch("a"), scratch("b"));
+    let c = cfg.to_str().unwrap();
+    let (code, out, err) = pronk(&[
+        "train",
+        "--config",
+        c,
+        "--device",
+        "cpu",
+        "--run-dir",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("it     4/4"), "{out}");
+    assert!(a.join("config.toml").is_file());
+    assert!(a.join("checkpoints/model_000004/model.bpk").is_file());
+    assert!(a.join("learning_curve.png").is_file());
+    let tb = std::fs::read_dir(a.join("tensorboard")).unwrap().count();
+    assert_eq!(tb, 1, "one event file");
+    check_play_and_eval(&a);
+    let args = [
+        "train",
+        "--config",
+        c,
+        "--device",
+        "cpu",
+        "--iterations",
+        "2",
+        "--run-dir",
+        b.to_str().unwrap(),
+    ];
+    let (code, _, err) = pronk(&args);
+    assert_eq!(code, 0, "{err}");
+    // The same command again: the run exists, nothing is touched.
+    let before = std::fs::read(b.join("metrics.csv")).unwrap();
+    let (code, _, err) = pronk(&args);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("already exists") && err.contains("--resume"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(b.join("metrics.csv")).unwrap(), before);
+    let (code, out, err) = pronk(&[
+        "train",
+        "--resume",
+        b.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--iterations",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("resuming"), "{out}");
+    assert_eq!(metrics(&a), metrics(&b), "resumed metrics differ");
+    assert_eq!(outputs(&a), outputs(&b), "resumed weights differ");
+}
+
+#[test]
+fn bad_resume_and_config_input_are_clear_errors() {
+    let missing = scratch("missing");
+    let (code, _, err) = pronk(&[
+        "train",
+        "--resume",
+        missing.to_str().unwrap(),
+        "--device",
+        "cpu",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("config.toml"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let cfg = scratch("bad.toml");
+    std::fs::write(&cfg, "[ppo]\ngamma = 1.5\n").unwrap();
+    let (code, _, err) = pronk(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--device",
+        "cpu",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("ppo.gamma") && err.contains("bad.toml"),
+        "{err}"
+    );
+}
+
+/// The final networks' outputs on a fixed input (the files themselves
+/// differ: they also store each parameter's random id).
+fn outputs(run: &Path) -> Vec<f32> {
+    let d = Device::flex();
+    let m = ActorCritic::new(48, 48, 12, &[16], &[16], 1.0, &d)
+        .try_load_file(run.join("checkpoints/model_000004/model.bpk"))
+        .unwrap();
+    let x = Tensor::<2>::from_data(
+        TensorData::new(
+            (0..96).map(|i| (i as f32 * 0.37).sin()).collect::<Vec<_>>(),
+            [2, 48],
+        ),
+        &d,
+    );
+    let mut v: Vec<f32> = m
+        .act_inference(x.clone())
+        .into_data()
+        .convert::<f32>()
+        .try_to_vec()
+        .unwrap();
+    v.extend(
+        m.value(x)
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>()
+            .unwrap(),
+    );
+    v.extend(
+        m.log_std
+            .val()
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>()
+            .unwrap(),
+    );
+    v
+}
+
+fn check_play_and_eval(run: &Path) {
+    let r = run.to_str().unwrap();
+    let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.5"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 4, "header + three speeds: {out}");
+    let json = run.join("eval.json");
+    let args = [
+        "eval",
+        "--run",
+        r,
+        "--device",
+        "cpu",
+        "--trials",
+        "2",
+        "--seconds",
+        "0.5",
+        "--speeds",
+        "0.5,1.0",
+    ];
+    let (code, out, err) = pronk(&[&args[..], &["--json", json.to_str().unwrap()]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["trials"], 2);
+    assert_eq!(v["speeds"].as_array().unwrap().len(), 2);
+    assert_eq!(v["speeds"][1]["command"], 1.0);
+    let rate = v["success_rate"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&rate));
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(saved, v);
+    let (code, _, err) = pronk(&[&args[..], &["--json", json.to_str().unwrap()]].concat());
+    assert_ne!(code, 0, "an existing report is not overwritten");
+    assert!(err.contains("already exists"), "{err}");
+}
