@@ -12,6 +12,8 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::learn::{PpoConfig, RunnerConfig};
 use crate::physics::SimParams;
+use crate::task::height_scan::HeightScanConfig;
+use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
     CommandRanges, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
 };
@@ -29,6 +31,8 @@ pub struct Config {
     pub seed: u64,
     /// Ground under the envs.
     pub terrain: TerrainPreset,
+    /// legged_gym's terrain curriculum over the grid's levels.
+    pub terrain_curriculum: TerrainLevelsConfig,
     /// Physics step, substeps per policy step, gravity, contact model.
     pub sim: SimParams,
     /// How actions become joint targets.
@@ -58,6 +62,7 @@ impl Default for Config {
             num_envs: 4096,
             seed: 1,
             terrain: TerrainPreset::Flat,
+            terrain_curriculum: TerrainLevelsConfig::default(),
             sim: SimParams::default(),
             control: ControlConfig::default(),
             init: InitNoise::default(),
@@ -80,6 +85,9 @@ pub struct ControlConfig {
     pub action_scale: f32,
     /// Actions are clipped to ± this.
     pub clip_actions: f32,
+    /// Policy steps between an action and its use by the actuators (0 =
+    /// applied at once); a latency randomisation for sim-to-real.
+    pub action_delay_steps: usize,
 }
 
 impl Default for ControlConfig {
@@ -87,6 +95,7 @@ impl Default for ControlConfig {
         Self {
             action_scale: 0.25,
             clip_actions: 100.0,
+            action_delay_steps: 0,
         }
     }
 }
@@ -148,6 +157,8 @@ pub struct ObsConfig {
     /// strength, mass scale, payload mass and offset: 8 values) to the
     /// critic's noise-free observation.
     pub privileged: bool,
+    /// Terrain heights around the base, appended to both observations.
+    pub height_scan: HeightScanConfig,
 }
 
 impl Default for ObsConfig {
@@ -157,6 +168,7 @@ impl Default for ObsConfig {
             scales: ObsScales::default(),
             noise: ObsNoise::default(),
             privileged: false,
+            height_scan: HeightScanConfig::default(),
         }
     }
 }
@@ -216,7 +228,26 @@ impl Default for RewardConfig {
     }
 }
 
+/// The presets compiled into the binary, by file stem of `configs/`.
+const PRESETS: [(&str, &str); 3] = [
+    ("a1_flat", include_str!("../configs/a1_flat.toml")),
+    ("a1_flat_cpu", include_str!("../configs/a1_flat_cpu.toml")),
+    ("a1_rough", include_str!("../configs/a1_rough.toml")),
+];
+
 impl Config {
+    /// A preset shipped in `configs/` by name (`a1_flat`, `a1_flat_cpu`, …).
+    pub fn preset(name: &str) -> Result<Config, String> {
+        let (_, text) = PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| format!("no preset `{name}`"))?;
+        let cfg: Config = toml::from_str(text).map_err(|e| format!("configs/{name}.toml: {e}"))?;
+        cfg.validate()
+            .map_err(|e| format!("configs/{name}.toml: {e}"))?;
+        Ok(cfg)
+    }
+
     /// Read and check a TOML file; errors name the file and the key.
     pub fn load(path: &Path) -> Result<Config, String> {
         let text = std::fs::read_to_string(path)
@@ -274,6 +305,13 @@ impl Config {
             );
         }
         self.ppo.validate()?;
+        if self.terrain_curriculum.enabled && self.terrain.grid_shape().is_none() {
+            return Err(format!(
+                "key `terrain_curriculum.enabled` needs terrain = \"grid\", got {:?}",
+                self.terrain
+            ));
+        }
+        self.observations.height_scan.validate()?;
         self.commands.validate()?;
         self.init.validate()?;
         self.randomization.validate()

@@ -6,10 +6,13 @@
 
 use burn::optim::GradientsParams;
 use burn::tensor::{Bool, Device, Distribution, Tensor, TensorData};
+use pronk::learn::actor_critic::Sequences;
 use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
 use pronk::learn::ppo::{surrogate_loss, value_loss};
-use pronk::learn::{checkpoint, gae, Environment, PpoConfig, Trainer};
+use pronk::learn::{
+    checkpoint, gae, ActorCritic, Environment, Hidden, MemoryShape, PpoConfig, RnnType, Trainer,
+};
 use pronk::task::{EpisodeLog, StepResult};
 
 fn t1(v: &[f32], d: &Device) -> Tensor<1> {
@@ -229,7 +232,7 @@ fn policy_error(tr: &Trainer<Regression>) -> f32 {
     let a = tr
         .ppo
         .inference()
-        .act_inference(probe.obs.clone())
+        .act_inference(probe.obs.clone(), &mut Hidden::default())
         .reshape([512]);
     host((a - probe.target()).square().mean())[0]
 }
@@ -280,6 +283,7 @@ fn checkpoints_round_trip_bit_exactly() {
         num_obs: 2,
         num_critic_obs: 2,
         num_actions: 1,
+        normalizers: None,
     };
     let ck = checkpoint::save(&dir, &a.ppo, &state, &a.snapshot()).unwrap();
     assert_eq!(checkpoint::newest(&dir).unwrap(), ck);
@@ -289,7 +293,13 @@ fn checkpoints_round_trip_bit_exactly() {
     b.iteration = a.iteration;
     b.seed = a.seed;
     let probe = Tensor::<2>::random([8, 2], Distribution::Uniform(-1.0, 1.0), &d);
-    let out = |t: &Trainer<Regression>| host(t.ppo.inference().act_inference(probe.clone()));
+    let out = |t: &Trainer<Regression>| {
+        host(
+            t.ppo
+                .inference()
+                .act_inference(probe.clone(), &mut Hidden::default()),
+        )
+    };
     assert_eq!(out(&a), out(&b), "weights after loading");
     // One more iteration each: the same only if Adam's state came back too.
     a.iterate();
@@ -302,4 +312,283 @@ fn checkpoints_round_trip_bit_exactly() {
     let e = checkpoint::load(&ck, &mut mk(3).ppo, [2, 2, 1]).unwrap_err();
     assert!(e.contains("model.bpk"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn elu_matches_burns_elu_and_its_gradient() {
+    let d = Device::flex().autodiff();
+    let v = [-3.0f32, -0.5, -1e-3, 0.0, 1e-3, 0.7, 4.0];
+    let x = t2(&v, 7, &d).require_grad();
+    let ours = pronk::learn::mlp::elu(x.clone());
+    let burns = burn::tensor::activation::elu(x.clone().detach(), 1.0);
+    let (a, b) = (host(ours.clone()), host(burns));
+    close(
+        &a,
+        &b.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-6,
+        "elu",
+    );
+    let g = host(x.grad(&ours.sum().backward()).unwrap());
+    let want: Vec<f64> = v
+        .iter()
+        .map(|x| if *x > 0.0 { 1.0 } else { (*x as f64).exp() })
+        .collect();
+    close(&g, &want, 1e-5, "elu gradient");
+}
+
+#[test]
+fn normaliser_statistics_match_the_whole_data() {
+    let d = Device::flex();
+    let rows: Vec<f32> = (0..30)
+        .map(|i| ((i * 7) % 11) as f32 * 0.5 - (i % 3) as f32)
+        .collect();
+    let mut n = pronk::learn::Normalizer::new(3, &d);
+    n.update(t2(&rows[..12], 3, &d));
+    n.update(t2(&rows[12..], 3, &d));
+    let s = n.state();
+    assert_eq!(s.count, 10.0);
+    for k in 0..3 {
+        let col: Vec<f64> = (0..10).map(|r| rows[r * 3 + k] as f64).collect();
+        let mean = col.iter().sum::<f64>() / 10.0;
+        let var = col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 10.0;
+        assert!(
+            (s.mean[k] as f64 - mean).abs() < 1e-5,
+            "mean {k}: {} vs {mean}",
+            s.mean[k]
+        );
+        assert!(
+            (s.var[k] as f64 - var).abs() < 1e-4,
+            "var {k}: {} vs {var}",
+            s.var[k]
+        );
+    }
+    let z = host(n.normalize(t2(&rows[..3], 3, &d)));
+    for k in 0..3 {
+        let want = (rows[k] - s.mean[k]) / (s.var[k].sqrt() + 0.01);
+        assert!((z[k] - want).abs() < 1e-5);
+    }
+    let back = pronk::learn::Normalizer::from_state(&s, &d);
+    assert_eq!(back.state(), s, "state round trip");
+}
+
+/// Step a recurrent policy through `T` steps with resets, then replay the
+/// same inputs as stored sequences: the update must see exactly what the
+/// rollout saw (the carried state, zeroed after each episode end).
+fn check_replay(kind: RnnType) {
+    let d = Device::flex();
+    let (t, b) = (6, 3);
+    let shape = MemoryShape {
+        kind,
+        hidden: 8,
+        layers: 2,
+    };
+    let m = ActorCritic::new(4, 5, 2, &[16], &[16], 1.0, shape, &d);
+    let obs = Tensor::<3>::random([t, b, 4], Distribution::Uniform(-1.0, 1.0), &d);
+    let cobs = Tensor::<3>::random([t, b, 5], Distribution::Uniform(-1.0, 1.0), &d);
+    // env 1 ends an episode after step 2, env 2 after steps 0 and 4.
+    let mut dones = vec![0.0f32; t * b];
+    for (k, e) in [(2, 1), (0, 2), (4, 2)] {
+        dones[k * b + e] = 1.0;
+    }
+    // A non-zero starting state: two warm-up steps.
+    let mut h = m.initial_hidden(b, &d);
+    for k in 0..2 {
+        m.act_inference(obs.clone().narrow(0, k, 1).reshape([b, 4]), &mut h);
+        m.value(cobs.clone().narrow(0, k, 1).reshape([b, 5]), &mut h);
+    }
+    let h0 = h.clone();
+    let (mut means, mut values) = (Vec::new(), Vec::new());
+    for k in 0..t {
+        let o = obs.clone().narrow(0, k, 1).reshape([b, 4]);
+        means.push(m.act_inference(o, &mut h));
+        values.push(m.value(cobs.clone().narrow(0, k, 1).reshape([b, 5]), &mut h));
+        h.reset(t1(&dones[k * b..(k + 1) * b], &d));
+    }
+    let seq = Sequences {
+        steps: t,
+        hidden: h0,
+        dones: t1(&dones, &d),
+    };
+    let ev = m.evaluate(
+        obs.clone().reshape([t * b, 4]),
+        cobs.reshape([t * b, 5]),
+        Tensor::zeros([t * b, 2], &d),
+        Some(&seq),
+    );
+    let want_means = host(Tensor::cat(means.clone(), 0));
+    let got = host(ev.mean);
+    close(
+        &got,
+        &want_means.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-5,
+        "means",
+    );
+    let want_values = host(Tensor::cat(values, 0));
+    close(
+        &host(ev.value),
+        &want_values.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-5,
+        "values",
+    );
+    // After its episode ended at step 2, env 1 acts at step 3 as from a
+    // fresh state.
+    let fresh = m.act_inference(
+        obs.narrow(0, 3, 1).narrow(1, 1, 1).reshape([1, 4]),
+        &mut m.initial_hidden(1, &d),
+    );
+    let step3 = host(means[3].clone().narrow(0, 1, 1));
+    close(
+        &step3,
+        &host(fresh).iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-6,
+        "reset state",
+    );
+}
+
+#[test]
+fn gru_policy_replays_its_rollout_in_the_update() {
+    check_replay(RnnType::Gru);
+}
+
+#[test]
+fn lstm_policy_replays_its_rollout_in_the_update() {
+    check_replay(RnnType::Lstm);
+}
+
+/// A memory task: a cue `c = ±1` is shown at the first of an episode's
+/// three steps only; every step rewards `1 − (a − c)²`. A feed-forward
+/// policy sees zeros on steps 2 and 3 and cannot do better than a squared
+/// error of 1 there; the critic sees the cue throughout.
+struct Recall {
+    n: usize,
+    cue: Tensor<1>,
+    step: usize,
+    d: Device,
+}
+
+impl Recall {
+    const LEN: usize = 3;
+    fn obs(&self) -> (Tensor<2>, Tensor<2>) {
+        let n = self.n;
+        let cue = self.cue.clone().reshape([n, 1]);
+        let shown = if self.step == 0 { 1.0 } else { 0.0 };
+        let flag = Tensor::<2>::full([n, 1], shown, &self.d);
+        let phase = Tensor::<2>::full([n, 1], self.step as f32 / Self::LEN as f32, &self.d);
+        (
+            Tensor::cat(vec![cue.clone().mul_scalar(shown), flag], 1),
+            Tensor::cat(vec![cue, phase], 1),
+        )
+    }
+    fn draw(&mut self) {
+        let u = Tensor::<1>::random([self.n], Distribution::Uniform(0.0, 1.0), &self.d);
+        self.cue = u.greater_elem(0.5).float().mul_scalar(2.0).sub_scalar(1.0);
+        self.step = 0;
+    }
+}
+
+impl Environment for Recall {
+    fn num_envs(&self) -> usize {
+        self.n
+    }
+    fn num_obs(&self) -> usize {
+        2
+    }
+    fn num_critic_obs(&self) -> usize {
+        2
+    }
+    fn num_actions(&self) -> usize {
+        1
+    }
+    fn device(&self) -> Device {
+        self.d.clone()
+    }
+    fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
+        self.draw();
+        self.obs()
+    }
+    fn step(&mut self, actions: Tensor<2>) -> StepResult {
+        let err = actions.reshape([self.n]) - self.cue.clone();
+        let rewards = err.square().neg().add_scalar(1.0);
+        self.step += 1;
+        let end = self.step == Self::LEN;
+        if end {
+            self.draw();
+        }
+        let (obs, critic_obs) = self.obs();
+        StepResult {
+            obs,
+            critic_obs,
+            rewards,
+            terminated: Tensor::<1, Bool>::full([self.n], end, &self.d),
+            timed_out: Tensor::<1, Bool>::full([self.n], false, &self.d),
+            reward_terms: vec![],
+        }
+    }
+    fn take_episode_log(&mut self) -> EpisodeLog {
+        EpisodeLog::default()
+    }
+    fn snapshot(&self) -> Vec<Tensor<2>> {
+        vec![]
+    }
+    fn restore(&mut self, _: Vec<Tensor<2>>) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Squared error of the deterministic policy on the steps after the cue,
+/// over one fresh episode per env.
+fn recall_error(tr: &Trainer<Recall>) -> f32 {
+    let d = tr.env.d.clone();
+    let mut env = Recall {
+        n: 256,
+        cue: Tensor::zeros([256], &d),
+        step: 0,
+        d: d.clone(),
+    };
+    let policy = tr.ppo.inference();
+    let mut h = policy.initial_hidden(256, &d);
+    let (mut obs, _) = env.reset();
+    let cue = env.cue.clone();
+    let mut err = 0.0;
+    for k in 0..Recall::LEN {
+        let a = policy.act_inference(obs, &mut h).reshape([256]);
+        if k > 0 {
+            err += host((a - cue.clone()).square().mean())[0] / (Recall::LEN - 1) as f32;
+        }
+        obs = env.step(Tensor::zeros([256, 1], &d)).obs;
+    }
+    err
+}
+
+#[test]
+fn recurrent_ppo_learns_a_memory_task() {
+    let d = Device::flex();
+    let env = Recall {
+        n: 128,
+        cue: Tensor::zeros([128], &d),
+        step: 0,
+        d: d.clone(),
+    };
+    let cfg = PpoConfig {
+        num_steps_per_env: 12,
+        actor_hidden_dims: vec![32],
+        critic_hidden_dims: vec![32],
+        entropy_coef: 0.0,
+        rnn_type: RnnType::Gru,
+        rnn_hidden_dim: 16,
+        ..PpoConfig::default()
+    };
+    let mut tr = Trainer::new(env, &cfg, 3);
+    let before = recall_error(&tr);
+    for _ in 0..60 {
+        tr.iterate();
+    }
+    let after = recall_error(&tr);
+    println!(
+        "recall squared error after the cue {before:.4} -> {after:.4} (feed-forward bound: 1)"
+    );
+    assert!(
+        after < 0.25,
+        "the GRU policy did not learn to remember: {before} -> {after}"
+    );
 }

@@ -1,13 +1,14 @@
-//! `pronk train` end to end on the CPU path with a tiny config: it writes
-//! the run directory, refuses to overwrite one, and `--resume` from a
-//! checkpoint gives exactly the run that was not interrupted.
+//! `pronk train` end to end on the CPU path with a tiny config (empirical
+//! observation normalisation on): it writes the run directory, refuses to
+//! overwrite one, `--resume` from a checkpoint gives exactly the run that
+//! was not interrupted, and `play`/`eval` run the result.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
-use pronk::learn::ActorCritic;
+use pronk::learn::{ActorCritic, Hidden, MemoryShape};
 
 const TINY: &str = r#"
 robot = "a1"
@@ -20,6 +21,7 @@ num_learning_epochs = 2
 num_mini_batches = 2
 actor_hidden_dims = [16]
 critic_hidden_dims = [16]
+empirical_normalization = true
 
 [runner]
 max_iterations = 4
@@ -148,7 +150,7 @@ fn bad_resume_and_config_input_are_clear_errors() {
 /// differ: they also store each parameter's random id).
 fn outputs(run: &Path) -> Vec<f32> {
     let d = Device::flex();
-    let m = ActorCritic::new(48, 48, 12, &[16], &[16], 1.0, &d)
+    let m = ActorCritic::new(48, 48, 12, &[16], &[16], 1.0, MemoryShape::NONE, &d)
         .try_load_file(run.join("checkpoints/model_000004/model.bpk"))
         .unwrap();
     let x = Tensor::<2>::from_data(
@@ -159,13 +161,13 @@ fn outputs(run: &Path) -> Vec<f32> {
         &d,
     );
     let mut v: Vec<f32> = m
-        .act_inference(x.clone())
+        .act_inference(x.clone(), &mut Hidden::default())
         .into_data()
         .convert::<f32>()
         .try_to_vec()
         .unwrap();
     v.extend(
-        m.value(x)
+        m.value(x, &mut Hidden::default())
             .into_data()
             .convert::<f32>()
             .try_to_vec::<f32>()

@@ -201,3 +201,71 @@ fn env_step_agrees_between_cpu_and_lavapipe() {
         assert!(rew_err < tol, "reward after {} steps: {rew_err}", t + 1);
     }
 }
+
+#[test]
+fn episode_clocks_can_start_spread_out() {
+    let mut cfg = small(64);
+    cfg.terminations.max_episode_steps = 50;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    env.randomize_episode_starts();
+    let s = ints(&env.episode_steps);
+    assert!(s.iter().all(|k| (0..50).contains(k)), "{s:?}");
+    let distinct: std::collections::BTreeSet<i64> = s.iter().copied().collect();
+    assert!(distinct.len() > 20, "spread over the episode: {distinct:?}");
+}
+
+#[test]
+fn delayed_actions_reach_the_motors_a_step_late() {
+    let cfg = deterministic(3);
+    let a = actions(1, 3, &Device::flex());
+    let state = |delay: usize, first: Tensor<2>, second: Tensor<2>| {
+        let mut c = cfg.clone();
+        c.control.action_delay_steps = delay;
+        let mut env = VecEnv::new(&c, &Selected::Cpu).unwrap();
+        env.step(first);
+        env.step(second);
+        host2(&env.sim.tensors.state)
+    };
+    let z = Tensor::<2>::zeros([3, 12], &Device::flex());
+    let late = state(1, a.clone(), z.clone());
+    let shifted = state(0, z.clone(), a.clone());
+    assert_eq!(late, shifted, "delay 1: (a, 0) moves like (0, a)");
+    assert_ne!(late, state(0, a, z), "without delay the order matters");
+}
+
+#[test]
+fn terrain_curriculum_moves_a_far_walker_up_a_level() {
+    let mut cfg = small(4);
+    cfg.terrain = pronk::terrain::TerrainPreset::Grid;
+    cfg.terrain_curriculum.enabled = true;
+    cfg.terrain_curriculum.max_init_level = 0;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    assert_eq!(ints(&env.terrain_levels().unwrap()), vec![0; 4]);
+    let start = host2(&env.sim.tensors.state);
+    // Env 1 starts at the centre of tile (level 0, type 1) = (4, 12) m.
+    assert!(
+        (start[1] - 4.0).abs() < 1e-5 && (start[4 + 1] - 12.0).abs() < 1e-5,
+        "{:?}",
+        &start[..8]
+    );
+    // Carry env 1 5 m along the level axis (more than half a tile) and roll it over.
+    let half = std::f32::consts::FRAC_1_SQRT_2;
+    let st = env.sim.tensors.state.clone();
+    let x = Tensor::<2>::from_data(TensorData::new(vec![9.0f32], [1, 1]), &env.device);
+    let q = Tensor::<2>::from_data(
+        TensorData::new(vec![half, 0.0, 0.0, half], [4, 1]),
+        &env.device,
+    );
+    env.sim.tensors.state = st
+        .slice_assign([0..1, 1..2], x)
+        .slice_assign([3..7, 1..2], q);
+    let r = env.step(zeros(&env));
+    assert_eq!(bools(&r.terminated), vec![false, true, false, false]);
+    assert_eq!(ints(&env.terrain_levels().unwrap()), vec![0, 1, 0, 0]);
+    let now = host2(&env.sim.tensors.state);
+    assert!(
+        (now[1] - 12.0).abs() < 1e-5 && (now[4 + 1] - 12.0).abs() < 1e-5,
+        "restarts on tile (1, 1)"
+    );
+    assert!((env.take_episode_log().terrain_level - 0.25).abs() < 1e-6);
+}

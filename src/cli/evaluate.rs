@@ -10,7 +10,7 @@ use burn::tensor::{Tensor, TensorData};
 
 use super::device::{select, DeviceArg};
 use crate::config::Config;
-use crate::learn::{checkpoint, Ppo};
+use crate::learn::{checkpoint, Normalizer, Ppo};
 use crate::task::VecEnv;
 
 /// Arguments of `pronk play`.
@@ -23,7 +23,12 @@ pub struct PlayArgs {
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
     /// Forward velocity commands (m/s), one env each.
-    #[arg(long, value_delimiter = ',', default_value = "0.0,0.5,1.0")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0.0,0.5,1.0"
+    )]
     pub speeds: Vec<f32>,
     /// Seconds to run.
     #[arg(long, default_value_t = 10.0)]
@@ -46,7 +51,12 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = 20.0)]
     pub seconds: f32,
     /// Forward velocity commands (m/s).
-    #[arg(long, value_delimiter = ',', default_value = "0.5,0.75,1.0")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0.5,0.75,1.0"
+    )]
     pub speeds: Vec<f32>,
     /// Keep the config's domain randomisation (friction, masses, …) in the
     /// trials; pushes stay off.
@@ -123,12 +133,23 @@ fn run_trials(
         env.num_actions,
         &env.device,
     );
-    checkpoint::load(
+    let state = checkpoint::load(
         &ckpt,
         &mut ppo,
         [env.num_obs, env.num_critic_obs, env.num_actions],
     )?;
+    let norm = state
+        .normalizers
+        .map(|[o, _]| Normalizer::from_state(&o, &env.device));
     let policy = ppo.inference();
+    let mut hidden = policy.initial_hidden(n, &env.device);
+    let mut act = |obs: Tensor<2>| {
+        let obs = match &norm {
+            Some(n) => n.normalize(obs),
+            None => obs,
+        };
+        policy.act_inference(obs, &mut hidden)
+    };
     let (mut obs, _) = env.observations();
     let host = |t: Tensor<2>| {
         t.into_data()
@@ -145,8 +166,10 @@ fn run_trials(
     let warmup = (1.0 / cfg.policy_dt()).round() as usize;
     let lin = env.sim.layout.state_offsets()[3].1 as usize;
     for k in 0..steps {
-        let r = env.step(policy.act_inference(obs));
+        let r = env.step(act(obs));
         obs = r.obs;
+        // Fallen envs are not followed further, so their recurrent state
+        // need not be reset.
         let done = host(r.terminated.float().reshape([1, n]));
         let vx = host(env.sim.tensors.state.clone().narrow(0, lin, 1));
         let now = xy(&env);

@@ -6,17 +6,18 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::device::{select, DeviceArg};
+use super::device::{select, DeviceArg, Selected};
 use crate::config::Config;
 use crate::learn::checkpoint::{self, CheckpointState};
-use crate::learn::{IterationStats, Trainer};
+use crate::learn::{IterationStats, Normalizer, Trainer};
 use crate::record::{write_learning_curve, EventWriter};
 use crate::task::VecEnv;
 
 /// Arguments of `pronk train`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Run configuration (TOML); default: legged_gym-style A1 on flat ground.
+    /// Run configuration (TOML); default: legged_gym-style A1 on flat ground
+    /// (`configs/a1_flat.toml` on a GPU, `configs/a1_flat_cpu.toml` on the CPU).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Where simulation and learning run.
@@ -37,6 +38,10 @@ pub struct TrainArgs {
     /// Continue the run in this directory from its newest checkpoint.
     #[arg(long, conflicts_with_all = ["config", "run_dir"])]
     pub resume: Option<PathBuf>,
+    /// Stop after the iteration that passes this many minutes of wall time
+    /// (a checkpoint is written there).
+    #[arg(long)]
+    pub minutes: Option<f64>,
     /// Print nothing per iteration.
     #[arg(long)]
     pub quiet: bool,
@@ -44,13 +49,14 @@ pub struct TrainArgs {
 
 /// The configuration of a fresh run or of the run being resumed, with the
 /// command-line overrides applied.
-fn resolve(args: &TrainArgs) -> Result<(Config, PathBuf), String> {
+fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> {
+    let default = if on_cpu { "a1_flat_cpu" } else { "a1_flat" };
     let (mut cfg, dir) = match &args.resume {
         Some(dir) => (Config::load(&dir.join("config.toml"))?, dir.clone()),
         None => {
             let cfg = match &args.config {
                 Some(p) => Config::load(p)?,
-                None => Config::default(),
+                None => Config::preset(default)?,
             };
             let dir = match &args.run_dir {
                 Some(d) => d.clone(),
@@ -60,7 +66,7 @@ fn resolve(args: &TrainArgs) -> Result<(Config, PathBuf), String> {
                         .as_ref()
                         .and_then(|p| p.file_stem())
                         .and_then(|s| s.to_str())
-                        .unwrap_or("a1_flat");
+                        .unwrap_or(default);
                     let secs = std::time::SystemTime::now()
                         .duration_since(std::time::UNIX_EPOCH)
                         .map_or(0, |d| d.as_secs());
@@ -98,7 +104,7 @@ fn resolve(args: &TrainArgs) -> Result<(Config, PathBuf), String> {
 /// The CSV header for a run whose reward terms are `terms`.
 fn csv_header(terms: &[(String, f32)]) -> String {
     let mut h = String::from(
-        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std",
+        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level",
     );
     for (t, _) in terms {
         h.push_str(&format!(",rew_{t}"));
@@ -110,7 +116,7 @@ fn csv_row(s: &IterationStats) -> String {
     let e = &s.episodes;
     let u = &s.update;
     let mut r = format!(
-        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{}",
         s.iteration,
         s.env_steps,
         s.sim_seconds,
@@ -126,7 +132,8 @@ fn csv_row(s: &IterationStats) -> String {
         u.entropy,
         u.kl,
         u.learning_rate,
-        u.noise_std
+        u.noise_std,
+        e.terrain_level
     );
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
@@ -147,6 +154,7 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
         ("Policy/mean_noise_std", u.noise_std),
         ("Train/mean_reward", e.mean_return),
         ("Train/mean_episode_length", e.mean_length),
+        ("Episode/terrain_level", e.terrain_level),
         ("Perf/total_fps", s.steps_per_s() as f32),
         ("Perf/collection_time", s.sim_seconds as f32),
         ("Perf/learning_time", s.learn_seconds as f32),
@@ -181,14 +189,21 @@ fn plot(metrics: &Path, png: &Path) -> Result<Vec<(f64, f64)>, String> {
 
 /// One progress line.
 pub fn progress_line(s: &IterationStats, total: usize) -> String {
+    let or_dash = |x: f32, p: usize| {
+        if x.is_finite() {
+            format!("{x:.p$}")
+        } else {
+            "-".into()
+        }
+    };
     format!(
-        "it {:>5}/{total} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | return {:>7.3} | len {:>6.1} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
+        "it {:>5}/{total} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | return {:>7} | len {:>6} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
         s.iteration,
         s.steps_per_s(),
         s.sim_seconds,
         s.learn_seconds,
-        s.episodes.mean_return,
-        s.episodes.mean_length,
+        or_dash(s.episodes.mean_return, 3),
+        or_dash(s.episodes.mean_length, 1),
         s.update.value_loss,
         s.update.kl,
         s.update.learning_rate,
@@ -211,10 +226,16 @@ pub struct TrainReport {
 
 /// Train.
 pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
-    let (cfg, dir) = resolve(args)?;
+    if let Some(m) = args.minutes {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(format!("--minutes must be positive, got {m}"));
+        }
+    }
     let device = select(args.device)?;
+    let (cfg, dir) = resolve(args, matches!(device, Selected::Cpu))?;
     let env = VecEnv::new(&cfg, &device)?;
     let mut trainer = Trainer::new(env, &cfg.ppo, cfg.seed);
+    trainer.env.randomize_episode_starts();
     let metrics = dir.join("metrics.csv");
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     if let Some(run) = &args.resume {
@@ -226,6 +247,11 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
             .restore(env)
             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
         trainer.iteration = st.iteration;
+        if let Some([o, c]) = &st.normalizers {
+            let d = trainer.env.device.clone();
+            trainer.normalizers =
+                Some([Normalizer::from_state(o, &d), Normalizer::from_state(c, &d)]);
+        }
         if !args.quiet {
             println!("resuming {} at iteration {}", ckpt.display(), st.iteration);
         }
@@ -262,7 +288,13 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         if !args.quiet {
             println!("{}", progress_line(&s, total));
         }
-        if trainer.iteration % cfg.runner.save_interval == 0 || trainer.iteration == total {
+        let out_of_time = args
+            .minutes
+            .is_some_and(|m| started.elapsed().as_secs_f64() >= 60.0 * m);
+        if trainer.iteration % cfg.runner.save_interval == 0
+            || trainer.iteration == total
+            || out_of_time
+        {
             let sizes = trainer.sizes();
             let state = CheckpointState {
                 iteration: trainer.iteration,
@@ -270,6 +302,10 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
                 num_obs: sizes[0],
                 num_critic_obs: sizes[1],
                 num_actions: sizes[2],
+                normalizers: trainer
+                    .normalizers
+                    .as_ref()
+                    .map(|n| n.clone().map(|x| x.state())),
             };
             last = Some(checkpoint::save(
                 &dir,

@@ -12,6 +12,7 @@ use burn::optim::AdamConfig;
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
+use super::normalizer::NormalizerState;
 use super::ppo::Ppo;
 
 /// The scalars of a checkpoint.
@@ -27,6 +28,10 @@ pub struct CheckpointState {
     pub num_critic_obs: usize,
     /// Action width.
     pub num_actions: usize,
+    /// Policy and critic observation statistics, with empirical
+    /// normalisation on.
+    #[serde(default)]
+    pub normalizers: Option<[NormalizerState; 2]>,
 }
 
 /// `run_dir/checkpoints`.

@@ -2,7 +2,7 @@
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::elu;
+use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
 
 /// `input → hidden… → output`, ELU after every layer but the last.
@@ -31,9 +31,18 @@ impl Mlp {
         for (i, layer) in self.layers.iter().enumerate() {
             x = layer.forward(x);
             if i < last {
-                x = elu(x, 1.0);
+                x = elu(x);
             }
         }
         x
     }
+}
+
+/// ELU with α = 1, as `relu(x) + exp(x − relu(x)) − 1`: the same function
+/// as Burn's `elu` (and the same gradient, 1 at 0 too), built from ops whose
+/// gradients avoid `mask_where` (which took a fifth of a CPU training
+/// iteration).
+pub fn elu(x: Tensor<2>) -> Tensor<2> {
+    let r = relu(x.clone());
+    r.clone() + (x - r).exp().sub_scalar(1.0)
 }

@@ -6,9 +6,10 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
-use super::actor_critic::ActorCritic;
+use super::actor_critic::{ActorCritic, MemoryShape, Sequences};
 use super::gaussian::kl;
 use super::grad_clip::clip_global_norm;
+use super::memory::RnnType;
 use super::rollout_storage::Batch;
 use crate::rng::Rng;
 
@@ -59,6 +60,16 @@ pub struct PpoConfig {
     pub actor_hidden_dims: Vec<usize>,
     /// Critic hidden widths.
     pub critic_hidden_dims: Vec<usize>,
+    /// Normalise both observations by running statistics (rsl_rl's
+    /// `empirical_normalization`), updated on every rollout step.
+    pub empirical_normalization: bool,
+    /// Recurrent layers before the actor and the critic MLPs (rsl_rl's
+    /// `ActorCriticRecurrent`): `none`, `gru` or `lstm`.
+    pub rnn_type: RnnType,
+    /// Width of each recurrent layer.
+    pub rnn_hidden_dim: usize,
+    /// Recurrent layers.
+    pub rnn_num_layers: usize,
 }
 
 impl Default for PpoConfig {
@@ -80,6 +91,10 @@ impl Default for PpoConfig {
             init_noise_std: 1.0,
             actor_hidden_dims: vec![512, 256, 128],
             critic_hidden_dims: vec![512, 256, 128],
+            empirical_normalization: false,
+            rnn_type: RnnType::None,
+            rnn_hidden_dim: 256,
+            rnn_num_layers: 1,
         }
     }
 }
@@ -91,6 +106,8 @@ impl PpoConfig {
             ("num_steps_per_env", self.num_steps_per_env),
             ("num_learning_epochs", self.num_learning_epochs),
             ("num_mini_batches", self.num_mini_batches),
+            ("rnn_hidden_dim", self.rnn_hidden_dim),
+            ("rnn_num_layers", self.rnn_num_layers),
         ];
         for (k, v) in counts {
             if v == 0 {
@@ -125,6 +142,18 @@ impl PpoConfig {
             }
         }
         Ok(())
+    }
+
+    /// The recurrent layers these settings ask for.
+    pub fn memory(&self) -> MemoryShape {
+        match self.rnn_type {
+            RnnType::None => MemoryShape::NONE,
+            kind => MemoryShape {
+                kind,
+                hidden: self.rnn_hidden_dim,
+                layers: self.rnn_num_layers,
+            },
+        }
     }
 }
 
@@ -207,6 +236,7 @@ impl Ppo {
             &cfg.actor_hidden_dims,
             &cfg.critic_hidden_dims,
             cfg.init_noise_std,
+            cfg.memory(),
             &ad,
         );
         Self {
@@ -222,33 +252,50 @@ impl Ppo {
         burn::module::Module::valid(&self.model)
     }
 
-    /// Epochs of mini-batch updates on `batch`; `rng` orders the samples.
+    /// Epochs of mini-batch updates on `batch`; `rng` orders the samples
+    /// (a feed-forward policy) or the envs (a recurrent one, whose
+    /// mini-batches are whole env sequences, as rsl_rl's).
     pub fn update(&mut self, batch: &Batch, rng: &mut Rng) -> UpdateStats {
         let c = self.cfg.clone();
+        let recurrent = self.model.is_recurrent();
         let b = batch.advantages.dims()[0];
-        let mb = (b / c.num_mini_batches).max(1);
+        let n = b / batch.steps.max(1);
+        let units = if recurrent { n } else { b };
+        let mb = (units / c.num_mini_batches).max(1);
         let device = batch.advantages.device();
         let mut sums = [0.0f32; 4];
         let mut count = 0;
         // The noise std of the policy that collected the batch.
         let old_log_std = self.inference().log_std_row();
         for _ in 0..c.num_learning_epochs {
-            let perm = permutation(b, rng);
+            let perm = permutation(units, rng);
             for k in 0..c.num_mini_batches {
-                let idx = &perm[(k * mb).min(b)..((k + 1) * mb).min(b)];
-                if idx.is_empty() {
+                let part = &perm[(k * mb).min(units)..((k + 1) * mb).min(units)];
+                if part.is_empty() {
                     continue;
                 }
-                let idx = Tensor::<1, Int>::from_data(
-                    TensorData::new(idx.to_vec(), [idx.len()]),
-                    &device,
-                );
+                let ints = |v: Vec<i64>| {
+                    let len = v.len();
+                    Tensor::<1, Int>::from_data(TensorData::new(v, [len]), &device)
+                };
+                let rows = if recurrent {
+                    sequence_rows(part, batch.steps, n)
+                } else {
+                    part.to_vec()
+                };
+                let idx = ints(rows);
                 let pick1 = |t: &Tensor<1>| t.clone().select(0, idx.clone());
                 let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
+                let seq = recurrent.then(|| Sequences {
+                    steps: batch.steps,
+                    hidden: batch.hidden.select(ints(part.to_vec())),
+                    dones: pick1(&batch.dones),
+                });
                 let ev = self.model.evaluate(
                     pick2(&batch.obs),
                     pick2(&batch.critic_obs),
                     pick2(&batch.actions),
+                    seq.as_ref(),
                 );
                 let old_means = pick2(&batch.means);
                 let new_mean = ev.mean.clone().detach().without_autodiff();
@@ -303,6 +350,14 @@ impl Ppo {
             noise_std: scalar(std),
         }
     }
+}
+
+/// The rows of envs `envs` in a time-major batch of `steps × n`, time-major
+/// again (row `t·|envs| + m` is env `envs[m]` at step `t`).
+pub fn sequence_rows(envs: &[i64], steps: usize, n: usize) -> Vec<i64> {
+    (0..steps as i64)
+        .flat_map(|t| envs.iter().map(move |e| t * n as i64 + e))
+        .collect()
 }
 
 /// A uniformly random permutation of `0..n` (Fisher–Yates).

@@ -3,6 +3,7 @@
 
 use burn::tensor::Tensor;
 
+use super::actor_critic::Hidden;
 use super::gae::gae;
 
 /// Per-step tensors of a rollout (each entry `[N]` or `[N, k]`).
@@ -18,8 +19,15 @@ pub struct RolloutStorage {
     dones: Vec<Tensor<1>>,
 }
 
-/// A flattened rollout, `B = T·N` rows.
+/// A flattened rollout, `B = T·N` rows, time-major (row `t·N + e`).
 pub struct Batch {
+    /// Steps per env `T`.
+    pub steps: usize,
+    /// Recurrent states before the first step, `[N, S]` (empty for a
+    /// feed-forward policy; the runner sets them).
+    pub hidden: Hidden,
+    /// 1 after a step that ended an episode, `[B]`.
+    pub dones: Tensor<1>,
     /// `[B, num_obs]`.
     pub obs: Tensor<2>,
     /// `[B, num_critic_obs]`.
@@ -91,11 +99,13 @@ impl RolloutStorage {
     /// flatten and clear.
     pub fn finish(&mut self, last_values: Tensor<1>, gamma: f32, lambda: f32) -> Batch {
         let s = std::mem::take(self);
+        let steps = s.rewards.len();
+        let dones = Tensor::stack::<2>(s.dones, 0);
         let values = Tensor::stack::<2>(s.values, 0);
         let (adv, ret) = gae(
             Tensor::stack::<2>(s.rewards, 0),
             values.clone(),
-            Tensor::stack::<2>(s.dones, 0),
+            dones.clone(),
             last_values,
             gamma,
             lambda,
@@ -109,6 +119,9 @@ impl RolloutStorage {
             .sqrt()
             .add_scalar(1e-8);
         Batch {
+            steps,
+            hidden: Hidden::default(),
+            dones: dones.reshape([b]),
             obs: flat2(s.obs),
             critic_obs: flat2(s.critic_obs),
             actions: flat2(s.actions),

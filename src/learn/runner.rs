@@ -7,7 +7,9 @@ use std::time::Instant;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
+use super::actor_critic::Hidden;
 use super::environment::Environment;
+use super::normalizer::Normalizer;
 use super::ppo::{Ppo, PpoConfig, UpdateStats};
 use super::rollout_storage::{RolloutStorage, Transition};
 use crate::rng::Rng;
@@ -66,6 +68,11 @@ pub struct Trainer<E: Environment> {
     pub iteration: usize,
     /// Seed of the run.
     pub seed: u64,
+    /// Running statistics of the policy and critic observations, when
+    /// `empirical_normalization` is on.
+    pub normalizers: Option<[Normalizer; 2]>,
+    /// Recurrent states of the envs' policies (empty for feed-forward).
+    pub hidden: Hidden,
     obs: Tensor<2>,
     critic_obs: Tensor<2>,
 }
@@ -83,9 +90,18 @@ impl<E: Environment> Trainer<E> {
             &device,
         );
         let (obs, critic_obs) = env.reset();
+        let normalizers = cfg.empirical_normalization.then(|| {
+            [
+                Normalizer::new(env.num_obs(), &device),
+                Normalizer::new(env.num_critic_obs(), &device),
+            ]
+        });
+        let hidden = ppo.inference().initial_hidden(env.num_envs(), &device);
         Self {
             env,
             ppo,
+            normalizers,
+            hidden,
             iteration: 0,
             seed,
             obs,
@@ -102,16 +118,44 @@ impl<E: Environment> Trainer<E> {
         ]
     }
 
-    /// The env's snapshot followed by the current observations.
+    /// The current observations, normalised when that is on (and, with
+    /// `update`, folded into the statistics first).
+    fn normalized(&mut self, update: bool) -> (Tensor<2>, Tensor<2>) {
+        let (o, c) = (self.obs.clone(), self.critic_obs.clone());
+        match &mut self.normalizers {
+            Some([no, nc]) => {
+                if update {
+                    no.update(o.clone());
+                    nc.update(c.clone());
+                }
+                (no.normalize(o), nc.normalize(c))
+            }
+            None => (o, c),
+        }
+    }
+
+    /// The env's snapshot followed by the current observations and the
+    /// recurrent states.
     pub fn snapshot(&self) -> Vec<Tensor<2>> {
         let mut v = self.env.snapshot();
         v.push(self.obs.clone());
         v.push(self.critic_obs.clone());
+        v.extend(self.hidden.tensors());
         v
     }
 
     /// Restore a [`Self::snapshot`].
     pub fn restore(&mut self, mut v: Vec<Tensor<2>>) -> Result<(), String> {
+        let mut hidden = self.hidden.clone();
+        for s in [&mut hidden.critic, &mut hidden.actor]
+            .into_iter()
+            .flatten()
+        {
+            match v.pop() {
+                Some(t) if t.dims() == s.dims() => *s = t,
+                _ => return Err("env snapshot has other recurrent state shapes".into()),
+            }
+        }
         let (Some(critic_obs), Some(obs)) = (v.pop(), v.pop()) else {
             return Err("env snapshot is empty".into());
         };
@@ -121,6 +165,7 @@ impl<E: Environment> Trainer<E> {
         self.env.restore(v)?;
         self.obs = obs;
         self.critic_obs = critic_obs;
+        self.hidden = hidden;
         Ok(())
     }
 
@@ -138,16 +183,21 @@ impl<E: Environment> Trainer<E> {
         let t0 = Instant::now();
         let policy = self.ppo.inference();
         let mut storage = RolloutStorage::default();
+        let hidden0 = self.hidden.clone();
         for _ in 0..c.num_steps_per_env {
-            let (actions, log_probs, means) = policy.act(self.obs.clone());
-            let values = policy.value(self.critic_obs.clone());
+            let (obs, critic_obs) = self.normalized(true);
+            let (actions, log_probs, means) = policy.act(obs.clone(), &mut self.hidden);
+            let values = policy.value(critic_obs.clone(), &mut self.hidden);
             let r = self.env.step(actions.clone());
             let timed_out = r.timed_out.clone().float();
             let rewards = r.rewards + values.clone() * timed_out.mul_scalar(c.gamma);
             let dones = r.terminated.bool_or(r.timed_out).float();
+            self.hidden.reset(dones.clone());
+            self.obs = r.obs;
+            self.critic_obs = r.critic_obs;
             storage.push(Transition {
-                obs: std::mem::replace(&mut self.obs, r.obs),
-                critic_obs: std::mem::replace(&mut self.critic_obs, r.critic_obs),
+                obs,
+                critic_obs,
                 actions,
                 means,
                 log_probs,
@@ -156,8 +206,9 @@ impl<E: Environment> Trainer<E> {
                 dones,
             });
         }
-        let last_values = policy.value(self.critic_obs.clone());
-        let batch = storage.finish(last_values, c.gamma, c.lam);
+        let last_values = policy.value(self.normalized(false).1, &mut self.hidden.clone());
+        let mut batch = storage.finish(last_values, c.gamma, c.lam);
+        batch.hidden = hidden0;
         let _ = device.sync();
         let sim_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();

@@ -7,6 +7,7 @@
 pub mod command_curriculum;
 pub mod commands;
 pub mod gait;
+pub mod height_scan;
 pub mod observations;
 pub mod randomization;
 pub mod resets;
@@ -14,11 +15,13 @@ pub mod rewards;
 pub mod simulator;
 pub mod state_view;
 pub mod terminations;
+pub mod terrain_levels;
 pub mod vec_env;
 
 pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
 pub use gait::{gait_director, Gait};
+pub use height_scan::{HeightScan, HeightScanConfig};
 pub use observations::{legged_gym_obs, ObsScales};
 pub use randomization::Randomization;
 pub use resets::InitNoise;

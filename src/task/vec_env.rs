@@ -10,13 +10,15 @@
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use super::simulator::Simulator;
+use super::terrain_levels::TerrainLevels;
 use super::{
-    episode_ends, legged_gym_obs, observations::legged_gym_noise, Commands, RewardInputs,
-    RewardSet, RewardTerm, StateView,
+    episode_ends, legged_gym_obs, observations::legged_gym_noise, Commands, HeightScan,
+    RewardInputs, RewardSet, RewardTerm, StateView,
 };
 use crate::cli::device::Selected;
 use crate::config::Config;
 use crate::model::{ContactKind, Robot};
+use crate::terrain::TerrainCurriculum;
 
 /// What one step returns; `N = num_envs`.
 #[derive(Clone, Debug)]
@@ -47,12 +49,14 @@ pub struct EpisodeLog {
     pub terminated: usize,
     /// Envs that faulted in the physics (counted among the terminated).
     pub faulted: usize,
-    /// Mean return (sum of rewards).
+    /// Mean return (sum of rewards); NaN when no episode ended.
     pub mean_return: f32,
-    /// Mean length (policy steps).
+    /// Mean length (policy steps); NaN when no episode ended.
     pub mean_length: f32,
+    /// Mean terrain level now (NaN without the terrain curriculum).
+    pub terrain_level: f32,
     /// Mean episode sum of each term, per second of episode (legged_gym's
-    /// `rew_*` logs).
+    /// `rew_*` logs); NaN when no episode ended.
     pub terms: Vec<(String, f32)>,
 }
 
@@ -101,6 +105,8 @@ pub struct VecEnv {
     /// Policy steps into each env's episode, `[N]`.
     pub episode_steps: Tensor<1, Int>,
     rewards: RewardSet,
+    scan: Option<HeightScan>,
+    levels: Option<TerrainLevels>,
     dt: f32,
     base_height: f32,
     origins: Tensor<2>,
@@ -108,6 +114,7 @@ pub struct VecEnv {
     soft_limits: [Tensor<2>; 2],
     noise: Tensor<2>,
     actions: Tensor<2>,
+    delayed: std::collections::VecDeque<Tensor<2>>,
     last_joint_vel: Tensor<2>,
     feet_air_time: Tensor<2>,
     last_contacts: Tensor<2>,
@@ -133,6 +140,38 @@ fn row(v: Vec<f32>, d: &Device) -> Tensor<2> {
 
 fn sum1(t: Tensor<1>) -> Tensor<1> {
     t.sum().reshape([1])
+}
+
+/// Soft joint limits `[lower, upper]`, each `[1, nj]`: the URDF range
+/// shrunk to `soft` of its width about its middle (unlimited joints: ±∞).
+fn soft_limits(m: &crate::model::RobotModel, soft: f32, d: &Device) -> [Tensor<2>; 2] {
+    let side = |sign: f32| {
+        let v = m
+            .joints
+            .iter()
+            .map(|j| {
+                if j.lower < j.upper {
+                    0.5 * (j.lower + j.upper) + sign * 0.5 * soft * (j.upper - j.lower)
+                } else {
+                    sign * f32::MAX
+                }
+            })
+            .collect();
+        row(v, d)
+    };
+    [side(-1.0), side(1.0)]
+}
+
+/// Half-width of the uniform noise on each policy-observation slot.
+fn noise_scales(k: &crate::config::ObsConfig, nj: usize) -> Vec<f32> {
+    let mut v = legged_gym_noise(nj, &k.noise, &k.scales);
+    let hs = &k.height_scan;
+    let level = if k.noise.enabled { k.noise.level } else { 0.0 };
+    v.extend(std::iter::repeat_n(
+        hs.noise * hs.scale * level,
+        hs.num_points(),
+    ));
+    v
 }
 
 impl VecEnv {
@@ -164,39 +203,42 @@ impl VecEnv {
                 .collect();
             cols(&idx, &d)
         };
-        let soft = cfg.rewards.soft_dof_pos_limit;
-        let limit = |pick: fn(f32, f32, f32) -> f32| {
-            let v = m
-                .joints
-                .iter()
-                .map(|j| pick(j.lower, j.upper, soft))
-                .collect();
-            row(v, &d)
+        let levels = match cfg.terrain.grid_shape() {
+            Some((rows, cols, tile)) if cfg.terrain_curriculum.enabled => {
+                let rule = TerrainCurriculum {
+                    num_levels: rows as i64,
+                    tile_size: tile,
+                    episode_seconds: cfg.terminations.max_episode_steps as f32 * cfg.policy_dt(),
+                };
+                let centres = spawn
+                    .iter()
+                    .flat_map(|[x, y]| [*x, *y, terrain.height_and_normal(*x, *y).0])
+                    .collect();
+                Some(TerrainLevels::new(
+                    &cfg.terrain_curriculum,
+                    rule,
+                    cols,
+                    centres,
+                    n,
+                    &d,
+                ))
+            }
+            _ => None,
         };
-        let limits = [
-            limit(|lo, hi, s| {
-                if lo < hi {
-                    0.5 * (lo + hi) - 0.5 * s * (hi - lo)
-                } else {
-                    f32::MIN
-                }
-            }),
-            limit(|lo, hi, s| {
-                if lo < hi {
-                    0.5 * (lo + hi) + 0.5 * s * (hi - lo)
-                } else {
-                    f32::MAX
-                }
-            }),
-        ];
+        let limits = soft_limits(m, cfg.rewards.soft_dof_pos_limit, &d);
         let scales: Vec<(RewardTerm, f32)> =
             cfg.rewards.scales.iter().map(|(t, s)| (*t, *s)).collect();
         let rewards = RewardSet::new(&scales, cfg.policy_dt(), cfg.rewards.only_positive_rewards);
         let k = rewards.terms.len();
-        let num_obs = 12 + 3 * nj;
+        let obs_k = &cfg.observations;
+        let scan = obs_k
+            .height_scan
+            .enabled
+            .then(|| HeightScan::new(&terrain, &obs_k.height_scan, &d));
+        let points = obs_k.height_scan.num_points();
+        let num_obs = 12 + 3 * nj + points;
         let num_feet = m.feet().count();
         let zeros2 = |w: usize| Tensor::<2>::zeros([n, w], &d);
-        let obs_k = &cfg.observations;
         let mut env = Self {
             num_envs: n,
             num_obs,
@@ -207,11 +249,19 @@ impl VecEnv {
             rewards,
             dt: cfg.policy_dt(),
             base_height: robot.defaults.stand.base_height,
-            origins: Tensor::<2>::from_data(TensorData::new(origins, [n, 3]), &d),
+            origins: match &levels {
+                Some(l) => l.origins(),
+                None => Tensor::<2>::from_data(TensorData::new(origins, [n, 3]), &d),
+            },
+            levels,
             stand: row(robot.standing_joint_angles(), &d),
             soft_limits: limits,
-            noise: row(legged_gym_noise(nj, &obs_k.noise, &obs_k.scales), &d),
+            noise: row(noise_scales(&cfg.observations, nj), &d),
+            scan,
             actions: zeros2(nj),
+            delayed: (0..cfg.control.action_delay_steps)
+                .map(|_| zeros2(nj))
+                .collect(),
             last_joint_vel: zeros2(nj),
             feet_air_time: zeros2(num_feet),
             last_contacts: zeros2(num_feet),
@@ -231,6 +281,25 @@ impl VecEnv {
         Ok(env)
     }
 
+    /// Spread the envs' episode clocks uniformly over `[0, max_episode_steps)`
+    /// so their time-outs do not all fall on one step (legged_gym's
+    /// `init_at_random_ep_len`, used for training).
+    pub fn randomize_episode_starts(&mut self) {
+        let max = self.cfg.terminations.max_episode_steps as f64;
+        self.episode_steps = Tensor::<1>::random(
+            [self.num_envs],
+            burn::tensor::Distribution::Uniform(0.0, max),
+            &self.device,
+        )
+        .floor()
+        .int();
+    }
+
+    /// Terrain level per env `[N]`, with the terrain curriculum on.
+    pub fn terrain_levels(&self) -> Option<Tensor<1, Int>> {
+        self.levels.as_ref().map(|l| l.levels.clone())
+    }
+
     /// Reset every env; the first `(obs, critic_obs)`.
     pub fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
         let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
@@ -247,7 +316,14 @@ impl VecEnv {
     pub fn step(&mut self, actions: Tensor<2>) -> StepResult {
         let clip = self.cfg.control.clip_actions;
         let actions = actions.clamp(-clip, clip);
-        self.sim.step(self.targets(actions.clone()));
+        let applied = match self.delayed.pop_front() {
+            Some(old) => {
+                self.delayed.push_back(actions.clone());
+                old
+            }
+            None => actions.clone(),
+        };
+        self.sim.step(self.targets(applied));
         self.step_count += 1;
         self.episode_steps = self.episode_steps.clone().add_scalar(1);
         if self.push_every > 0 && self.step_count % self.push_every == 0 {
@@ -298,6 +374,12 @@ impl VecEnv {
         }
         let done = terminated.clone().bool_or(timed_out.clone());
         self.log_episodes(&done, &terminated, &faulted);
+        if let Some(levels) = &mut self.levels {
+            let c = &self.commands;
+            let speed = (c.lin_vel_x.clone().square() + c.lin_vel_y.clone().square()).sqrt();
+            levels.update(view.base_pos.clone().narrow(1, 0, 2), speed, done.clone());
+            self.origins = levels.origins();
+        }
         self.reset_envs(done);
         let (obs, critic_obs) = self.observations();
         StepResult {
@@ -373,6 +455,9 @@ impl VecEnv {
         let nj = self.num_actions;
         let feet = self.feet_air_time.dims()[1];
         self.actions = self.actions.clone().mask_fill(m2(nj), 0.0);
+        for a in &mut self.delayed {
+            *a = a.clone().mask_fill(m2(nj), 0.0);
+        }
         self.last_joint_vel = self.last_joint_vel.clone().mask_fill(m2(nj), 0.0);
         self.feet_air_time = self.feet_air_time.clone().mask_fill(m2(feet), 0.0);
         self.last_contacts = self.last_contacts.clone().mask_fill(m2(feet), 0.0);
@@ -387,13 +472,17 @@ impl VecEnv {
     pub fn observations(&self) -> (Tensor<2>, Tensor<2>) {
         let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
         let k = &self.cfg.observations;
-        let clean = legged_gym_obs(
+        let mut clean = legged_gym_obs(
             &view,
             &self.commands,
             self.stand.clone(),
             self.actions.clone(),
             &k.scales,
         );
+        if let Some(scan) = &self.scan {
+            let heights = scan.observe(view.base_pos.clone(), view.yaw());
+            clean = Tensor::cat(vec![clean, heights], 1);
+        }
         let obs = if k.noise.enabled {
             let u = Tensor::<2>::random(
                 clean.dims(),
@@ -415,8 +504,8 @@ impl VecEnv {
         (obs, critic)
     }
 
-    /// Every tensor of the env's evolving state (physics, commands, episode
-    /// buffers) as `[N, k]` tensors, for checkpoints; [`Self::restore`]
+    /// Every tensor of the env's evolving state (physics, commands, delayed
+    /// actions, episode buffers) as `[N, k]` tensors, for checkpoints; [`Self::restore`]
     /// puts them back. The episode log is not included: take it first.
     pub fn snapshot(&self) -> Vec<Tensor<2>> {
         let n = self.num_envs;
@@ -440,6 +529,11 @@ impl VecEnv {
             col(&self.episode_return),
             Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
         ];
+        v.extend(self.delayed.iter().cloned());
+        if let Some(l) = &self.levels {
+            v.push(col(&l.levels.clone().float()));
+            v.push(self.origins.clone());
+        }
         v.extend(self.episode_terms.iter().map(col));
         v
     }
@@ -454,7 +548,16 @@ impl VecEnv {
             ));
         }
         let col = |t: Tensor<2>| t.reshape([self.num_envs]);
-        let terms = v.split_off(15);
+        let mut rest = v.split_off(15);
+        let mut terms = rest.split_off(self.delayed.len());
+        self.delayed = rest.into();
+        if let Some(l) = &mut self.levels {
+            let tail = terms.split_off(2);
+            let [levels, origins]: [Tensor<2>; 2] = terms.try_into().expect("length checked");
+            l.levels = levels.reshape([self.num_envs]).int();
+            self.origins = origins;
+            terms = tail;
+        }
         let mut it = v.into_iter();
         let mut next = || it.next().expect("length checked");
         self.sim.tensors.state = next().transpose();
@@ -487,7 +590,18 @@ impl VecEnv {
             &mut self.log,
             LogSums::zeros(self.episode_terms.len(), &self.device),
         );
-        let mut all = vec![l.episodes, l.terminated, l.faulted, l.returns, l.lengths];
+        let level = match &self.levels {
+            Some(t) => t.mean_level(),
+            None => Tensor::<1>::full([1], f32::NAN, &self.device),
+        };
+        let mut all = vec![
+            l.episodes,
+            l.terminated,
+            l.faulted,
+            l.returns,
+            l.lengths,
+            level,
+        ];
         all.extend(l.terms);
         let v: Vec<f32> = Tensor::cat(all, 0)
             .into_data()
@@ -495,18 +609,19 @@ impl VecEnv {
             .try_to_vec()
             .expect("f32 data");
         let eps = v[0];
-        let per = |x: f32| if eps > 0.0 { x / eps } else { 0.0 };
+        let per = |x: f32| if eps > 0.0 { x / eps } else { f32::NAN };
         EpisodeLog {
             episodes: eps as usize,
             terminated: v[1] as usize,
             faulted: v[2] as usize,
             mean_return: per(v[3]),
             mean_length: per(v[4]),
+            terrain_level: v[5],
             terms: self
                 .rewards
                 .terms
                 .iter()
-                .zip(&v[5..])
+                .zip(&v[6..])
                 .map(|((t, _), x)| (t.name().to_string(), per(*x)))
                 .collect(),
         }

@@ -30,6 +30,15 @@ pub enum TerrainPreset {
 }
 
 impl TerrainPreset {
+    /// `(levels, types, tile side in m)` of the presets that are a grid of
+    /// tiles (spawn point `level · types + type`).
+    pub fn grid_shape(self) -> Option<(usize, usize, f32)> {
+        match self {
+            TerrainPreset::Grid => Some((10, 20, Tile::default().size)),
+            _ => None,
+        }
+    }
+
     /// The heightfield and the x, y where envs start (env `e` uses point
     /// `e % len`).
     pub fn build(self, seed: u64) -> (Heightfield, Vec<[f32; 2]>) {
@@ -53,7 +62,8 @@ impl TerrainPreset {
                 vec![[0.0, 0.0]],
             ),
             TerrainPreset::Grid => {
-                let g = terrain_grid(10, 20, &tile, [0.1, 0.1, 0.35, 0.25, 0.2], seed);
+                let (rows, cols, _) = self.grid_shape().expect("a grid");
+                let g = terrain_grid(rows, cols, &tile, [0.1, 0.1, 0.35, 0.25, 0.2], seed);
                 let points = (0..g.rows)
                     .flat_map(|r| (0..g.cols).map(move |c| (r, c)))
                     .map(|(r, c)| g.tile_center(r, c))
