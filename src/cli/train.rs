@@ -318,7 +318,12 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let png = dir.join("learning_curve.png");
     if metrics.exists() {
         let r = plot(&metrics, &png)?;
-        if !args.quiet {
+        if !args.quiet && r[0].0 > r[0].1 {
+            println!(
+                "learning curve {}: empty, no episode ended yet",
+                png.display()
+            );
+        } else if !args.quiet {
             println!(
                 "learning curve {}: mean return (blue) {:.3} … {:.3}, episode length (red) {:.1} … {:.1} steps",
                 png.display(),
