@@ -106,6 +106,9 @@ impl Default for ControlConfig {
 pub enum ObsPreset {
     /// legged_gym's 48-dim proprioception (for 12 joints).
     LeggedGym,
+    /// Margolis et al.'s `[q, q̇, g, a_{t−1}, v_cmd]`, 42 dims (for 12
+    /// joints); with `history_length = 15` their policy input.
+    Margolis,
 }
 
 /// Uniform observation noise, `±scale · level` per quantity, before the
@@ -159,6 +162,11 @@ pub struct ObsConfig {
     pub privileged: bool,
     /// Terrain heights around the base, appended to both observations.
     pub height_scan: HeightScanConfig,
+    /// The policy sees its last this many observations side by side,
+    /// oldest first (Isaac Lab's `history_length`; 0 or 1: the current one
+    /// only). A reset env's history is filled with its first observation.
+    /// The critic sees the current observation.
+    pub history_length: usize,
 }
 
 impl Default for ObsConfig {
@@ -169,6 +177,7 @@ impl Default for ObsConfig {
             noise: ObsNoise::default(),
             privileged: false,
             height_scan: HeightScanConfig::default(),
+            history_length: 0,
         }
     }
 }
@@ -312,6 +321,12 @@ impl Config {
             ));
         }
         self.observations.height_scan.validate()?;
+        if self.observations.history_length > 100 {
+            return Err(format!(
+                "key `observations.history_length` must be at most 100, got {}",
+                self.observations.history_length
+            ));
+        }
         self.commands.validate()?;
         self.init.validate()?;
         self.randomization.validate()

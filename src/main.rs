@@ -78,9 +78,8 @@ fn main() -> ExitCode {
         Command::Config { file } => file
             .map_or(Ok(Config::default()), |f| Config::load(&f))
             .map(|c| print!("{}", c.to_toml())),
-        Command::Bench(args) => {
-            throughput::run(&args).map(|(rows, mem)| print!("{}", throughput::table(&rows, &mem)))
-        }
+        Command::Bench(args) => throughput::run(&args)
+            .map(|(rows, mem)| print!("{}", throughput::table(&rows, &mem, args.task.as_deref()))),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -153,3 +153,34 @@ fn bench_writes_a_table_and_json() {
     assert!(v["memory"]["bytes_per_env"].as_u64().unwrap() > 0);
     std::fs::remove_file(&path).ok();
 }
+
+#[test]
+fn bench_measures_whole_task_steps_of_a_config() {
+    let path = std::env::temp_dir().join(format!("pronk_bench_task_{}.json", std::process::id()));
+    std::fs::remove_file(&path).ok();
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--task",
+        "a1_flat",
+        "--envs",
+        "3",
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.1",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("whole task steps of `a1_flat`"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["envs"], 3);
+    assert!(rows[0]["env_steps_per_s"].as_f64().unwrap() > 0.0);
+    std::fs::remove_file(&path).ok();
+    let (code, _, err) = pronk(&["bench", "--task", "no_such_task", "--envs", "2"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("no_such_task"), "{err}");
+}

@@ -1,6 +1,7 @@
 //! MASQ's gait director: `T_i(t) = sin(2π(k t + Δ_i))` per leg, with the
 //! gait's offsets — pronk legs in phase, trot diagonals in phase and the two
-//! pairs in antiphase, per env.
+//! pairs in antiphase, per env; and the multi-gait curriculum, which unlocks
+//! gaits in order on the newest one's episode scores.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use pronk::task::gait::offsets_tensor;
@@ -42,4 +43,36 @@ fn director_values_and_gait_phases() {
     );
     // Bound pairs the front legs and the rear legs.
     assert!((d[12] - d[13]).abs() < 1e-6 && (d[14] - d[15]).abs() < 1e-6);
+}
+
+#[test]
+fn gait_curriculum_unlocks_in_order_on_the_newest_gaits_scores() {
+    use pronk::task::gait_curriculum::GaitCurriculum;
+    let mut c = GaitCurriculum::new(Gait::ALL.to_vec(), 0.8).unwrap();
+    assert_eq!(c.available(), &[Gait::Pace]);
+    assert!(!c.update(&[]), "no episodes, no change");
+    assert!(
+        !c.update(&[(Gait::Pace, 0.9), (Gait::Pace, 0.6)]),
+        "mean 0.75 < 0.8"
+    );
+    assert!(
+        c.update(&[(Gait::Pace, 0.9), (Gait::Pace, 0.8)]),
+        "mean 0.85 passes"
+    );
+    assert_eq!(c.available(), &[Gait::Pace, Gait::Trot]);
+    // Only the newest gait's episodes count now.
+    assert!(!c.update(&[(Gait::Pace, 1.0), (Gait::Trot, 0.5)]));
+    assert!(c.update(&[(Gait::Pace, 0.0), (Gait::Trot, 0.85)]));
+    assert!(c.update(&[(Gait::Bound, 0.81)]));
+    assert_eq!(c.available(), &Gait::ALL);
+    assert!(
+        !c.update(&[(Gait::Pronk, 1.0)]),
+        "nothing past the last gait"
+    );
+    // Draws spread over the open gaits.
+    assert_eq!(
+        c.assign(&[0.0, 0.3, 0.6, 0.99]),
+        vec![Gait::Pace, Gait::Trot, Gait::Bound, Gait::Pronk]
+    );
+    assert!(GaitCurriculum::new(vec![], 0.5).is_err());
 }

@@ -1,5 +1,5 @@
-//! legged_gym's 48-dim observation on a crafted state (every slot holds the
-//! right scaled value), and episode ends: contact, tilt and height end an
+//! legged_gym's 48-dim and Margolis' 42-dim observations on a crafted state
+//! (every slot holds the right scaled value), and episode ends: contact, tilt and height end an
 //! episode as terminations, the step limit as a time-out, and an env that
 //! does both counts as terminated only.
 
@@ -10,6 +10,7 @@ use common::*;
 use glam::{Quat, Vec3};
 use pronk::gpu::GpuLayout;
 use pronk::physics::{BatchState, Motion};
+use pronk::task::observations::margolis_obs;
 use pronk::task::{
     episode_ends, legged_gym_obs, Commands, ObsScales, StateView, TerminationLimits,
 };
@@ -30,9 +31,11 @@ fn view(batch: &BatchState, layout: &GpuLayout, dev: &Device) -> StateView {
     StateView::new(&state, layout)
 }
 
-#[test]
-fn legged_gym_observation_slots() {
-    let dev = Device::flex();
+/// A1 standing at 0.3 m, moving (0.4, 0, −0.8) m/s and turning (1, −0.5, 0)
+/// rad/s, joint 2 bent 0.1 rad off the pose, joint 5 at 10 rad/s; command
+/// (1.5, 0, −1); last action 0.7 on joint 11.
+fn crafted(dev: &Device) -> (StateView, Commands, Tensor<2>, Tensor<2>) {
+    let dev = dev.clone();
     let robot = shipped("a1");
     let layout = GpuLayout::new(&robot.model);
     let mut s = robot.standing_state(0.3);
@@ -53,11 +56,24 @@ fn legged_gym_observation_slots() {
     let mut last = vec![0.0f32; 12];
     last[11] = 0.7;
     let last = Tensor::<2>::from_data(TensorData::new(last, [1, 12]), &dev);
-    let o: Vec<f32> = legged_gym_obs(&v, &c, default_pos, last, &ObsScales::default())
-        .into_data()
-        .convert::<f32>()
-        .try_to_vec()
-        .unwrap();
+    (v, c, default_pos, last)
+}
+
+fn host(t: Tensor<2>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+#[test]
+fn legged_gym_observation_slots() {
+    let dev = Device::flex();
+    let (v, c, default_pos, last) = crafted(&dev);
+    let o = host(legged_gym_obs(
+        &v,
+        &c,
+        default_pos,
+        last,
+        &ObsScales::default(),
+    ));
     assert_eq!(o.len(), 48);
     let want_head = [
         2.0, -1.0, 0.0, 0.1, 0.0, -0.2, 0.0, 0.0, -1.0, 3.0, 0.0, -0.25,
@@ -68,6 +84,35 @@ fn legged_gym_observation_slots() {
     assert!((o[12 + 2] - 0.1).abs() < 1e-5, "joint angle offset");
     assert!((o[24 + 5] - 0.5).abs() < 1e-5, "joint rate × 0.05");
     assert!((o[47] - 0.7).abs() < 1e-6, "last action");
+}
+
+#[test]
+fn margolis_observation_slots() {
+    let dev = Device::flex();
+    let (v, c, default_pos, last) = crafted(&dev);
+    let k = ObsScales::default();
+    let m = host(margolis_obs(&v, &c, default_pos.clone(), last.clone(), &k));
+    let lg = host(legged_gym_obs(&v, &c, default_pos, last, &k));
+    assert_eq!(m.len(), 42);
+    assert!((m[2] - 0.1).abs() < 1e-5, "joint angle offset");
+    assert!((m[12 + 5] - 0.5).abs() < 1e-5, "joint rate × 0.05");
+    assert!((m[26] + 1.0).abs() < 1e-5, "gravity z");
+    assert!((m[38] - 0.7).abs() < 1e-6, "last action");
+    assert_eq!(&m[39..42], &[3.0, 0.0, -0.25], "command");
+    // The same quantities as legged_gym's, without the base velocities.
+    for (ms, ls, len) in [
+        (0, 12, 12),
+        (12, 24, 12),
+        (24, 6, 3),
+        (27, 36, 12),
+        (39, 9, 3),
+    ] {
+        assert_eq!(
+            &m[ms..ms + len],
+            &lg[ls..ls + len],
+            "margolis {ms}.. vs legged_gym {ls}.."
+        );
+    }
 }
 
 #[test]

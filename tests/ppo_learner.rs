@@ -9,7 +9,7 @@ use burn::tensor::{Bool, Device, Distribution, Tensor, TensorData};
 use pronk::learn::actor_critic::Sequences;
 use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
-use pronk::learn::ppo::{surrogate_loss, value_loss};
+use pronk::learn::ppo::{mappo_surrogate_loss, surrogate_loss, value_loss};
 use pronk::learn::{
     checkpoint, gae, ActorCritic, Environment, Hidden, MemoryShape, PpoConfig, RnnType, Trainer,
 };
@@ -127,6 +127,15 @@ fn clipped_losses_on_crafted_ratios() {
         "clipped value loss",
     );
     close(&v(None), &[(0.25 + 1.0) / 2.0], 1e-6, "plain value loss");
+    // MAPPO (MASQ eq. 7): two agents (columns), two samples (rows).
+    // Agent 0: r 1.5, A 1 → −1.2; r 1.0, A −2 → 2; mean 0.4.
+    // Agent 1: r 0.5, A 1 → −0.5; r 0.9, A −1 → 0.9; mean 0.2.
+    let m = mappo_surrogate_loss(
+        t2(&[1.5, 0.5, 1.0, 0.9], 2, &d),
+        t2(&[1.0, 1.0, -2.0, -1.0], 2, &d),
+        0.2,
+    );
+    close(&host(m), &[0.4 + 0.2], 1e-6, "MAPPO summed surrogate");
 }
 
 #[test]
@@ -262,6 +271,23 @@ fn ppo_learns_a_small_regression_task_quickly() {
 
 #[test]
 fn checkpoints_round_trip_bit_exactly() {
+    round_trip(small_ppo(), "mlp");
+}
+
+#[test]
+fn recurrent_checkpoints_round_trip_bit_exactly() {
+    let gru = PpoConfig {
+        rnn_type: RnnType::Gru,
+        rnn_hidden_dim: 8,
+        ..small_ppo()
+    };
+    round_trip(gru, "gru");
+}
+
+/// Save after 3 iterations, load into a trainer built with another seed:
+/// same weights, and the same weights again after one more update each
+/// (Adam's state, the learning rate and the recurrent states came back).
+fn round_trip(cfg: PpoConfig, tag: &str) {
     let d = Device::flex();
     let mk = |seed| {
         let env = Regression {
@@ -269,13 +295,13 @@ fn checkpoints_round_trip_bit_exactly() {
             obs: Tensor::zeros([1, 2], &d),
             d: d.clone(),
         };
-        Trainer::new(env, &small_ppo(), seed)
+        Trainer::new(env, &cfg, seed)
     };
     let mut a = mk(1);
     for _ in 0..3 {
         a.iterate();
     }
-    let dir = std::env::temp_dir().join(format!("pronk_ckpt_{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("pronk_ckpt_{tag}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let state = checkpoint::CheckpointState {
         iteration: a.iteration,
@@ -292,6 +318,9 @@ fn checkpoints_round_trip_bit_exactly() {
     b.restore(checkpoint::load_env(&ck, &d).unwrap()).unwrap();
     b.iteration = a.iteration;
     b.seed = a.seed;
+    let states =
+        |t: &Trainer<Regression>| t.hidden.tensors().into_iter().map(host).collect::<Vec<_>>();
+    assert_eq!(states(&a), states(&b), "recurrent states after loading");
     let probe = Tensor::<2>::random([8, 2], Distribution::Uniform(-1.0, 1.0), &d);
     let out = |t: &Trainer<Regression>| {
         host(

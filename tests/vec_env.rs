@@ -269,3 +269,57 @@ fn terrain_curriculum_moves_a_far_walker_up_a_level() {
     );
     assert!((env.take_episode_log().terrain_level - 0.25).abs() < 1e-6);
 }
+
+#[test]
+fn observation_history_stacks_the_last_frames() {
+    let n = 4;
+    let plain = deterministic(n);
+    let mut stacked = plain.clone();
+    stacked.observations.history_length = 3;
+    let mut a = VecEnv::new(&plain, &Selected::Cpu).unwrap();
+    let mut b = VecEnv::new(&stacked, &Selected::Cpu).unwrap();
+    let k = a.num_obs;
+    assert_eq!(b.num_obs, 3 * k);
+    assert_eq!(
+        b.num_critic_obs, a.num_critic_obs,
+        "the critic sees one frame"
+    );
+    let block =
+        |o: &[f32], e: usize, j: usize| o[e * 3 * k + j * k..e * 3 * k + (j + 1) * k].to_vec();
+    // After the reset every slot holds the first frame.
+    let (first, _) = a.observations();
+    let (hist, _) = b.observations();
+    let (first, hist) = (host2(&first), host2(&hist));
+    for e in 0..n {
+        for j in 0..3 {
+            assert_eq!(
+                block(&hist, e, j),
+                first[e * k..(e + 1) * k].to_vec(),
+                "env {e} slot {j}"
+            );
+        }
+    }
+    // Then frames shift in, newest last; the plain env gives the frames.
+    let mut frames = vec![first];
+    for t in 0..3 {
+        frames.push(host2(&a.step(actions(t, n, &a.device)).obs));
+        let got = host2(&b.step(actions(t, n, &b.device)).obs);
+        let m = frames.len();
+        for e in 0..n {
+            for j in 0..3 {
+                let f = &frames[(m + j).saturating_sub(3)];
+                assert_eq!(
+                    block(&got, e, j),
+                    f[e * k..(e + 1) * k].to_vec(),
+                    "step {t} env {e} slot {j}"
+                );
+            }
+        }
+    }
+    // A snapshot carries the history.
+    let snap = b.snapshot();
+    let before = host2(&b.observations().0);
+    let mut c = VecEnv::new(&stacked, &Selected::Cpu).unwrap();
+    c.restore(snap).unwrap();
+    assert_eq!(host2(&c.observations().0), before);
+}

@@ -3,4 +3,5 @@
 
 #[cfg(feature = "rapier")]
 pub mod rapier_world;
+pub mod task_step;
 pub mod throughput;

@@ -4,8 +4,10 @@
 
 use std::time::Instant;
 
+use super::task_step::task_rate;
 use crate::cli::sim::{self, SimArgs};
 use crate::cli::DeviceArg;
+use crate::config::Config;
 use crate::gpu::layout::{env_param, GpuLayout};
 use crate::gpu::stepper::WORKGROUP;
 use crate::model::Robot;
@@ -39,6 +41,11 @@ pub struct BenchArgs {
     /// Write the results as JSON to this file (refuses to overwrite).
     #[arg(long)]
     pub json: Option<std::path::PathBuf>,
+    /// Measure whole task steps (physics and the task layer: commands,
+    /// rewards, resets, observations) of this run config (`a1_flat` for the
+    /// shipped preset) instead of the physics alone.
+    #[arg(long, conflicts_with_all = ["vs", "robot"])]
+    pub task: Option<String>,
 }
 
 /// One measured row.
@@ -98,7 +105,19 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     if args.envs.is_empty() || args.envs.contains(&0) {
         return Err("--envs needs positive env counts".into());
     }
-    let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
+    let task = match &args.task {
+        Some(name) if std::path::Path::new(name).exists() => {
+            Some(Config::load(std::path::Path::new(name))?)
+        }
+        Some(name) => Some(
+            Config::preset(name).map_err(|e| format!("--task {name}: {e} (and no such file)"))?,
+        ),
+        None => None,
+    };
+    let robot_name = task
+        .as_ref()
+        .map_or(args.robot.clone(), |c| c.robot.clone());
+    let robot = Robot::load(&robot_name).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     let rapier: Vec<Option<(f64, &str)>> = match args.vs {
         Some(Versus::Rapier) => args
@@ -110,6 +129,17 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     };
     for &d in &args.device {
         for (k, &n) in args.envs.iter().enumerate() {
+            if let Some(cfg) = &task {
+                let (device, rate) = task_rate(cfg, n, d, args.seconds)?;
+                rows.push(BenchRow {
+                    device,
+                    envs: n,
+                    env_steps_per_s: rate,
+                    physics_steps_per_s: rate * cfg.sim.decimation as f64,
+                    vs_rapier: None,
+                });
+                continue;
+            }
             let r = sim::run(&SimArgs {
                 robot: args.robot.clone(),
                 envs: n,
@@ -142,16 +172,19 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     }
     let mem = memory(&robot);
     if let Some(p) = &args.json {
-        let v = serde_json::json!({ "robot": robot.model.name, "dt": 0.005, "decimation": 4, "rows": rows, "memory": mem });
+        let v = serde_json::json!({ "robot": robot.model.name, "task": args.task, "dt": 0.005, "decimation": 4, "rows": rows, "memory": mem });
         std::fs::write(p, serde_json::to_string_pretty(&v).expect("serialises"))
             .map_err(|e| format!("{}: {e}", p.display()))?;
     }
     Ok((rows, mem))
 }
 
-/// The table as text.
-pub fn table(rows: &[BenchRow], mem: &MemoryReport) -> String {
-    let mut s = String::from("physics: 5 ms step, 4 substeps per policy step, contacts and joint limits on, random PD targets\n");
+/// The table as text; `task` names the run config of a `--task` run.
+pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> String {
+    let mut s = match task {
+        Some(t) => format!("whole task steps of `{t}` (physics, commands, rewards, resets, observations), random actions in [-1, 1]\n"),
+        None => String::from("physics: 5 ms step, 4 substeps per policy step, contacts and joint limits on, random PD targets\n"),
+    };
     s += &format!(
         "{:<44} {:>8} {:>14} {:>16} {:>10}\n",
         "device", "envs", "env-steps/s", "physics-steps/s", "vs rapier"

@@ -157,12 +157,24 @@ impl PpoConfig {
     }
 }
 
+/// The per-sample clipped objective as a loss, `max(−A·r, −A·clip(r, 1±ε))`.
+fn clipped_terms<const D: usize>(ratio: Tensor<D>, advantages: Tensor<D>, clip: f32) -> Tensor<D> {
+    let unclipped = -advantages.clone() * ratio.clone();
+    let clipped = -advantages * ratio.clamp(1.0 - clip, 1.0 + clip);
+    unclipped.max_pair(clipped)
+}
+
 /// PPO's clipped surrogate loss `mean(max(−A·r, −A·clip(r, 1±ε)))` of
 /// probability ratios `r` and advantages `A`, both `[B]`; `[1]`.
 pub fn surrogate_loss(ratio: Tensor<1>, advantages: Tensor<1>, clip: f32) -> Tensor<1> {
-    let unclipped = -advantages.clone() * ratio.clone();
-    let clipped = -advantages * ratio.clamp(1.0 - clip, 1.0 + clip);
-    unclipped.max_pair(clipped).mean()
+    clipped_terms(ratio, advantages, clip).mean()
+}
+
+/// MAPPO's clipped objective summed over agents (MASQ eq. 7) as a loss:
+/// `Σ_i mean_t max(−A·r, −A·clip(r, 1±ε))` of per-agent ratios and
+/// advantages, both `[B, agents]`; `[1]`.
+pub fn mappo_surrogate_loss(ratio: Tensor<2>, advantages: Tensor<2>, clip: f32) -> Tensor<1> {
+    clipped_terms(ratio, advantages, clip).mean_dim(0).sum()
 }
 
 /// The value loss: `mean(max((V − R)², (V_old + clip(V − V_old, ±ε) − R)²))`

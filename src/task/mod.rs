@@ -7,7 +7,9 @@
 pub mod command_curriculum;
 pub mod commands;
 pub mod gait;
+pub mod gait_curriculum;
 pub mod height_scan;
+pub mod masq_observations;
 pub mod observations;
 pub mod randomization;
 pub mod resets;

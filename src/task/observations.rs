@@ -1,12 +1,15 @@
-//! Observation presets over the [`StateView`]. So far legged_gym's 48-dim
-//! proprioception: base linear velocity × 2, angular velocity × 0.25,
+//! Observation presets over the [`StateView`]: legged_gym's 48-dim
+//! proprioception (base linear velocity × 2, angular velocity × 0.25,
 //! projected gravity, commands (vx, vy × 2, ωz × 0.25), joint angles minus
-//! the standing pose, joint rates × 0.05, last actions; clipped to ±100.
+//! the standing pose, joint rates × 0.05, last actions; clipped to ±100)
+//! and Margolis et al.'s 42 dims (no base velocities: joint angles, joint
+//! rates, projected gravity, last actions, commands; the paper gives no
+//! scales, so legged_gym's are used).
 
 use burn::tensor::Tensor;
 
 use super::{Commands, StateView};
-use crate::config::ObsNoise;
+use crate::config::{ObsNoise, ObsPreset};
 
 /// legged_gym's observation scales.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -36,6 +39,83 @@ impl Default for ObsScales {
     }
 }
 
+/// The scaled command `[vx, vy, ωz]`, `[N, 3]`.
+fn scaled_command(c: &Commands, k: &ObsScales) -> Tensor<2> {
+    Tensor::stack::<2>(
+        vec![
+            c.lin_vel_x.clone().mul_scalar(k.lin_vel),
+            c.lin_vel_y.clone().mul_scalar(k.lin_vel),
+            c.ang_vel_yaw.clone().mul_scalar(k.ang_vel),
+        ],
+        1,
+    )
+}
+
+/// Width of a preset's observation for `nj` joints.
+pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
+    match preset {
+        ObsPreset::LeggedGym => 12 + 3 * nj,
+        ObsPreset::Margolis => 6 + 3 * nj,
+    }
+}
+
+/// A preset's observation (see [`legged_gym_obs`], [`margolis_obs`]).
+pub fn preset_obs(
+    preset: ObsPreset,
+    s: &StateView,
+    c: &Commands,
+    default_pos: Tensor<2>,
+    last_actions: Tensor<2>,
+    k: &ObsScales,
+) -> Tensor<2> {
+    match preset {
+        ObsPreset::LeggedGym => legged_gym_obs(s, c, default_pos, last_actions, k),
+        ObsPreset::Margolis => margolis_obs(s, c, default_pos, last_actions, k),
+    }
+}
+
+/// A preset's noise half-widths (see [`legged_gym_noise`], [`margolis_noise`]).
+pub fn preset_noise(preset: ObsPreset, nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    match preset {
+        ObsPreset::LeggedGym => legged_gym_noise(nj, noise, k),
+        ObsPreset::Margolis => margolis_noise(nj, noise, k),
+    }
+}
+
+/// Margolis et al.'s `x_t = [q − q₀, q̇, g, a_{t−1}, v_cmd]`, `[N, 6 + 3 nj]`
+/// (42 for 12 joints), scaled and clipped as [`legged_gym_obs`].
+pub fn margolis_obs(
+    s: &StateView,
+    c: &Commands,
+    default_pos: Tensor<2>,
+    last_actions: Tensor<2>,
+    k: &ObsScales,
+) -> Tensor<2> {
+    Tensor::cat(
+        vec![
+            (s.joint_pos.clone() - default_pos).mul_scalar(k.dof_pos),
+            s.joint_vel.clone().mul_scalar(k.dof_vel),
+            s.projected_gravity(),
+            last_actions,
+            scaled_command(c, k),
+        ],
+        1,
+    )
+    .clamp(-k.clip, k.clip)
+}
+
+/// Half-width of the uniform noise on each slot of [`margolis_obs`]; zero
+/// on the last actions and the commands.
+pub fn margolis_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    let l = if noise.enabled { noise.level } else { 0.0 };
+    let mut v = Vec::with_capacity(6 + 3 * nj);
+    v.extend(std::iter::repeat_n(noise.dof_pos * l * k.dof_pos, nj));
+    v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
+    v.extend([noise.gravity * l; 3]);
+    v.extend(std::iter::repeat_n(0.0, nj + 3));
+    v
+}
+
 /// legged_gym's proprioceptive observation, `[N, 12 + 3 nj]` (48 for 12
 /// joints): `default_pos` is the standing pose `[N, nj]` (or `[1, nj]`,
 /// broadcast), `last_actions` `[N, nj]`.
@@ -46,14 +126,7 @@ pub fn legged_gym_obs(
     last_actions: Tensor<2>,
     k: &ObsScales,
 ) -> Tensor<2> {
-    let cmd = Tensor::stack::<2>(
-        vec![
-            c.lin_vel_x.clone().mul_scalar(k.lin_vel),
-            c.lin_vel_y.clone().mul_scalar(k.lin_vel),
-            c.ang_vel_yaw.clone().mul_scalar(k.ang_vel),
-        ],
-        1,
-    );
+    let cmd = scaled_command(c, k);
     Tensor::cat(
         vec![
             s.base_lin_vel.clone().mul_scalar(k.lin_vel),

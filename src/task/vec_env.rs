@@ -12,8 +12,9 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 use super::simulator::Simulator;
 use super::terrain_levels::TerrainLevels;
 use super::{
-    episode_ends, legged_gym_obs, observations::legged_gym_noise, Commands, HeightScan,
-    RewardInputs, RewardSet, RewardTerm, StateView,
+    episode_ends,
+    observations::{obs_width, preset_noise, preset_obs},
+    Commands, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
 };
 use crate::cli::device::Selected;
 use crate::config::Config;
@@ -113,6 +114,9 @@ pub struct VecEnv {
     stand: Tensor<2>,
     soft_limits: [Tensor<2>; 2],
     noise: Tensor<2>,
+    /// The last `history_length` policy frames, `[N, h · frame]` (with a
+    /// history of 2 or more).
+    history: Option<Tensor<2>>,
     actions: Tensor<2>,
     delayed: std::collections::VecDeque<Tensor<2>>,
     last_joint_vel: Tensor<2>,
@@ -164,7 +168,7 @@ fn soft_limits(m: &crate::model::RobotModel, soft: f32, d: &Device) -> [Tensor<2
 
 /// Half-width of the uniform noise on each policy-observation slot.
 fn noise_scales(k: &crate::config::ObsConfig, nj: usize) -> Vec<f32> {
-    let mut v = legged_gym_noise(nj, &k.noise, &k.scales);
+    let mut v = preset_noise(k.preset, nj, &k.noise, &k.scales);
     let hs = &k.height_scan;
     let level = if k.noise.enabled { k.noise.level } else { 0.0 };
     v.extend(std::iter::repeat_n(
@@ -236,13 +240,14 @@ impl VecEnv {
             .enabled
             .then(|| HeightScan::new(&terrain, &obs_k.height_scan, &d));
         let points = obs_k.height_scan.num_points();
-        let num_obs = 12 + 3 * nj + points;
+        let frame = obs_width(obs_k.preset, nj) + points;
+        let num_obs = frame * obs_k.history_length.max(1);
         let num_feet = m.feet().count();
         let zeros2 = |w: usize| Tensor::<2>::zeros([n, w], &d);
         let mut env = Self {
             num_envs: n,
             num_obs,
-            num_critic_obs: num_obs + if obs_k.privileged { 8 } else { 0 },
+            num_critic_obs: frame + if obs_k.privileged { 8 } else { 0 },
             num_actions: nj,
             commands: Commands::sample(&cfg.commands, n, &d),
             episode_steps: Tensor::<1, Int>::zeros([n], &d),
@@ -258,6 +263,7 @@ impl VecEnv {
             soft_limits: limits,
             noise: row(noise_scales(&cfg.observations, nj), &d),
             scan,
+            history: None,
             actions: zeros2(nj),
             delayed: (0..cfg.control.action_delay_steps)
                 .map(|_| zeros2(nj))
@@ -277,7 +283,12 @@ impl VecEnv {
             sim,
             device: d,
         };
-        env.reset_envs(Tensor::<1, Bool>::full([n], true, &env.device));
+        let all = Tensor::<1, Bool>::full([n], true, &env.device);
+        env.reset_envs(all.clone());
+        if cfg.observations.history_length > 1 {
+            let (frame, _) = env.frame_observations();
+            env.record(frame, all);
+        }
         Ok(env)
     }
 
@@ -303,8 +314,9 @@ impl VecEnv {
     /// Reset every env; the first `(obs, critic_obs)`.
     pub fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
         let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
-        self.reset_envs(all);
-        self.observations()
+        self.reset_envs(all.clone());
+        let (frame, critic) = self.frame_observations();
+        (self.record(frame, all), critic)
     }
 
     /// Joint targets `[N, nj]` for actions `[N, nj]`.
@@ -380,8 +392,9 @@ impl VecEnv {
             levels.update(view.base_pos.clone().narrow(1, 0, 2), speed, done.clone());
             self.origins = levels.origins();
         }
-        self.reset_envs(done);
-        let (obs, critic_obs) = self.observations();
+        self.reset_envs(done.clone());
+        let (frame, critic_obs) = self.frame_observations();
+        let obs = self.record(frame, done);
         StepResult {
             obs,
             critic_obs,
@@ -468,11 +481,44 @@ impl VecEnv {
         }
     }
 
-    /// `(obs, critic_obs)` of the current state.
+    /// `(obs, critic_obs)` of the current state: with a history, the
+    /// recorded frames (the newest is this state's) and the critic's
+    /// observation of this state.
     pub fn observations(&self) -> (Tensor<2>, Tensor<2>) {
+        let (frame, critic) = self.frame_observations();
+        match &self.history {
+            Some(h) => (h.clone(), critic),
+            None => (frame, critic),
+        }
+    }
+
+    /// Append the policy `frame` `[N, k]` to the history and return the
+    /// policy observation; envs in `fresh` (`[N]`) start theirs over, every
+    /// slot holding the frame. Without a history, the frame itself.
+    fn record(&mut self, frame: Tensor<2>, fresh: Tensor<1, Bool>) -> Tensor<2> {
+        let h = self.cfg.observations.history_length;
+        if h <= 1 {
+            return frame;
+        }
+        let [n, k] = frame.dims();
+        let full = Tensor::cat(vec![frame.clone(); h], 1);
+        let next = match &self.history {
+            Some(old) => {
+                let shifted = Tensor::cat(vec![old.clone().narrow(1, k, (h - 1) * k), frame], 1);
+                shifted.mask_where(fresh.reshape([n, 1]).expand([n, h * k]), full)
+            }
+            None => full,
+        };
+        self.history = Some(next.clone());
+        next
+    }
+
+    /// This state's policy frame (noisy) and critic observation.
+    fn frame_observations(&self) -> (Tensor<2>, Tensor<2>) {
         let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
         let k = &self.cfg.observations;
-        let mut clean = legged_gym_obs(
+        let mut clean = preset_obs(
+            k.preset,
             &view,
             &self.commands,
             self.stand.clone(),
@@ -505,7 +551,7 @@ impl VecEnv {
     }
 
     /// Every tensor of the env's evolving state (physics, commands, delayed
-    /// actions, episode buffers) as `[N, k]` tensors, for checkpoints; [`Self::restore`]
+    /// actions, observation history, episode buffers) as `[N, k]` tensors, for checkpoints; [`Self::restore`]
     /// puts them back. The episode log is not included: take it first.
     pub fn snapshot(&self) -> Vec<Tensor<2>> {
         let n = self.num_envs;
@@ -530,6 +576,7 @@ impl VecEnv {
             Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
         ];
         v.extend(self.delayed.iter().cloned());
+        v.extend(self.history.iter().cloned());
         if let Some(l) = &self.levels {
             v.push(col(&l.levels.clone().float()));
             v.push(self.origins.clone());
@@ -551,6 +598,11 @@ impl VecEnv {
         let mut rest = v.split_off(15);
         let mut terms = rest.split_off(self.delayed.len());
         self.delayed = rest.into();
+        if self.history.is_some() {
+            let tail = terms.split_off(1);
+            self.history = terms.pop();
+            terms = tail;
+        }
         if let Some(l) = &mut self.levels {
             let tail = terms.split_off(2);
             let [levels, origins]: [Tensor<2>; 2] = terms.try_into().expect("length checked");

@@ -1,0 +1,105 @@
+//! MASQ's observations (Liu et al., Section IV-B): each leg is an agent
+//! that sees 35 numbers, and the centralised critic sees the 73-number
+//! global observation.
+//!
+//! Agent `l` (legs FL, FR, RL, RR; joints `3l..3l+3`): its motor positions
+//! (3), motor speeds (3), previous actions `a_{t−1}` (3) and actions `a_t`
+//! (3), its gait director `T_l(t)` (1), projected gravity (3), the command
+//! (15), body speeds (3) and its agent identifier (1). Global: all 12
+//! positions, speeds, previous actions and actions, the 4 directors,
+//! gravity, command and body speeds. The paper's identifier is "a one-hot
+//! encoding in R¹"; a one-hot vector of one entry cannot tell four agents
+//! apart, so pronk uses the leg index scaled to `l / 3 ∈ {0, ⅓, ⅔, 1}`.
+
+use burn::tensor::{Device, Tensor};
+
+/// Width of one agent's observation.
+pub const AGENT_OBS: usize = 35;
+/// Width of the global observation.
+pub const GLOBAL_OBS: usize = 73;
+/// Width of the command vector.
+pub const COMMAND: usize = 15;
+
+/// Legs (agents) and joints per leg.
+const LEGS: usize = 4;
+const PER_LEG: usize = 3;
+
+/// What both observations are built from, each `[N, ·]`.
+#[derive(Clone, Debug)]
+pub struct MasqInputs {
+    /// Joint positions relative to the standing pose `[N, 12]`.
+    pub joint_pos: Tensor<2>,
+    /// Joint velocities `[N, 12]`.
+    pub joint_vel: Tensor<2>,
+    /// Actions of the step before the last `[N, 12]`.
+    pub prev_actions: Tensor<2>,
+    /// Last actions `[N, 12]`.
+    pub actions: Tensor<2>,
+    /// Gait directors per leg `[N, 4]`.
+    pub director: Tensor<2>,
+    /// Gravity in the base frame `[N, 3]`.
+    pub gravity: Tensor<2>,
+    /// Command `[N, 15]`.
+    pub command: Tensor<2>,
+    /// Base linear velocity, base frame `[N, 3]`.
+    pub body_vel: Tensor<2>,
+}
+
+/// The critic's global observation `[N, 73]`.
+pub fn masq_global_obs(i: &MasqInputs) -> Tensor<2> {
+    Tensor::cat(
+        vec![
+            i.joint_pos.clone(),
+            i.joint_vel.clone(),
+            i.prev_actions.clone(),
+            i.actions.clone(),
+            i.director.clone(),
+            i.gravity.clone(),
+            i.command.clone(),
+            i.body_vel.clone(),
+        ],
+        1,
+    )
+}
+
+/// Agent identifier of leg `l`, `l / 3`.
+pub fn agent_id(l: usize) -> f32 {
+    l as f32 / (LEGS - 1) as f32
+}
+
+/// The four agents' observations `[4·N, 35]`, agent-major (row `l·N + e`
+/// is leg `l` of env `e`), so one shared actor evaluates all of them in
+/// one batch.
+pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
+    let n = i.joint_pos.dims()[0];
+    let device: Device = i.joint_pos.device();
+    let legs = (0..LEGS)
+        .map(|l| {
+            let leg = |t: &Tensor<2>| t.clone().narrow(1, PER_LEG * l, PER_LEG);
+            Tensor::cat(
+                vec![
+                    leg(&i.joint_pos),
+                    leg(&i.joint_vel),
+                    leg(&i.prev_actions),
+                    leg(&i.actions),
+                    i.director.clone().narrow(1, l, 1),
+                    i.gravity.clone(),
+                    i.command.clone(),
+                    i.body_vel.clone(),
+                    Tensor::<2>::full([n, 1], agent_id(l), &device),
+                ],
+                1,
+            )
+        })
+        .collect();
+    Tensor::cat(legs, 0)
+}
+
+/// The agents' actions `[4·N, 3]` (agent-major) as the robot's `[N, 12]`.
+pub fn join_leg_actions(per_agent: Tensor<2>) -> Tensor<2> {
+    let n = per_agent.dims()[0] / LEGS;
+    let legs = (0..LEGS)
+        .map(|l| per_agent.clone().narrow(0, l * n, n))
+        .collect();
+    Tensor::cat(legs, 1)
+}

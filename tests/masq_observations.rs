@@ -1,0 +1,83 @@
+//! MASQ's per-leg agent observations (35 dims) against the critic's global
+//! observation (73 dims) on crafted states: every agent slot must hold the
+//! same number as the matching global slot (exact: both are copies), the
+//! agent identifiers are `l / 3`, each agent sees its own gait director,
+//! and the agents' 3-joint actions join back into the robot's 12.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use pronk::task::masq_observations::{
+    agent_id, join_leg_actions, masq_agent_obs, masq_global_obs, MasqInputs, AGENT_OBS, GLOBAL_OBS,
+};
+
+fn host(t: Tensor<2>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+/// `[n, k]` filled with `base + 0.01 · (row · k + col)`, distinct everywhere.
+fn crafted(n: usize, k: usize, base: f32, d: &Device) -> Tensor<2> {
+    let v = (0..n * k).map(|i| base + 0.01 * i as f32).collect();
+    Tensor::from_data(TensorData::new(v, [n, k]), d)
+}
+
+#[test]
+fn agent_slots_match_the_global_observation() {
+    let d = Device::flex();
+    let n = 3;
+    let inputs = MasqInputs {
+        joint_pos: crafted(n, 12, 1.0, &d),
+        joint_vel: crafted(n, 12, 2.0, &d),
+        prev_actions: crafted(n, 12, 3.0, &d),
+        actions: crafted(n, 12, 4.0, &d),
+        director: crafted(n, 4, 5.0, &d),
+        gravity: crafted(n, 3, 6.0, &d),
+        command: crafted(n, 15, 7.0, &d),
+        body_vel: crafted(n, 3, 8.0, &d),
+    };
+    let g = masq_global_obs(&inputs);
+    let a = masq_agent_obs(&inputs);
+    assert_eq!(g.dims(), [n, GLOBAL_OBS]);
+    assert_eq!(a.dims(), [4 * n, AGENT_OBS]);
+    let (g, a) = (host(g), host(a));
+    for l in 0..4 {
+        for e in 0..n {
+            let row = &a[(l * n + e) * AGENT_OBS..(l * n + e + 1) * AGENT_OBS];
+            let glob = &g[e * GLOBAL_OBS..(e + 1) * GLOBAL_OBS];
+            // Per-leg joint blocks: positions, speeds, previous and current
+            // actions at global offsets 0, 12, 24, 36.
+            for (b, start) in [0usize, 12, 24, 36].iter().enumerate() {
+                for j in 0..3 {
+                    assert_eq!(
+                        row[3 * b + j],
+                        glob[start + 3 * l + j],
+                        "leg {l} env {e} block {b}"
+                    );
+                }
+            }
+            assert_eq!(row[12], glob[48 + l], "own gait director");
+            assert_eq!(&row[13..34], &glob[52..73], "gravity, command, body speed");
+            assert_eq!(row[34], agent_id(l), "agent id");
+        }
+    }
+    assert_eq!([agent_id(0), agent_id(3)], [0.0, 1.0]);
+}
+
+#[test]
+fn leg_actions_join_into_the_robot_action() {
+    let d = Device::flex();
+    let n = 2;
+    // Agent-major rows: leg l of env e holds 100 l + 10 e + joint.
+    let v: Vec<f32> = (0..4)
+        .flat_map(|l| (0..n).flat_map(move |e| (0..3).map(move |j| (100 * l + 10 * e + j) as f32)))
+        .collect();
+    let joined = host(join_leg_actions(Tensor::from_data(
+        TensorData::new(v, [4 * n, 3]),
+        &d,
+    )));
+    for e in 0..n {
+        for l in 0..4 {
+            for j in 0..3 {
+                assert_eq!(joined[e * 12 + 3 * l + j], (100 * l + 10 * e + j) as f32);
+            }
+        }
+    }
+}
