@@ -323,3 +323,54 @@ fn observation_history_stacks_the_last_frames() {
     c.restore(snap).unwrap();
     assert_eq!(host2(&c.observations().0), before);
 }
+
+#[test]
+fn joint_calibration_offsets_shift_what_the_policy_sees_and_commands() {
+    let n = 3;
+    let plain = deterministic(n);
+    let mut off = plain.clone();
+    off.randomization.joint_offset = [0.1, 0.1];
+    let mut a = VecEnv::new(&plain, &Selected::Cpu).unwrap();
+    let mut b = VecEnv::new(&off, &Selected::Cpu).unwrap();
+    // The same state, observed through encoders 0.1 rad off (joint-angle
+    // slots 12..24 of legged_gym's observation).
+    let (oa, ob) = (host2(&a.observations().0), host2(&b.observations().0));
+    let k = a.num_obs;
+    for e in 0..n {
+        for j in 0..k {
+            let want = if (12..24).contains(&j) {
+                oa[e * k + j] + 0.1
+            } else {
+                oa[e * k + j]
+            };
+            assert!((ob[e * k + j] - want).abs() < 1e-6, "env {e} slot {j}");
+        }
+    }
+    // A zero action aims 0.1 rad below the pose: what −0.1 / action_scale
+    // does without the offset.
+    let shift = -0.1 / plain.control.action_scale;
+    a.step(Tensor::<2>::full([n, 12], shift, &a.device));
+    b.step(Tensor::<2>::zeros([n, 12], &b.device));
+    let (sa, sb) = (host2(&a.sim.tensors.state), host2(&b.sim.tensors.state));
+    let worst = sa
+        .iter()
+        .zip(&sb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "states differ by {worst}");
+    // Drawn per env and joint within the range.
+    let mut spread = plain.clone();
+    spread.randomization.joint_offset = [-0.05, 0.05];
+    let c = VecEnv::new(&spread, &Selected::Cpu).unwrap();
+    let d = VecEnv::new(&plain, &Selected::Cpu).unwrap();
+    let (oc, od) = (host2(&c.observations().0), host2(&d.observations().0));
+    let diffs: Vec<f32> = (0..n)
+        .flat_map(|e| (12..24).map(move |j| e * k + j))
+        .map(|i| oc[i] - od[i])
+        .collect();
+    assert!(diffs.iter().all(|x| x.abs() <= 0.05 + 1e-6), "{diffs:?}");
+    assert!(
+        diffs.iter().any(|x| x.abs() > 1e-3),
+        "offsets were drawn: {diffs:?}"
+    );
+}

@@ -1,7 +1,8 @@
 //! Domain randomisation (legged_gym's `domain_rand`): per-env friction,
 //! restitution, motor strength, link-mass scale and a base payload at a
-//! random offset, drawn at every reset; and periodic pushes that set each
-//! base's horizontal world velocity to a random value.
+//! random offset, drawn at every reset; joint calibration offsets (the
+//! encoders read `q + δ`); and periodic pushes that set each base's
+//! horizontal world velocity to a random value.
 
 use burn::tensor::{Bool, Device, Distribution, Tensor};
 use serde::{Deserialize, Serialize};
@@ -26,6 +27,10 @@ pub struct Randomization {
     pub payload_mass: [f32; 2],
     /// Half-extents of the box, base frame, where the payload sits (m).
     pub payload_offset: [f32; 3],
+    /// Joint calibration offset `δ` per env and joint (rad, MASQ's "joint
+    /// position calibration"): the policy observes `q + δ` and its targets
+    /// are reached at `q* − δ`, as on a robot whose encoders are off by `δ`.
+    pub joint_offset: [f32; 2],
     /// Seconds between pushes; 0 = no pushes.
     pub push_interval_s: f32,
     /// Largest horizontal speed a push sets (m/s).
@@ -43,6 +48,7 @@ impl Default for Randomization {
             mass_scale: [1.0, 1.0],
             payload_mass: [0.0, 0.0],
             payload_offset: [0.0; 3],
+            joint_offset: [0.0, 0.0],
             push_interval_s: 15.0,
             push_max_vel: 1.0,
         }
@@ -66,6 +72,7 @@ impl Randomization {
             ("motor_strength", self.motor_strength, 0.0, f32::INFINITY),
             ("mass_scale", self.mass_scale, 0.01, f32::INFINITY),
             ("payload_mass", self.payload_mass, 0.0, f32::INFINITY),
+            ("joint_offset", self.joint_offset, -0.5, 0.5),
         ];
         for (key, [lo, hi], min, max) in ranges {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= min && hi <= max) {
@@ -110,6 +117,16 @@ impl Randomization {
             rows[p + 1 + k] = uniform([-h, h], n, device);
         }
         Tensor::stack::<2>(rows, 0)
+    }
+
+    /// Fresh joint calibration offsets `[n, nj]` (no draw when the range is
+    /// a point).
+    pub fn sample_joint_offsets(&self, n: usize, nj: usize, device: &Device) -> Tensor<2> {
+        let [lo, hi] = self.joint_offset;
+        if lo == hi {
+            return Tensor::<2>::zeros([n, nj], device).add_scalar(lo);
+        }
+        Tensor::<2>::random([n, nj], Distribution::Uniform(lo as f64, hi as f64), device)
     }
 
     /// Policy steps between pushes (0 = never) at policy step `dt` (s).

@@ -118,6 +118,8 @@ pub struct VecEnv {
     /// history of 2 or more).
     history: Option<Tensor<2>>,
     actions: Tensor<2>,
+    /// Joint calibration offsets `δ`, `[N, nj]`.
+    joint_offset: Tensor<2>,
     delayed: std::collections::VecDeque<Tensor<2>>,
     last_joint_vel: Tensor<2>,
     feet_air_time: Tensor<2>,
@@ -265,6 +267,7 @@ impl VecEnv {
             scan,
             history: None,
             actions: zeros2(nj),
+            joint_offset: zeros2(nj),
             delayed: (0..cfg.control.action_delay_steps)
                 .map(|_| zeros2(nj))
                 .collect(),
@@ -319,9 +322,11 @@ impl VecEnv {
         (self.record(frame, all), critic)
     }
 
-    /// Joint targets `[N, nj]` for actions `[N, nj]`.
+    /// Joint targets `[N, nj]` for actions `[N, nj]` (in the encoders'
+    /// frame, so the true target is off by the calibration offset).
     fn targets(&self, actions: Tensor<2>) -> Tensor<2> {
         actions.mul_scalar(self.cfg.control.action_scale) + self.stand.clone()
+            - self.joint_offset.clone()
     }
 
     /// Advance every env one policy step with `actions` `[N, num_actions]`.
@@ -468,6 +473,11 @@ impl VecEnv {
         let nj = self.num_actions;
         let feet = self.feet_air_time.dims()[1];
         self.actions = self.actions.clone().mask_fill(m2(nj), 0.0);
+        let offsets = self
+            .cfg
+            .randomization
+            .sample_joint_offsets(n, nj, &self.device);
+        self.joint_offset = self.joint_offset.clone().mask_where(m2(nj), offsets);
         for a in &mut self.delayed {
             *a = a.clone().mask_fill(m2(nj), 0.0);
         }
@@ -515,7 +525,8 @@ impl VecEnv {
 
     /// This state's policy frame (noisy) and critic observation.
     fn frame_observations(&self) -> (Tensor<2>, Tensor<2>) {
-        let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
+        let mut view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
+        view.joint_pos = view.joint_pos + self.joint_offset.clone();
         let k = &self.cfg.observations;
         let mut clean = preset_obs(
             k.preset,
@@ -574,6 +585,7 @@ impl VecEnv {
             self.last_contacts.clone(),
             col(&self.episode_return),
             Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
+            self.joint_offset.clone(),
         ];
         v.extend(self.delayed.iter().cloned());
         v.extend(self.history.iter().cloned());
@@ -595,7 +607,7 @@ impl VecEnv {
             ));
         }
         let col = |t: Tensor<2>| t.reshape([self.num_envs]);
-        let mut rest = v.split_off(15);
+        let mut rest = v.split_off(16);
         let mut terms = rest.split_off(self.delayed.len());
         self.delayed = rest.into();
         if self.history.is_some() {
@@ -632,6 +644,7 @@ impl VecEnv {
             .convert::<f32>()
             .try_to_vec::<f32>();
         self.step_count = steps.map_err(|e| format!("{e:?}"))?[0] as u64;
+        self.joint_offset = next();
         self.episode_terms = terms.into_iter().map(col).collect();
         Ok(())
     }
