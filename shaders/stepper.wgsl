@@ -79,4 +79,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         out[(O_FORCE + 3u * c + 1u) * n + env] = k_forces[c].y;
         out[(O_FORCE + 3u * c + 2u) * n + env] = k_forces[c].z;
     }
+    // Where the spheres are after the step, and how fast they move.
+    update_kinematics();
+    for (var c = 0u; c < NC; c++) {
+        let body = u32(cf(c, C_BODY));
+        let center = contact_center(c);
+        let p = pose_point(w_pose_world[body], center);
+        let v = w_pose_world[body].rot * (w_vel[body].lin + cross(w_vel[body].ang, center));
+        for (var d = 0u; d < 3u; d++) {
+            out[(O_SPHERE_POS + 3u * c + d) * n + env] = p[d];
+            out[(O_SPHERE_VEL + 3u * c + d) * n + env] = v[d];
+        }
+    }
 }

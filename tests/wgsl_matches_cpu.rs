@@ -2,7 +2,8 @@
 //! same random states (robots dropped near standing, some sliding sideways,
 //! under random walking targets, contacts and joint limits active) every
 //! shipped robot agrees after 1 and after 100 policy steps, with per-env
-//! friction, restitution, motor strength, mass scale and payload. Same inputs give
+//! friction, restitution, motor strength, mass scale and payload (the
+//! contact-sphere positions and velocities they output included). Same inputs give
 //! bit-identical GPU results, an env's trajectory does not depend on the env
 //! count, and a blown-up env is flagged without disturbing its neighbours.
 //!
@@ -92,6 +93,8 @@ fn max_field_diff(a: &BatchState, b: &BatchState) -> f32 {
         (&a.base_ang_vel, &b.base_ang_vel),
         (&a.joint_pos, &b.joint_pos),
         (&a.joint_vel, &b.joint_vel),
+        (&a.sphere_pos, &b.sphere_pos),
+        (&a.sphere_vel, &b.sphere_vel),
     ];
     pairs
         .iter()

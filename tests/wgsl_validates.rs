@@ -73,7 +73,14 @@ fn wgsl_constants_mirror_the_rust_layout() {
     assert_eq!(value("NB"), 13);
     assert_eq!(value("NJ"), 12);
     assert_eq!(value("S_QD"), 13 + 12);
-    assert_eq!(value("O_FAULT"), 12 + 3 * 9);
+    assert_eq!(value("O_SPHERE_POS"), 12 + 3 * 9);
+    assert_eq!(value("O_SPHERE_VEL"), 12 + 6 * 9);
+    assert_eq!(value("O_FAULT"), 12 + 9 * 9);
+    assert_eq!(
+        value("O_FAULT") + 1,
+        layout.out_width(),
+        "the fault flag is last"
+    );
     // Every field of a body record fits in the stride, with no overlap.
     assert!(body::UPPER < body::STRIDE && body::ICOM + 9 <= body::ARMATURE);
 }

@@ -183,18 +183,22 @@ impl GpuLayout {
         13 + 2 * self.nj
     }
 
-    /// Output fields: torques (nj), contact forces (3 nc), fault flag (1).
-    pub fn out_offsets(&self) -> [(&'static str, u32); 3] {
+    /// Output fields: torques (nj), contact forces (3 nc), contact-sphere
+    /// centres and their velocities in the world frame after the step
+    /// (3 nc each), fault flag (1, last).
+    pub fn out_offsets(&self) -> [(&'static str, u32); 5] {
         [
             ("O_TORQUE", 0),
             ("O_FORCE", self.nj),
-            ("O_FAULT", self.nj + 3 * self.nc),
+            ("O_SPHERE_POS", self.nj + 3 * self.nc),
+            ("O_SPHERE_VEL", self.nj + 6 * self.nc),
+            ("O_FAULT", self.nj + 9 * self.nc),
         ]
     }
 
     /// Fields per env in the output buffer.
     pub fn out_width(&self) -> u32 {
-        self.nj + 3 * self.nc + 1
+        self.nj + 9 * self.nc + 1
     }
 
     /// Most constraint rows at once: every sphere touching, every joint at a limit.
@@ -334,7 +338,7 @@ impl GpuLayout {
     }
 
     /// Field-major output buffer `[out_width, num_envs]` from a batch
-    /// (torques, contact forces, fault flags).
+    /// (torques, contact forces, sphere centres and velocities, fault flags).
     pub fn pack_out(&self, s: &BatchState) -> Vec<f32> {
         let n = s.num_envs;
         let nj = self.nj as usize;
@@ -346,8 +350,10 @@ impl GpuLayout {
             }
             for c in 0..nc3 {
                 v[(nj + c) * n + e] = s.contact_force[e * nc3 + c];
+                v[(nj + nc3 + c) * n + e] = s.sphere_pos[e * nc3 + c];
+                v[(nj + 2 * nc3 + c) * n + e] = s.sphere_vel[e * nc3 + c];
             }
-            v[(nj + nc3) * n + e] = s.faulted[e] as f32;
+            v[(nj + 3 * nc3) * n + e] = s.faulted[e] as f32;
         }
         v
     }
@@ -405,8 +411,10 @@ impl GpuLayout {
             }
             for c in 0..3 * nc {
                 s.contact_force[e * nc * 3 + c] = out[(nj + c) * n + e];
+                s.sphere_pos[e * nc * 3 + c] = out[(nj + 3 * nc + c) * n + e];
+                s.sphere_vel[e * nc * 3 + c] = out[(nj + 6 * nc + c) * n + e];
             }
-            s.faulted[e] = (out[(nj + 3 * nc) * n + e] != 0.0) as u8;
+            s.faulted[e] = (out[(nj + 9 * nc) * n + e] != 0.0) as u8;
         }
     }
 }

@@ -32,6 +32,12 @@ pub struct BatchState {
     /// World contact force on each sphere in the last substep (N),
     /// `[num_envs, num_contacts, 3]`.
     pub contact_force: Vec<f32>,
+    /// World position of each contact sphere's centre after the last step
+    /// (m), `[num_envs, num_contacts, 3]`; zero until an env's first step.
+    pub sphere_pos: Vec<f32>,
+    /// World velocity of each contact sphere's centre after the last step
+    /// (m/s), `[num_envs, num_contacts, 3]`; zero until an env's first step.
+    pub sphere_vel: Vec<f32>,
     /// 1 where the env produced a non-finite or absurd state and was held at
     /// its last good state; cleared by [`Self::set_env`]. `[num_envs]`.
     pub faulted: Vec<u8>,
@@ -54,6 +60,8 @@ impl BatchState {
             joint_vel: vec![0.0; num_envs * nj],
             joint_torque: vec![0.0; num_envs * nj],
             contact_force: vec![0.0; num_envs * nc * 3],
+            sphere_pos: vec![0.0; num_envs * nc * 3],
+            sphere_vel: vec![0.0; num_envs * nc * 3],
             faulted: vec![0; num_envs],
         };
         for e in 0..num_envs {

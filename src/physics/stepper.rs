@@ -129,6 +129,8 @@ struct Block<'a> {
     joint_vel: &'a mut [f32],
     joint_torque: &'a mut [f32],
     contact_force: &'a mut [f32],
+    sphere_pos: &'a mut [f32],
+    sphere_vel: &'a mut [f32],
     faulted: &'a mut [u8],
     targets: &'a [f32],
     friction: &'a [f32],
@@ -160,6 +162,8 @@ impl<'a> Block<'a> {
             joint_vel: front(&mut self.joint_vel, k * nj),
             joint_torque: front(&mut self.joint_torque, k * nj),
             contact_force: front(&mut self.contact_force, k * nc * 3),
+            sphere_pos: front(&mut self.sphere_pos, k * nc * 3),
+            sphere_vel: front(&mut self.sphere_vel, k * nc * 3),
             faulted: front(&mut self.faulted, k),
             targets: front_ref(&mut self.targets, k * nj),
             friction: front_ref(&mut self.friction, k),
@@ -217,6 +221,8 @@ impl CpuStepper {
             joint_vel: &mut state.joint_vel,
             joint_torque: &mut state.joint_torque,
             contact_force: &mut state.contact_force,
+            sphere_pos: &mut state.sphere_pos,
+            sphere_vel: &mut state.sphere_vel,
             faulted: &mut state.faulted,
             targets,
             friction: &params.friction,
@@ -282,6 +288,16 @@ impl CpuStepper {
             for (c, f) in ws.forces.iter().enumerate() {
                 blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3]
                     .copy_from_slice(&f.to_array());
+            }
+            // Where the spheres are after the step, and how fast they move.
+            let kin = &mut ws.aba.kin;
+            kin.update(&self.model, &ws.state);
+            for (c, s) in self.model.contacts.iter().enumerate() {
+                let at = (e * nc + c) * 3..(e * nc + c) * 3 + 3;
+                blk.sphere_pos[at.clone()]
+                    .copy_from_slice(&kin.point_world(s.body, s.center).to_array());
+                blk.sphere_vel[at]
+                    .copy_from_slice(&kin.point_velocity_world(s.body, s.center).to_array());
             }
         }
         newly

@@ -154,9 +154,30 @@ impl Simulator {
 
     /// World contact force on each sphere, `[N, 3 · nc]` (sphere-major).
     pub fn contact_forces(&self) -> Tensor<2> {
+        self.out_spheres(0)
+    }
+
+    /// World position of each contact sphere's centre after the last step,
+    /// `[N, 3 · nc]` (sphere-major; zero for envs reset since).
+    pub fn sphere_positions(&self) -> Tensor<2> {
+        self.out_spheres(1)
+    }
+
+    /// World velocity of each contact sphere's centre after the last step,
+    /// `[N, 3 · nc]` (sphere-major; zero for envs reset since).
+    pub fn sphere_velocities(&self) -> Tensor<2> {
+        self.out_spheres(2)
+    }
+
+    /// The `k`-th block of `3 · nc` output rows after the torques, `[N, 3 · nc]`.
+    fn out_spheres(&self, k: usize) -> Tensor<2> {
         let nj = self.layout.nj as usize;
-        let nc = self.layout.nc as usize;
-        self.tensors.out.clone().narrow(0, nj, 3 * nc).transpose()
+        let nc3 = 3 * self.layout.nc as usize;
+        self.tensors
+            .out
+            .clone()
+            .narrow(0, nj + k * nc3, nc3)
+            .transpose()
     }
 }
 
