@@ -85,6 +85,18 @@ fn terms_match_hand_computed_values() {
             t2(up, nj, &dev)
         }],
         terminated: t1(vec![0.0, 1.0], &dev),
+        // Env 0: foot 0 slides at (0.3, 0.4) m/s while touching, foot 1
+        // moves in the air; env 1: foot 2 slides at 0.2 m/s sideways.
+        foot_velocities: t2(
+            [
+                [0.3, 0.4, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0, 0.0],
+            ]
+            .concat(),
+            12,
+            &dev,
+        ),
+        foot_contact: t2(vec![1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 4, &dev),
     };
     let close = |got: Vec<f32>, want: [f32; 2], what: &str| {
         for k in 0..2 {
@@ -165,6 +177,17 @@ fn terms_match_hand_computed_values() {
         vals(RewardTerm::Termination.compute(&x)),
         [0.0, 1.0],
         "termination",
+    );
+    close(
+        vals(RewardTerm::FeetSlip.compute(&x)),
+        [0.09 + 0.16, 0.04],
+        "feet_slip",
+    );
+    // |τ · q̇|: env 0 has τ = 3, 4 on joints 0, 1, all joints at 0.5 rad/s.
+    close(
+        vals(RewardTerm::Energy.compute(&x)),
+        [1.5 + 2.0, 0.0],
+        "energy",
     );
     // only_positive clips the total at zero before the termination term.
     let clipped = RewardSet::new(

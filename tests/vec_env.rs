@@ -175,7 +175,14 @@ fn env_step_agrees_between_cpu_and_lavapipe() {
         return;
     };
     let _g = gpu_lock();
-    let cfg = deterministic(8);
+    let mut cfg = deterministic(8);
+    // The foot-state terms too (they read the steppers' sphere velocities).
+    cfg.rewards
+        .scales
+        .insert(pronk::task::RewardTerm::FeetSlip, -0.04);
+    cfg.rewards
+        .scales
+        .insert(pronk::task::RewardTerm::Energy, -0.008);
     let steps = 25;
     let record = |sel: Selected| {
         let mut env = VecEnv::new(&cfg, &sel).unwrap();

@@ -45,6 +45,13 @@ pub enum RewardTerm {
     DofPosLimits,
     /// 1 on an episode's last step when it ended by termination (not time-out).
     Termination,
+    /// `Σ_feet contact · |v_xy|²` of the foot sphere centres (world frame):
+    /// feet sliding on the ground (MASQ's and walk-these-ways' feet slip).
+    FeetSlip,
+    /// `Σ |τ · q̇|` (W): mechanical power, so its dt-scaled episode sum is
+    /// the energy spent (Bellegarda's energy penalty, counting regenerated
+    /// power as spent too).
+    Energy,
 }
 
 impl RewardTerm {
@@ -65,6 +72,8 @@ impl RewardTerm {
             RewardTerm::FeetAirTime => "feet_air_time",
             RewardTerm::DofPosLimits => "dof_pos_limits",
             RewardTerm::Termination => "termination",
+            RewardTerm::FeetSlip => "feet_slip",
+            RewardTerm::Energy => "energy",
         }
     }
 }
@@ -99,6 +108,10 @@ pub struct RewardInputs<'a> {
     pub soft_limits: [Tensor<2>; 2],
     /// 1 where the episode ended by termination this step, `[N]`.
     pub terminated: Tensor<1>,
+    /// World velocity of each foot sphere's centre, `[N, 3 · feet]`.
+    pub foot_velocities: Tensor<2>,
+    /// 1 where a foot touches the ground this step, `[N, feet]`.
+    pub foot_contact: Tensor<2>,
 }
 
 fn col(t: &Tensor<2>, k: usize) -> Tensor<1> {
@@ -168,6 +181,18 @@ impl RewardTerm {
                 (below + above).sum_dim(1).squeeze_dim::<1>(1)
             }
             RewardTerm::Termination => x.terminated.clone(),
+            RewardTerm::FeetSlip => {
+                let [n, w] = x.foot_velocities.dims();
+                let v = x.foot_velocities.clone().reshape([n, w / 3, 3]);
+                let planar = v.narrow(2, 0, 2).square().sum_dim(2).reshape([n, w / 3]);
+                (planar * x.foot_contact.clone())
+                    .sum_dim(1)
+                    .squeeze_dim::<1>(1)
+            }
+            RewardTerm::Energy => (x.torques.clone() * s.joint_vel.clone())
+                .abs()
+                .sum_dim(1)
+                .squeeze_dim::<1>(1),
         }
     }
 }

@@ -130,6 +130,7 @@ pub struct VecEnv {
     step_count: u64,
     push_every: u64,
     foot_z_cols: Tensor<1, Int>,
+    foot_cols: Tensor<1, Int>,
     base_cols: Tensor<1, Int>,
     knee_cols: Tensor<1, Int>,
 }
@@ -280,6 +281,7 @@ impl VecEnv {
             step_count: 0,
             push_every: cfg.randomization.push_every(cfg.policy_dt()),
             foot_z_cols: sphere_cols(ContactKind::Foot, &[2]),
+            foot_cols: sphere_cols(ContactKind::Foot, &[0, 1, 2]),
             base_cols: sphere_cols(ContactKind::Base, &[0, 1, 2]),
             knee_cols: sphere_cols(ContactKind::Knee, &[0, 1, 2]),
             cfg: cfg.clone(),
@@ -381,6 +383,11 @@ impl VecEnv {
             first_contact,
             soft_limits: self.soft_limits.clone(),
             terminated: terminated.clone().float(),
+            foot_velocities: self
+                .sim
+                .sphere_velocities()
+                .select(1, self.foot_cols.clone()),
+            foot_contact: self.last_contacts.clone(),
         };
         let (rewards, reward_terms) = self.rewards.compute(&inputs);
         self.actions = actions;
