@@ -118,6 +118,40 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
 }
 
 #[test]
+fn a_wall_time_budget_stops_the_run_with_a_checkpoint() {
+    let cfg = scratch("budget.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let run = scratch("budget");
+    // A budget smaller than one iteration: the first one passes it.
+    let (code, out, err) = pronk(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--minutes",
+        "0.000001",
+        "--run-dir",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let ckpts: Vec<String> = std::fs::read_dir(run.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        ckpts,
+        vec!["model_000001".to_string()],
+        "stopped after one iteration"
+    );
+    assert_eq!(metrics(&run).len(), 2, "header and one row");
+    let (code, _, err) = pronk(&["train", "--config", cfg.to_str().unwrap(), "--minutes=-1"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--minutes"), "{err}");
+    let _ = std::fs::remove_dir_all(&run);
+}
+
+#[test]
 fn bad_resume_and_config_input_are_clear_errors() {
     let missing = scratch("missing");
     let (code, _, err) = pronk(&[

@@ -314,6 +314,9 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
                 &trainer.snapshot(),
             )?);
         }
+        if out_of_time {
+            break;
+        }
     }
     let png = dir.join("learning_curve.png");
     if metrics.exists() {
