@@ -97,6 +97,8 @@ fn terms_match_hand_computed_values() {
             &dev,
         ),
         foot_contact: t2(vec![1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 4, &dev),
+        // Env 0 drifted 0.4 m to the left of its origin, env 1 0.1 m right.
+        from_origin: t2(vec![2.0, 0.4, 0.28, 0.0, -0.1, 0.3], 3, &dev),
     };
     let close = |got: Vec<f32>, want: [f32; 2], what: &str| {
         for k in 0..2 {
@@ -188,6 +190,30 @@ fn terms_match_hand_computed_values() {
         vals(RewardTerm::Energy.compute(&x)),
         [1.5 + 2.0, 0.0],
         "energy",
+    );
+    // Bellegarda's Table I: env 0 runs 0.8 m/s for 1.0 commanded, env 1
+    // stands for 0.
+    close(
+        vals(RewardTerm::ForwardVelocity.compute(&x)),
+        [0.8, 1.0],
+        "forward_velocity",
+    );
+    // Env 1 rolled 0.3 rad: q = (sin 0.15, 0, 0, cos 0.15).
+    let roll = (0.15f32.sin().powi(2) + (1.0 - 0.15f32.cos()).powi(2)).sqrt();
+    close(
+        vals(RewardTerm::QuatDeviation.compute(&x)),
+        [0.0, roll],
+        "quat_deviation",
+    );
+    close(
+        vals(RewardTerm::LateralDrift.compute(&x)),
+        [0.4, 0.1],
+        "lateral_drift",
+    );
+    close(
+        vals(RewardTerm::BaseHeightAbs.compute(&x)),
+        [0.02, 0.0],
+        "base_height_abs",
     );
     // only_positive clips the total at zero before the termination term.
     let clipped = RewardSet::new(

@@ -52,6 +52,17 @@ pub enum RewardTerm {
     /// the energy spent (Bellegarda's energy penalty, counting regenerated
     /// power as spent too).
     Energy,
+    /// `1 − |v*_x − v_x|`, base frame (Bellegarda's velocity reward).
+    ForwardVelocity,
+    /// `‖q − (0, 0, 0, 1)‖` of the base quaternion `(x, y, z, w)`
+    /// (Bellegarda's orientation penalty).
+    QuatDeviation,
+    /// `|y − y₀|`: sideways distance from the env's origin, world frame
+    /// (Bellegarda's lateral drift penalty).
+    LateralDrift,
+    /// `|z − z*|` of the base height (Bellegarda's height penalty; z* is
+    /// `base_height_target`).
+    BaseHeightAbs,
 }
 
 impl RewardTerm {
@@ -74,6 +85,10 @@ impl RewardTerm {
             RewardTerm::Termination => "termination",
             RewardTerm::FeetSlip => "feet_slip",
             RewardTerm::Energy => "energy",
+            RewardTerm::ForwardVelocity => "forward_velocity",
+            RewardTerm::QuatDeviation => "quat_deviation",
+            RewardTerm::LateralDrift => "lateral_drift",
+            RewardTerm::BaseHeightAbs => "base_height_abs",
         }
     }
 }
@@ -112,6 +127,8 @@ pub struct RewardInputs<'a> {
     pub foot_velocities: Tensor<2>,
     /// 1 where a foot touches the ground this step, `[N, feet]`.
     pub foot_contact: Tensor<2>,
+    /// Base position minus the env's origin, world frame, `[N, 3]`.
+    pub from_origin: Tensor<2>,
 }
 
 fn col(t: &Tensor<2>, k: usize) -> Tensor<1> {
@@ -193,6 +210,18 @@ impl RewardTerm {
                 .abs()
                 .sum_dim(1)
                 .squeeze_dim::<1>(1),
+            RewardTerm::ForwardVelocity => (c.lin_vel_x.clone() - col(&s.base_lin_vel, 0))
+                .abs()
+                .neg()
+                .add_scalar(1.0),
+            RewardTerm::QuatDeviation => {
+                let n = s.base_quat.dims()[0];
+                let id = Tensor::<2>::zeros([n, 3], &s.base_quat.device());
+                let id = Tensor::cat(vec![id, Tensor::ones([n, 1], &s.base_quat.device())], 1);
+                sum_sq(s.base_quat.clone() - id).sqrt()
+            }
+            RewardTerm::LateralDrift => col(&x.from_origin, 1).abs(),
+            RewardTerm::BaseHeightAbs => col(&s.base_pos, 2).sub_scalar(x.base_height_target).abs(),
         }
     }
 }

@@ -388,6 +388,7 @@ impl VecEnv {
                 .sphere_velocities()
                 .select(1, self.foot_cols.clone()),
             foot_contact: self.last_contacts.clone(),
+            from_origin: view.base_pos.clone() - self.origins.clone(),
         };
         let (rewards, reward_terms) = self.rewards.compute(&inputs);
         self.actions = actions;
