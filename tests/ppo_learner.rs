@@ -4,8 +4,11 @@
 //! clipping; a bit-exact checkpoint round trip), and PPO solving a small
 //! continuous-control task in seconds.
 
+mod common;
+
 use burn::optim::GradientsParams;
 use burn::tensor::{Bool, Device, Distribution, Tensor, TensorData};
+use common::rng_lock;
 use pronk::learn::actor_critic::Sequences;
 use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
@@ -36,6 +39,7 @@ fn close(got: &[f32], want: &[f64], tol: f64, what: &str) {
 
 #[test]
 fn gaussian_log_prob_entropy_and_kl_match_closed_forms() {
+    let _rng = rng_lock();
     let d = Device::flex();
     let mean = [0.5f64, -1.0, 0.0, 2.0];
     let log_std = [0.2f64, -0.7];
@@ -83,6 +87,7 @@ fn gaussian_log_prob_entropy_and_kl_match_closed_forms() {
 
 #[test]
 fn gae_matches_a_hand_computed_trajectory() {
+    let _rng = rng_lock();
     let d = Device::flex();
     // One env, three steps; the episode ends after step 1 (a termination).
     let (g, l) = (0.9f32, 0.8f32);
@@ -99,6 +104,7 @@ fn gae_matches_a_hand_computed_trajectory() {
 
 #[test]
 fn clipped_losses_on_crafted_ratios() {
+    let _rng = rng_lock();
     let d = Device::flex();
     let s = surrogate_loss(
         t1(&[0.5, 1.0, 1.5, 1.5], &d),
@@ -140,6 +146,7 @@ fn clipped_losses_on_crafted_ratios() {
 
 #[test]
 fn global_norm_clipping_bounds_the_gradient_norm() {
+    let _rng = rng_lock();
     let d = Device::flex().autodiff();
     d.seed(5);
     let m = pronk::learn::mlp::Mlp::new(3, &[8], 2, &d);
@@ -248,6 +255,7 @@ fn policy_error(tr: &Trainer<Regression>) -> f32 {
 
 #[test]
 fn ppo_learns_a_small_regression_task_quickly() {
+    let _rng = rng_lock();
     let d = Device::flex();
     let env = Regression {
         n: 256,
@@ -271,11 +279,13 @@ fn ppo_learns_a_small_regression_task_quickly() {
 
 #[test]
 fn checkpoints_round_trip_bit_exactly() {
+    let _rng = rng_lock();
     round_trip(small_ppo(), "mlp");
 }
 
 #[test]
 fn recurrent_checkpoints_round_trip_bit_exactly() {
+    let _rng = rng_lock();
     let gru = PpoConfig {
         rnn_type: RnnType::Gru,
         rnn_hidden_dim: 8,
@@ -345,6 +355,7 @@ fn round_trip(cfg: PpoConfig, tag: &str) {
 
 #[test]
 fn elu_matches_burns_elu_and_its_gradient() {
+    let _rng = rng_lock();
     let d = Device::flex().autodiff();
     let v = [-3.0f32, -0.5, -1e-3, 0.0, 1e-3, 0.7, 4.0];
     let x = t2(&v, 7, &d).require_grad();
@@ -367,6 +378,7 @@ fn elu_matches_burns_elu_and_its_gradient() {
 
 #[test]
 fn normaliser_statistics_match_the_whole_data() {
+    let _rng = rng_lock();
     let d = Device::flex();
     let rows: Vec<f32> = (0..30)
         .map(|i| ((i * 7) % 11) as f32 * 0.5 - (i % 3) as f32)
@@ -476,11 +488,13 @@ fn check_replay(kind: RnnType) {
 
 #[test]
 fn gru_policy_replays_its_rollout_in_the_update() {
+    let _rng = rng_lock();
     check_replay(RnnType::Gru);
 }
 
 #[test]
 fn lstm_policy_replays_its_rollout_in_the_update() {
+    let _rng = rng_lock();
     check_replay(RnnType::Lstm);
 }
 
@@ -591,6 +605,7 @@ fn recall_error(tr: &Trainer<Recall>) -> f32 {
 
 #[test]
 fn recurrent_ppo_learns_a_memory_task() {
+    let _rng = rng_lock();
     let d = Device::flex();
     let env = Recall {
         n: 128,

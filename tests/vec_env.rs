@@ -72,6 +72,7 @@ fn run(cfg: &Config, k: usize, tip: bool) -> (VecEnv, pronk::task::StepResult) {
 
 #[test]
 fn resetting_one_env_leaves_the_others_untouched() {
+    let _rng = rng_lock();
     let cfg = small(6);
     let (a, ra) = run(&cfg, 4, false);
     let (b, rb) = run(&cfg, 4, true);
@@ -108,6 +109,7 @@ fn resetting_one_env_leaves_the_others_untouched() {
 
 #[test]
 fn time_outs_are_separate_from_terminations_and_logged() {
+    let _rng = rng_lock();
     let mut cfg = small(4);
     cfg.terminations.max_episode_steps = 5;
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
@@ -127,6 +129,7 @@ fn time_outs_are_separate_from_terminations_and_logged() {
 
 #[test]
 fn observation_widths_follow_the_config() {
+    let _rng = rng_lock();
     let mut cfg = small(3);
     cfg.observations.privileged = true;
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
@@ -171,6 +174,7 @@ fn actions(t: usize, n: usize, dev: &Device) -> Tensor<2> {
 
 #[test]
 fn env_step_agrees_between_cpu_and_lavapipe() {
+    let _rng = rng_lock();
     let Some(lava) = lavapipe_or_skip() else {
         return;
     };
@@ -211,6 +215,7 @@ fn env_step_agrees_between_cpu_and_lavapipe() {
 
 #[test]
 fn episode_clocks_can_start_spread_out() {
+    let _rng = rng_lock();
     let mut cfg = small(64);
     cfg.terminations.max_episode_steps = 50;
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
@@ -223,6 +228,7 @@ fn episode_clocks_can_start_spread_out() {
 
 #[test]
 fn delayed_actions_reach_the_motors_a_step_late() {
+    let _rng = rng_lock();
     let cfg = deterministic(3);
     let a = actions(1, 3, &Device::flex());
     let state = |delay: usize, first: Tensor<2>, second: Tensor<2>| {
@@ -242,6 +248,7 @@ fn delayed_actions_reach_the_motors_a_step_late() {
 
 #[test]
 fn terrain_curriculum_moves_a_far_walker_up_a_level() {
+    let _rng = rng_lock();
     let mut cfg = small(4);
     cfg.terrain = pronk::terrain::TerrainPreset::Grid;
     cfg.terrain_curriculum.enabled = true;
@@ -279,6 +286,7 @@ fn terrain_curriculum_moves_a_far_walker_up_a_level() {
 
 #[test]
 fn observation_history_stacks_the_last_frames() {
+    let _rng = rng_lock();
     let n = 4;
     let plain = deterministic(n);
     let mut stacked = plain.clone();
@@ -333,6 +341,7 @@ fn observation_history_stacks_the_last_frames() {
 
 #[test]
 fn joint_calibration_offsets_shift_what_the_policy_sees_and_commands() {
+    let _rng = rng_lock();
     let n = 3;
     let plain = deterministic(n);
     let mut off = plain.clone();

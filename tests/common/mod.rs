@@ -87,3 +87,12 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }
+
+/// Serialises the tests of one binary that draw from Burn's random number
+/// generator, which is one per process (flex keeps it in a global): a test
+/// that seeds it and expects a reproducible sequence fails when another
+/// test thread draws in between. Take it first, before [`gpu_lock`].
+pub fn rng_lock() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
