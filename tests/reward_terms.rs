@@ -78,6 +78,9 @@ fn terms_match_hand_computed_values() {
         // env 1: foot 0 after 0.9 s, but env 1 is commanded to stand.
         feet_air_time: t2(vec![0.7, 0.2, 0.0, 0.0, 0.9, 0.0, 0.0, 0.0], 4, &dev),
         first_contact: t2(vec![1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], 4, &dev),
+        // Since the previous touch-downs: 0.7 s and 0.2 s for env 0's landing
+        // feet, 0.5 s for env 1's (the others do not land).
+        stride_time: t2(vec![0.7, 0.2, 0.1, 0.1, 0.5, 3.0, 3.0, 3.0], 4, &dev),
         // Joint 2's soft upper limit 0.1 rad below the standing angle.
         soft_limits: [t2(vec![-10.0; nj], nj, &dev), {
             let mut up = vec![10.0; nj];
@@ -214,6 +217,11 @@ fn terms_match_hand_computed_values() {
         vals(RewardTerm::BaseHeightAbs.compute(&x)),
         [0.02, 0.0],
         "base_height_abs",
+    );
+    close(
+        vals(RewardTerm::FeetSwing.compute(&x)),
+        [(0.7 - 0.5) + (0.2 - 0.5), 0.0],
+        "feet_swing",
     );
     // only_positive clips the total at zero before the termination term.
     let clipped = RewardSet::new(

@@ -63,6 +63,10 @@ pub enum RewardTerm {
     /// `|z − z*|` of the base height (Bellegarda's height penalty; z* is
     /// `base_height_target`).
     BaseHeightAbs,
+    /// `Σ_feet (t_k − t_{k−1} − 0.5) · touch-down`: on each touch-down, the
+    /// time since that foot's previous one minus 0.5 s (Bellegarda's feet
+    /// swing reward; the first touch-down counts from the episode start).
+    FeetSwing,
 }
 
 impl RewardTerm {
@@ -89,6 +93,7 @@ impl RewardTerm {
             RewardTerm::QuatDeviation => "quat_deviation",
             RewardTerm::LateralDrift => "lateral_drift",
             RewardTerm::BaseHeightAbs => "base_height_abs",
+            RewardTerm::FeetSwing => "feet_swing",
         }
     }
 }
@@ -119,6 +124,9 @@ pub struct RewardInputs<'a> {
     pub feet_air_time: Tensor<2>,
     /// 1 where a foot touched down this step, else 0, `[N, feet]`.
     pub first_contact: Tensor<2>,
+    /// Seconds since each foot's previous touch-down, as of this step,
+    /// `[N, feet]`.
+    pub stride_time: Tensor<2>,
     /// Soft joint limits (rad), each `[1, nj]` (or `[N, nj]`).
     pub soft_limits: [Tensor<2>; 2],
     /// 1 where the episode ended by termination this step, `[N]`.
@@ -222,6 +230,10 @@ impl RewardTerm {
             }
             RewardTerm::LateralDrift => col(&x.from_origin, 1).abs(),
             RewardTerm::BaseHeightAbs => col(&s.base_pos, 2).sub_scalar(x.base_height_target).abs(),
+            RewardTerm::FeetSwing => (x.stride_time.clone().sub_scalar(0.5)
+                * x.first_contact.clone())
+            .sum_dim(1)
+            .squeeze_dim::<1>(1),
         }
     }
 }

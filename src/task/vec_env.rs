@@ -123,6 +123,8 @@ pub struct VecEnv {
     delayed: std::collections::VecDeque<Tensor<2>>,
     last_joint_vel: Tensor<2>,
     feet_air_time: Tensor<2>,
+    /// Seconds since each foot's previous touch-down, `[N, feet]`.
+    stride_time: Tensor<2>,
     last_contacts: Tensor<2>,
     episode_return: Tensor<1>,
     episode_terms: Vec<Tensor<1>>,
@@ -274,6 +276,7 @@ impl VecEnv {
                 .collect(),
             last_joint_vel: zeros2(nj),
             feet_air_time: zeros2(num_feet),
+            stride_time: zeros2(num_feet),
             last_contacts: zeros2(num_feet),
             episode_return: Tensor::zeros([n], &d),
             episode_terms: (0..k).map(|_| Tensor::zeros([n], &d)).collect(),
@@ -367,7 +370,7 @@ impl VecEnv {
         );
         let terminated = terminated.bool_or(faulted.clone());
         let timed_out = timed_out.bool_and(faulted.clone().bool_not());
-        let (feet_air_time, first_contact) = self.update_feet(&forces);
+        let (feet_air_time, first_contact, stride_time) = self.update_feet(&forces);
         let inputs = RewardInputs {
             state: &view,
             commands: &self.commands,
@@ -381,6 +384,7 @@ impl VecEnv {
             dt: self.dt,
             feet_air_time,
             first_contact,
+            stride_time,
             soft_limits: self.soft_limits.clone(),
             terminated: terminated.clone().float(),
             foot_velocities: self
@@ -420,9 +424,9 @@ impl VecEnv {
 
     /// legged_gym's foot bookkeeping: a foot is in contact with more than
     /// 1 N upwards, filtered with the previous step; returns the air time
-    /// before this step and the touch-down mask, both `[N, feet]`, and
-    /// advances the air times.
-    fn update_feet(&mut self, forces: &Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+    /// before this step, the touch-down mask and the time since each foot's
+    /// previous touch-down, all `[N, feet]`, and advances both clocks.
+    fn update_feet(&mut self, forces: &Tensor<2>) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let contact = forces
             .clone()
             .select(1, self.foot_z_cols.clone())
@@ -433,7 +437,9 @@ impl VecEnv {
         let air = self.feet_air_time.clone().add_scalar(self.dt);
         let first = self.feet_air_time.clone().greater_elem(0.0).float() * filt.clone();
         self.feet_air_time = air.clone() * filt.neg().add_scalar(1.0);
-        (air, first)
+        let stride = self.stride_time.clone().add_scalar(self.dt);
+        self.stride_time = stride.clone() * first.clone().neg().add_scalar(1.0);
+        (air, first, stride)
     }
 
     /// Add the envs ending now to the running episode sums.
@@ -491,6 +497,7 @@ impl VecEnv {
         }
         self.last_joint_vel = self.last_joint_vel.clone().mask_fill(m2(nj), 0.0);
         self.feet_air_time = self.feet_air_time.clone().mask_fill(m2(feet), 0.0);
+        self.stride_time = self.stride_time.clone().mask_fill(m2(feet), 0.0);
         self.last_contacts = self.last_contacts.clone().mask_fill(m2(feet), 0.0);
         self.episode_steps = self.episode_steps.clone().mask_fill(mask.clone(), 0);
         self.episode_return = self.episode_return.clone().mask_fill(mask.clone(), 0.0);
@@ -594,6 +601,7 @@ impl VecEnv {
             col(&self.episode_return),
             Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
             self.joint_offset.clone(),
+            self.stride_time.clone(),
         ];
         v.extend(self.delayed.iter().cloned());
         v.extend(self.history.iter().cloned());
@@ -615,7 +623,7 @@ impl VecEnv {
             ));
         }
         let col = |t: Tensor<2>| t.reshape([self.num_envs]);
-        let mut rest = v.split_off(16);
+        let mut rest = v.split_off(17);
         let mut terms = rest.split_off(self.delayed.len());
         self.delayed = rest.into();
         if self.history.is_some() {
@@ -653,6 +661,7 @@ impl VecEnv {
             .try_to_vec::<f32>();
         self.step_count = steps.map_err(|e| format!("{e:?}"))?[0] as u64;
         self.joint_offset = next();
+        self.stride_time = next();
         self.episode_terms = terms.into_iter().map(col).collect();
         Ok(())
     }
