@@ -187,6 +187,9 @@ fn env_step_agrees_between_cpu_and_lavapipe() {
     cfg.rewards
         .scales
         .insert(pronk::task::RewardTerm::Energy, -0.008);
+    cfg.rewards
+        .scales
+        .insert(pronk::task::RewardTerm::FeetSwing, 0.2);
     let steps = 25;
     let record = |sel: Selected| {
         let mut env = VecEnv::new(&cfg, &sel).unwrap();
