@@ -270,7 +270,7 @@ impl VecEnv {
             scan,
             history: None,
             actions: zeros2(nj),
-            joint_offset: zeros2(nj),
+            joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
                 .map(|_| zeros2(nj))
                 .collect(),
@@ -487,11 +487,16 @@ impl VecEnv {
         let nj = self.num_actions;
         let feet = self.feet_air_time.dims()[1];
         self.actions = self.actions.clone().mask_fill(m2(nj), 0.0);
-        let offsets = self
-            .cfg
-            .randomization
-            .sample_joint_offsets(n, nj, &self.device);
-        self.joint_offset = self.joint_offset.clone().mask_where(m2(nj), offsets);
+        // Calibration offsets are redrawn per episode only when they vary
+        // (a fixed offset was set at start-up).
+        let [lo, hi] = self.cfg.randomization.joint_offset;
+        if lo < hi {
+            let offsets = self
+                .cfg
+                .randomization
+                .sample_joint_offsets(n, nj, &self.device);
+            self.joint_offset = self.joint_offset.clone().mask_where(m2(nj), offsets);
+        }
         for a in &mut self.delayed {
             *a = a.clone().mask_fill(m2(nj), 0.0);
         }
@@ -541,7 +546,9 @@ impl VecEnv {
     /// This state's policy frame (noisy) and critic observation.
     fn frame_observations(&self) -> (Tensor<2>, Tensor<2>) {
         let mut view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
-        view.joint_pos = view.joint_pos + self.joint_offset.clone();
+        if self.cfg.randomization.joint_offset != [0.0, 0.0] {
+            view.joint_pos = view.joint_pos + self.joint_offset.clone();
+        }
         let k = &self.cfg.observations;
         let mut clean = preset_obs(
             k.preset,
