@@ -14,7 +14,8 @@ use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
 use pronk::learn::ppo::{mappo_surrogate_loss, surrogate_loss, value_loss};
 use pronk::learn::{
-    checkpoint, gae, ActorCritic, Environment, Hidden, MemoryShape, PpoConfig, RnnType, Trainer,
+    checkpoint, gae, ActorCritic, Algorithm, Environment, Hidden, MemoryShape, PpoConfig, RnnType,
+    Trainer,
 };
 use pronk::task::{EpisodeLog, StepResult};
 
@@ -417,15 +418,23 @@ fn normaliser_statistics_match_the_whole_data() {
 /// rollout saw (the carried state, zeroed after each episode end).
 fn check_replay(kind: RnnType) {
     let d = Device::flex();
-    let (t, b) = (6, 3);
     let shape = MemoryShape {
         kind,
         hidden: 8,
         layers: 2,
     };
-    let m = ActorCritic::new(4, 5, 2, &[16], &[16], 1.0, shape, &d);
-    let obs = Tensor::<3>::random([t, b, 4], Distribution::Uniform(-1.0, 1.0), &d);
-    let cobs = Tensor::<3>::random([t, b, 5], Distribution::Uniform(-1.0, 1.0), &d);
+    check_replay_of(
+        ActorCritic::new(4, 5, 2, &[16], &[16], 1.0, shape, &d),
+        [4, 5, 2],
+    );
+}
+
+/// [`check_replay`] for networks `m` of (obs, critic obs, action) widths `w`.
+fn check_replay_of(m: ActorCritic, w: [usize; 3]) {
+    let d = Device::flex();
+    let (t, b) = (6, 3);
+    let obs = Tensor::<3>::random([t, b, w[0]], Distribution::Uniform(-1.0, 1.0), &d);
+    let cobs = Tensor::<3>::random([t, b, w[1]], Distribution::Uniform(-1.0, 1.0), &d);
     // env 1 ends an episode after step 2, env 2 after steps 0 and 4.
     let mut dones = vec![0.0f32; t * b];
     for (k, e) in [(2, 1), (0, 2), (4, 2)] {
@@ -434,15 +443,15 @@ fn check_replay(kind: RnnType) {
     // A non-zero starting state: two warm-up steps.
     let mut h = m.initial_hidden(b, &d);
     for k in 0..2 {
-        m.act_inference(obs.clone().narrow(0, k, 1).reshape([b, 4]), &mut h);
-        m.value(cobs.clone().narrow(0, k, 1).reshape([b, 5]), &mut h);
+        m.act_inference(obs.clone().narrow(0, k, 1).reshape([b, w[0]]), &mut h);
+        m.value(cobs.clone().narrow(0, k, 1).reshape([b, w[1]]), &mut h);
     }
     let h0 = h.clone();
     let (mut means, mut values) = (Vec::new(), Vec::new());
     for k in 0..t {
-        let o = obs.clone().narrow(0, k, 1).reshape([b, 4]);
+        let o = obs.clone().narrow(0, k, 1).reshape([b, w[0]]);
         means.push(m.act_inference(o, &mut h));
-        values.push(m.value(cobs.clone().narrow(0, k, 1).reshape([b, 5]), &mut h));
+        values.push(m.value(cobs.clone().narrow(0, k, 1).reshape([b, w[1]]), &mut h));
         h.reset(t1(&dones[k * b..(k + 1) * b], &d));
     }
     let seq = Sequences {
@@ -451,9 +460,9 @@ fn check_replay(kind: RnnType) {
         dones: t1(&dones, &d),
     };
     let ev = m.evaluate(
-        obs.clone().reshape([t * b, 4]),
-        cobs.reshape([t * b, 5]),
-        Tensor::zeros([t * b, 2], &d),
+        obs.clone().reshape([t * b, w[0]]),
+        cobs.reshape([t * b, w[1]]),
+        Tensor::zeros([t * b, w[2]], &d),
         Some(&seq),
     );
     let want_means = host(Tensor::cat(means.clone(), 0));
@@ -474,7 +483,7 @@ fn check_replay(kind: RnnType) {
     // After its episode ended at step 2, env 1 acts at step 3 as from a
     // fresh state.
     let fresh = m.act_inference(
-        obs.narrow(0, 3, 1).narrow(1, 1, 1).reshape([1, 4]),
+        obs.narrow(0, 3, 1).narrow(1, 1, 1).reshape([1, w[0]]),
         &mut m.initial_hidden(1, &d),
     );
     let step3 = host(means[3].clone().narrow(0, 1, 1));
@@ -635,4 +644,183 @@ fn recurrent_ppo_learns_a_memory_task() {
         after < 0.25,
         "the GRU policy did not learn to remember: {before} -> {after}"
     );
+}
+
+/// MASQ's networks: the GRU after the MLP base, one state per agent,
+/// replayed exactly over stored sequences with the resets of the rollout.
+#[test]
+fn mappo_recurrent_policy_replays_its_rollout_in_the_update() {
+    let _rng = rng_lock();
+    let d = Device::flex();
+    let gru = MemoryShape {
+        kind: RnnType::Gru,
+        hidden: 8,
+        layers: 1,
+    };
+    let m = ActorCritic::mappo(16, 5, 8, 4, &[16, 16], &[16], 1.0, gru, &d);
+    check_replay_of(m, [16, 5, 8]);
+}
+
+/// One actor for all agents: swapping two agents' observations swaps their
+/// actions and log-probabilities; per-agent log-probabilities add up to the
+/// joint one, and the critic gives one value per agent.
+#[test]
+fn mappo_agents_share_one_actor() {
+    let _rng = rng_lock();
+    let d = Device::flex();
+    let m = ActorCritic::mappo(12, 7, 8, 4, &[16], &[16], 0.5, MemoryShape::NONE, &d);
+    let obs = Tensor::<2>::random([5, 12], Distribution::Uniform(-1.0, 1.0), &d);
+    let swap = |t: Tensor<2>, w: usize| {
+        let blk = |i: usize| t.clone().narrow(1, i * w, w);
+        Tensor::cat(vec![blk(2), blk(1), blk(0), blk(3)], 1)
+    };
+    let a = m.act_inference(obs.clone(), &mut Hidden::default());
+    let b = m.act_inference(swap(obs.clone(), 3), &mut Hidden::default());
+    assert_eq!(a.dims(), [5, 8]);
+    let want = host(swap(a.clone(), 2));
+    close(
+        &host(b),
+        &want.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-6,
+        "swapped",
+    );
+    let actions = Tensor::<2>::random([5, 8], Distribution::Uniform(-1.0, 1.0), &d);
+    let cobs = Tensor::<2>::random([5, 7], Distribution::Uniform(-1.0, 1.0), &d);
+    let ev = m.evaluate(obs.clone(), cobs.clone(), actions.clone(), None);
+    assert_eq!(ev.value.dims(), [5, 4]);
+    assert_eq!(ev.log_prob.dims(), [5, 4]);
+    let joint = host(log_prob(a, m.log_std_row(), actions.clone()));
+    let summed = host(ev.log_prob.clone().sum_dim(1));
+    close(
+        &summed,
+        &joint.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-4,
+        "sum",
+    );
+    let ev2 = m.evaluate(swap(obs, 3), cobs, swap(actions, 2), None);
+    let want = host(swap(ev.log_prob, 1));
+    close(
+        &host(ev2.log_prob),
+        &want.iter().map(|x| *x as f64).collect::<Vec<_>>(),
+        1e-4,
+        "lp",
+    );
+}
+
+/// Four agents, one shared reward: agent `i` sees `(x₀, x₁, i/3, 1, −1)`
+/// of its own draw and should act `x₀ + (2i/3 − 1) x₁`; the reward is
+/// `1 − mean_i (a_i − target_i)²`, and every step ends an episode. (The
+/// constants keep the information through the actor's input layer norm,
+/// which takes away a row's mean and scale.)
+struct AgentRegression {
+    n: usize,
+    x: Tensor<3>,
+    d: Device,
+}
+
+impl AgentRegression {
+    fn ids(&self) -> Tensor<3> {
+        let v: Vec<f32> = (0..self.n)
+            .flat_map(|_| (0..4).map(|i| i as f32 / 3.0))
+            .collect();
+        Tensor::<1>::from_data(TensorData::new(v, [self.n * 4]), &self.d).reshape([self.n, 4, 1])
+    }
+    fn obs(&self) -> Tensor<2> {
+        let one = Tensor::<3>::ones([self.n, 4, 1], &self.d);
+        Tensor::cat(vec![self.x.clone(), self.ids(), one.clone(), one.neg()], 2)
+            .reshape([self.n, 20])
+    }
+    fn target(&self) -> Tensor<2> {
+        let x0 = self.x.clone().narrow(2, 0, 1);
+        let x1 = self.x.clone().narrow(2, 1, 1);
+        (x0 + x1 * self.ids().mul_scalar(2.0).sub_scalar(1.0)).reshape([self.n, 4])
+    }
+    fn draw(&mut self) {
+        self.x = Tensor::random([self.n, 4, 2], Distribution::Uniform(-1.0, 1.0), &self.d);
+    }
+}
+
+impl Environment for AgentRegression {
+    fn num_envs(&self) -> usize {
+        self.n
+    }
+    fn num_obs(&self) -> usize {
+        20
+    }
+    fn num_critic_obs(&self) -> usize {
+        20
+    }
+    fn num_actions(&self) -> usize {
+        4
+    }
+    fn device(&self) -> Device {
+        self.d.clone()
+    }
+    fn reset(&mut self) -> (Tensor<2>, Tensor<2>) {
+        self.draw();
+        (self.obs(), self.obs())
+    }
+    fn step(&mut self, actions: Tensor<2>) -> StepResult {
+        let err = (actions - self.target())
+            .square()
+            .mean_dim(1)
+            .reshape([self.n]);
+        self.draw();
+        StepResult {
+            obs: self.obs(),
+            critic_obs: self.obs(),
+            rewards: err.neg().add_scalar(1.0),
+            terminated: Tensor::<1, Bool>::full([self.n], true, &self.d),
+            timed_out: Tensor::<1, Bool>::full([self.n], false, &self.d),
+            reward_terms: vec![],
+        }
+    }
+    fn take_episode_log(&mut self) -> EpisodeLog {
+        EpisodeLog::default()
+    }
+    fn snapshot(&self) -> Vec<Tensor<2>> {
+        vec![self.x.clone().reshape([self.n, 8])]
+    }
+    fn restore(&mut self, mut v: Vec<Tensor<2>>) -> Result<(), String> {
+        self.x = v.pop().ok_or("empty")?.reshape([self.n, 4, 2]);
+        Ok(())
+    }
+}
+
+/// MAPPO (shared actor, 4-value critic, summed objective) solves the
+/// per-agent regression: each agent must read its identifier.
+#[test]
+fn mappo_learns_a_per_agent_task() {
+    let _rng = rng_lock();
+    let d = Device::flex();
+    let env = AgentRegression {
+        n: 256,
+        x: Tensor::zeros([1, 4, 2], &d),
+        d: d.clone(),
+    };
+    let cfg = PpoConfig {
+        algorithm: Algorithm::Mappo,
+        ..small_ppo()
+    };
+    let mut tr = Trainer::new(env, &cfg, 5);
+    let error = |tr: &Trainer<AgentRegression>| {
+        let mut probe = AgentRegression {
+            n: 512,
+            x: Tensor::zeros([1, 4, 2], &d),
+            d: d.clone(),
+        };
+        probe.draw();
+        let a = tr
+            .ppo
+            .inference()
+            .act_inference(probe.obs(), &mut Hidden::default());
+        host((a - probe.target()).square().mean())[0]
+    };
+    let before = error(&tr);
+    for _ in 0..60 {
+        tr.iterate();
+    }
+    let after = error(&tr);
+    println!("MAPPO per-agent MSE {before:.4} -> {after:.4}");
+    assert!(after < 0.05, "MAPPO did not learn: MSE {before} -> {after}");
 }

@@ -1,13 +1,22 @@
 //! Separate actor and critic networks and a learned, state-independent log
-//! standard deviation: rsl_rl's `ActorCritic`, and with a recurrent memory
-//! before each MLP its `ActorCriticRecurrent`.
+//! standard deviation: rsl_rl's `ActorCritic`, with a recurrent memory
+//! before each MLP its `ActorCriticRecurrent`, and MASQ's multi-agent
+//! networks ([`ActorCritic::mappo`]).
+//!
+//! With `A` agents sharing the actor (MAPPO; `A = 1` is PPO), an env's
+//! policy observation `[A · D]` holds the agents' observations side by side
+//! and its action `[A · k]` their actions; the actor runs on `[B · A, D]`
+//! rows (row `b · A + i` is agent `i` of env `b`), the critic outputs one
+//! value per agent, and log-probabilities and entropies are per agent,
+//! `[B, A]`.
 
 use burn::module::{Module, Param};
+use burn::nn::{LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::tensor::{Device, Distribution, Int, Tensor};
 
-use super::gaussian::{entropy, log_prob};
+use super::gaussian::{agent_sums, entropy_terms, log_density};
 use super::memory::{keep_mask, Memory, RnnType};
-use super::mlp::Mlp;
+use super::mlp::{elu, Mlp};
 
 /// The recurrent layers of an [`ActorCritic`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,20 +41,43 @@ impl MemoryShape {
 /// The policy and value networks.
 #[derive(Module, Debug)]
 pub struct ActorCritic {
-    /// Observation (or actor memory output) `[B, ·]` → action mean `[B, num_actions]`.
+    /// PPO: observation (or actor memory output) `[B, ·]` → action mean
+    /// `[B, num_actions]`. MAPPO: the MLP base, agent observation
+    /// `[B · A, D]` → features (ELU applied after it).
     pub actor: Mlp,
-    /// Critic observation (or critic memory output) `[B, ·]` → value `[B, 1]`.
+    /// Critic observation (or critic memory output) `[B, ·]` → values `[B, A]`.
     pub critic: Mlp,
-    /// Log standard deviation per action, `[num_actions]`.
+    /// Log standard deviation per action of one agent, `[num_actions / A]`
+    /// (MAPPO's `AddBias`).
     pub log_std: Param<Tensor<1>>,
-    /// Recurrent layers before the actor MLP.
+    /// Recurrent layers: PPO before the actor MLP, MAPPO after it.
     pub memory_a: Option<Memory>,
-    /// Recurrent layers before the critic MLP.
+    /// Recurrent layers before the critic MLP (PPO only).
     pub memory_c: Option<Memory>,
+    /// MAPPO's normalisations and output layer.
+    pub mappo: Option<MappoLayers>,
+    /// Agents sharing the actor.
+    pub agents: usize,
+}
+
+/// The layers MAPPO's networks add around the MLPs (its reference
+/// implementation's `feature_norm`, the layer norm after the GRU, and the
+/// action output layer).
+#[derive(Module, Debug)]
+pub struct MappoLayers {
+    /// Layer norm of each agent's observation.
+    pub actor_in: LayerNorm,
+    /// Layer norm after the actor's memory (or MLP base).
+    pub actor_out: LayerNorm,
+    /// Features → one agent's action mean.
+    pub head: Linear,
+    /// Layer norm of the critic's observation.
+    pub critic_in: LayerNorm,
 }
 
 /// The recurrent states of a batch of envs, `[B, S]` for each memory the
-/// networks have (`None` for a feed-forward one).
+/// networks have (`None` for a feed-forward one); with `A` agents the
+/// actor's is `[B, A · S]`, the agents' states side by side.
 #[derive(Clone, Debug, Default)]
 pub struct Hidden {
     /// Actor memory state.
@@ -94,50 +126,68 @@ pub struct Sequences {
     pub dones: Tensor<1>,
 }
 
-/// What the update needs of one batch, each `[B]` or `[B, A]`.
+/// What the update needs of one batch of `B` envs with `A` agents.
 pub struct Evaluation {
-    /// Action means `[B, A]`.
+    /// Action means `[B, num_actions]`.
     pub mean: Tensor<2>,
-    /// Log standard deviations `[1, A]`.
+    /// Log standard deviations `[1, num_actions]`.
     pub log_std: Tensor<2>,
-    /// Log-probability of the given actions `[B]`.
-    pub log_prob: Tensor<1>,
-    /// Entropy `[B]`.
-    pub entropy: Tensor<1>,
-    /// Values `[B]`.
-    pub value: Tensor<1>,
+    /// Log-probability of each agent's part of the given actions `[B, A]`.
+    pub log_prob: Tensor<2>,
+    /// Entropy of each agent's policy `[B, A]`.
+    pub entropy: Tensor<2>,
+    /// Values `[B, A]`.
+    pub value: Tensor<2>,
 }
 
-/// One step of an optional memory: `x` `[B, D]` and its state → features.
-fn remember(memory: &Option<Memory>, x: Tensor<2>, state: &mut Option<Tensor<2>>) -> Tensor<2> {
+/// One step of an optional memory: `x` `[B · A, D]` and the state
+/// `[B, A · S]` → features `[B · A, H]`.
+fn remember(
+    memory: &Option<Memory>,
+    x: Tensor<2>,
+    state: &mut Option<Tensor<2>>,
+    agents: usize,
+) -> Tensor<2> {
     match memory {
         None => x,
         Some(m) => {
-            let b = x.dims()[0];
-            let s = state.take().unwrap_or_else(|| m.zero_state(b, &x.device()));
+            let rows = x.dims()[0];
+            let s = match state.take() {
+                Some(s) => s.reshape([rows, m.state_width()]),
+                None => m.zero_state(rows, &x.device()),
+            };
             let (y, next) = m.step(x, s);
-            *state = Some(next);
+            *state = Some(next.reshape([rows / agents, agents * m.state_width()]));
             y
         }
     }
 }
 
-/// An optional memory replayed over stored sequences: `x` `[T·M, D]` →
-/// `[T·M, H]`.
+/// An optional memory replayed over stored sequences of `M` envs: `x`
+/// `[T·M·A, D]` (time-major, then env, then agent) from states
+/// `[M, A · S]` → `[T·M·A, H]`.
 fn replay(
     memory: &Option<Memory>,
     x: Tensor<2>,
     state: &Option<Tensor<2>>,
     seq: Option<&Sequences>,
+    agents: usize,
 ) -> Tensor<2> {
     let Some(m) = memory else { return x };
     let seq = seq.expect("a recurrent policy is evaluated on sequences");
     let [rows, d] = x.dims();
     let (t, b) = (seq.steps, rows / seq.steps);
-    let s = state
+    let s = match state {
+        Some(s) => s.clone().reshape([b, m.state_width()]),
+        None => m.zero_state(b, &x.device()),
+    };
+    let envs = b / agents;
+    let dones = seq
+        .dones
         .clone()
-        .unwrap_or_else(|| m.zero_state(b, &x.device()));
-    let dones = seq.dones.clone().reshape([t, b]);
+        .reshape([t, envs, 1])
+        .expand([t, envs, agents])
+        .reshape([t, b]);
     m.sequence(x.reshape([t, b, d]), s, dones)
         .reshape([rows, m.output_width()])
 }
@@ -161,20 +211,64 @@ impl ActorCritic {
         Self {
             actor: Mlp::new(width(&memory_a, num_obs), actor_hidden, num_actions, device),
             critic: Mlp::new(width(&memory_c, num_critic_obs), critic_hidden, 1, device),
-            log_std: Param::from_tensor(Tensor::<1>::full(
-                [num_actions],
-                init_noise_std.ln(),
-                device,
-            )),
+            log_std: log_std_param(num_actions, init_noise_std, device),
             memory_a,
             memory_c,
+            mappo: None,
+            agents: 1,
+        }
+    }
+
+    /// MASQ's networks (MAPPO with its reference implementation's layers):
+    /// one actor shared by `agents` agents, each seeing `num_obs / agents`
+    /// numbers and choosing `num_actions / agents` actions, built as layer
+    /// norm → MLP (`actor_hidden`, ELU) → optional recurrent `memory` →
+    /// layer norm → linear output, with a learned log std; a centralised
+    /// critic, layer norm → MLP (`critic_hidden`) → one value per agent.
+    /// The widths must divide by `agents` (see [`check_agent_split`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn mappo(
+        num_obs: usize,
+        num_critic_obs: usize,
+        num_actions: usize,
+        agents: usize,
+        actor_hidden: &[usize],
+        critic_hidden: &[usize],
+        init_noise_std: f32,
+        memory: MemoryShape,
+        device: &Device,
+    ) -> Self {
+        let (d, k) = (num_obs / agents, num_actions / agents);
+        let (base, last) = match actor_hidden.split_last() {
+            Some((last, base)) => (base, *last),
+            None => (&[][..], d),
+        };
+        let memory_a = Memory::new(memory.kind, last, memory.hidden, memory.layers, device);
+        let features = memory_a.as_ref().map_or(last, |m| m.output_width());
+        Self {
+            actor: Mlp::new(d, base, last, device),
+            critic: Mlp::new(num_critic_obs, critic_hidden, agents, device),
+            log_std: log_std_param(k, init_noise_std, device),
+            memory_a,
+            memory_c: None,
+            mappo: Some(MappoLayers {
+                actor_in: LayerNormConfig::new(d).init(device),
+                actor_out: LayerNormConfig::new(features).init(device),
+                head: LinearConfig::new(features, k).init(device),
+                critic_in: LayerNormConfig::new(num_critic_obs).init(device),
+            }),
+            agents,
         }
     }
 
     /// Zero recurrent states for `b` envs (empty for a feed-forward policy).
     pub fn initial_hidden(&self, b: usize, device: &Device) -> Hidden {
+        let a = self.agents;
         Hidden {
-            actor: self.memory_a.as_ref().map(|m| m.zero_state(b, device)),
+            actor: self.memory_a.as_ref().map(|m| {
+                m.zero_state(b * a, device)
+                    .reshape([b, a * m.state_width()])
+            }),
             critic: self.memory_c.as_ref().map(|m| m.zero_state(b, device)),
         }
     }
@@ -184,35 +278,63 @@ impl ActorCritic {
         self.memory_a.is_some() || self.memory_c.is_some()
     }
 
-    /// `[1, A]` log standard deviations.
+    /// `[1, num_actions]` log standard deviations (each agent's repeated).
     pub fn log_std_row(&self) -> Tensor<2> {
-        self.log_std.val().unsqueeze::<2>()
+        self.log_std
+            .val()
+            .unsqueeze::<2>()
+            .repeat_dim(1, self.agents)
     }
 
-    /// Values `[B]` of critic observations `[B, num_critic_obs]`; advances
-    /// the critic's state in `h`.
-    pub fn value(&self, critic_obs: Tensor<2>, h: &mut Hidden) -> Tensor<1> {
-        let x = remember(&self.memory_c, critic_obs, &mut h.critic);
-        self.critic.forward(x).squeeze_dim::<1>(1)
+    /// Values `[B, A]` of critic observations `[B, num_critic_obs]`;
+    /// advances the critic's state in `h`.
+    pub fn value(&self, critic_obs: Tensor<2>, h: &mut Hidden) -> Tensor<2> {
+        match &self.mappo {
+            Some(l) => self.critic.forward(l.critic_in.forward(critic_obs)),
+            None => {
+                let x = remember(&self.memory_c, critic_obs, &mut h.critic, 1);
+                self.critic.forward(x)
+            }
+        }
     }
 
-    /// Sample actions `[B, A]` for observations `[B, num_obs]`; also
-    /// returns their log-probabilities `[B]` and the means `[B, A]`.
-    /// Advances the actor's state in `h`.
-    pub fn act(&self, obs: Tensor<2>, h: &mut Hidden) -> (Tensor<2>, Tensor<1>, Tensor<2>) {
+    /// Sample actions `[B, num_actions]` for observations `[B, num_obs]`;
+    /// also returns each agent's log-probability `[B, A]` and the means
+    /// `[B, num_actions]`. Advances the actor's state in `h`.
+    pub fn act(&self, obs: Tensor<2>, h: &mut Hidden) -> (Tensor<2>, Tensor<2>, Tensor<2>) {
         let mean = self.act_inference(obs, h);
         let log_std = self.log_std_row();
         let eps = Tensor::<2>::random(mean.dims(), Distribution::Normal(0.0, 1.0), &mean.device());
         let actions = mean.clone() + eps * log_std.clone().exp();
-        let lp = log_prob(mean.clone(), log_std, actions.clone());
+        let lp = agent_sums(
+            log_density(mean.clone(), log_std, actions.clone()),
+            self.agents,
+        );
         (actions, lp, mean)
     }
 
-    /// The deterministic action (the mean), `[B, A]`; advances the actor's
-    /// state in `h`.
+    /// The deterministic action (the mean), `[B, num_actions]`; advances
+    /// the actor's state in `h`.
     pub fn act_inference(&self, obs: Tensor<2>, h: &mut Hidden) -> Tensor<2> {
-        let x = remember(&self.memory_a, obs, &mut h.actor);
-        self.actor.forward(x)
+        let b = obs.dims()[0];
+        let x = self.split_agents(obs);
+        let y = match &self.mappo {
+            Some(l) => {
+                let f = elu(self.actor.forward(l.actor_in.forward(x)));
+                let f = remember(&self.memory_a, f, &mut h.actor, self.agents);
+                l.head.forward(l.actor_out.forward(f))
+            }
+            None => self
+                .actor
+                .forward(remember(&self.memory_a, x, &mut h.actor, 1)),
+        };
+        y.reshape([b, self.log_std.dims()[0] * self.agents])
+    }
+
+    /// `[B, A · D]` → `[B · A, D]`: each agent's observation a row.
+    fn split_agents(&self, obs: Tensor<2>) -> Tensor<2> {
+        let [b, w] = obs.dims();
+        obs.reshape([b * self.agents, w / self.agents])
     }
 
     /// Log-probabilities, entropy and values of stored transitions; a
@@ -226,21 +348,56 @@ impl ActorCritic {
     ) -> Evaluation {
         let none = Hidden::default();
         let h0 = seq.map_or(&none, |s| &s.hidden);
-        let mean = self
-            .actor
-            .forward(replay(&self.memory_a, obs, &h0.actor, seq));
-        let value = self
-            .critic
-            .forward(replay(&self.memory_c, critic_obs, &h0.critic, seq))
-            .squeeze_dim::<1>(1);
+        let (b, a) = (obs.dims()[0], self.agents);
+        let x = self.split_agents(obs);
+        let (mean, value) = match &self.mappo {
+            Some(l) => {
+                let f = elu(self.actor.forward(l.actor_in.forward(x)));
+                let f = replay(&self.memory_a, f, &h0.actor, seq, a);
+                let mean = l.head.forward(l.actor_out.forward(f));
+                let value = self.critic.forward(l.critic_in.forward(critic_obs));
+                (mean, value)
+            }
+            None => {
+                let mean = self
+                    .actor
+                    .forward(replay(&self.memory_a, x, &h0.actor, seq, 1));
+                let value =
+                    self.critic
+                        .forward(replay(&self.memory_c, critic_obs, &h0.critic, seq, 1));
+                (mean, value)
+            }
+        };
+        let mean = mean.reshape([b, self.log_std.dims()[0] * a]);
         let log_std = self.log_std_row();
-        let b = mean.dims()[0];
         Evaluation {
-            log_prob: log_prob(mean.clone(), log_std.clone(), actions),
-            entropy: entropy(log_std.clone()).expand([b]),
+            log_prob: agent_sums(log_density(mean.clone(), log_std.clone(), actions), a),
+            entropy: agent_sums(entropy_terms(log_std.clone()), a).expand([b, a]),
             value,
             mean,
             log_std,
         }
     }
+}
+
+/// A learned log std of `k` actions starting at `ln(init_noise_std)`.
+fn log_std_param(k: usize, init_noise_std: f32, device: &Device) -> Param<Tensor<1>> {
+    Param::from_tensor(Tensor::<1>::full([k], init_noise_std.ln(), device))
+}
+
+/// Whether `agents` agents can share an actor over these widths: each must
+/// divide evenly (an error names the width that does not).
+pub fn check_agent_split(num_obs: usize, num_actions: usize, agents: usize) -> Result<(), String> {
+    if agents == 0 {
+        return Err("key `ppo.num_agents` must be at least 1".into());
+    }
+    for (what, w) in [("observation", num_obs), ("action", num_actions)] {
+        if w % agents != 0 {
+            return Err(format!(
+                "MAPPO with `ppo.num_agents = {agents}` needs a policy {what} width divisible \
+                 by it, but the env's is {w} (use `observations.preset = \"masq\"`)"
+            ));
+        }
+    }
+    Ok(())
 }

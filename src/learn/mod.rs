@@ -15,11 +15,11 @@ pub mod ppo;
 pub mod rollout_storage;
 pub mod runner;
 
-pub use actor_critic::{ActorCritic, Hidden, MemoryShape};
+pub use actor_critic::{check_agent_split, ActorCritic, Hidden, MemoryShape};
 pub use environment::Environment;
 pub use gae::gae;
 pub use memory::{Memory, RnnType};
 pub use normalizer::{Normalizer, NormalizerState};
-pub use ppo::{Ppo, PpoConfig, Schedule, UpdateStats};
+pub use ppo::{Algorithm, Ppo, PpoConfig, Schedule, UpdateStats};
 pub use rollout_storage::{Batch, RolloutStorage, Transition};
 pub use runner::{IterationStats, RunnerConfig, Trainer};

@@ -1,6 +1,8 @@
 //! rsl_rl's PPO: clipped surrogate, clipped value loss, entropy bonus,
 //! mini-batches over epochs, Adam with global-norm clipping and the
-//! adaptive-KL learning-rate schedule.
+//! adaptive-KL learning-rate schedule; with several agents, MAPPO: each
+//! agent's PPO loss (surrogate, value, entropy) summed over agents (MASQ
+//! eq. 7), from per-agent ratios, values and advantages.
 
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
@@ -22,6 +24,18 @@ pub enum Schedule {
     /// Divide by 1.5 when the KL exceeds twice the target, multiply by 1.5
     /// when it is under half of it (within 1e-5 … 1e-2).
     Adaptive,
+}
+
+/// Which learner trains the policy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// One agent: rsl_rl's PPO.
+    #[default]
+    Ppo,
+    /// `num_agents` agents sharing one actor with a centralised critic of
+    /// one value per agent (MASQ's MAPPO: [`ActorCritic::mappo`]).
+    Mappo,
 }
 
 /// PPO hyper-parameters; rsl_rl's / legged_gym's defaults.
@@ -70,6 +84,10 @@ pub struct PpoConfig {
     pub rnn_hidden_dim: usize,
     /// Recurrent layers.
     pub rnn_num_layers: usize,
+    /// `ppo` or `mappo`.
+    pub algorithm: Algorithm,
+    /// MAPPO's agents (4: one per leg).
+    pub num_agents: usize,
 }
 
 impl Default for PpoConfig {
@@ -95,6 +113,8 @@ impl Default for PpoConfig {
             rnn_type: RnnType::None,
             rnn_hidden_dim: 256,
             rnn_num_layers: 1,
+            algorithm: Algorithm::Ppo,
+            num_agents: 4,
         }
     }
 }
@@ -108,6 +128,7 @@ impl PpoConfig {
             ("num_mini_batches", self.num_mini_batches),
             ("rnn_hidden_dim", self.rnn_hidden_dim),
             ("rnn_num_layers", self.rnn_num_layers),
+            ("num_agents", self.num_agents),
         ];
         for (k, v) in counts {
             if v == 0 {
@@ -144,6 +165,49 @@ impl PpoConfig {
         Ok(())
     }
 
+    /// Agents sharing the actor: 1 for PPO.
+    pub fn agents(&self) -> usize {
+        match self.algorithm {
+            Algorithm::Ppo => 1,
+            Algorithm::Mappo => self.num_agents,
+        }
+    }
+
+    /// The networks these settings ask for, for envs of these widths
+    /// (checked first with [`check_agent_split`] for MAPPO).
+    pub fn networks(
+        &self,
+        num_obs: usize,
+        num_critic_obs: usize,
+        num_actions: usize,
+        device: &Device,
+    ) -> ActorCritic {
+        let (a, c) = (&self.actor_hidden_dims, &self.critic_hidden_dims);
+        match self.algorithm {
+            Algorithm::Ppo => ActorCritic::new(
+                num_obs,
+                num_critic_obs,
+                num_actions,
+                a,
+                c,
+                self.init_noise_std,
+                self.memory(),
+                device,
+            ),
+            Algorithm::Mappo => ActorCritic::mappo(
+                num_obs,
+                num_critic_obs,
+                num_actions,
+                self.num_agents,
+                a,
+                c,
+                self.init_noise_std,
+                self.memory(),
+                device,
+            ),
+        }
+    }
+
     /// The recurrent layers these settings ask for.
     pub fn memory(&self) -> MemoryShape {
         match self.rnn_type {
@@ -172,27 +236,33 @@ pub fn surrogate_loss(ratio: Tensor<1>, advantages: Tensor<1>, clip: f32) -> Ten
 
 /// MAPPO's clipped objective summed over agents (MASQ eq. 7) as a loss:
 /// `Σ_i mean_t max(−A·r, −A·clip(r, 1±ε))` of per-agent ratios and
-/// advantages, both `[B, agents]`; `[1]`.
+/// advantages, both `[B, agents]`; `[1]`. With one agent, PPO's.
 pub fn mappo_surrogate_loss(ratio: Tensor<2>, advantages: Tensor<2>, clip: f32) -> Tensor<1> {
-    clipped_terms(ratio, advantages, clip).mean_dim(0).sum()
+    sum_of_agent_means(clipped_terms(ratio, advantages, clip))
+}
+
+/// `Σ_i mean_t x[t, i]` of `[B]` (one agent) or `[B, agents]`; `[1]`.
+fn sum_of_agent_means<const D: usize>(x: Tensor<D>) -> Tensor<1> {
+    x.mean_dim(0).sum()
 }
 
 /// The value loss: `mean(max((V − R)², (V_old + clip(V − V_old, ±ε) − R)²))`
-/// when clipped, else `mean((V − R)²)`; all `[B]`, result `[1]`.
-pub fn value_loss(
-    values: Tensor<1>,
-    old_values: Tensor<1>,
-    returns: Tensor<1>,
+/// when clipped, else `mean((V − R)²)`, over `[B]` or `[B, agents]`
+/// (summed over agents, as the surrogate); result `[1]`.
+pub fn value_loss<const D: usize>(
+    values: Tensor<D>,
+    old_values: Tensor<D>,
+    returns: Tensor<D>,
     clip: Option<f32>,
 ) -> Tensor<1> {
     let plain = (values.clone() - returns.clone()).square();
-    match clip {
+    sum_of_agent_means(match clip {
         Some(c) => {
             let v_clip = old_values.clone() + (values - old_values).clamp(-c, c);
-            plain.max_pair((v_clip - returns).square()).mean()
+            plain.max_pair((v_clip - returns).square())
         }
-        None => plain.mean(),
-    }
+        None => plain,
+    })
 }
 
 /// Means over one update's mini-batches.
@@ -241,16 +311,7 @@ impl Ppo {
         device: &Device,
     ) -> Self {
         let ad = device.clone().autodiff();
-        let model = ActorCritic::new(
-            num_obs,
-            num_critic_obs,
-            num_actions,
-            &cfg.actor_hidden_dims,
-            &cfg.critic_hidden_dims,
-            cfg.init_noise_std,
-            cfg.memory(),
-            &ad,
-        );
+        let model = cfg.networks(num_obs, num_critic_obs, num_actions, &ad);
         Self {
             cfg: cfg.clone(),
             model,
@@ -296,12 +357,11 @@ impl Ppo {
                     part.to_vec()
                 };
                 let idx = ints(rows);
-                let pick1 = |t: &Tensor<1>| t.clone().select(0, idx.clone());
                 let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
                 let seq = recurrent.then(|| Sequences {
                     steps: batch.steps,
                     hidden: batch.hidden.select(ints(part.to_vec())),
-                    dones: pick1(&batch.dones),
+                    dones: batch.dones.clone().select(0, idx.clone()),
                 });
                 let ev = self.model.evaluate(
                     pick2(&batch.obs),
@@ -321,15 +381,15 @@ impl Ppo {
                         self.learning_rate = (self.learning_rate * 1.5).min(1e-2);
                     }
                 }
-                let ratio = (ev.log_prob - pick1(&batch.log_probs)).exp();
-                let surrogate = surrogate_loss(ratio, pick1(&batch.advantages), c.clip_param);
+                let ratio = (ev.log_prob - pick2(&batch.log_probs)).exp();
+                let surrogate = mappo_surrogate_loss(ratio, pick2(&batch.advantages), c.clip_param);
                 let vloss = value_loss(
                     ev.value,
-                    pick1(&batch.values),
-                    pick1(&batch.returns),
+                    pick2(&batch.values),
+                    pick2(&batch.returns),
                     c.use_clipped_value_loss.then_some(c.clip_param),
                 );
-                let ent = ev.entropy.mean();
+                let ent = sum_of_agent_means(ev.entropy);
                 let loss = surrogate.clone() + vloss.clone().mul_scalar(c.value_loss_coef)
                     - ent.clone().mul_scalar(c.entropy_coef);
                 let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);

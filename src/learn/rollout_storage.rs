@@ -1,5 +1,7 @@
 //! One rollout of `T` steps of `N` envs, kept as device tensors, and its
-//! flattening into a `[T·N, …]` training batch with advantages.
+//! flattening into a `[T·N, …]` training batch with advantages. Values,
+//! log-probabilities, rewards, advantages and returns are per agent,
+//! `[·, A]` (`A = 1` for PPO; MAPPO's agents share the env's reward).
 
 use burn::tensor::Tensor;
 
@@ -13,9 +15,9 @@ pub struct RolloutStorage {
     critic_obs: Vec<Tensor<2>>,
     actions: Vec<Tensor<2>>,
     means: Vec<Tensor<2>>,
-    log_probs: Vec<Tensor<1>>,
-    values: Vec<Tensor<1>>,
-    rewards: Vec<Tensor<1>>,
+    log_probs: Vec<Tensor<2>>,
+    values: Vec<Tensor<2>>,
+    rewards: Vec<Tensor<2>>,
     dones: Vec<Tensor<1>>,
 }
 
@@ -36,14 +38,14 @@ pub struct Batch {
     pub actions: Tensor<2>,
     /// Action means at collection time, `[B, A]`.
     pub means: Tensor<2>,
-    /// `[B]`.
-    pub log_probs: Tensor<1>,
-    /// Values at collection time, `[B]`.
-    pub values: Tensor<1>,
-    /// Normalised advantages, `[B]`.
-    pub advantages: Tensor<1>,
-    /// Value targets, `[B]`.
-    pub returns: Tensor<1>,
+    /// `[B, agents]`.
+    pub log_probs: Tensor<2>,
+    /// Values at collection time, `[B, agents]`.
+    pub values: Tensor<2>,
+    /// Advantages normalised over the whole batch, `[B, agents]`.
+    pub advantages: Tensor<2>,
+    /// Value targets, `[B, agents]`.
+    pub returns: Tensor<2>,
 }
 
 /// One transition, all on the env's device.
@@ -56,12 +58,12 @@ pub struct Transition {
     pub actions: Tensor<2>,
     /// Policy mean.
     pub means: Tensor<2>,
-    /// Log-probability of the action.
-    pub log_probs: Tensor<1>,
-    /// Value of the state.
-    pub values: Tensor<1>,
-    /// Reward, time-outs bootstrapped (`r + γ V(s) · timed_out`).
-    pub rewards: Tensor<1>,
+    /// Log-probability of each agent's action, `[N, A]`.
+    pub log_probs: Tensor<2>,
+    /// Value of the state for each agent, `[N, A]`.
+    pub values: Tensor<2>,
+    /// Reward, time-outs bootstrapped (`r + γ V(s) · timed_out`), `[N, A]`.
+    pub rewards: Tensor<2>,
     /// 1 where the episode ended (terminated or timed out).
     pub dones: Tensor<1>,
 }
@@ -95,29 +97,37 @@ impl RolloutStorage {
         self.dones.push(t.dones);
     }
 
-    /// Advantages by GAE from the values after the last step `[N]`, then
-    /// flatten and clear.
-    pub fn finish(&mut self, last_values: Tensor<1>, gamma: f32, lambda: f32) -> Batch {
+    /// Advantages by GAE (each agent's from its own values) from the values
+    /// after the last step `[N, A]`, then flatten and clear.
+    pub fn finish(&mut self, last_values: Tensor<2>, gamma: f32, lambda: f32) -> Batch {
         let s = std::mem::take(self);
         let steps = s.rewards.len();
+        let [n, a] = last_values.dims();
         let dones = Tensor::stack::<2>(s.dones, 0);
-        let values = Tensor::stack::<2>(s.values, 0);
+        let per_agent = |v: Vec<Tensor<2>>| Tensor::stack::<3>(v, 0).reshape([steps, n * a]);
+        let values = per_agent(s.values);
+        let agent_dones = dones
+            .clone()
+            .reshape([steps, n, 1])
+            .expand([steps, n, a])
+            .reshape([steps, n * a]);
         let (adv, ret) = gae(
-            Tensor::stack::<2>(s.rewards, 0),
+            per_agent(s.rewards),
             values.clone(),
-            dones.clone(),
-            last_values,
+            agent_dones,
+            last_values.reshape([n * a]),
             gamma,
             lambda,
         );
-        let b = adv.dims()[0] * adv.dims()[1];
-        let adv = adv.reshape([b]);
-        let mean = adv.clone().mean();
+        let b = steps * n;
+        let adv = adv.reshape([b, a]);
+        let mean = adv.clone().mean().reshape([1, 1]);
         let std = (adv.clone() - mean.clone())
             .square()
             .mean()
             .sqrt()
-            .add_scalar(1e-8);
+            .add_scalar(1e-8)
+            .reshape([1, 1]);
         Batch {
             steps,
             hidden: Hidden::default(),
@@ -126,10 +136,10 @@ impl RolloutStorage {
             critic_obs: flat2(s.critic_obs),
             actions: flat2(s.actions),
             means: flat2(s.means),
-            log_probs: Tensor::stack::<2>(s.log_probs, 0).reshape([b]),
-            values: values.reshape([b]),
+            log_probs: flat2(s.log_probs),
+            values: values.reshape([b, a]),
             advantages: (adv - mean) / std,
-            returns: ret.reshape([b]),
+            returns: ret.reshape([b, a]),
         }
     }
 }

@@ -189,8 +189,10 @@ impl<E: Environment> Trainer<E> {
             let (actions, log_probs, means) = policy.act(obs.clone(), &mut self.hidden);
             let values = policy.value(critic_obs.clone(), &mut self.hidden);
             let r = self.env.step(actions.clone());
-            let timed_out = r.timed_out.clone().float();
-            let rewards = r.rewards + values.clone() * timed_out.mul_scalar(c.gamma);
+            let n = r.rewards.dims()[0];
+            let timed_out = r.timed_out.clone().float().reshape([n, 1]);
+            let rewards =
+                r.rewards.reshape([n, 1]) + values.clone() * timed_out.mul_scalar(c.gamma);
             let dones = r.terminated.bool_or(r.timed_out).float();
             self.hidden.reset(dones.clone());
             self.obs = r.obs;
