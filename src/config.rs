@@ -15,7 +15,7 @@ use crate::physics::SimParams;
 use crate::task::height_scan::HeightScanConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
-    CommandRanges, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
+    CommandRanges, GaitConfig, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
 };
 use crate::terrain::TerrainPreset;
 
@@ -41,6 +41,8 @@ pub struct Config {
     pub init: InitNoise,
     /// Velocity command ranges.
     pub commands: CommandRanges,
+    /// Gait commands (MASQ's director) and their curriculum.
+    pub gait: GaitConfig,
     /// Observation preset, scales and noise.
     pub observations: ObsConfig,
     /// Reward terms and their constants.
@@ -67,6 +69,7 @@ impl Default for Config {
             control: ControlConfig::default(),
             init: InitNoise::default(),
             commands: CommandRanges::default(),
+            gait: GaitConfig::default(),
             observations: ObsConfig::default(),
             rewards: RewardConfig::default(),
             terminations: TerminationLimits::default(),
@@ -109,6 +112,20 @@ pub enum ObsPreset {
     /// Margolis et al.'s `[q, q̇, g, a_{t−1}, v_cmd]`, 42 dims (for 12
     /// joints); with `history_length = 15` their policy input.
     Margolis,
+    /// MASQ: the four legs' 35-dim agent observations side by side (140)
+    /// for the policy, the 73-dim global observation for the critic; needs
+    /// `[gait]` and 12 joints.
+    Masq,
+    /// MASQ's 73-dim global observation for both policy and critic (the
+    /// single-agent PPO baseline on the MASQ task).
+    MasqGlobal,
+}
+
+impl ObsPreset {
+    /// Whether this is one of MASQ's observations.
+    pub fn is_masq(self) -> bool {
+        matches!(self, ObsPreset::Masq | ObsPreset::MasqGlobal)
+    }
 }
 
 /// Uniform observation noise, `±scale · level` per quantity, before the
@@ -199,6 +216,8 @@ pub struct RewardConfig {
     pub soft_dof_pos_limit: f32,
     /// Clip the total (termination excepted) at zero.
     pub only_positive_rewards: bool,
+    /// Width σ_gv of `tracking_contacts_shaped_vel` ((m/s)²; walk-these-ways: 0.5).
+    pub gait_vel_sigma: f32,
 }
 
 /// legged_gym's A1 reward scales (`LeggedRobotCfg` with `A1RoughCfg`'s
@@ -233,6 +252,7 @@ impl Default for RewardConfig {
             base_height_target: 0.25,
             soft_dof_pos_limit: 0.9,
             only_positive_rewards: true,
+            gait_vel_sigma: 0.5,
         }
     }
 }
@@ -275,13 +295,7 @@ impl Config {
 
     /// Check values serde cannot: ranges, positivity, finiteness.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = |key: &str, v: f32| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("key `{key}` must be a positive number, got {v}"))
-            }
-        };
+        let positive = positive_f32;
         if self.num_envs == 0 {
             return Err("key `num_envs` must be at least 1".into());
         }
@@ -328,13 +342,56 @@ impl Config {
             ));
         }
         self.commands.validate()?;
+        self.validate_gait()?;
         self.init.validate()?;
         self.randomization.validate()
+    }
+
+    /// The gait section and what needs it.
+    fn validate_gait(&self) -> Result<(), String> {
+        self.gait.validate()?;
+        positive_f32("rewards.gait_vel_sigma", self.rewards.gait_vel_sigma)?;
+        let obs = &self.observations;
+        let needs_gait = [
+            RewardTerm::RaibertHeuristic,
+            RewardTerm::TrackingContactsShapedVel,
+        ];
+        if !self.gait.enabled {
+            if obs.preset.is_masq() {
+                return Err(format!(
+                    "key `observations.preset = {:?}` needs `gait.enabled = true` (the gait director)",
+                    obs.preset
+                ));
+            }
+            for t in needs_gait {
+                if self.rewards.scales.get(&t).is_some_and(|s| *s != 0.0) {
+                    return Err(format!(
+                        "key `rewards.scales.{}` needs `gait.enabled = true`",
+                        t.name()
+                    ));
+                }
+            }
+        }
+        if obs.preset.is_masq() && (obs.height_scan.enabled || obs.history_length > 1) {
+            return Err(
+                "the MASQ observations take no `observations.height_scan` and no `history_length` > 1"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 
     /// Policy step (s): physics step × substeps.
     pub fn policy_dt(&self) -> f32 {
         self.sim.dt * self.sim.decimation as f32
+    }
+}
+
+fn positive_f32(key: &str, v: f32) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("key `{key}` must be a positive number, got {v}"))
     }
 }
 

@@ -76,3 +76,61 @@ fn gait_curriculum_unlocks_in_order_on_the_newest_gaits_scores() {
     );
     assert!(GaitCurriculum::new(vec![], 0.5).is_err());
 }
+
+fn host(t: Tensor<2>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+/// The smoothed stance indicator: ~1 mid-stance (φ = ¼), ~0 mid-swing
+/// (φ = ¾), ½ at the two switches, within the normal CDF's tails.
+#[test]
+fn desired_contact_is_the_smoothed_stance_indicator() {
+    use pronk::task::gait_schedule::desired_contact;
+    let dev = Device::flex();
+    let phases =
+        Tensor::<2>::from_data(TensorData::new(vec![0.25f32, 0.75, 0.5, 0.0], [1, 4]), &dev);
+    let c = host(desired_contact(phases, 0.5, 0.07));
+    // Φ(0.25 / 0.07) ≈ 0.99982: the tails at a quarter cycle.
+    assert!((c[0] - 1.0).abs() < 1e-3, "mid-stance {}", c[0]);
+    assert!(c[1].abs() < 1e-3, "mid-swing {}", c[1]);
+    assert!((c[2] - 0.5).abs() < 1e-3, "lift-off {}", c[2]);
+    assert!((c[3] - 0.5).abs() < 1e-3, "touch-down {}", c[3]);
+}
+
+/// Per-env gaits: held on one gait every env has its offsets; phases are
+/// `(k t + Δ) mod 1`, the director agrees with them, and the command holds
+/// the frequency and walk-these-ways' (phase, offset, bound) =
+/// (Δ_RR, Δ_FR, Δ_RL).
+#[test]
+fn gait_state_phases_director_and_command() {
+    use pronk::task::{GaitConfig, GaitState};
+    let dev = Device::flex();
+    let cfg = GaitConfig {
+        enabled: true,
+        frequency: [2.0, 2.0],
+        ..GaitConfig::default()
+    };
+    let mut g = GaitState::new(&cfg, 2, &dev);
+    g.hold(1); // trot, the curriculum's second gait
+    let t = Tensor::<1>::from_data(TensorData::new(vec![0.1f32, 0.3], [2]), &dev);
+    let phases = host(g.phases(t.clone()));
+    let director = host(g.director(t));
+    let trot = Gait::Trot.offsets();
+    for (e, t) in [0.1f32, 0.3].iter().enumerate() {
+        for leg in 0..4 {
+            let want = (2.0 * t + trot[leg]).fract();
+            let got = phases[e * 4 + leg];
+            assert!(
+                (got - want).abs() < 1e-5,
+                "phase env {e} leg {leg}: {got} vs {want}"
+            );
+            let d = (2.0 * std::f32::consts::PI * got).sin();
+            assert!((director[e * 4 + leg] - d).abs() < 1e-5);
+        }
+    }
+    let cmd = host(g.command(&cfg));
+    assert_eq!(cmd.len(), 24);
+    assert_eq!(&cmd[1..5], &[2.0, trot[3], trot[1], trot[2]]);
+    assert_eq!(cmd[5], cfg.duration);
+    assert_eq!(&cmd[9..11], &[cfg.stance_width, cfg.stance_length]);
+}

@@ -1,12 +1,12 @@
 //! MASQ's per-leg agent observations (35 dims) against the critic's global
 //! observation (73 dims) on crafted states: every agent slot must hold the
 //! same number as the matching global slot (exact: both are copies), the
-//! agent identifiers are `l / 3`, each agent sees its own gait director,
-//! and the agents' 3-joint actions join back into the robot's 12.
+//! agent identifiers are `l / 3`, and each agent sees its own gait
+//! director.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use pronk::task::masq_observations::{
-    agent_id, join_leg_actions, masq_agent_obs, masq_global_obs, MasqInputs, AGENT_OBS, GLOBAL_OBS,
+    agent_id, masq_agent_obs, masq_global_obs, MasqInputs, AGENT_OBS, GLOBAL_OBS,
 };
 
 fn host(t: Tensor<2>) -> Vec<f32> {
@@ -36,11 +36,12 @@ fn agent_slots_match_the_global_observation() {
     let g = masq_global_obs(&inputs);
     let a = masq_agent_obs(&inputs);
     assert_eq!(g.dims(), [n, GLOBAL_OBS]);
-    assert_eq!(a.dims(), [4 * n, AGENT_OBS]);
-    let (g, a) = (host(g), host(a));
+    assert_eq!(a.dims(), [n, 4 * AGENT_OBS]);
+    // One row per agent, as the shared actor sees them (row 4 e + l).
+    let (g, a) = (host(g), host(a.reshape([4 * n, AGENT_OBS])));
     for l in 0..4 {
         for e in 0..n {
-            let row = &a[(l * n + e) * AGENT_OBS..(l * n + e + 1) * AGENT_OBS];
+            let row = &a[(4 * e + l) * AGENT_OBS..(4 * e + l + 1) * AGENT_OBS];
             let glob = &g[e * GLOBAL_OBS..(e + 1) * GLOBAL_OBS];
             // Per-leg joint blocks: positions, speeds, previous and current
             // actions at global offsets 0, 12, 24, 36.
@@ -59,25 +60,4 @@ fn agent_slots_match_the_global_observation() {
         }
     }
     assert_eq!([agent_id(0), agent_id(3)], [0.0, 1.0]);
-}
-
-#[test]
-fn leg_actions_join_into_the_robot_action() {
-    let d = Device::flex();
-    let n = 2;
-    // Agent-major rows: leg l of env e holds 100 l + 10 e + joint.
-    let v: Vec<f32> = (0..4)
-        .flat_map(|l| (0..n).flat_map(move |e| (0..3).map(move |j| (100 * l + 10 * e + j) as f32)))
-        .collect();
-    let joined = host(join_leg_actions(Tensor::from_data(
-        TensorData::new(v, [4 * n, 3]),
-        &d,
-    )));
-    for e in 0..n {
-        for l in 0..4 {
-            for j in 0..3 {
-                assert_eq!(joined[e * 12 + 3 * l + j], (100 * l + 10 * e + j) as f32);
-            }
-        }
-    }
 }

@@ -9,6 +9,7 @@ use common::*;
 use glam::{Quat, Vec3};
 use pronk::gpu::GpuLayout;
 use pronk::physics::{BatchState, Motion};
+use pronk::task::rewards::GaitInputs;
 use pronk::task::{Commands, RewardInputs, RewardSet, RewardTerm, StateView};
 
 fn t1(v: Vec<f32>, dev: &Device) -> Tensor<1> {
@@ -102,6 +103,39 @@ fn terms_match_hand_computed_values() {
         foot_contact: t2(vec![1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 4, &dev),
         // Env 0 drifted 0.4 m to the left of its origin, env 1 0.1 m right.
         from_origin: t2(vec![2.0, 0.4, 0.28, 0.0, -0.1, 0.3], 3, &dev),
+        // a_{t−2}: joint 0 at 0.2 (env 0) and 0.1 (env 1).
+        prev_actions: t2(
+            (0..2 * nj)
+                .map(|i| match i {
+                    0 => 0.2,
+                    i if i == nj => 0.1,
+                    _ => 0.0,
+                })
+                .collect(),
+            nj,
+            &dev,
+        ),
+        // Env 0: phases 0, ¼, ½, ¾ at 2 Hz, feet on the nominal stance
+        // (0.4 m long, 0.3 m wide); env 1: every foot at phase 0.1, 4 Hz,
+        // foot 0 0.1 m ahead of its nominal place.
+        gait: Some(GaitInputs {
+            phases: t2(vec![0.0, 0.25, 0.5, 0.75, 0.1, 0.1, 0.1, 0.1], 4, &dev),
+            desired_contact: t2(vec![1.0, 0.0, 0.5, 0.0, 1.0, 1.0, 1.0, 1.0], 4, &dev),
+            frequency: t1(vec![2.0, 4.0], &dev),
+            feet_xy: Tensor::<1>::from_data(
+                TensorData::new(
+                    vec![
+                        0.2, 0.15, 0.2, -0.15, -0.2, 0.15, -0.2, -0.15, //
+                        0.3, 0.15, 0.2, -0.15, -0.2, 0.15, -0.2, -0.15,
+                    ],
+                    [16],
+                ),
+                &dev,
+            )
+            .reshape([2, 4, 2]),
+            stance: [0.3, 0.4],
+            gait_vel_sigma: 0.5,
+        }),
     };
     let close = |got: Vec<f32>, want: [f32; 2], what: &str| {
         for k in 0..2 {
@@ -222,6 +256,28 @@ fn terms_match_hand_computed_values() {
         vals(RewardTerm::FeetSwing.compute(&x)),
         [(0.7 - 0.5) + (0.2 - 0.5), 0.0],
         "feet_swing",
+    );
+    // MASQ's gait terms. Smoothness 2: (a_t − 2 a_{t−1} + a_{t−2})².
+    close(
+        vals(RewardTerm::ActionSmoothness2.compute(&x)),
+        [0.04, 0.36],
+        "action_smoothness_2",
+    );
+    // Raibert: env 0 commanded 1 m/s and 0.5 rad/s, half period 0.25 s;
+    // foot phases give (|1 − 2φ| − ½) = ½, 0, −½, 0: FL should be 0.125 m
+    // ahead and 0.0125 m out (ω·l/2 = 0.1 m/s sideways), RL 0.125 m back
+    // and 0.0125 m out (mirrored); env 1 stands, so only foot 0's 0.1 m.
+    close(
+        vals(RewardTerm::RaibertHeuristic.compute(&x)),
+        [2.0 * (0.125f32.powi(2) + 0.0125f32.powi(2)), 0.01],
+        "raibert_heuristic",
+    );
+    // Stance feet moving: env 0's foot 0 at |v|² = 1.25 with c_d = 1 (foot
+    // 1 moves but is in swing); env 1's foot 2 at 0.04.
+    close(
+        vals(RewardTerm::TrackingContactsShapedVel.compute(&x)),
+        [-(1.0 - (-2.5f32).exp()), -(1.0 - (-0.08f32).exp())],
+        "tracking_contacts_shaped_vel",
     );
     // only_positive clips the total at zero before the termination term.
     let clipped = RewardSet::new(

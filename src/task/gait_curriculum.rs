@@ -62,6 +62,18 @@ impl GaitCurriculum {
         false
     }
 
+    /// Put back a count of unlocked gaits (from a checkpoint).
+    pub fn set_unlocked(&mut self, unlocked: usize) -> Result<(), String> {
+        if unlocked == 0 || unlocked > self.order.len() {
+            return Err(format!(
+                "snapshot has {unlocked} unlocked gaits, the curriculum has {}",
+                self.order.len()
+            ));
+        }
+        self.unlocked = unlocked;
+        Ok(())
+    }
+
     /// A gait for each env from uniform draws `u` in `[0, 1)`.
     pub fn assign(&self, u: &[f32]) -> Vec<Gait> {
         let open = self.available();

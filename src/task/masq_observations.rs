@@ -13,6 +13,9 @@
 
 use burn::tensor::{Device, Tensor};
 
+use super::ObsScales;
+use crate::config::ObsNoise;
+
 /// Width of one agent's observation.
 pub const AGENT_OBS: usize = 35;
 /// Width of the global observation.
@@ -67,9 +70,10 @@ pub fn agent_id(l: usize) -> f32 {
     l as f32 / (LEGS - 1) as f32
 }
 
-/// The four agents' observations `[4·N, 35]`, agent-major (row `l·N + e`
-/// is leg `l` of env `e`), so one shared actor evaluates all of them in
-/// one batch.
+/// The four agents' observations side by side, `[N, 4·35]` (columns
+/// `35 l .. 35 l + 35` are leg `l`'s), so `reshape([4·N, 35])` gives one
+/// row per agent for the shared actor (row `4 e + l`), whose `[4·N, 3]`
+/// actions reshape back into the robot's `[N, 12]`.
 pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
     let n = i.joint_pos.dims()[0];
     let device: Device = i.joint_pos.device();
@@ -92,14 +96,38 @@ pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
             )
         })
         .collect();
-    Tensor::cat(legs, 0)
+    Tensor::cat(legs, 1)
 }
 
-/// The agents' actions `[4·N, 3]` (agent-major) as the robot's `[N, 12]`.
-pub fn join_leg_actions(per_agent: Tensor<2>) -> Tensor<2> {
-    let n = per_agent.dims()[0] / LEGS;
-    let legs = (0..LEGS)
-        .map(|l| per_agent.clone().narrow(0, l * n, n))
-        .collect();
-    Tensor::cat(legs, 1)
+/// Half-widths of the uniform noise on the agents' observations (`agents`,
+/// `[140]`) or the global one (`[73]`): the joint, gravity and body-speed
+/// slots get legged_gym's noise; actions, directors, commands and
+/// identifiers none.
+pub fn masq_noise(agents: bool, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    let l = if noise.enabled { noise.level } else { 0.0 };
+    let legs = if agents { 1 } else { LEGS };
+    let block = |v: &mut Vec<f32>| {
+        v.extend(std::iter::repeat_n(
+            noise.dof_pos * l * k.dof_pos,
+            PER_LEG * legs,
+        ));
+        v.extend(std::iter::repeat_n(
+            noise.dof_vel * l * k.dof_vel,
+            PER_LEG * legs,
+        ));
+        v.extend(std::iter::repeat_n(0.0, 2 * PER_LEG * legs + legs));
+        v.extend([noise.gravity * l; 3]);
+        v.extend([0.0; COMMAND]);
+        v.extend([noise.lin_vel * l * k.lin_vel; 3]);
+    };
+    let mut v = Vec::new();
+    if agents {
+        for _ in 0..LEGS {
+            block(&mut v);
+            v.push(0.0);
+        }
+    } else {
+        block(&mut v);
+    }
+    v
 }

@@ -8,6 +8,7 @@
 
 use burn::tensor::Tensor;
 
+use super::masq_observations::{masq_noise, AGENT_OBS, GLOBAL_OBS};
 use super::{Commands, StateView};
 use crate::config::{ObsNoise, ObsPreset};
 
@@ -40,7 +41,7 @@ impl Default for ObsScales {
 }
 
 /// The scaled command `[vx, vy, ωz]`, `[N, 3]`.
-fn scaled_command(c: &Commands, k: &ObsScales) -> Tensor<2> {
+pub fn scaled_command(c: &Commands, k: &ObsScales) -> Tensor<2> {
     Tensor::stack::<2>(
         vec![
             c.lin_vel_x.clone().mul_scalar(k.lin_vel),
@@ -56,10 +57,14 @@ pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
     match preset {
         ObsPreset::LeggedGym => 12 + 3 * nj,
         ObsPreset::Margolis => 6 + 3 * nj,
+        ObsPreset::Masq => 4 * AGENT_OBS,
+        ObsPreset::MasqGlobal => GLOBAL_OBS,
     }
 }
 
-/// A preset's observation (see [`legged_gym_obs`], [`margolis_obs`]).
+/// A preset's observation (see [`legged_gym_obs`], [`margolis_obs`]); the
+/// MASQ presets need more inputs and are built from
+/// [`super::masq_observations::MasqInputs`] instead.
 pub fn preset_obs(
     preset: ObsPreset,
     s: &StateView,
@@ -71,6 +76,9 @@ pub fn preset_obs(
     match preset {
         ObsPreset::LeggedGym => legged_gym_obs(s, c, default_pos, last_actions, k),
         ObsPreset::Margolis => margolis_obs(s, c, default_pos, last_actions, k),
+        ObsPreset::Masq | ObsPreset::MasqGlobal => {
+            unreachable!("VecEnv builds the MASQ observations from MasqInputs")
+        }
     }
 }
 
@@ -79,6 +87,8 @@ pub fn preset_noise(preset: ObsPreset, nj: usize, noise: &ObsNoise, k: &ObsScale
     match preset {
         ObsPreset::LeggedGym => legged_gym_noise(nj, noise, k),
         ObsPreset::Margolis => margolis_noise(nj, noise, k),
+        ObsPreset::Masq => masq_noise(true, noise, k),
+        ObsPreset::MasqGlobal => masq_noise(false, noise, k),
     }
 }
 

@@ -6,7 +6,7 @@
 //! legged_gym multiplies every scale by the policy step `dt`; so does
 //! [`RewardSet::new`].
 
-use burn::tensor::Tensor;
+use burn::tensor::{Tensor, TensorData};
 
 use super::{Commands, StateView};
 
@@ -67,6 +67,20 @@ pub enum RewardTerm {
     /// time since that foot's previous one minus 0.5 s (Bellegarda's feet
     /// swing reward; the first touch-down counts from the episode start).
     FeetSwing,
+    /// `Σ (a_t − 2 a_{t−1} + a_{t−2})²` (MASQ's action smoothness 2; its
+    /// smoothness 1 is `action_rate`).
+    ActionSmoothness2,
+    /// `Σ_feet |p*_xy − p_xy|²` in the base's yaw frame: each foot against
+    /// the Raibert-heuristic foothold `p*` = nominal stance (`gait.stance_*`)
+    /// + `(|1 − 2φ| − ½) · v* · ½/k` (v* the commanded `v_x`, and
+    /// `ω*_z · length/2` sideways, mirrored for the rear legs), with `φ`
+    /// the foot's gait phase and `k` the gait frequency (MASQ's Raibert
+    /// heuristic, as in walk-these-ways). Needs `[gait]`.
+    RaibertHeuristic,
+    /// `−Σ_feet c_d (1 − exp(−|v_f|² / σ_gv))`: stance feet (desired
+    /// contact `c_d`) should not move (MASQ's tracking contacts shaped
+    /// velocity, the sign of walk-these-ways). Needs `[gait]`.
+    TrackingContactsShapedVel,
 }
 
 impl RewardTerm {
@@ -94,6 +108,9 @@ impl RewardTerm {
             RewardTerm::LateralDrift => "lateral_drift",
             RewardTerm::BaseHeightAbs => "base_height_abs",
             RewardTerm::FeetSwing => "feet_swing",
+            RewardTerm::ActionSmoothness2 => "action_smoothness_2",
+            RewardTerm::RaibertHeuristic => "raibert_heuristic",
+            RewardTerm::TrackingContactsShapedVel => "tracking_contacts_shaped_vel",
         }
     }
 }
@@ -137,6 +154,27 @@ pub struct RewardInputs<'a> {
     pub foot_contact: Tensor<2>,
     /// Base position minus the env's origin, world frame, `[N, 3]`.
     pub from_origin: Tensor<2>,
+    /// Actions of the step before `last_actions`, `[N, nj]`.
+    pub prev_actions: Tensor<2>,
+    /// The gait schedule's quantities, with `[gait]` enabled.
+    pub gait: Option<GaitInputs>,
+}
+
+/// What the gait terms read.
+#[derive(Clone, Debug)]
+pub struct GaitInputs {
+    /// Gait phase of each foot, `[N, 4]` (FL, FR, RL, RR).
+    pub phases: Tensor<2>,
+    /// Desired contact state of each foot, `[N, 4]`.
+    pub desired_contact: Tensor<2>,
+    /// Gait frequency (Hz), `[N]`.
+    pub frequency: Tensor<1>,
+    /// Foot positions relative to the base in its yaw frame, `[N, 4, 2]`.
+    pub feet_xy: Tensor<3>,
+    /// Nominal stance width and length (m).
+    pub stance: [f32; 2],
+    /// Width σ_gv of the contact-velocity kernel (walk-these-ways: 0.5).
+    pub gait_vel_sigma: f32,
 }
 
 fn col(t: &Tensor<2>, k: usize) -> Tensor<1> {
@@ -234,8 +272,63 @@ impl RewardTerm {
                 * x.first_contact.clone())
             .sum_dim(1)
             .squeeze_dim::<1>(1),
+            RewardTerm::ActionSmoothness2 => sum_sq(
+                x.actions.clone() - x.last_actions.clone().mul_scalar(2.0) + x.prev_actions.clone(),
+            ),
+            RewardTerm::RaibertHeuristic => match &x.gait {
+                Some(g) => raibert_error(g, c),
+                None => Tensor::zeros([c.lin_vel_x.dims()[0]], &c.lin_vel_x.device()),
+            },
+            RewardTerm::TrackingContactsShapedVel => match &x.gait {
+                Some(g) => {
+                    let [n, w] = x.foot_velocities.dims();
+                    let speed2 = x
+                        .foot_velocities
+                        .clone()
+                        .reshape([n, w / 3, 3])
+                        .square()
+                        .sum_dim(2)
+                        .reshape([n, w / 3]);
+                    let moving = speed2
+                        .div_scalar(-g.gait_vel_sigma)
+                        .exp()
+                        .neg()
+                        .add_scalar(1.0);
+                    (g.desired_contact.clone() * moving)
+                        .sum_dim(1)
+                        .squeeze_dim::<1>(1)
+                        .neg()
+                }
+                None => Tensor::zeros([c.lin_vel_x.dims()[0]], &c.lin_vel_x.device()),
+            },
         }
     }
+}
+
+/// [`RewardTerm::RaibertHeuristic`]'s squared foothold error, `[N]`.
+fn raibert_error(g: &GaitInputs, c: &Commands) -> Tensor<1> {
+    let n = g.phases.dims()[0];
+    let d = g.phases.device();
+    let [w, l] = g.stance;
+    let legs = |v: [f32; 4]| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [1, 4]), &d);
+    let swing = g
+        .phases
+        .clone()
+        .mul_scalar(2.0)
+        .neg()
+        .add_scalar(1.0)
+        .abs()
+        .sub_scalar(0.5);
+    let half_period = g.frequency.clone().recip().mul_scalar(0.5).reshape([n, 1]);
+    let vx = c.lin_vel_x.clone().reshape([n, 1]);
+    let vy = c.ang_vel_yaw.clone().reshape([n, 1]).mul_scalar(0.5 * l);
+    let x_des =
+        legs([0.5 * l, 0.5 * l, -0.5 * l, -0.5 * l]) + swing.clone() * vx * half_period.clone();
+    let y_des = legs([0.5 * w, -0.5 * w, 0.5 * w, -0.5 * w])
+        + swing * vy * half_period * legs([1.0, 1.0, -1.0, -1.0]);
+    let x = g.feet_xy.clone().narrow(2, 0, 1).reshape([n, 4]);
+    let y = g.feet_xy.clone().narrow(2, 1, 1).reshape([n, 4]);
+    sum_sq(x_des - x) + sum_sq(y_des - y)
 }
 
 /// The terms with non-zero scales.

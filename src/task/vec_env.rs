@@ -9,15 +9,20 @@
 
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
+use super::gait_curriculum::GaitCurriculum;
+use super::gait_schedule::desired_contact;
+use super::masq_observations::{masq_agent_obs, masq_global_obs, MasqInputs, GLOBAL_OBS};
+use super::rewards::GaitInputs;
 use super::simulator::Simulator;
 use super::terrain_levels::TerrainLevels;
 use super::{
     episode_ends,
-    observations::{obs_width, preset_noise, preset_obs},
-    Commands, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
+    observations::{obs_width, preset_noise, preset_obs, scaled_command},
+    Commands, GaitState, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
 };
 use crate::cli::device::Selected;
 use crate::config::Config;
+use crate::config::ObsPreset;
 use crate::model::{ContactKind, Robot};
 use crate::terrain::TerrainCurriculum;
 
@@ -59,6 +64,11 @@ pub struct EpisodeLog {
     /// Mean episode sum of each term, per second of episode (legged_gym's
     /// `rew_*` logs); NaN when no episode ended.
     pub terms: Vec<(String, f32)>,
+    /// Gaits the curriculum has unlocked (0 without `[gait]`).
+    pub gaits_unlocked: usize,
+    /// Mean tracking score of the episodes that ended on each gait of the
+    /// curriculum (NaN where none did).
+    pub gait_scores: Vec<(String, f32)>,
 }
 
 /// Device-side running sums behind [`EpisodeLog`].
@@ -69,10 +79,13 @@ struct LogSums {
     returns: Tensor<1>,
     lengths: Tensor<1>,
     terms: Vec<Tensor<1>>,
+    /// Per curriculum gait: summed tracking scores and episode counts.
+    gait_scores: Tensor<1>,
+    gait_counts: Tensor<1>,
 }
 
 impl LogSums {
-    fn zeros(k: usize, d: &Device) -> Self {
+    fn zeros(k: usize, gaits: usize, d: &Device) -> Self {
         let z = || Tensor::<1>::zeros([1], d);
         Self {
             episodes: z(),
@@ -81,6 +94,8 @@ impl LogSums {
             returns: z(),
             lengths: z(),
             terms: (0..k).map(|_| z()).collect(),
+            gait_scores: Tensor::zeros([gaits], d),
+            gait_counts: Tensor::zeros([gaits], d),
         }
     }
 }
@@ -118,6 +133,13 @@ pub struct VecEnv {
     /// history of 2 or more).
     history: Option<Tensor<2>>,
     actions: Tensor<2>,
+    /// The actions before `actions`, `[N, nj]`.
+    prev_actions: Tensor<2>,
+    /// Each env's gait, with `[gait]` enabled.
+    gait: Option<GaitState>,
+    gait_curriculum: Option<GaitCurriculum>,
+    /// A curriculum slot every env keeps (`play --gait`).
+    held_gait: Option<usize>,
     /// Joint calibration offsets `δ`, `[N, nj]`.
     joint_offset: Tensor<2>,
     delayed: std::collections::VecDeque<Tensor<2>>,
@@ -149,6 +171,17 @@ fn row(v: Vec<f32>, d: &Device) -> Tensor<2> {
 
 fn sum1(t: Tensor<1>) -> Tensor<1> {
     t.sum().reshape([1])
+}
+
+/// Entry `[0, 0]` of a snapshot tensor, on the host.
+fn first_value(t: Tensor<2>) -> Result<f32, String> {
+    let v = t
+        .narrow(0, 0, 1)
+        .narrow(1, 0, 1)
+        .into_data()
+        .convert::<f32>()
+        .try_to_vec::<f32>();
+    Ok(v.map_err(|e| format!("{e:?}"))?[0])
 }
 
 /// Soft joint limits `[lower, upper]`, each `[1, nj]`: the URDF range
@@ -196,6 +229,14 @@ impl VecEnv {
         d.seed(cfg.seed);
         let m = &robot.model;
         let nj = m.num_joints();
+        if cfg.gait.enabled && (nj != 12 || m.feet().count() != 4) {
+            return Err(format!(
+                "key `gait.enabled` (and the MASQ observations) need a quadruped with 12 joints \
+                 and 4 feet; robot `{}` has {nj} joints and {} feet",
+                cfg.robot,
+                m.feet().count()
+            ));
+        }
         let origins: Vec<f32> = (0..n)
             .flat_map(|e| {
                 let [x, y] = spawn[e % spawn.len()];
@@ -247,12 +288,25 @@ impl VecEnv {
         let points = obs_k.height_scan.num_points();
         let frame = obs_width(obs_k.preset, nj) + points;
         let num_obs = frame * obs_k.history_length.max(1);
+        let critic_frame = if obs_k.preset.is_masq() {
+            GLOBAL_OBS
+        } else {
+            frame
+        };
+        let gaits = cfg.gait.curriculum.len();
+        let gait_curriculum = cfg
+            .gait
+            .enabled
+            .then(|| {
+                GaitCurriculum::new(cfg.gait.curriculum.clone(), cfg.gait.curriculum_threshold)
+            })
+            .transpose()?;
         let num_feet = m.feet().count();
         let zeros2 = |w: usize| Tensor::<2>::zeros([n, w], &d);
         let mut env = Self {
             num_envs: n,
             num_obs,
-            num_critic_obs: frame + if obs_k.privileged { 8 } else { 0 },
+            num_critic_obs: critic_frame + if obs_k.privileged { 8 } else { 0 },
             num_actions: nj,
             commands: Commands::sample(&cfg.commands, n, &d),
             episode_steps: Tensor::<1, Int>::zeros([n], &d),
@@ -270,6 +324,10 @@ impl VecEnv {
             scan,
             history: None,
             actions: zeros2(nj),
+            prev_actions: zeros2(nj),
+            gait: cfg.gait.enabled.then(|| GaitState::new(&cfg.gait, n, &d)),
+            gait_curriculum,
+            held_gait: None,
             joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
                 .map(|_| zeros2(nj))
@@ -280,7 +338,7 @@ impl VecEnv {
             last_contacts: zeros2(num_feet),
             episode_return: Tensor::zeros([n], &d),
             episode_terms: (0..k).map(|_| Tensor::zeros([n], &d)).collect(),
-            log: LogSums::zeros(k, &d),
+            log: LogSums::zeros(k, gaits, &d),
             step_count: 0,
             push_every: cfg.randomization.push_every(cfg.policy_dt()),
             foot_z_cols: sphere_cols(ContactKind::Foot, &[2]),
@@ -393,9 +451,11 @@ impl VecEnv {
                 .select(1, self.foot_cols.clone()),
             foot_contact: self.last_contacts.clone(),
             from_origin: view.base_pos.clone() - self.origins.clone(),
+            prev_actions: self.prev_actions.clone(),
+            gait: self.gait_inputs(&view),
         };
         let (rewards, reward_terms) = self.rewards.compute(&inputs);
-        self.actions = actions;
+        self.prev_actions = std::mem::replace(&mut self.actions, actions);
         self.last_joint_vel = view.joint_vel;
         self.episode_return = self.episode_return.clone() + rewards.clone();
         for (sum, (_, v)) in self.episode_terms.iter_mut().zip(&reward_terms) {
@@ -420,6 +480,40 @@ impl VecEnv {
             timed_out,
             reward_terms,
         }
+    }
+
+    /// The gait terms' inputs at the current episode times (with `[gait]`).
+    fn gait_inputs(&self, view: &StateView) -> Option<GaitInputs> {
+        let g = self.gait.as_ref()?;
+        let n = self.num_envs;
+        let phases = g.phases(self.episode_time());
+        let feet = self
+            .sim
+            .sphere_positions()
+            .select(1, self.foot_cols.clone())
+            .reshape([n, 4, 3]);
+        let rel = feet - view.base_pos.clone().reshape([n, 1, 3]);
+        let yaw = view.yaw().reshape([n, 1, 1]);
+        let (c, s) = (yaw.clone().cos(), yaw.sin());
+        let (x, y) = (rel.clone().narrow(2, 0, 1), rel.narrow(2, 1, 1));
+        let feet_xy = Tensor::cat(
+            vec![c.clone() * x.clone() + s.clone() * y.clone(), c * y - s * x],
+            2,
+        );
+        let k = &self.cfg.gait;
+        Some(GaitInputs {
+            desired_contact: desired_contact(phases.clone(), k.duration, k.kappa),
+            phases,
+            frequency: g.frequency.clone(),
+            feet_xy,
+            stance: [k.stance_width, k.stance_length],
+            gait_vel_sigma: self.cfg.rewards.gait_vel_sigma,
+        })
+    }
+
+    /// Seconds into each env's episode, `[N]`.
+    fn episode_time(&self) -> Tensor<1> {
+        self.episode_steps.clone().float().mul_scalar(self.dt)
     }
 
     /// legged_gym's foot bookkeeping: a foot is in contact with more than
@@ -456,6 +550,7 @@ impl VecEnv {
             .float()
             .mul_scalar(self.dt)
             .clamp_min(self.dt);
+        let score = self.tracking_score(&secs);
         let l = &mut self.log;
         l.episodes = l.episodes.clone() + sum1(d.clone());
         l.terminated = l.terminated.clone() + sum1(terminated.clone().float());
@@ -465,6 +560,53 @@ impl VecEnv {
         for (acc, ep) in l.terms.iter_mut().zip(&self.episode_terms) {
             *acc = acc.clone() + sum1(ep.clone() * d.clone() / secs.clone());
         }
+        if let (Some(g), Some(score)) = (&self.gait, score) {
+            let n = self.num_envs;
+            let slots = l.gait_counts.dims()[0];
+            let ids = Tensor::<1, Int>::arange(0..slots as i64, &self.device)
+                .float()
+                .reshape([1, slots]);
+            let onehot = g.slot.clone().reshape([n, 1]).equal(ids).float() * d.reshape([n, 1]);
+            let add = |t: Tensor<2>| t.sum_dim(0).reshape([slots]);
+            l.gait_scores = l.gait_scores.clone() + add(onehot.clone() * score.reshape([n, 1]));
+            l.gait_counts = l.gait_counts.clone() + add(onehot);
+        }
+    }
+
+    /// Each episode's mean `tracking_lin_vel` term as a fraction of its
+    /// maximum, `[N]` (the gait curriculum's score), from the episodes'
+    /// lengths `secs` `[N]`; `None` without that term.
+    fn tracking_score(&self, secs: &Tensor<1>) -> Option<Tensor<1>> {
+        let i = self
+            .rewards
+            .terms
+            .iter()
+            .position(|(t, _)| *t == RewardTerm::TrackingLinVel)?;
+        let scale = self.rewards.terms[i].1 / self.dt;
+        Some(self.episode_terms[i].clone() / secs.clone().mul_scalar(scale))
+    }
+
+    /// Keep every env on gait `gait` from the next reset on (`play
+    /// --gait`); an error when the config's curriculum does not have it.
+    pub fn hold_gait(&mut self, gait: super::Gait) -> Result<(), String> {
+        let slot = self
+            .cfg
+            .gait
+            .curriculum
+            .iter()
+            .position(|g| *g == gait)
+            .filter(|_| self.gait.is_some())
+            .ok_or_else(|| {
+                format!(
+                    "gait {gait:?} is not in this run's `gait.curriculum` {:?} (or `gait.enabled` is off)",
+                    self.cfg.gait.curriculum
+                )
+            })?;
+        self.held_gait = Some(slot);
+        if let Some(g) = &mut self.gait {
+            g.hold(slot);
+        }
+        Ok(())
     }
 
     /// Put the envs in `mask` (`[N]`) at a fresh start: state, parameters,
@@ -487,6 +629,13 @@ impl VecEnv {
         let nj = self.num_actions;
         let feet = self.feet_air_time.dims()[1];
         self.actions = self.actions.clone().mask_fill(m2(nj), 0.0);
+        self.prev_actions = self.prev_actions.clone().mask_fill(m2(nj), 0.0);
+        if let (Some(g), Some(c)) = (&mut self.gait, &self.gait_curriculum) {
+            match self.held_gait {
+                Some(slot) => g.hold(slot),
+                None => g.resample(mask.clone(), c.available().len(), &self.cfg.gait),
+            }
+        }
         // Calibration offsets are redrawn per episode only when they vary
         // (a fixed offset was set at start-up).
         let [lo, hi] = self.cfg.randomization.joint_offset;
@@ -550,14 +699,21 @@ impl VecEnv {
             view.joint_pos = view.joint_pos + self.joint_offset.clone();
         }
         let k = &self.cfg.observations;
-        let mut clean = preset_obs(
-            k.preset,
-            &view,
-            &self.commands,
-            self.stand.clone(),
-            self.actions.clone(),
-            &k.scales,
-        );
+        let (mut clean, global) = match (k.preset, self.masq_inputs(&view)) {
+            (ObsPreset::Masq, Some(i)) => (masq_agent_obs(&i), Some(masq_global_obs(&i))),
+            (ObsPreset::MasqGlobal, Some(i)) => (masq_global_obs(&i), None),
+            (p, _) => (
+                preset_obs(
+                    p,
+                    &view,
+                    &self.commands,
+                    self.stand.clone(),
+                    self.actions.clone(),
+                    &k.scales,
+                ),
+                None,
+            ),
+        };
         if let Some(scan) = &self.scan {
             let heights = scan.observe(view.base_pos.clone(), view.yaw());
             clean = Tensor::cat(vec![clean, heights], 1);
@@ -572,6 +728,7 @@ impl VecEnv {
         } else {
             clean.clone()
         };
+        let clean = global.unwrap_or(clean);
         let critic = if k.privileged {
             Tensor::cat(
                 vec![clean, self.sim.tensors.env_params.clone().transpose()],
@@ -581,6 +738,31 @@ impl VecEnv {
             clean
         };
         (obs, critic)
+    }
+
+    /// What the MASQ observations are built from (with a MASQ preset and
+    /// `[gait]`), scaled as legged_gym's and clipped.
+    fn masq_inputs(&self, view: &StateView) -> Option<MasqInputs> {
+        let g = self.gait.as_ref()?;
+        if !self.cfg.observations.preset.is_masq() {
+            return None;
+        }
+        let k = &self.cfg.observations.scales;
+        let clip = |t: Tensor<2>| t.clamp(-k.clip, k.clip);
+        let command = Tensor::cat(
+            vec![scaled_command(&self.commands, k), g.command(&self.cfg.gait)],
+            1,
+        );
+        Some(MasqInputs {
+            joint_pos: clip((view.joint_pos.clone() - self.stand.clone()).mul_scalar(k.dof_pos)),
+            joint_vel: clip(view.joint_vel.clone().mul_scalar(k.dof_vel)),
+            prev_actions: clip(self.prev_actions.clone()),
+            actions: clip(self.actions.clone()),
+            director: g.director(self.episode_time()),
+            gravity: view.projected_gravity(),
+            command: clip(command),
+            body_vel: clip(view.base_lin_vel.clone().mul_scalar(k.lin_vel)),
+        })
     }
 
     /// Every tensor of the env's evolving state (physics, commands, delayed
@@ -609,12 +791,22 @@ impl VecEnv {
             Tensor::<2>::full([n, 1], self.step_count as f32, &self.device),
             self.joint_offset.clone(),
             self.stride_time.clone(),
+            self.prev_actions.clone(),
         ];
         v.extend(self.delayed.iter().cloned());
         v.extend(self.history.iter().cloned());
         if let Some(l) = &self.levels {
             v.push(col(&l.levels.clone().float()));
             v.push(self.origins.clone());
+        }
+        if let (Some(g), Some(c)) = (&self.gait, &self.gait_curriculum) {
+            v.push(col(&g.slot));
+            v.push(col(&g.frequency));
+            v.push(Tensor::<2>::full(
+                [n, 1],
+                c.available().len() as f32,
+                &self.device,
+            ));
         }
         v.extend(self.episode_terms.iter().map(col));
         v
@@ -630,7 +822,7 @@ impl VecEnv {
             ));
         }
         let col = |t: Tensor<2>| t.reshape([self.num_envs]);
-        let mut rest = v.split_off(17);
+        let mut rest = v.split_off(18);
         let mut terms = rest.split_off(self.delayed.len());
         self.delayed = rest.into();
         if self.history.is_some() {
@@ -643,6 +835,13 @@ impl VecEnv {
             let [levels, origins]: [Tensor<2>; 2] = terms.try_into().expect("length checked");
             l.levels = levels.reshape([self.num_envs]).int();
             self.origins = origins;
+            terms = tail;
+        }
+        if let (Some(g), Some(c)) = (&mut self.gait, &mut self.gait_curriculum) {
+            let tail = terms.split_off(3);
+            let [slot, freq, unlocked]: [Tensor<2>; 3] = terms.try_into().expect("length checked");
+            g.restore(col(slot), col(freq));
+            c.set_unlocked(first_value(unlocked)? as usize)?;
             terms = tail;
         }
         let mut it = v.into_iter();
@@ -661,23 +860,20 @@ impl VecEnv {
         self.feet_air_time = next();
         self.last_contacts = next();
         self.episode_return = col(next());
-        let steps = next()
-            .narrow(0, 0, 1)
-            .into_data()
-            .convert::<f32>()
-            .try_to_vec::<f32>();
-        self.step_count = steps.map_err(|e| format!("{e:?}"))?[0] as u64;
+        self.step_count = first_value(next())? as u64;
         self.joint_offset = next();
         self.stride_time = next();
+        self.prev_actions = next();
         self.episode_terms = terms.into_iter().map(col).collect();
         Ok(())
     }
 
     /// Read and clear the episode statistics (one device→host copy).
     pub fn take_episode_log(&mut self) -> EpisodeLog {
+        let slots = self.log.gait_counts.dims()[0];
         let l = std::mem::replace(
             &mut self.log,
-            LogSums::zeros(self.episode_terms.len(), &self.device),
+            LogSums::zeros(self.episode_terms.len(), slots, &self.device),
         );
         let level = match &self.levels {
             Some(t) => t.mean_level(),
@@ -691,7 +887,10 @@ impl VecEnv {
             l.lengths,
             level,
         ];
+        let k = l.terms.len();
         all.extend(l.terms);
+        all.push(l.gait_scores);
+        all.push(l.gait_counts);
         let v: Vec<f32> = Tensor::cat(all, 0)
             .into_data()
             .convert::<f32>()
@@ -699,7 +898,7 @@ impl VecEnv {
             .expect("f32 data");
         let eps = v[0];
         let per = |x: f32| if eps > 0.0 { x / eps } else { f32::NAN };
-        EpisodeLog {
+        let mut log = EpisodeLog {
             episodes: eps as usize,
             terminated: v[1] as usize,
             faulted: v[2] as usize,
@@ -713,6 +912,31 @@ impl VecEnv {
                 .zip(&v[6..])
                 .map(|((t, _), x)| (t.name().to_string(), per(*x)))
                 .collect(),
+            gaits_unlocked: 0,
+            gait_scores: Vec::new(),
+        };
+        let (sums, counts) = v[6 + k..].split_at(slots);
+        if let Some(c) = &mut self.gait_curriculum {
+            let order = &self.cfg.gait.curriculum;
+            let means: Vec<f32> = sums
+                .iter()
+                .zip(counts)
+                .map(|(s, n)| if *n > 0.0 { s / n } else { f32::NAN })
+                .collect();
+            let ended: Vec<_> = order
+                .iter()
+                .zip(&means)
+                .filter(|(_, m)| m.is_finite())
+                .map(|(g, m)| (*g, *m))
+                .collect();
+            c.update(&ended);
+            log.gaits_unlocked = c.available().len();
+            log.gait_scores = order
+                .iter()
+                .zip(means)
+                .map(|(g, m)| (format!("{g:?}").to_lowercase(), m))
+                .collect();
         }
+        log
     }
 }
