@@ -2,7 +2,9 @@
 //! (the actor's mean, no observation noise, no pushes) under fixed forward
 //! velocity commands and measure what it does. `eval` follows Bellegarda et
 //! al.'s protocol: trials of a fixed length, success = no fall, distance
-//! travelled, plus the tracking error per commanded speed.
+//! travelled, plus the tracking error per commanded speed. On runs with
+//! gaits (MASQ), `--gait` holds one, and `play` prints each leg's contact
+//! timing.
 
 use std::path::{Path, PathBuf};
 
@@ -10,8 +12,8 @@ use burn::tensor::{Tensor, TensorData};
 
 use super::device::{select, DeviceArg};
 use crate::config::Config;
-use crate::learn::{checkpoint, Normalizer, Ppo};
-use crate::task::VecEnv;
+use crate::learn::{check_agent_split, checkpoint, Normalizer, Ppo};
+use crate::task::{Gait, VecEnv};
 
 /// Arguments of `pronk play`.
 #[derive(Clone, Debug, clap::Args)]
@@ -33,6 +35,10 @@ pub struct PlayArgs {
     /// Seconds to run.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f32,
+    /// Hold this gait (runs trained with `[gait]`; default: the
+    /// curriculum's first).
+    #[arg(long, value_enum)]
+    pub gait: Option<Gait>,
 }
 
 /// Arguments of `pronk eval`.
@@ -65,6 +71,9 @@ pub struct EvalArgs {
     /// Write the JSON report here as well as printing it (must not exist).
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Hold this gait (runs trained with `[gait]`).
+    #[arg(long, value_enum)]
+    pub gait: Option<Gait>,
 }
 
 /// What one env did.
@@ -80,16 +89,32 @@ pub struct Trial {
     pub distance: f32,
     /// Seconds until a fall, or `None` if it never fell.
     pub fell_at: Option<f32>,
+    /// Fraction of the steps after the first second each foot (FL, FR, RL,
+    /// RR) touched the ground.
+    pub duty_factor: Vec<f32>,
+    /// Each foot's contacts over the last second: `#` on the ground, `.`
+    /// in the air (a gait diagram).
+    #[serde(skip)]
+    pub contact_pattern: Vec<String>,
+}
+
+/// How the trials run.
+#[derive(Clone, Copy, Debug)]
+struct TrialSetup {
+    device: DeviceArg,
+    seconds: f32,
+    randomize: bool,
+    gait: Option<Gait>,
 }
 
 /// One env per entry of `commands`, run for `seconds`.
-fn run_trials(
-    run: &Path,
-    device: DeviceArg,
-    commands: &[f32],
-    seconds: f32,
-    randomize: bool,
-) -> Result<Vec<Trial>, String> {
+fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Trial>, String> {
+    let TrialSetup {
+        device,
+        seconds,
+        randomize,
+        gait,
+    } = setup;
     if commands.is_empty() {
         return Err("give at least one speed".into());
     }
@@ -123,6 +148,11 @@ fn run_trials(
     let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
     cfg.terminations.max_episode_steps = steps as i64 + 10;
     let mut env = VecEnv::new(&cfg, &select(device)?)?;
+    if let Some(g) = gait {
+        env.hold_gait(g)?;
+        env.reset();
+    }
+    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
     let n = commands.len();
     env.commands.lin_vel_x =
         Tensor::<1>::from_data(TensorData::new(commands.to_vec(), [n]), &env.device);
@@ -163,6 +193,9 @@ fn run_trials(
     let mut fell_at = vec![None; n];
     let (mut speed_sum, mut err_sum, mut count) =
         (vec![0.0f32; n], vec![0.0f32; n], vec![0usize; n]);
+    let feet = env.foot_contacts().dims()[1];
+    let mut contact_sum = vec![0.0f32; n * feet];
+    let mut recent: Vec<Vec<f32>> = Vec::new();
     let warmup = (1.0 / cfg.policy_dt()).round() as usize;
     let lin = env.sim.layout.state_offsets()[3].1 as usize;
     for k in 0..steps {
@@ -172,6 +205,7 @@ fn run_trials(
         // need not be reset.
         let done = host(r.terminated.float().reshape([1, n]));
         let vx = host(env.sim.tensors.state.clone().narrow(0, lin, 1));
+        let contacts = host(env.foot_contacts());
         let now = xy(&env);
         for e in 0..n {
             if fell_at[e].is_some() {
@@ -187,7 +221,13 @@ fn run_trials(
                 speed_sum[e] += vx[e];
                 err_sum[e] += (commands[e] - vx[e]).abs();
                 count[e] += 1;
+                for f in 0..feet {
+                    contact_sum[e * feet + f] += contacts[e * feet + f];
+                }
             }
+        }
+        if k + warmup >= steps {
+            recent.push(contacts);
         }
     }
     Ok((0..n)
@@ -199,6 +239,13 @@ fn run_trials(
                 tracking_error: err_sum[e] / c,
                 distance: (last[e] - start[e]).hypot(last[n + e] - start[n + e]),
                 fell_at: fell_at[e],
+                duty_factor: (0..feet).map(|f| contact_sum[e * feet + f] / c).collect(),
+                contact_pattern: (0..feet)
+                    .map(|f| {
+                        let on = |s: &Vec<f32>| if s[e * feet + f] > 0.5 { '#' } else { '.' };
+                        recent.iter().map(on).collect()
+                    })
+                    .collect(),
             }
         })
         .collect())
@@ -206,7 +253,13 @@ fn run_trials(
 
 /// `pronk play`: one line per commanded speed.
 pub fn play(args: &PlayArgs) -> Result<String, String> {
-    let trials = run_trials(&args.run, args.device, &args.speeds, args.seconds, false)?;
+    let setup = TrialSetup {
+        device: args.device,
+        seconds: args.seconds,
+        randomize: false,
+        gait: args.gait,
+    };
+    let trials = run_trials(&args.run, &args.speeds, setup)?;
     let mut s = format!(
         "{:>10} {:>10} {:>10} {:>10} {:>8}\n",
         "cmd m/s", "mean m/s", "|err| m/s", "dist m", "fell at"
@@ -217,6 +270,16 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
             "{:>10.2} {:>10.3} {:>10.3} {:>10.2} {:>8}\n",
             t.command, t.mean_speed, t.tracking_error, t.distance, fell
         );
+    }
+    s += "\nfoot contacts over the last second (# ground, . air) and duty factor:\n";
+    for t in &trials {
+        s += &format!("cmd {:.2} m/s\n", t.command);
+        for (leg, (p, d)) in ["FL", "FR", "RL", "RR"]
+            .iter()
+            .zip(t.contact_pattern.iter().zip(&t.duty_factor))
+        {
+            s += &format!("  {leg} {p} {d:.2}\n");
+        }
     }
     Ok(s)
 }
@@ -271,13 +334,13 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         .iter()
         .flat_map(|v| std::iter::repeat_n(*v, args.trials))
         .collect();
-    let trials = run_trials(
-        &args.run,
-        args.device,
-        &commands,
-        args.seconds,
-        args.randomize,
-    )?;
+    let setup = TrialSetup {
+        device: args.device,
+        seconds: args.seconds,
+        randomize: args.randomize,
+        gait: args.gait,
+    };
+    let trials = run_trials(&args.run, &commands, setup)?;
     let mean =
         |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
     let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use super::device::{select, DeviceArg, Selected};
 use crate::config::Config;
 use crate::learn::checkpoint::{self, CheckpointState};
-use crate::learn::{IterationStats, Normalizer, Trainer};
+use crate::learn::{check_agent_split, IterationStats, Normalizer, Trainer};
 use crate::record::{write_learning_curve, EventWriter};
 use crate::task::VecEnv;
 
@@ -234,6 +234,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let device = select(args.device)?;
     let (cfg, dir) = resolve(args, matches!(device, Selected::Cpu))?;
     let env = VecEnv::new(&cfg, &device)?;
+    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
     let mut trainer = Trainer::new(env, &cfg.ppo, cfg.seed);
     trainer.env.randomize_episode_starts();
     let metrics = dir.join("metrics.csv");

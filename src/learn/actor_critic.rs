@@ -11,7 +11,7 @@
 //! `[B, A]`.
 
 use burn::module::{Module, Param};
-use burn::nn::{LayerNorm, LayerNormConfig, Linear, LinearConfig};
+use burn::nn::{Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::tensor::{Device, Distribution, Int, Tensor};
 
 use super::gaussian::{agent_sums, entropy_terms, log_density};
@@ -254,7 +254,7 @@ impl ActorCritic {
             mappo: Some(MappoLayers {
                 actor_in: LayerNormConfig::new(d).init(device),
                 actor_out: LayerNormConfig::new(features).init(device),
-                head: LinearConfig::new(features, k).init(device),
+                head: action_layer(features, k, device),
                 critic_in: LayerNormConfig::new(num_critic_obs).init(device),
             }),
             agents,
@@ -378,6 +378,15 @@ impl ActorCritic {
             log_std,
         }
     }
+}
+
+/// MAPPO's action layer: orthogonal weights with gain 0.01 and a zero
+/// bias, so the first actions stay near the standing pose.
+fn action_layer(features: usize, k: usize, device: &Device) -> Linear {
+    let mut head = LinearConfig::new(features, k).init(device);
+    head.weight = Initializer::Orthogonal { gain: 0.01 }.init([features, k], device);
+    head.bias = Some(Initializer::Zeros.init([k], device));
+    head
 }
 
 /// A learned log std of `k` actions starting at `ln(init_noise_std)`.

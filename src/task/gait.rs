@@ -8,7 +8,9 @@
 use burn::tensor::{Device, Tensor, TensorData};
 
 /// A gait of the multi-gait curriculum.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Gait {
     /// Left legs together, right legs half a cycle later.

@@ -10,6 +10,7 @@ use burn::tensor::{Bool, Device, Distribution, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
 use super::gait::{gait_director, Gait};
+use super::randomization::uniform;
 
 /// `[gait]`: the gait commands and their curriculum.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -131,8 +132,7 @@ impl GaitState {
             .mul_scalar(unlocked as f32)
             .floor()
             .clamp_max((unlocked - 1) as f32);
-        let [lo, hi] = cfg.frequency;
-        let freq = Tensor::<1>::random([n], Distribution::Uniform(lo as f64, hi as f64), &d);
+        let freq = uniform(cfg.frequency, n, &d);
         let offsets = self.table.clone().select(0, slot.clone().int());
         let m4 = mask.clone().reshape([n, 1]).expand([n, 4]);
         self.offsets = self.offsets.clone().mask_where(m4, offsets);

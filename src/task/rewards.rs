@@ -69,6 +69,7 @@ pub enum RewardTerm {
     FeetSwing,
     /// `Σ (a_t − 2 a_{t−1} + a_{t−2})²` (MASQ's action smoothness 2; its
     /// smoothness 1 is `action_rate`).
+    #[serde(rename = "action_smoothness_2")]
     ActionSmoothness2,
     /// `Σ_feet |p*_xy − p_xy|²` in the base's yaw frame: each foot against
     /// the Raibert-heuristic foothold `p*` = nominal stance (`gait.stance_*`)

@@ -511,6 +511,12 @@ impl VecEnv {
         })
     }
 
+    /// 1 where a foot pressed on the ground with more than 1 N in the last
+    /// step, `[N, feet]` (feet in the robot's order: FL, FR, RL, RR).
+    pub fn foot_contacts(&self) -> Tensor<2> {
+        self.last_contacts.clone()
+    }
+
     /// Seconds into each env's episode, `[N]`.
     fn episode_time(&self) -> Tensor<1> {
         self.episode_steps.clone().float().mul_scalar(self.dt)

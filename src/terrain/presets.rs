@@ -27,6 +27,11 @@ pub enum TerrainPreset {
     Boxes,
     /// legged_gym's 10 × 20 grid of tiles by difficulty and type.
     Grid,
+    /// MASQ's uneven ground: a pyramid slope up (0.2 rise over run) with
+    /// random uniform heights ±3 cm (5 mm steps) on top (the paper gives
+    /// the combination, not the numbers; these are legged_gym's "rough
+    /// slope" at a middle difficulty).
+    Uneven,
 }
 
 impl TerrainPreset {
@@ -61,6 +66,14 @@ impl TerrainPreset {
                 random_boxes(&mut rng, 20.0, 6.0, 0.05, 100, 0.02, 1.0, 1.0),
                 vec![[0.0, 0.0]],
             ),
+            TerrainPreset::Uneven => {
+                let mut hf = pyramid_slope(&tile, [0.0, 0.0], 0.2, true);
+                let bumps = random_uniform(&tile, [0.0, 0.0], &mut rng, -0.03, 0.03, 0.005);
+                for (h, b) in hf.heights.iter_mut().zip(bumps.heights) {
+                    *h += b;
+                }
+                (hf, centre)
+            }
             TerrainPreset::Grid => {
                 let (rows, cols, _) = self.grid_shape().expect("a grid");
                 let g = terrain_grid(rows, cols, &tile, [0.1, 0.1, 0.35, 0.25, 0.2], seed);
