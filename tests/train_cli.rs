@@ -222,7 +222,26 @@ fn check_play_and_eval(run: &Path) {
     let r = run.to_str().unwrap();
     let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.5"]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(out.lines().count(), 4, "header + three speeds: {out}");
+    let table: Vec<&str> = out.lines().take_while(|l| !l.is_empty()).collect();
+    assert_eq!(table.len(), 4, "header + three speeds: {out}");
+    // Then per speed a line and the four legs' contact diagrams.
+    let legs: Vec<&str> = out
+        .lines()
+        .filter(|l| {
+            ["FL", "FR", "RL", "RR"]
+                .iter()
+                .any(|g| l.starts_with(&format!("  {g} ")))
+        })
+        .collect();
+    assert_eq!(legs.len(), 12, "{out}");
+    assert!(
+        legs[0].starts_with("  FL ") && legs[3].starts_with("  RR "),
+        "{out}"
+    );
+    // Holding a gait needs a run trained with gaits.
+    let (code, _, err) = pronk(&["play", "--run", r, "--device", "cpu", "--gait", "trot"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("gait"), "{err}");
     let json = run.join("eval.json");
     let args = [
         "eval",

@@ -393,3 +393,98 @@ fn joint_calibration_offsets_shift_what_the_policy_sees_and_commands() {
         "offsets were drawn: {diffs:?}"
     );
 }
+
+/// The shipped MASQ preset, small and without noise.
+fn masq(n: usize) -> Config {
+    let mut cfg = Config::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/masq_go2_flat.toml"),
+    )
+    .unwrap();
+    cfg.num_envs = n;
+    cfg.observations.noise.enabled = false;
+    cfg.randomization.push_interval_s = 0.0;
+    cfg
+}
+
+/// MASQ's observations from a live env: each agent's block holds its leg's
+/// last two actions, its own director at the episode time, and the same
+/// command and body speed as the critic's global observation; the 15-dim
+/// command carries the held gait.
+#[test]
+fn masq_env_observes_actions_directors_and_gait_commands() {
+    use pronk::task::Gait;
+    let _rng = rng_lock();
+    let n = 3;
+    let cfg = masq(n);
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    assert_eq!(
+        (env.num_obs, env.num_critic_obs, env.num_actions),
+        (140, 73, 12)
+    );
+    env.hold_gait(Gait::Trot).unwrap();
+    env.reset();
+    let (a1, a2) = (actions(1, n, &env.device), actions(2, n, &env.device));
+    env.step(a1.clone());
+    let r = env.step(a2.clone());
+    let (obs, glob) = (host2(&r.obs), host2(&r.critic_obs));
+    let (a1, a2) = (host2(&a1), host2(&a2));
+    let t = host1(&env.episode_steps.clone().float())
+        .iter()
+        .map(|s| s * cfg.policy_dt())
+        .collect::<Vec<_>>();
+    let trot = Gait::Trot.offsets();
+    let k = cfg.gait.frequency[0];
+    for e in 0..n {
+        let g = &glob[e * 73..(e + 1) * 73];
+        for l in 0..4 {
+            let a = &obs[e * 140 + 35 * l..e * 140 + 35 * (l + 1)];
+            for j in 0..3 {
+                assert_eq!(a[6 + j], a1[e * 12 + 3 * l + j], "previous action");
+                assert_eq!(a[9 + j], a2[e * 12 + 3 * l + j], "action");
+                assert_eq!(g[24 + 3 * l + j], a1[e * 12 + 3 * l + j]);
+            }
+            let want = (2.0 * std::f32::consts::PI * (k * t[e] + trot[l])).sin();
+            assert!(
+                (a[12] - want).abs() < 1e-4,
+                "director env {e} leg {l}: {} vs {want}",
+                a[12]
+            );
+            assert_eq!(&a[13..34], &g[52..73], "gravity, command, body speed");
+        }
+        // Command: vx, vy, ωz scaled, then height 0, k, (Δ_RR, Δ_FR, Δ_RL).
+        assert_eq!(&g[58..63], &[0.0, k, trot[3], trot[1], trot[2]]);
+    }
+    // A gait the config does not train is refused.
+    let mut one = cfg.clone();
+    one.gait.curriculum = vec![Gait::Pace];
+    let mut e1 = VecEnv::new(&one, &Selected::Cpu).unwrap();
+    let err = e1.hold_gait(Gait::Pronk).unwrap_err();
+    assert!(
+        err.contains("Pronk") && err.contains("gait.curriculum"),
+        "{err}"
+    );
+}
+
+/// The multi-gait curriculum inside the env: episodes that end report a
+/// tracking score per gait, and the next gait unlocks when the newest one
+/// passes the threshold (never with a threshold above the score's maximum).
+#[test]
+fn masq_env_unlocks_gaits_on_episode_scores() {
+    let _rng = rng_lock();
+    let mut cfg = masq(4);
+    cfg.terminations.max_episode_steps = 3;
+    for (threshold, unlocked) in [(-1.0, 2), (2.0, 1)] {
+        cfg.gait.curriculum_threshold = threshold;
+        let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+        for _ in 0..4 {
+            env.step(zeros(&env));
+        }
+        let log = env.take_episode_log();
+        assert!(log.episodes >= 4, "every env timed out: {log:?}");
+        assert_eq!(log.gaits_unlocked, unlocked, "threshold {threshold}");
+        let (name, score) = &log.gait_scores[0];
+        assert_eq!(name, "pace");
+        assert!((0.0..=1.0).contains(score), "score {score}");
+        assert!(log.gait_scores[1].1.is_nan(), "no trot episodes yet");
+    }
+}
