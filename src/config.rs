@@ -216,6 +216,11 @@ pub struct RewardConfig {
     pub soft_dof_pos_limit: f32,
     /// Clip the total (termination excepted) at zero.
     pub only_positive_rewards: bool,
+    /// When positive, the total (termination excepted) is the positive
+    /// terms' sum times `exp(negative terms' sum / σ)` (walk-these-ways'
+    /// `only_positive_rewards_ji22_style`, σ = 0.02 there; sums of the
+    /// dt-scaled values); 0 = off. Replaces `only_positive_rewards`.
+    pub exp_negative_sigma: f32,
     /// Width σ_gv of `tracking_contacts_shaped_vel` ((m/s)²; walk-these-ways: 0.5).
     pub gait_vel_sigma: f32,
 }
@@ -252,6 +257,7 @@ impl Default for RewardConfig {
             base_height_target: 0.25,
             soft_dof_pos_limit: 0.9,
             only_positive_rewards: true,
+            exp_negative_sigma: 0.0,
             gait_vel_sigma: 0.5,
         }
     }
@@ -351,6 +357,12 @@ impl Config {
     fn validate_gait(&self) -> Result<(), String> {
         self.gait.validate()?;
         positive_f32("rewards.gait_vel_sigma", self.rewards.gait_vel_sigma)?;
+        let s = self.rewards.exp_negative_sigma;
+        if !(s.is_finite() && s >= 0.0) {
+            return Err(format!(
+                "key `rewards.exp_negative_sigma` must be >= 0 (0 = off), got {s}"
+            ));
+        }
         let obs = &self.observations;
         let needs_gait = [
             RewardTerm::RaibertHeuristic,

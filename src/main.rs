@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
-use pronk::cli::{evaluate, info, sim, train};
+use pronk::cli::{compare, evaluate, info, sim, train};
 use pronk::config::Config;
 use pronk::model::Robot;
 
@@ -36,6 +36,8 @@ enum Command {
     Play(evaluate::PlayArgs),
     /// Trials of a trained policy: success rate, distance, tracking error (JSON).
     Eval(evaluate::EvalArgs),
+    /// Learning curves of methods over seeds (e.g. MAPPO vs PPO): a PNG and a table.
+    Compare(compare::CompareArgs),
     /// Print a run configuration with every default filled in, as TOML.
     Config {
         /// A TOML file (configs/*.toml); without one, the defaults.
@@ -69,6 +71,9 @@ fn main() -> ExitCode {
             )
         }),
         Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
+        Command::Compare(args) => {
+            compare::run(&args).map(|r| print!("{}", compare::report_table(&r)))
+        }
         Command::Eval(args) => evaluate::eval(&args).map(|r| {
             println!(
                 "{}",

@@ -272,11 +272,12 @@ fn terms_match_hand_computed_values() {
         [2.0 * (0.125f32.powi(2) + 0.0125f32.powi(2)), 0.01],
         "raibert_heuristic",
     );
-    // Stance feet moving: env 0's foot 0 at |v|² = 1.25 with c_d = 1 (foot
-    // 1 moves but is in swing); env 1's foot 2 at 0.04.
+    // Stance feet moving, a mean over the 4 feet: env 0's foot 0 at
+    // |v|² = 1.25 with c_d = 1 (foot 1 moves but is in swing); env 1's
+    // foot 2 at 0.04.
     close(
         vals(RewardTerm::TrackingContactsShapedVel.compute(&x)),
-        [-(1.0 - (-2.5f32).exp()), -(1.0 - (-0.08f32).exp())],
+        [-(1.0 - (-2.5f32).exp()) / 4.0, -(1.0 - (-0.08f32).exp()) / 4.0],
         "tracking_contacts_shaped_vel",
     );
     // only_positive clips the total at zero before the termination term.
@@ -289,6 +290,25 @@ fn terms_match_hand_computed_values() {
         true,
     );
     close(vals(clipped.compute(&x).0), [0.0, -0.2], "clipped total");
+    // Walk-these-ways' combination: (positive parts) · exp((negative
+    // parts) / σ), the termination term added after.
+    let ji22 = RewardSet::new(
+        &[
+            (RewardTerm::TrackingLinVel, 1.0),
+            (RewardTerm::Torques, -1e-4),
+            (RewardTerm::Termination, -10.0),
+        ],
+        0.02,
+        true,
+    )
+    .with_exp_negative(0.02);
+    let pos0 = 0.02 * (-0.16f32).exp();
+    let neg0: f32 = -0.02 * 1e-4 * 25.0;
+    close(
+        vals(ji22.compute(&x).0),
+        [pos0 * (neg0 / 0.02).exp(), 0.02 - 0.2],
+        "exp-negative total",
+    );
     // The set: zero scales dropped, scales × dt, total = Σ parts.
     let set = RewardSet::new(
         &[

@@ -1,5 +1,6 @@
 //! The `pronk` command line: one module per subcommand.
 
+pub mod compare;
 pub mod device;
 pub mod evaluate;
 pub mod info;

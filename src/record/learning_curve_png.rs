@@ -93,12 +93,21 @@ fn line(px: &mut [u8], (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3]) {
     }
 }
 
-/// Plot `series` (each a list of (x, y)), each scaled to its own y range,
-/// into a PNG at `path`. Returns each series' (min, max) of y.
-pub fn write_learning_curve(
-    path: &Path,
-    series: &[Vec<(f64, f64)>],
-) -> Result<Vec<(f64, f64)>, String> {
+/// One method's curve over seeds: mean and spread at shared x values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Band {
+    /// x values (e.g. env steps), increasing.
+    pub x: Vec<f64>,
+    /// Mean over seeds at each x.
+    pub mean: Vec<f64>,
+    /// Lowest and highest seed at each x.
+    pub lo: Vec<f64>,
+    /// See `lo`.
+    pub hi: Vec<f64>,
+}
+
+/// A light grid with ten divisions per axis on a white canvas.
+fn canvas() -> Vec<u8> {
     let mut px = vec![255u8; W * H * 3];
     let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
     for k in 0..=10 {
@@ -112,6 +121,69 @@ pub fn write_learning_curve(
         line(&mut px, (gx, MARGIN as f64), (gx, MARGIN as f64 + ph), grey);
         line(&mut px, (MARGIN as f64, gy), (MARGIN as f64 + pw, gy), grey);
     }
+    px
+}
+
+/// Plot `bands` on one shared pair of axes: each band's spread as a pale
+/// fill and its mean as a line (colours in order: blue, red, green,
+/// purple). Returns the axes' ranges `((x_lo, x_hi), (y_lo, y_hi))`.
+pub fn write_band_plot(path: &Path, bands: &[Band]) -> Result<((f64, f64), (f64, f64)), String> {
+    let mut px = canvas();
+    let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
+    let range = |v: &mut dyn Iterator<Item = f64>| {
+        v.filter(|y| y.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(y), b.max(y))
+            })
+    };
+    let xr = range(&mut bands.iter().flat_map(|b| b.x.iter().copied()));
+    let yr = range(&mut bands.iter().flat_map(|b| b.lo.iter().chain(&b.hi).copied()));
+    let frac = |v: f64, (lo, hi): (f64, f64)| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+    let to_px = |x: f64, y: f64| {
+        (
+            MARGIN as f64 + frac(x, xr) * pw,
+            MARGIN as f64 + (1.0 - frac(y, yr)) * ph,
+        )
+    };
+    for (b, c) in bands.iter().zip(COLOURS.iter().cycle()) {
+        let pale = c.map(|v| ((v as u16 + 3 * 255) / 4) as u8);
+        for w in b.x.windows(2).zip(b.lo.windows(2).zip(b.hi.windows(2))) {
+            let (xs, (lo, hi)) = w;
+            let (x0, x1) = (to_px(xs[0], 0.0).0, to_px(xs[1], 0.0).0);
+            let mut x = x0;
+            while x <= x1 {
+                let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
+                let (l, h) = (lo[0] + t * (lo[1] - lo[0]), hi[0] + t * (hi[1] - hi[0]));
+                if l.is_finite() && h.is_finite() {
+                    line(&mut px, (x, to_px(0.0, l).1), (x, to_px(0.0, h).1), pale);
+                }
+                x += 1.0;
+            }
+        }
+    }
+    for (b, c) in bands.iter().zip(COLOURS.iter().cycle()) {
+        let pts: Vec<(f64, f64)> =
+            b.x.iter()
+                .zip(&b.mean)
+                .filter(|(_, y)| y.is_finite())
+                .map(|(x, y)| to_px(*x, *y))
+                .collect();
+        for w in pts.windows(2) {
+            line(&mut px, w[0], w[1], *c);
+        }
+    }
+    std::fs::write(path, encode_png(&px, W, H)).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((xr, yr))
+}
+
+/// Plot `series` (each a list of (x, y)), each scaled to its own y range,
+/// into a PNG at `path`. Returns each series' (min, max) of y.
+pub fn write_learning_curve(
+    path: &Path,
+    series: &[Vec<(f64, f64)>],
+) -> Result<Vec<(f64, f64)>, String> {
+    let mut px = canvas();
+    let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
     let xs = series.iter().flatten().map(|p| p.0);
     let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))

@@ -4,5 +4,5 @@
 pub mod learning_curve_png;
 pub mod tensorboard;
 
-pub use learning_curve_png::write_learning_curve;
+pub use learning_curve_png::{write_band_plot, write_learning_curve, Band};
 pub use tensorboard::EventWriter;

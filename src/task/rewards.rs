@@ -78,9 +78,11 @@ pub enum RewardTerm {
     /// the foot's gait phase and `k` the gait frequency (MASQ's Raibert
     /// heuristic, as in walk-these-ways). Needs `[gait]`.
     RaibertHeuristic,
-    /// `−Σ_feet c_d (1 − exp(−|v_f|² / σ_gv))`: stance feet (desired
+    /// `−mean_feet c_d (1 − exp(−|v_f|² / σ_gv))`: stance feet (desired
     /// contact `c_d`) should not move (MASQ's tracking contacts shaped
-    /// velocity, the sign of walk-these-ways). Needs `[gait]`.
+    /// velocity; its Table I writes a sum without the sign, walk-these-ways,
+    /// whose term and scale it takes, the mean over the feet and the minus
+    /// sign). Needs `[gait]`.
     TrackingContactsShapedVel,
 }
 
@@ -296,7 +298,7 @@ impl RewardTerm {
                         .neg()
                         .add_scalar(1.0);
                     (g.desired_contact.clone() * moving)
-                        .sum_dim(1)
+                        .mean_dim(1)
                         .squeeze_dim::<1>(1)
                         .neg()
                 }
@@ -340,6 +342,12 @@ pub struct RewardSet {
     /// Clip the total (without the termination term) at zero, as
     /// legged_gym's `only_positive_rewards` does.
     pub only_positive: bool,
+    /// With `Some(σ)`, the total (without the termination term) is
+    /// `P · exp(M / σ)` instead: `P` the sum of the terms' positive parts,
+    /// `M` of their negative parts (scaled values, per env; walk-these-ways'
+    /// `only_positive_rewards_ji22_style`), so penalties shrink the reward
+    /// without ever zeroing its signal.
+    pub exp_negative_sigma: Option<f32>,
 }
 
 impl RewardSet {
@@ -347,6 +355,7 @@ impl RewardSet {
     pub fn new(scales: &[(RewardTerm, f32)], dt: f32, only_positive: bool) -> Self {
         Self {
             only_positive,
+            exp_negative_sigma: None,
             terms: scales
                 .iter()
                 .filter(|(_, s)| *s != 0.0)
@@ -355,10 +364,18 @@ impl RewardSet {
         }
     }
 
+    /// Combine positive and negative parts as `P · exp(M / σ)` (see
+    /// [`Self::exp_negative_sigma`]).
+    pub fn with_exp_negative(mut self, sigma: f32) -> Self {
+        self.exp_negative_sigma = Some(sigma);
+        self
+    }
+
     /// Total reward `[N]` and each term's scaled value `[N]` (for episode sums).
     pub fn compute(&self, x: &RewardInputs) -> (Tensor<1>, Vec<(RewardTerm, Tensor<1>)>) {
         let n = x.state.base_pos.dims()[0];
-        let mut total = Tensor::<1>::zeros([n], &x.state.base_pos.device());
+        let zeros = || Tensor::<1>::zeros([n], &x.state.base_pos.device());
+        let (mut positive, mut negative) = (zeros(), zeros());
         let mut parts = Vec::with_capacity(self.terms.len());
         let mut termination = None;
         for (term, scale) in &self.terms {
@@ -366,11 +383,16 @@ impl RewardSet {
             if *term == RewardTerm::Termination {
                 termination = Some(v.clone());
             } else {
-                total = total + v.clone();
+                positive = positive + v.clone().clamp_min(0.0);
+                negative = negative + v.clone().clamp_max(0.0);
             }
             parts.push((*term, v));
         }
-        if self.only_positive {
+        let mut total = match self.exp_negative_sigma {
+            Some(sigma) => positive * negative.div_scalar(sigma).exp(),
+            None => positive + negative,
+        };
+        if self.only_positive && self.exp_negative_sigma.is_none() {
             total = total.clamp_min(0.0);
         }
         if let Some(t) = termination {

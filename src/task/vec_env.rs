@@ -278,7 +278,11 @@ impl VecEnv {
         let limits = soft_limits(m, cfg.rewards.soft_dof_pos_limit, &d);
         let scales: Vec<(RewardTerm, f32)> =
             cfg.rewards.scales.iter().map(|(t, s)| (*t, *s)).collect();
-        let rewards = RewardSet::new(&scales, cfg.policy_dt(), cfg.rewards.only_positive_rewards);
+        let mut rewards =
+            RewardSet::new(&scales, cfg.policy_dt(), cfg.rewards.only_positive_rewards);
+        if cfg.rewards.exp_negative_sigma > 0.0 {
+            rewards = rewards.with_exp_negative(cfg.rewards.exp_negative_sigma);
+        }
         let k = rewards.terms.len();
         let obs_k = &cfg.observations;
         let scan = obs_k
