@@ -384,6 +384,13 @@ impl Config {
                 }
             }
         }
+        if self.ppo.algorithm == crate::learn::Algorithm::Mappo && obs.preset != ObsPreset::Masq {
+            return Err(format!(
+                "key `ppo.algorithm = \"mappo\"` needs `observations.preset = \"masq\"` (one \
+                 observation per leg), got {:?}",
+                obs.preset
+            ));
+        }
         if obs.preset.is_masq() && (obs.height_scan.enabled || obs.history_length > 1) {
             return Err(
                 "the MASQ observations take no `observations.height_scan` and no `history_length` > 1"

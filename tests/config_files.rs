@@ -70,6 +70,31 @@ fn bad_files_name_the_file_and_key() {
         ("bad_type", "seed = \"one\"\n", "seed"),
         ("bad_terrain", "terrain = \"lava\"\n", "lava"),
         ("negative_dt", "[sim]\ndt = -0.005\n", "sim.dt"),
+        (
+            "mappo_without_agents",
+            "[ppo]\nalgorithm = \"mappo\"\n",
+            "observations.preset",
+        ),
+        (
+            "masq_without_gait",
+            "[observations]\npreset = \"masq\"\n",
+            "gait.enabled",
+        ),
+        (
+            "raibert_without_gait",
+            "[rewards.scales]\nraibert_heuristic = -10.0\n",
+            "gait.enabled",
+        ),
+        (
+            "bad_gait_frequency",
+            "[gait]\nenabled = true\nfrequency = [3.0, 2.0]\n",
+            "gait.frequency",
+        ),
+        (
+            "unknown_gait",
+            "[gait]\ncurriculum = [\"gallop\"]\n",
+            "gallop",
+        ),
     ] {
         let p = temp(name, text);
         let e = Config::load(&p).expect_err(name);

@@ -277,7 +277,10 @@ fn terms_match_hand_computed_values() {
     // foot 2 at 0.04.
     close(
         vals(RewardTerm::TrackingContactsShapedVel.compute(&x)),
-        [-(1.0 - (-2.5f32).exp()) / 4.0, -(1.0 - (-0.08f32).exp()) / 4.0],
+        [
+            -(1.0 - (-2.5f32).exp()) / 4.0,
+            -(1.0 - (-0.08f32).exp()) / 4.0,
+        ],
         "tracking_contacts_shaped_vel",
     );
     // only_positive clips the total at zero before the termination term.

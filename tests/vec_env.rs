@@ -216,6 +216,52 @@ fn env_step_agrees_between_cpu_and_lavapipe() {
     }
 }
 
+/// The MASQ task (gait phases, directors, contact-state smoothing, the
+/// exp-negative reward) steps the same on lavapipe as on the CPU.
+#[test]
+fn masq_env_step_agrees_between_cpu_and_lavapipe() {
+    let _rng = rng_lock();
+    let Some(lava) = lavapipe_or_skip() else {
+        return;
+    };
+    let _g = gpu_lock();
+    let mut cfg = masq(8);
+    // Constant draws only (see `deterministic`); one gait unlocked.
+    let d = deterministic(8);
+    cfg.init = d.init.clone();
+    cfg.commands = d.commands.clone();
+    cfg.randomization = d.randomization.clone();
+    let steps = 15;
+    let record = |sel: Selected| {
+        let mut env = VecEnv::new(&cfg, &sel).unwrap();
+        let mut out = Vec::new();
+        for t in 0..steps {
+            let r = env.step(actions(t, 8, &env.device).mul_scalar(0.3));
+            out.push((host2(&r.obs), host2(&r.critic_obs), host1(&r.rewards)));
+        }
+        out
+    };
+    let cpu = record(Selected::Cpu);
+    let gpu = record(Selected::Wgpu(lava, "lavapipe".into()));
+    // The same orders of error as the legged_gym env step above.
+    for (t, tol) in [(0, 1e-5), (steps - 1, 1e-3)] {
+        let errs = [
+            max_rel_err(&gpu[t].0, &cpu[t].0),
+            max_rel_err(&gpu[t].1, &cpu[t].1),
+            max_rel_err(&gpu[t].2, &cpu[t].2),
+        ];
+        println!(
+            "step {}: agent obs, global obs, reward errors {errs:?}",
+            t + 1
+        );
+        assert!(
+            errs.iter().all(|e| *e < tol),
+            "after {} steps: {errs:?}",
+            t + 1
+        );
+    }
+}
+
 #[test]
 fn episode_clocks_can_start_spread_out() {
     let _rng = rng_lock();
