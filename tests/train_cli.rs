@@ -271,3 +271,115 @@ fn check_play_and_eval(run: &Path) {
     assert_ne!(code, 0, "an existing report is not overwritten");
     assert!(err.contains("already exists"), "{err}");
 }
+
+/// MASQ's MAPPO through the command line: a tiny run on the masq task,
+/// resumed mid-way (gaits, the unlocked count and the per-agent GRU states
+/// come back: the metrics match the uninterrupted run's, gait columns
+/// included), and `play --gait` on the result.
+#[test]
+fn mappo_runs_resume_exactly_and_play_a_held_gait() {
+    let cfg = scratch("masq.toml");
+    let text = r#"
+robot = "go2"
+num_envs = 8
+seed = 5
+
+[gait]
+enabled = true
+curriculum_threshold = -1.0
+
+[observations]
+preset = "masq"
+
+[terminations]
+max_episode_steps = 5
+
+[rewards]
+exp_negative_sigma = 0.02
+
+[rewards.scales]
+raibert_heuristic = -10.0
+tracking_contacts_shaped_vel = 4.0
+action_smoothness_2 = -0.00625
+
+[ppo]
+algorithm = "mappo"
+num_steps_per_env = 4
+num_learning_epochs = 2
+num_mini_batches = 2
+actor_hidden_dims = [16]
+critic_hidden_dims = [16]
+rnn_type = "gru"
+rnn_hidden_dim = 8
+
+[runner]
+max_iterations = 4
+save_interval = 1
+"#;
+    std::fs::write(&cfg, text).unwrap();
+    let c = cfg.to_str().unwrap();
+    let (a, b) = (scratch("masq_a"), scratch("masq_b"));
+    let train = |dir: &Path, its: &str| {
+        pronk(&[
+            "train",
+            "--config",
+            c,
+            "--device",
+            "cpu",
+            "--iterations",
+            its,
+            "--run-dir",
+            dir.to_str().unwrap(),
+        ])
+    };
+    let (code, out, err) = train(&a, "4");
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = train(&b, "2");
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--resume",
+        b.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--iterations",
+        "4",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let m = metrics(&a);
+    assert!(
+        m[0].contains("gaits_unlocked,gait_score_pace,gait_score_trot"),
+        "{}",
+        m[0]
+    );
+    assert_eq!(m, metrics(&b), "resumed MAPPO metrics differ");
+    let unlocked: Vec<&str> = m
+        .iter()
+        .map(|l| {
+            l.split(',')
+                .nth(m[0].split(',').position(|h| h == "gaits_unlocked").unwrap())
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(
+        unlocked.last(),
+        Some(&"4"),
+        "short episodes unlock every gait: {unlocked:?}"
+    );
+    let (code, out, err) = pronk(&[
+        "play",
+        "--run",
+        a.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.5",
+        "--gait",
+        "trot",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("  RR ") && out.contains("duty factor"),
+        "{out}"
+    );
+}

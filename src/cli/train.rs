@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::learn::checkpoint::{self, CheckpointState};
 use crate::learn::{check_agent_split, IterationStats, Normalizer, Trainer};
 use crate::record::{write_learning_curve, EventWriter};
-use crate::task::VecEnv;
+use crate::task::{EpisodeLog, VecEnv};
 
 /// Arguments of `pronk train`.
 #[derive(Clone, Debug, clap::Args)]
@@ -101,13 +101,20 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
     Ok((cfg, dir))
 }
 
-/// The CSV header for a run whose reward terms are `terms`.
-fn csv_header(terms: &[(String, f32)]) -> String {
+/// The CSV header for a run whose episode logs look like `e` (its reward
+/// terms, and with gaits the curriculum's columns).
+fn csv_header(e: &EpisodeLog) -> String {
     let mut h = String::from(
         "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level",
     );
-    for (t, _) in terms {
+    for (t, _) in &e.terms {
         h.push_str(&format!(",rew_{t}"));
+    }
+    if !e.gait_scores.is_empty() {
+        h.push_str(",gaits_unlocked");
+        for (g, _) in &e.gait_scores {
+            h.push_str(&format!(",gait_score_{g}"));
+        }
     }
     h
 }
@@ -138,6 +145,12 @@ fn csv_row(s: &IterationStats) -> String {
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
     }
+    if !e.gait_scores.is_empty() {
+        r.push_str(&format!(",{}", e.gaits_unlocked));
+        for (_, v) in &e.gait_scores {
+            r.push_str(&format!(",{v}"));
+        }
+    }
     r
 }
 
@@ -167,6 +180,14 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
             .iter()
             .map(|(t, x)| (format!("Episode/rew_{t}"), *x)),
     );
+    if !e.gait_scores.is_empty() {
+        v.push(("Curriculum/gaits_unlocked".into(), e.gaits_unlocked as f32));
+        v.extend(
+            e.gait_scores
+                .iter()
+                .map(|(g, x)| (format!("Curriculum/gait_score_{g}"), *x)),
+        );
+    }
     v
 }
 
@@ -277,7 +298,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     while trainer.iteration < total {
         let s = trainer.iterate();
         if !metrics.exists() {
-            std::fs::write(&metrics, csv_header(&s.episodes.terms) + "\n")
+            std::fs::write(&metrics, csv_header(&s.episodes) + "\n")
                 .map_err(|e| io(&metrics, e))?;
         }
         let mut f = std::fs::OpenOptions::new()
