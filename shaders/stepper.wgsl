@@ -50,7 +50,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (env >= n) { return; }
     if (out[O_FAULT * n + env] != 0.0) { return; }
     let dt = params[P_DT];
-    let gravity = pv3(P_GRAVITY);
+    let gravity = pv3(P_GRAVITY) + vec3<f32>(env_params[E_GRAVITY * n + env], env_params[(E_GRAVITY + 1u) * n + env], env_params[(E_GRAVITY + 2u) * n + env]);
     let friction = env_params[E_FRICTION * n + env];
     let restitution = env_params[E_RESTITUTION * n + env];
     let strength = env_params[E_STRENGTH * n + env];

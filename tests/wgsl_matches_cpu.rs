@@ -2,7 +2,8 @@
 //! same random states (robots dropped near standing, some sliding sideways,
 //! under random walking targets, contacts and joint limits active) every
 //! shipped robot agrees after 1 and after 100 policy steps, with per-env
-//! friction, restitution, motor strength, mass scale and payload (the
+//! friction, restitution, motor strength, mass scale, payload and gravity
+//! offset (the
 //! contact-sphere positions and velocities they output included). Same inputs give
 //! bit-identical GPU results, an env's trajectory does not depend on the env
 //! count, and a blown-up env is flagged without disturbing its neighbours.
@@ -33,6 +34,7 @@ fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {
         &robot.standing_state(robot.defaults.stand.base_height),
     );
     let mut p = EnvParams::uniform(n, 0.8);
+    let mut gravity_rng = pronk::rng::Rng::new(seed ^ 0x6A5);
     for e in 0..n {
         let mut st = robot.standing_state(robot.defaults.stand.base_height + rng.range(0.0, 0.05));
         st.base_quat = Quat::from_rotation_z(rng.range(-3.0, 3.0))
@@ -56,6 +58,11 @@ fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {
         p.payload[e * 4] = rng.range(0.0, 5.0);
         for k in 1..4 {
             p.payload[e * 4 + k] = rng.range(-0.1, 0.1);
+        }
+        // A gravity offset of up to 1 m/s² per axis (its own stream, so the
+        // states above are the ones the tolerances were measured on).
+        for k in 0..3 {
+            p.gravity_offset[e * 3 + k] = gravity_rng.range(-1.0, 1.0);
         }
     }
     (s, p)

@@ -136,8 +136,10 @@ fields! {
         MASS_SCALE = 3,
         /// Base payload: mass, then its position in the base frame (4 fields).
         PAYLOAD = 4,
+        /// Offset added to the gravity vector, world frame (m/s², 3 fields).
+        GRAVITY = 8,
         /// Number of fields.
-        COUNT = 8,
+        COUNT = 11,
     }
 }
 
@@ -371,6 +373,9 @@ impl GpuLayout {
             for k in 0..4 {
                 v[(env_param::PAYLOAD as usize + k) * n + e] = p.payload[e * 4 + k];
             }
+            for k in 0..3 {
+                v[(env_param::GRAVITY as usize + k) * n + e] = p.gravity_offset[e * 3 + k];
+            }
         }
         v
     }
@@ -385,6 +390,9 @@ impl GpuLayout {
             mass_scale: row(env_param::MASS_SCALE),
             payload: (0..n * 4)
                 .map(|i| v[(env_param::PAYLOAD as usize + i % 4) * n + i / 4])
+                .collect(),
+            gravity_offset: (0..n * 3)
+                .map(|i| v[(env_param::GRAVITY as usize + i % 3) * n + i / 3])
                 .collect(),
         }
     }

@@ -57,6 +57,8 @@ pub struct EnvParams {
     /// Payload on the base, `[num_envs, 4]`: mass (kg) and its position in
     /// the base frame (m).
     pub payload: Vec<f32>,
+    /// Added to the gravity vector, world frame (m/s²), `[num_envs, 3]`.
+    pub gravity_offset: Vec<f32>,
 }
 
 impl EnvParams {
@@ -69,6 +71,7 @@ impl EnvParams {
             motor_strength: vec![1.0; num_envs],
             mass_scale: vec![1.0; num_envs],
             payload: vec![0.0; num_envs * 4],
+            gravity_offset: vec![0.0; num_envs * 3],
         }
     }
 }
@@ -138,6 +141,7 @@ struct Block<'a> {
     strength: &'a [f32],
     mass_scale: &'a [f32],
     payload: &'a [f32],
+    gravity: &'a [f32],
 }
 
 impl<'a> Block<'a> {
@@ -171,6 +175,7 @@ impl<'a> Block<'a> {
             strength: front_ref(&mut self.strength, k),
             mass_scale: front_ref(&mut self.mass_scale, k),
             payload: front_ref(&mut self.payload, k * 4),
+            gravity: front_ref(&mut self.gravity, k * 3),
         }
     }
 }
@@ -230,6 +235,7 @@ impl CpuStepper {
             strength: &params.motor_strength,
             mass_scale: &params.mass_scale,
             payload: &params.payload,
+            gravity: &params.gravity_offset,
         };
         let mut blocks = Vec::with_capacity(n.div_ceil(b));
         let mut left = n;
@@ -266,14 +272,15 @@ impl CpuStepper {
                 &mut ws.aba.body_inertia,
             );
             let target = &blk.targets[e * nj..(e + 1) * nj];
+            let gravity = Vec3::from_array(self.sim.gravity)
+                + Vec3::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
             let mut ok = true;
             for _ in 0..self.sim.decimation {
                 ok &= self.substep(
                     ws,
                     target,
-                    blk.friction[e],
-                    blk.restitution[e],
-                    blk.strength[e],
+                    [blk.friction[e], blk.restitution[e], blk.strength[e]],
+                    gravity,
                 );
             }
             ok &= sane(&ws.state);
@@ -303,14 +310,14 @@ impl CpuStepper {
         newly
     }
 
-    /// One physics step of one env in `ws.state`.
+    /// One physics step of one env in `ws.state` with its friction,
+    /// restitution and motor strength, under `g` (world, m/s²).
     fn substep(
         &self,
         ws: &mut Workspace,
         target: &[f32],
-        friction: f32,
-        restitution: f32,
-        strength: f32,
+        [friction, restitution, strength]: [f32; 3],
+        g: Vec3,
     ) -> bool {
         let dt = self.sim.dt;
         let st = &mut ws.state;
@@ -323,7 +330,6 @@ impl CpuStepper {
             &mut ws.tau,
             &mut ws.implicit,
         );
-        let g = Vec3::from_array(self.sim.gravity);
         let mut ok = aba(&self.model, st, &ws.tau, &[], &ws.implicit, g, &mut ws.aba);
         integrate_velocity(st, &ws.aba.base_acc, &ws.aba.qdd, dt);
         ok &= ws.contact.solve(

@@ -1,8 +1,10 @@
 //! Domain randomisation (legged_gym's `domain_rand`): per-env friction,
 //! restitution, motor strength, link-mass scale and a base payload at a
 //! random offset, drawn at every reset; joint calibration offsets (the
-//! encoders read `q + δ`); and periodic pushes that set each base's
-//! horizontal world velocity to a random value.
+//! encoders read `q + δ`); periodic pushes that set each base's
+//! horizontal world velocity to a random value; and gravity offsets (MASQ,
+//! as walk-these-ways: per episode, or as impulses held for a while on a
+//! period).
 
 use burn::tensor::{Bool, Device, Distribution, Tensor};
 use serde::{Deserialize, Serialize};
@@ -35,6 +37,14 @@ pub struct Randomization {
     pub push_interval_s: f32,
     /// Largest horizontal speed a push sets (m/s).
     pub push_max_vel: f32,
+    /// Offset added to each axis of the gravity vector (m/s², world).
+    pub gravity_offset: [f32; 2],
+    /// Seconds between gravity draws, for all envs at once (MASQ: 8 s);
+    /// 0 = one draw per env at each reset, held for the episode.
+    pub gravity_interval_s: f32,
+    /// With an interval: seconds each draw lasts before gravity is nominal
+    /// again (MASQ's "gravity impulse duration", 0.99 s).
+    pub gravity_duration_s: f32,
 }
 
 impl Default for Randomization {
@@ -51,6 +61,9 @@ impl Default for Randomization {
             joint_offset: [0.0, 0.0],
             push_interval_s: 15.0,
             push_max_vel: 1.0,
+            gravity_offset: [0.0, 0.0],
+            gravity_interval_s: 0.0,
+            gravity_duration_s: 0.0,
         }
     }
 }
@@ -73,6 +86,7 @@ impl Randomization {
             ("mass_scale", self.mass_scale, 0.01, f32::INFINITY),
             ("payload_mass", self.payload_mass, 0.0, f32::INFINITY),
             ("joint_offset", self.joint_offset, -0.5, 0.5),
+            ("gravity_offset", self.gravity_offset, -9.0, 9.0),
         ];
         for (key, [lo, hi], min, max) in ranges {
             if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= min && hi <= max) {
@@ -95,6 +109,14 @@ impl Randomization {
                 "push_max_vel",
                 self.push_max_vel.is_finite() && self.push_max_vel >= 0.0,
             ),
+            (
+                "gravity_interval_s",
+                self.gravity_interval_s.is_finite() && self.gravity_interval_s >= 0.0,
+            ),
+            (
+                "gravity_duration_s",
+                self.gravity_duration_s.is_finite() && self.gravity_duration_s >= 0.0,
+            ),
         ] {
             if !ok {
                 return Err(format!("key `randomization.{key}` must be finite and >= 0"));
@@ -116,7 +138,39 @@ impl Randomization {
             let h = self.payload_offset[k];
             rows[p + 1 + k] = uniform([-h, h], n, device);
         }
+        if self.gravity_interval_s == 0.0 {
+            for k in 0..3 {
+                rows[env_param::GRAVITY as usize + k] = uniform(self.gravity_offset, n, device);
+            }
+        }
         Tensor::stack::<2>(rows, 0)
+    }
+
+    /// Gravity impulses (with `gravity_interval_s`): at policy step `step`
+    /// (step `dt`, s), the env parameters `[COUNT, N]` with fresh offsets
+    /// for every env when an interval starts, nominal gravity again when
+    /// the duration has passed; `None` when nothing changes.
+    pub fn gravity_impulse(&self, env_params: &Tensor<2>, step: u64, dt: f32) -> Option<Tensor<2>> {
+        let [lo, hi] = self.gravity_offset;
+        if self.gravity_interval_s <= 0.0 || lo == hi && lo == 0.0 {
+            return None;
+        }
+        let every = ((self.gravity_interval_s / dt).round() as u64).max(1);
+        let hold = (self.gravity_duration_s / dt).round() as u64;
+        let n = env_params.dims()[1];
+        let device = env_params.device();
+        let rows = match step % every {
+            0 => Tensor::stack::<2>(
+                (0..3)
+                    .map(|_| uniform(self.gravity_offset, n, &device))
+                    .collect(),
+                0,
+            ),
+            k if k == hold => Tensor::zeros([3, n], &device),
+            _ => return None,
+        };
+        let g = env_param::GRAVITY as usize;
+        Some(env_params.clone().slice_assign([g..g + 3, 0..n], rows))
     }
 
     /// Fresh joint calibration offsets `[n, nj]` (no draw when the range is

@@ -310,7 +310,12 @@ impl VecEnv {
         let mut env = Self {
             num_envs: n,
             num_obs,
-            num_critic_obs: critic_frame + if obs_k.privileged { 8 } else { 0 },
+            num_critic_obs: critic_frame
+                + if obs_k.privileged {
+                    crate::gpu::layout::env_param::COUNT as usize
+                } else {
+                    0
+                },
             num_actions: nj,
             commands: Commands::sample(&cfg.commands, n, &d),
             episode_steps: Tensor::<1, Int>::zeros([n], &d),
@@ -410,6 +415,12 @@ impl VecEnv {
         self.sim.step(self.targets(applied));
         self.step_count += 1;
         self.episode_steps = self.episode_steps.clone().add_scalar(1);
+        let rand = &self.cfg.randomization;
+        if let Some(p) =
+            rand.gravity_impulse(&self.sim.tensors.env_params, self.step_count, self.dt)
+        {
+            self.sim.tensors.env_params = p;
+        }
         if self.push_every > 0 && self.step_count % self.push_every == 0 {
             let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
             let st = self.sim.tensors.state.clone();
