@@ -12,6 +12,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::learn::{PpoConfig, RunnerConfig};
 use crate::physics::SimParams;
+use crate::task::command_curriculum::CommandCurriculumConfig;
 use crate::task::height_scan::HeightScanConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
@@ -41,6 +42,8 @@ pub struct Config {
     pub init: InitNoise,
     /// Velocity command ranges.
     pub commands: CommandRanges,
+    /// Margolis' adaptive curriculum over the (v_x, ω_z) commands.
+    pub command_curriculum: CommandCurriculumConfig,
     /// Gait commands (MASQ's director) and their curriculum.
     pub gait: GaitConfig,
     /// Observation preset, scales and noise.
@@ -69,6 +72,7 @@ impl Default for Config {
             control: ControlConfig::default(),
             init: InitNoise::default(),
             commands: CommandRanges::default(),
+            command_curriculum: CommandCurriculumConfig::default(),
             gait: GaitConfig::default(),
             observations: ObsConfig::default(),
             rewards: RewardConfig::default(),
@@ -349,8 +353,41 @@ impl Config {
         }
         self.commands.validate()?;
         self.validate_gait()?;
+        self.validate_command_curriculum()?;
         self.init.validate()?;
         self.randomization.validate()
+    }
+
+    /// The command curriculum and what it needs.
+    fn validate_command_curriculum(&self) -> Result<(), String> {
+        let c = &self.command_curriculum;
+        if !c.enabled {
+            return Ok(());
+        }
+        c.build()?;
+        if self.commands.heading_command {
+            return Err(
+                "key `command_curriculum.enabled` commands ω_z directly: set `commands.heading_command = false`"
+                    .into(),
+            );
+        }
+        let episode = self.terminations.max_episode_steps as f32 * self.policy_dt();
+        if self.commands.resampling_time < episode {
+            return Err(format!(
+                "key `command_curriculum.enabled` draws one command per episode: `commands.resampling_time` \
+                 ({} s) must be at least the episode ({episode} s)",
+                self.commands.resampling_time
+            ));
+        }
+        for t in [RewardTerm::TrackingLinVel, RewardTerm::TrackingAngVel] {
+            if self.rewards.scales.get(&t).is_none_or(|s| *s <= 0.0) {
+                return Err(format!(
+                    "key `command_curriculum.enabled` scores episodes by `rewards.scales.{}`, which must be positive",
+                    t.name()
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The gait section and what needs it.

@@ -88,3 +88,83 @@ fn box_success_opens_each_marginal_and_respects_edges() {
     )
     .is_err());
 }
+
+fn host(t: burn::tensor::Tensor<1>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().unwrap()
+}
+
+/// The env's device-side draws: from the weights' device copy, every
+/// command lands in an open bin (grid: the joint bins; box: each marginal),
+/// and `joint_bin` names the bin a command is in.
+#[test]
+fn device_draws_land_in_open_bins() {
+    let d = burn::tensor::Device::flex();
+    let mut g = grid();
+    // Open only bin (vx bin 5, ωz bin 2): vx ∈ [1.5, 2), ωz ∈ [−1, −0.5).
+    g.weights.iter_mut().for_each(|w| *w = 0.0);
+    g.weights[5 * g.bins[1] + 2] = 1.0;
+    let (vx, wz) = g.draw(&g.weights_tensor(&d), 500);
+    let (vx, wz) = (host(vx), host(wz));
+    assert!(vx.iter().all(|v| (1.5..2.0).contains(v)), "{vx:?}");
+    assert!(wz.iter().all(|w| (-1.0..-0.5).contains(w)), "{wz:?}");
+    let k = host(g.joint_bin(
+        burn::tensor::Tensor::from_data(burn::tensor::TensorData::new(vec![1.7f32, -5.0], [2]), &d),
+        burn::tensor::Tensor::from_data(burn::tensor::TensorData::new(vec![-0.7f32, 9.0], [2]), &d),
+    ));
+    assert_eq!(
+        k,
+        vec![(5 * g.bins[1] + 2) as f32, (g.bins[1] - 1) as f32],
+        "edges clamp"
+    );
+    // A success there opens its four neighbours.
+    let mut successes = vec![0.0; g.weights.len()];
+    successes[k[0] as usize] = 1.0;
+    g.open_around(&successes);
+    assert_eq!(g.weights.iter().filter(|w| **w > 0.0).count(), 5);
+    // Box: the marginals are drawn independently from their open bins.
+    let b = curriculum(CurriculumRule::Box);
+    let (vx, wz) = b.draw(&b.weights_tensor(&d), 500);
+    assert!(host(vx).iter().all(|v| (-0.5..0.5).contains(v)));
+    assert!(host(wz).iter().all(|w| (-0.5..0.5).contains(w)));
+    assert!((b.open_fraction() - (2.0 / 8.0) * (2.0 / 8.0)).abs() < 1e-6);
+}
+
+/// Inside the env: episodes that track well open the neighbours of their
+/// bins (never with γ above the scores' maximum), and the next episodes'
+/// commands are drawn from the open bins.
+#[test]
+fn env_curriculum_opens_bins_on_successful_episodes() {
+    use pronk::cli::device::Selected;
+    use pronk::config::Config;
+    use pronk::task::VecEnv;
+    let mut cfg = Config {
+        num_envs: 16,
+        seed: 2,
+        ..Config::default()
+    };
+    cfg.commands.heading_command = false;
+    cfg.terminations.max_episode_steps = 3;
+    cfg.command_curriculum.enabled = true;
+    let start = cfg.command_curriculum.build().unwrap().open_fraction();
+    for (threshold, grows) in [(-1.0, true), (2.0, false)] {
+        cfg.command_curriculum.threshold = threshold;
+        let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+        let zeros = burn::tensor::Tensor::<2>::zeros([16, 12], &env.device);
+        for _ in 0..4 {
+            env.step(zeros.clone());
+        }
+        let area = env.take_episode_log().command_area.unwrap();
+        assert_eq!(area > start, grows, "γ {threshold}: area {start} -> {area}");
+        // Draws follow the (grown) region: within one bin of the start box.
+        for _ in 0..4 {
+            env.step(zeros.clone());
+        }
+        let vx = host(env.commands.lin_vel_x.clone());
+        let lim = if grows { 1.0 } else { 0.5 };
+        assert!(vx.iter().all(|v| v.abs() <= lim), "γ {threshold}: {vx:?}");
+    }
+    // The curriculum needs a yaw-rate command.
+    cfg.commands.heading_command = true;
+    let e = cfg.validate().unwrap_err();
+    assert!(e.contains("heading_command"), "{e}");
+}

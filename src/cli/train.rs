@@ -110,6 +110,9 @@ fn csv_header(e: &EpisodeLog) -> String {
     for (t, _) in &e.terms {
         h.push_str(&format!(",rew_{t}"));
     }
+    if e.command_area.is_some() {
+        h.push_str(",command_area");
+    }
     if !e.gait_scores.is_empty() {
         h.push_str(",gaits_unlocked");
         for (g, _) in &e.gait_scores {
@@ -144,6 +147,9 @@ fn csv_row(s: &IterationStats) -> String {
     );
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
+    }
+    if let Some(a) = e.command_area {
+        r.push_str(&format!(",{a}"));
     }
     if !e.gait_scores.is_empty() {
         r.push_str(&format!(",{}", e.gaits_unlocked));
@@ -180,6 +186,9 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
             .iter()
             .map(|(t, x)| (format!("Episode/rew_{t}"), *x)),
     );
+    if let Some(a) = e.command_area {
+        v.push(("Curriculum/command_area".into(), a));
+    }
     if !e.gait_scores.is_empty() {
         v.push(("Curriculum/gaits_unlocked".into(), e.gaits_unlocked as f32));
         v.extend(

@@ -6,11 +6,86 @@
 //! get weight 1: in the grid rule the 4-connected neighbours in the joint
 //! grid, in the box rule the neighbours along each marginal independently.
 //!
-//! The curricula hold a few hundred weights and are updated once per ended
-//! episode, so they live on the CPU; their samples go to the device with the
-//! resets.
+//! The curricula hold a few hundred weights, so they live on the CPU; the
+//! env keeps a device copy of the weights to draw the reset envs' commands
+//! from ([`CommandCurriculum::draw`]), counts the successful episodes per
+//! bin on the device, and applies the rule once per iteration.
+
+use burn::tensor::{Device, Distribution, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
 
 use crate::rng::Rng;
+
+/// `[command_curriculum]`: Margolis' adaptive curriculum over (v_x, ω_z).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandCurriculumConfig {
+    /// Draw each episode's (v_x, ω_z) from the curriculum (needs
+    /// `commands.heading_command = false` and a resampling period no
+    /// shorter than the episode).
+    pub enabled: bool,
+    /// `box` or `grid` (the paper's best).
+    pub rule: CurriculumRule,
+    /// The whole v_x domain (m/s).
+    pub vx_range: [f32; 2],
+    /// The whole ω_z domain (rad/s).
+    pub wz_range: [f32; 2],
+    /// Bin size (the paper's 0.5 m/s × 0.5 rad/s).
+    pub resolution: f32,
+    /// Bins open at the start (their centres inside these ranges).
+    pub initial_vx: [f32; 2],
+    /// See `initial_vx`.
+    pub initial_wz: [f32; 2],
+    /// γ: an episode succeeds when both tracking terms averaged at least
+    /// this fraction of their maximum (the paper gives no value).
+    pub threshold: f32,
+}
+
+impl Default for CommandCurriculumConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            rule: CurriculumRule::Grid,
+            vx_range: [-1.0, 4.0],
+            wz_range: [-2.0, 2.0],
+            resolution: 0.5,
+            initial_vx: [-0.5, 0.5],
+            initial_wz: [-0.5, 0.5],
+            threshold: 0.8,
+        }
+    }
+}
+
+impl CommandCurriculumConfig {
+    /// The curriculum these settings describe (errors name the section).
+    pub fn build(&self) -> Result<CommandCurriculum, String> {
+        for (k, [lo, hi]) in [
+            ("vx_range", self.vx_range),
+            ("wz_range", self.wz_range),
+            ("initial_vx", self.initial_vx),
+            ("initial_wz", self.initial_wz),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(format!(
+                    "key `command_curriculum.{k}` must be [low, high] with low < high, got [{lo}, {hi}]"
+                ));
+            }
+        }
+        if !self.threshold.is_finite() {
+            return Err("key `command_curriculum.threshold` must be finite".into());
+        }
+        CommandCurriculum::new(
+            self.rule,
+            self.vx_range,
+            self.wz_range,
+            self.resolution,
+            self.initial_vx,
+            self.initial_wz,
+            self.threshold,
+        )
+        .map_err(|e| format!("section `command_curriculum`: {e}"))
+    }
+}
 
 /// Which update rule.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -89,6 +164,74 @@ impl CommandCurriculum {
         })
     }
 
+    /// The weights as a device tensor `[weights.len()]`.
+    pub fn weights_tensor(&self, device: &Device) -> Tensor<1> {
+        let w = self.weights.clone();
+        let n = w.len();
+        Tensor::from_data(TensorData::new(w, [n]), device)
+    }
+
+    /// Draw `n` commands `(v_x, ω_z)`, each `[n]`, on the device from the
+    /// weights' device copy `weights` (as [`Self::weights_tensor`]).
+    pub fn draw(&self, weights: &Tensor<1>, n: usize) -> (Tensor<1>, Tensor<1>) {
+        let [nv, nw] = self.bins;
+        let (i, j) = match self.rule {
+            CurriculumRule::Grid => {
+                let k = draw_bins(weights.clone(), n);
+                let i = k.clone().div_scalar(nw as f32).floor();
+                (i.clone(), k - i.mul_scalar(nw as f32))
+            }
+            CurriculumRule::Box => (
+                draw_bins(weights.clone().narrow(0, 0, nv), n),
+                draw_bins(weights.clone().narrow(0, nv, nw), n),
+            ),
+        };
+        let d = weights.device();
+        let inside = || Tensor::<1>::random([n], Distribution::Uniform(0.0, 1.0), &d);
+        let r = self.resolution;
+        (
+            (i + inside()).mul_scalar(r).add_scalar(self.low[0]),
+            (j + inside()).mul_scalar(r).add_scalar(self.low[1]),
+        )
+    }
+
+    /// Index `i · bins_wz + j` of the joint-grid bin of each command, `[n]`.
+    pub fn joint_bin(&self, vx: Tensor<1>, wz: Tensor<1>) -> Tensor<1> {
+        let idx = |x: Tensor<1>, axis: usize| {
+            x.sub_scalar(self.low[axis])
+                .div_scalar(self.resolution)
+                .floor()
+                .clamp(0.0, (self.bins[axis] - 1) as f32)
+        };
+        idx(vx, 0).mul_scalar(self.bins[1] as f32) + idx(wz, 1)
+    }
+
+    /// Open the neighbours of each joint-grid bin `k` with a success
+    /// (`successes[k] > 0`), by the rule.
+    pub fn open_around(&mut self, successes: &[f32]) {
+        let nw = self.bins[1];
+        for (k, s) in successes.iter().enumerate() {
+            if *s > 0.0 {
+                let c = |b: usize, axis: usize| self.low[axis] + (b as f32 + 0.5) * self.resolution;
+                let (vx, wz) = (c(k / nw, 0), c(k % nw, 1));
+                self.update(&[vx], &[wz], &[f32::INFINITY], &[f32::INFINITY]);
+            }
+        }
+    }
+
+    /// Fraction of the command domain open (grid: bins with weight; box:
+    /// the product of the marginals' open fractions).
+    pub fn open_fraction(&self) -> f32 {
+        let open = |w: &[f32]| w.iter().filter(|x| **x > 0.0).count() as f32 / w.len() as f32;
+        match self.rule {
+            CurriculumRule::Grid => open(&self.weights),
+            CurriculumRule::Box => {
+                let nv = self.bins[0];
+                open(&self.weights[..nv]) * open(&self.weights[nv..])
+            }
+        }
+    }
+
     fn bin(&self, axis: usize, x: f32) -> usize {
         (((x - self.low[axis]) / self.resolution).floor().max(0.0) as usize)
             .min(self.bins[axis] - 1)
@@ -159,4 +302,22 @@ impl CommandCurriculum {
             })
             .collect()
     }
+}
+
+/// Bins drawn in proportion to `weights` `[B]` for `n` envs, as float
+/// indices `[n]`: the number of cumulative weights at or below `u · total`.
+pub fn draw_bins(weights: Tensor<1>, n: usize) -> Tensor<1> {
+    let b = weights.dims()[0];
+    let cum = weights.cumsum(0);
+    let total = cum.clone().narrow(0, b - 1, 1);
+    let u = Tensor::<1>::random([n], Distribution::Uniform(0.0, 1.0), &cum.device()) * total;
+    let below = cum
+        .reshape([1, b])
+        .expand([n, b])
+        .lower_equal(u.reshape([n, 1]).expand([n, b]));
+    below
+        .float()
+        .sum_dim(1)
+        .reshape([n])
+        .clamp_max((b - 1) as f32)
 }

@@ -9,6 +9,7 @@
 
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
+use super::command_curriculum::CommandCurriculum;
 use super::gait_curriculum::GaitCurriculum;
 use super::gait_schedule::desired_contact;
 use super::masq_observations::{masq_agent_obs, masq_global_obs, MasqInputs, GLOBAL_OBS};
@@ -69,6 +70,9 @@ pub struct EpisodeLog {
     /// Mean tracking score of the episodes that ended on each gait of the
     /// curriculum (NaN where none did).
     pub gait_scores: Vec<(String, f32)>,
+    /// Fraction of the command curriculum's domain open, with
+    /// `[command_curriculum]`.
+    pub command_area: Option<f32>,
 }
 
 /// Device-side running sums behind [`EpisodeLog`].
@@ -82,10 +86,12 @@ struct LogSums {
     /// Per curriculum gait: summed tracking scores and episode counts.
     gait_scores: Tensor<1>,
     gait_counts: Tensor<1>,
+    /// Per command-curriculum bin: successful episodes.
+    bin_successes: Tensor<1>,
 }
 
 impl LogSums {
-    fn zeros(k: usize, gaits: usize, d: &Device) -> Self {
+    fn zeros(k: usize, gaits: usize, bins: usize, d: &Device) -> Self {
         let z = || Tensor::<1>::zeros([1], d);
         Self {
             episodes: z(),
@@ -96,6 +102,7 @@ impl LogSums {
             terms: (0..k).map(|_| z()).collect(),
             gait_scores: Tensor::zeros([gaits], d),
             gait_counts: Tensor::zeros([gaits], d),
+            bin_successes: Tensor::zeros([bins], d),
         }
     }
 }
@@ -140,6 +147,8 @@ pub struct VecEnv {
     gait_curriculum: Option<GaitCurriculum>,
     /// A curriculum slot every env keeps (`play --gait`).
     held_gait: Option<usize>,
+    /// Margolis' command curriculum and its weights' device copy.
+    command_curriculum: Option<(CommandCurriculum, Tensor<1>)>,
     /// Joint calibration offsets `δ`, `[N, nj]`.
     joint_offset: Tensor<2>,
     delayed: std::collections::VecDeque<Tensor<2>>,
@@ -298,6 +307,16 @@ impl VecEnv {
             frame
         };
         let gaits = cfg.gait.curriculum.len();
+        let command_curriculum = if cfg.command_curriculum.enabled {
+            let c = cfg.command_curriculum.build()?;
+            let w = c.weights_tensor(&d);
+            Some((c, w))
+        } else {
+            None
+        };
+        let bins = command_curriculum
+            .as_ref()
+            .map_or(1, |(c, _)| c.bins[0] * c.bins[1]);
         let gait_curriculum = cfg
             .gait
             .enabled
@@ -337,6 +356,7 @@ impl VecEnv {
             gait: cfg.gait.enabled.then(|| GaitState::new(&cfg.gait, n, &d)),
             gait_curriculum,
             held_gait: None,
+            command_curriculum,
             joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
                 .map(|_| zeros2(nj))
@@ -347,7 +367,7 @@ impl VecEnv {
             last_contacts: zeros2(num_feet),
             episode_return: Tensor::zeros([n], &d),
             episode_terms: (0..k).map(|_| Tensor::zeros([n], &d)).collect(),
-            log: LogSums::zeros(k, gaits, &d),
+            log: LogSums::zeros(k, gaits, bins, &d),
             step_count: 0,
             push_every: cfg.randomization.push_every(cfg.policy_dt()),
             foot_z_cols: sphere_cols(ContactKind::Foot, &[2]),
@@ -571,8 +591,12 @@ impl VecEnv {
             .float()
             .mul_scalar(self.dt)
             .clamp_min(self.dt);
-        let score = self.tracking_score(&secs);
+        let score = self.term_score(RewardTerm::TrackingLinVel, &secs);
+        let successes = self.command_successes(&d, &secs);
         let l = &mut self.log;
+        if let Some(s) = successes {
+            l.bin_successes = l.bin_successes.clone() + s;
+        }
         l.episodes = l.episodes.clone() + sum1(d.clone());
         l.terminated = l.terminated.clone() + sum1(terminated.clone().float());
         l.faulted = l.faulted.clone() + sum1(faulted.clone().float());
@@ -594,15 +618,34 @@ impl VecEnv {
         }
     }
 
-    /// Each episode's mean `tracking_lin_vel` term as a fraction of its
-    /// maximum, `[N]` (the gait curriculum's score), from the episodes'
-    /// lengths `secs` `[N]`; `None` without that term.
-    fn tracking_score(&self, secs: &Tensor<1>) -> Option<Tensor<1>> {
-        let i = self
-            .rewards
-            .terms
-            .iter()
-            .position(|(t, _)| *t == RewardTerm::TrackingLinVel)?;
+    /// Per joint-grid bin of the command curriculum, the episodes ending
+    /// now (`done` `[N]`, lengths `secs`) whose two tracking scores reached
+    /// γ, `[bins]`.
+    fn command_successes(&self, done: &Tensor<1>, secs: &Tensor<1>) -> Option<Tensor<1>> {
+        let (c, _) = self.command_curriculum.as_ref()?;
+        let lin = self.term_score(RewardTerm::TrackingLinVel, secs)?;
+        let ang = self.term_score(RewardTerm::TrackingAngVel, secs)?;
+        let ok = lin.greater_equal_elem(c.threshold).float()
+            * ang.greater_equal_elem(c.threshold).float()
+            * done.clone();
+        let n = self.num_envs;
+        let bins = c.bins[0] * c.bins[1];
+        let k = c.joint_bin(
+            self.commands.lin_vel_x.clone(),
+            self.commands.ang_vel_yaw.clone(),
+        );
+        let ids = Tensor::<1, Int>::arange(0..bins as i64, &self.device)
+            .float()
+            .reshape([1, bins]);
+        let onehot = k.reshape([n, 1]).equal(ids).float() * ok.reshape([n, 1]);
+        Some(onehot.sum_dim(0).reshape([bins]))
+    }
+
+    /// Each episode's mean `term` as a fraction of its maximum, `[N]` (the
+    /// curricula's scores), from the episodes' lengths `secs` `[N]`; `None`
+    /// without that term.
+    fn term_score(&self, term: RewardTerm, secs: &Tensor<1>) -> Option<Tensor<1>> {
+        let i = self.rewards.terms.iter().position(|(t, _)| *t == term)?;
         let scale = self.rewards.terms[i].1 / self.dt;
         Some(self.episode_terms[i].clone() / secs.clone().mul_scalar(scale))
     }
@@ -646,6 +689,12 @@ impl VecEnv {
             self.commands
                 .clone()
                 .resample(&self.cfg.commands, mask.clone(), &self.device);
+        if let Some((c, w)) = &self.command_curriculum {
+            let (vx, wz) = c.draw(w, n);
+            let cm = &mut self.commands;
+            cm.lin_vel_x = cm.lin_vel_x.clone().mask_where(mask.clone(), vx);
+            cm.ang_vel_yaw = cm.ang_vel_yaw.clone().mask_where(mask.clone(), wz);
+        }
         let m2 = |w: usize| mask.clone().reshape([n, 1]).expand([n, w]);
         let nj = self.num_actions;
         let feet = self.feet_air_time.dims()[1];
@@ -829,6 +878,9 @@ impl VecEnv {
                 &self.device,
             ));
         }
+        if let Some((_, w)) = &self.command_curriculum {
+            v.push(w.clone().unsqueeze());
+        }
         v.extend(self.episode_terms.iter().map(col));
         v
     }
@@ -865,6 +917,18 @@ impl VecEnv {
             c.set_unlocked(first_value(unlocked)? as usize)?;
             terms = tail;
         }
+        if let Some((c, w)) = &mut self.command_curriculum {
+            let tail = terms.split_off(1);
+            let weights = terms.pop().expect("length checked");
+            c.weights = weights
+                .clone()
+                .into_data()
+                .convert::<f32>()
+                .try_to_vec::<f32>()
+                .map_err(|e| format!("{e:?}"))?;
+            *w = weights.reshape([c.weights.len()]);
+            terms = tail;
+        }
         let mut it = v.into_iter();
         let mut next = || it.next().expect("length checked");
         self.sim.tensors.state = next().transpose();
@@ -892,9 +956,10 @@ impl VecEnv {
     /// Read and clear the episode statistics (one device→host copy).
     pub fn take_episode_log(&mut self) -> EpisodeLog {
         let slots = self.log.gait_counts.dims()[0];
+        let bins = self.log.bin_successes.dims()[0];
         let l = std::mem::replace(
             &mut self.log,
-            LogSums::zeros(self.episode_terms.len(), slots, &self.device),
+            LogSums::zeros(self.episode_terms.len(), slots, bins, &self.device),
         );
         let level = match &self.levels {
             Some(t) => t.mean_level(),
@@ -912,6 +977,7 @@ impl VecEnv {
         all.extend(l.terms);
         all.push(l.gait_scores);
         all.push(l.gait_counts);
+        all.push(l.bin_successes);
         let v: Vec<f32> = Tensor::cat(all, 0)
             .into_data()
             .convert::<f32>()
@@ -935,8 +1001,15 @@ impl VecEnv {
                 .collect(),
             gaits_unlocked: 0,
             gait_scores: Vec::new(),
+            command_area: None,
         };
-        let (sums, counts) = v[6 + k..].split_at(slots);
+        let (sums, rest) = v[6 + k..].split_at(slots);
+        let (counts, successes) = rest.split_at(slots);
+        if let Some((c, w)) = &mut self.command_curriculum {
+            c.open_around(successes);
+            *w = c.weights_tensor(&self.device);
+            log.command_area = Some(c.open_fraction());
+        }
         if let Some(c) = &mut self.gait_curriculum {
             let order = &self.cfg.gait.curriculum;
             let means: Vec<f32> = sums
