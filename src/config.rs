@@ -404,6 +404,7 @@ impl Config {
         let needs_gait = [
             RewardTerm::RaibertHeuristic,
             RewardTerm::TrackingContactsShapedVel,
+            RewardTerm::WangTouchdown,
         ];
         if !self.gait.enabled {
             if obs.preset.is_masq() {

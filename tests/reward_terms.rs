@@ -283,6 +283,37 @@ fn terms_match_hand_computed_values() {
         ],
         "tracking_contacts_shaped_vel",
     );
+    // Wang et al.'s Table 1. Env 0 runs 0.8 m/s for 1.0 commanded: the
+    // curriculum factor is 1 − tanh(4.5 · 0.2²); env 1 stands as told: 1.
+    let ck = 1.0 - (4.5f32 * 0.04).tanh();
+    close(
+        vals(RewardTerm::WangVelocity.compute(&x)),
+        [0.8, 0.0],
+        "wang_velocity",
+    );
+    close(
+        vals(RewardTerm::WangEnergy.compute(&x)),
+        [ck * 3.5, 0.0],
+        "wang_energy",
+    );
+    close(
+        vals(RewardTerm::WangBaseMotion.compute(&x)),
+        [ck * (4.0f32 * 0.05).tanh(), 0.0],
+        "wang_base_motion",
+    );
+    // Feet on the ground: env 0's foot 0 at |v| = √1.25 (foot 1 is in the
+    // air), env 1's foot 2 at 0.2 m/s.
+    close(
+        vals(RewardTerm::WangFootVelocity.compute(&x)),
+        [2.5 * 1.25f32.sqrt(), 2.5 * 0.2],
+        "wang_foot_velocity",
+    );
+    // Env 0: 3 feet down where the gait wants 1 (c_d > ½); env 1: all 4 as wanted.
+    close(
+        vals(RewardTerm::WangTouchdown.compute(&x)),
+        [2.0, 0.0],
+        "wang_touchdown",
+    );
     // only_positive clips the total at zero before the termination term.
     let clipped = RewardSet::new(
         &[

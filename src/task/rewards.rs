@@ -84,6 +84,24 @@ pub enum RewardTerm {
     /// whose term and scale it takes, the mean over the feet and the minus
     /// sign). Needs `[gait]`.
     TrackingContactsShapedVel,
+    /// `min(v*_x, v_x)` (Wang et al.'s R_v).
+    WangVelocity,
+    /// `c_k Σ τ · q̇`, with Wang's curriculum factor
+    /// `c_k = 1 − tanh(4.5 min(v_x − v*_x, 0)²)` (their R_e with a
+    /// negative scale; the policy step is the Δt).
+    WangEnergy,
+    /// `c_k tanh(4 |ω_xy|²)` (c_b = 4): Wang's R_b as its text describes
+    /// it, a penalty on rolling and pitching with a negative scale (the
+    /// printed `c_k (tanh(c_b |ω_xy|²) − 1)` would grow with the rotation).
+    WangBaseMotion,
+    /// `2.5 Σ_contact |v_f|` (c_f = 2.5): the speed of the feet on the
+    /// ground, Wang's R_f as its text describes it (the printed formula
+    /// repeats R_v's `min(V_d, V_c)`), a penalty with a negative scale.
+    WangFootVelocity,
+    /// `max(C_t − C_d, 0)`: feet on the ground beyond those the gait wants
+    /// (C_d the number of feet whose desired contact state is over ½);
+    /// Wang's R_c with a negative scale. Needs `[gait]`.
+    WangTouchdown,
 }
 
 impl RewardTerm {
@@ -114,6 +132,11 @@ impl RewardTerm {
             RewardTerm::ActionSmoothness2 => "action_smoothness_2",
             RewardTerm::RaibertHeuristic => "raibert_heuristic",
             RewardTerm::TrackingContactsShapedVel => "tracking_contacts_shaped_vel",
+            RewardTerm::WangVelocity => "wang_velocity",
+            RewardTerm::WangEnergy => "wang_energy",
+            RewardTerm::WangBaseMotion => "wang_base_motion",
+            RewardTerm::WangFootVelocity => "wang_foot_velocity",
+            RewardTerm::WangTouchdown => "wang_touchdown",
         }
     }
 }
@@ -304,8 +327,53 @@ impl RewardTerm {
                 }
                 None => Tensor::zeros([c.lin_vel_x.dims()[0]], &c.lin_vel_x.device()),
             },
+            RewardTerm::WangVelocity => c.lin_vel_x.clone().min_pair(col(&s.base_lin_vel, 0)),
+            RewardTerm::WangEnergy => {
+                wang_curriculum(x)
+                    * (x.torques.clone() * s.joint_vel.clone())
+                        .sum_dim(1)
+                        .squeeze_dim::<1>(1)
+            }
+            RewardTerm::WangBaseMotion => {
+                wang_curriculum(x)
+                    * sum_sq(s.base_ang_vel.clone().narrow(1, 0, 2))
+                        .mul_scalar(4.0)
+                        .tanh()
+            }
+            RewardTerm::WangFootVelocity => {
+                let [n, w] = x.foot_velocities.dims();
+                let speed = x
+                    .foot_velocities
+                    .clone()
+                    .reshape([n, w / 3, 3])
+                    .square()
+                    .sum_dim(2)
+                    .sqrt()
+                    .reshape([n, w / 3]);
+                (speed * x.foot_contact.clone())
+                    .sum_dim(1)
+                    .squeeze_dim::<1>(1)
+                    .mul_scalar(2.5)
+            }
+            RewardTerm::WangTouchdown => match &x.gait {
+                Some(g) => {
+                    let wanted = g.desired_contact.clone().greater_elem(0.5).float();
+                    (x.foot_contact.clone() - wanted)
+                        .sum_dim(1)
+                        .squeeze_dim::<1>(1)
+                        .clamp_min(0.0)
+                }
+                None => Tensor::zeros([c.lin_vel_x.dims()[0]], &c.lin_vel_x.device()),
+            },
         }
     }
+}
+
+/// Wang et al.'s curriculum factor `c_k = 1 − tanh(4.5 min(v_x − v*_x, 0)²)`,
+/// `[N]`: small while the robot is slower than commanded.
+fn wang_curriculum(x: &RewardInputs) -> Tensor<1> {
+    let slow = (col(&x.state.base_lin_vel, 0) - x.commands.lin_vel_x.clone()).clamp_max(0.0);
+    slow.square().mul_scalar(4.5).tanh().neg().add_scalar(1.0)
 }
 
 /// [`RewardTerm::RaibertHeuristic`]'s squared foothold error, `[N]`.
