@@ -123,6 +123,9 @@ pub enum ObsPreset {
     /// MASQ's 73-dim global observation for both policy and critic (the
     /// single-agent PPO baseline on the MASQ task).
     MasqGlobal,
+    /// Bellegarda et al.'s command, body, joint and foot state (60 dims for
+    /// 12 joints and 4 feet).
+    Bellegarda,
 }
 
 impl ObsPreset {

@@ -534,3 +534,65 @@ fn masq_env_unlocks_gaits_on_episode_scores() {
         assert!(log.gait_scores[1].1.is_nan(), "no trot episodes yet");
     }
 }
+
+/// Bellegarda's observation with every draw constant.
+fn bellegarda(n: usize) -> Config {
+    let mut cfg = deterministic(n);
+    cfg.observations.preset = pronk::config::ObsPreset::Bellegarda;
+    cfg
+}
+
+/// The foot state is valid from a new episode's first observation (the
+/// steppers recompute the spheres after a reset): a standing A1's feet sit
+/// one sphere radius above the ground below the base, front feet ahead,
+/// left feet to the left, at rest; and the same in every env.
+#[test]
+fn bellegarda_foot_state_is_valid_from_the_first_observation() {
+    let _rng = rng_lock();
+    let n = 3;
+    let env = VecEnv::new(&bellegarda(n), &Selected::Cpu).unwrap();
+    assert_eq!(env.num_obs, 60);
+    let (obs, _) = env.observations();
+    let o = host2(&obs);
+    let robot = shipped("a1");
+    let h = robot.defaults.stand.base_height;
+    let r = robot.defaults.contact.foot_radius;
+    for e in 0..n {
+        let feet = &o[e * 60 + 36..e * 60 + 48];
+        let vel = &o[e * 60 + 48..e * 60 + 60];
+        for f in 0..4 {
+            let [x, y, z] = [feet[3 * f], feet[3 * f + 1], feet[3 * f + 2]];
+            assert!(
+                (z - (r - h)).abs() < 0.02,
+                "foot {f} z {z}, expected about {}",
+                r - h
+            );
+            assert_eq!(x > 0.0, f < 2, "foot {f} x {x}");
+            assert_eq!(y > 0.0, f % 2 == 0, "foot {f} y {y}");
+        }
+        assert!(vel.iter().all(|v| v.abs() < 1e-3), "at rest: {vel:?}");
+        assert_eq!(&o[e * 60 + 36..e * 60 + 48], &o[36..48], "env {e}");
+    }
+}
+
+/// The WGSL stepper's kinematics pass gives the same first observation.
+#[test]
+fn bellegarda_first_observation_agrees_on_lavapipe() {
+    let _rng = rng_lock();
+    let Some(lava) = lavapipe_or_skip() else {
+        return;
+    };
+    let _g = gpu_lock();
+    let cfg = bellegarda(4);
+    let cpu = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let gpu = VecEnv::new(&cfg, &Selected::Wgpu(lava, "lavapipe".into())).unwrap();
+    let (a, b) = (host2(&cpu.observations().0), host2(&gpu.observations().0));
+    let err = max_rel_err(&b, &a);
+    println!("first Bellegarda observation, lavapipe vs CPU: {err:.2e}");
+    assert!(err < 1e-4, "{err}");
+    assert!(
+        b[36..48].iter().any(|x| x.abs() > 0.01),
+        "feet present: {:?}",
+        &b[36..48]
+    );
+}

@@ -68,6 +68,8 @@ pub struct GpuStepper {
     hash: u64,
     model: Tensor<1>,
     params: Tensor<1>,
+    /// The parameters with zero substeps, for [`GpuStepper::kinematics`].
+    kinematics_params: Tensor<1>,
     heights: Tensor<1>,
 }
 
@@ -128,6 +130,19 @@ impl GpuStepper {
                 layout.pack_params(sim, acts.motor, terrain, num_envs, model.fixed_base),
                 &device,
             ),
+            kinematics_params: upload1(
+                layout.pack_params(
+                    &SimParams {
+                        decimation: 0,
+                        ..sim.clone()
+                    },
+                    acts.motor,
+                    terrain,
+                    num_envs,
+                    model.fixed_base,
+                ),
+                &device,
+            ),
             heights: upload1(terrain.heights.clone(), &device),
             device,
         })
@@ -174,10 +189,21 @@ impl GpuStepper {
     /// Advance every env by one policy step towards `targets`
     /// (`[num_joints, num_envs]`, on the device): one kernel dispatch.
     pub fn step(&self, st: &mut GpuState, targets: &Tensor<2>) {
+        self.launch(st, targets, &self.params);
+    }
+
+    /// Recompute the sphere positions and velocities from the state (the
+    /// same kernel with zero substeps; torques and forces read zero).
+    pub fn kinematics(&self, st: &mut GpuState) {
+        let zeros = Tensor::<2>::zeros([self.layout.nj as usize, self.num_envs], &self.device);
+        self.launch(st, &zeros, &self.kinematics_params);
+    }
+
+    fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>) {
         let state = cube(st.state.clone());
         let out = cube(st.out.clone());
         let model = cube(self.model.clone());
-        let params = cube(self.params.clone());
+        let params = cube(params.clone());
         let heights = cube(self.heights.clone());
         let targets = cube(targets.clone());
         let env_params = cube(st.env_params.clone());

@@ -203,6 +203,25 @@ impl CpuStepper {
     /// Advance every env by one policy step towards joint targets `targets`
     /// (rad, `[num_envs, num_joints]`). Envs already faulted are held.
     pub fn step(&self, state: &mut BatchState, params: &EnvParams, targets: &[f32]) -> StepReport {
+        self.run(state, params, targets, self.sim.decimation as usize)
+    }
+
+    /// Recompute the outputs that follow from the state alone (contact
+    /// sphere positions and velocities) without stepping; torques and
+    /// contact forces read zero until the next step (e.g. after a reset).
+    pub fn kinematics(&self, state: &mut BatchState, params: &EnvParams) {
+        let targets = vec![0.0; state.num_envs * state.num_joints];
+        self.run(state, params, &targets, 0);
+    }
+
+    /// `substeps` physics steps of every env, then the outputs.
+    fn run(
+        &self,
+        state: &mut BatchState,
+        params: &EnvParams,
+        targets: &[f32],
+        substeps: usize,
+    ) -> StepReport {
         let n = state.num_envs;
         let nj = state.num_joints;
         let nc = state.num_contacts;
@@ -248,7 +267,7 @@ impl CpuStepper {
             .into_par_iter()
             .map_init(
                 || Workspace::new(&self.model),
-                |ws, blk| self.step_block(ws, blk),
+                |ws, blk| self.step_block(ws, blk, substeps),
             )
             .sum();
         StepReport {
@@ -256,7 +275,7 @@ impl CpuStepper {
         }
     }
 
-    fn step_block(&self, ws: &mut Workspace, mut blk: Block) -> usize {
+    fn step_block(&self, ws: &mut Workspace, mut blk: Block, substeps: usize) -> usize {
         let nj = self.model.num_joints();
         let nc = self.model.contacts.len();
         let mut newly = 0;
@@ -275,7 +294,9 @@ impl CpuStepper {
             let gravity = Vec3::from_array(self.sim.gravity)
                 + Vec3::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
             let mut ok = true;
-            for _ in 0..self.sim.decimation {
+            ws.tau.fill(0.0);
+            ws.forces.fill(Vec3::ZERO);
+            for _ in 0..substeps {
                 ok &= self.substep(
                     ws,
                     target,

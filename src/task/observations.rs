@@ -9,6 +9,7 @@
 use burn::tensor::Tensor;
 
 use super::masq_observations::{masq_noise, AGENT_OBS, GLOBAL_OBS};
+use super::state_view::quat_rotate_inverse;
 use super::{Commands, StateView};
 use crate::config::{ObsNoise, ObsPreset};
 
@@ -59,6 +60,7 @@ pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
         ObsPreset::Margolis => 6 + 3 * nj,
         ObsPreset::Masq => 4 * AGENT_OBS,
         ObsPreset::MasqGlobal => GLOBAL_OBS,
+        ObsPreset::Bellegarda => 12 + 2 * nj + 6 * (nj / 3),
     }
 }
 
@@ -76,8 +78,8 @@ pub fn preset_obs(
     match preset {
         ObsPreset::LeggedGym => legged_gym_obs(s, c, default_pos, last_actions, k),
         ObsPreset::Margolis => margolis_obs(s, c, default_pos, last_actions, k),
-        ObsPreset::Masq | ObsPreset::MasqGlobal => {
-            unreachable!("VecEnv builds the MASQ observations from MasqInputs")
+        ObsPreset::Masq | ObsPreset::MasqGlobal | ObsPreset::Bellegarda => {
+            unreachable!("VecEnv builds the MASQ and Bellegarda observations from more inputs")
         }
     }
 }
@@ -89,6 +91,7 @@ pub fn preset_noise(preset: ObsPreset, nj: usize, noise: &ObsNoise, k: &ObsScale
         ObsPreset::Margolis => margolis_noise(nj, noise, k),
         ObsPreset::Masq => masq_noise(true, noise, k),
         ObsPreset::MasqGlobal => masq_noise(false, noise, k),
+        ObsPreset::Bellegarda => bellegarda_noise(nj, noise, k),
     }
 }
 
@@ -165,5 +168,86 @@ pub fn legged_gym_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> 
     v.extend(std::iter::repeat_n(noise.dof_pos * l * k.dof_pos, nj));
     v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
     v.extend(std::iter::repeat_n(0.0, nj));
+    v
+}
+
+/// `a × b` row by row, `[N, 3]`.
+fn cross(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
+    let c = |t: &Tensor<2>, k: usize| t.clone().narrow(1, k, 1);
+    Tensor::cat(
+        vec![
+            c(&a, 1) * c(&b, 2) - c(&a, 2) * c(&b, 1),
+            c(&a, 2) * c(&b, 0) - c(&a, 0) * c(&b, 2),
+            c(&a, 0) * c(&b, 1) - c(&a, 1) * c(&b, 0),
+        ],
+        1,
+    )
+}
+
+/// The feet relative to the base, in the base frame: positions
+/// `R^T (p_f − p_b)` and velocities `R^T v_f − v_b − ω × r`, each
+/// `[N, 3 · feet]`, from the foot spheres' world positions and velocities
+/// `[N, 3 · feet]`.
+pub fn feet_in_base_frame(
+    s: &StateView,
+    feet_pos: Tensor<2>,
+    feet_vel: Tensor<2>,
+) -> (Tensor<2>, Tensor<2>) {
+    let feet = feet_pos.dims()[1] / 3;
+    let (mut pos, mut vel) = (Vec::new(), Vec::new());
+    for f in 0..feet {
+        let p = feet_pos.clone().narrow(1, 3 * f, 3) - s.base_pos.clone();
+        let r = quat_rotate_inverse(s.base_quat.clone(), p);
+        let v = quat_rotate_inverse(s.base_quat.clone(), feet_vel.clone().narrow(1, 3 * f, 3));
+        vel.push(v - s.base_lin_vel.clone() - cross(s.base_ang_vel.clone(), r.clone()));
+        pos.push(r);
+    }
+    (Tensor::cat(pos, 1), Tensor::cat(vel, 1))
+}
+
+/// Bellegarda et al.'s observation (Section III-B: the velocity command,
+/// body state, joint state and foot state), `[N, 12 + 2 nj + 6 feet]`: the
+/// commanded `v_x` (× lin_vel scale), base height, base quaternion
+/// `(x, y, z, w)`, base linear and angular velocity (base frame, scaled),
+/// joint angles minus the pose and joint rates (scaled), and each foot's
+/// position and velocity relative to the base in its frame (unscaled).
+/// The paper does not say which position; pronk gives the height, the
+/// one that does not grow without bound.
+pub fn bellegarda_obs(
+    s: &StateView,
+    c: &Commands,
+    default_pos: Tensor<2>,
+    feet: (Tensor<2>, Tensor<2>),
+    k: &ObsScales,
+) -> Tensor<2> {
+    let n = s.base_pos.dims()[0];
+    Tensor::cat(
+        vec![
+            c.lin_vel_x.clone().reshape([n, 1]).mul_scalar(k.lin_vel),
+            s.base_pos.clone().narrow(1, 2, 1),
+            s.base_quat.clone(),
+            s.base_lin_vel.clone().mul_scalar(k.lin_vel),
+            s.base_ang_vel.clone().mul_scalar(k.ang_vel),
+            (s.joint_pos.clone() - default_pos).mul_scalar(k.dof_pos),
+            s.joint_vel.clone().mul_scalar(k.dof_vel),
+            feet.0,
+            feet.1,
+        ],
+        1,
+    )
+    .clamp(-k.clip, k.clip)
+}
+
+/// Half-width of the uniform noise on each slot of [`bellegarda_obs`]:
+/// legged_gym's on the base velocities and the joints, none on the
+/// command, height, orientation and feet.
+pub fn bellegarda_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    let l = if noise.enabled { noise.level } else { 0.0 };
+    let mut v = vec![0.0; 6];
+    v.extend([noise.lin_vel * l * k.lin_vel; 3]);
+    v.extend([noise.ang_vel * l * k.ang_vel; 3]);
+    v.extend(std::iter::repeat_n(noise.dof_pos * l * k.dof_pos, nj));
+    v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
+    v.extend(std::iter::repeat_n(0.0, 6 * (nj / 3)));
     v
 }

@@ -114,6 +114,26 @@ impl Simulator {
         }
     }
 
+    /// Recompute the contact spheres' positions and velocities from the
+    /// state (after [`Self::set_envs`], whose outputs are cleared); torques
+    /// and contact forces read zero until the next step.
+    pub fn refresh_kinematics(&mut self) {
+        match &mut self.engine {
+            Engine::Wgpu(stepper) => stepper.kinematics(&mut self.tensors),
+            Engine::Cpu { stepper, batch } => {
+                let t = &mut self.tensors;
+                self.layout.unpack(&host(&t.state), &host(&t.out), batch);
+                let params = GpuLayout::unpack_env_params(&host(&t.env_params), self.num_envs);
+                stepper.kinematics(batch, &params);
+                t.out = tensor2(
+                    self.layout.pack_out(batch),
+                    self.layout.out_width(),
+                    &self.device,
+                );
+            }
+        }
+    }
+
     /// Replace the state `[state_width, N]` and env parameters
     /// `[env_param::COUNT, N]` of the envs in `mask` (`[N]`) and clear their
     /// outputs (fault flags included); the other envs are untouched.

@@ -18,7 +18,9 @@ use super::simulator::Simulator;
 use super::terrain_levels::TerrainLevels;
 use super::{
     episode_ends,
-    observations::{obs_width, preset_noise, preset_obs, scaled_command},
+    observations::{
+        bellegarda_obs, feet_in_base_frame, obs_width, preset_noise, preset_obs, scaled_command,
+    },
     Commands, GaitState, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
 };
 use crate::cli::device::Selected;
@@ -242,6 +244,13 @@ impl VecEnv {
             return Err(format!(
                 "key `gait.enabled` (and the MASQ observations) need a quadruped with 12 joints \
                  and 4 feet; robot `{}` has {nj} joints and {} feet",
+                cfg.robot,
+                m.feet().count()
+            ));
+        }
+        if cfg.observations.preset == ObsPreset::Bellegarda && 3 * m.feet().count() != nj {
+            return Err(format!(
+                "key `observations.preset = \"bellegarda\"` needs three joints per foot; robot `{}` has {nj} joints and {} feet",
                 cfg.robot,
                 m.feet().count()
             ));
@@ -685,6 +694,10 @@ impl VecEnv {
         );
         let params = self.cfg.randomization.sample_env_params(n, &self.device);
         self.sim.set_envs(mask.clone(), state, params);
+        if self.cfg.observations.preset == ObsPreset::Bellegarda {
+            // The foot state of the new episodes' first observation.
+            self.sim.refresh_kinematics();
+        }
         self.commands =
             self.commands
                 .clone()
@@ -772,6 +785,18 @@ impl VecEnv {
         let (mut clean, global) = match (k.preset, self.masq_inputs(&view)) {
             (ObsPreset::Masq, Some(i)) => (masq_agent_obs(&i), Some(masq_global_obs(&i))),
             (ObsPreset::MasqGlobal, Some(i)) => (masq_global_obs(&i), None),
+            (ObsPreset::Bellegarda, _) => {
+                let pick = |t: Tensor<2>| t.select(1, self.foot_cols.clone());
+                let feet = feet_in_base_frame(
+                    &view,
+                    pick(self.sim.sphere_positions()),
+                    pick(self.sim.sphere_velocities()),
+                );
+                (
+                    bellegarda_obs(&view, &self.commands, self.stand.clone(), feet, &k.scales),
+                    None,
+                )
+            }
             (p, _) => (
                 preset_obs(
                     p,
