@@ -596,3 +596,33 @@ fn bellegarda_first_observation_agrees_on_lavapipe() {
         &b[36..48]
     );
 }
+
+/// Residual actions: with a reference trajectory set, a zero action aims at
+/// the reference — the same step as plain actions that spell the reference
+/// out; a reference of the wrong shape is refused.
+#[test]
+fn residual_actions_add_to_the_reference() {
+    let _rng = rng_lock();
+    let n = 3;
+    let cfg = deterministic(n);
+    let mut a = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let mut b = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let stand = shipped("a1").standing_joint_angles();
+    let offset: Vec<f32> = (0..n * 12)
+        .map(|i| 0.05 * ((i % 12) as f32 - 5.5) / 5.5)
+        .collect();
+    let reference: Vec<f32> = (0..n * 12).map(|i| stand[i % 12] + offset[i]).collect();
+    let dev = a.device.clone();
+    let t = |v: Vec<f32>| Tensor::<2>::from_data(TensorData::new(v, [n, 12]), &dev);
+    a.set_reference(t(reference)).unwrap();
+    let residual = actions(0, n, &a.device).mul_scalar(0.1);
+    a.step(residual.clone());
+    let spelled = residual + t(offset).div_scalar(cfg.control.action_scale);
+    b.step(spelled);
+    let worst = max_rel_err(&host2(&a.sim.tensors.state), &host2(&b.sim.tensors.state));
+    assert!(worst < 1e-5, "states differ by {worst}");
+    let e = a
+        .set_reference(Tensor::zeros([n, 11], &a.device))
+        .unwrap_err();
+    assert!(e.contains("[3, 12]"), "{e}");
+}

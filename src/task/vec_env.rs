@@ -149,6 +149,10 @@ pub struct VecEnv {
     gait_curriculum: Option<GaitCurriculum>,
     /// A curriculum slot every env keeps (`play --gait`).
     held_gait: Option<usize>,
+    /// Joint targets the actions are residuals on (Wang's reference
+    /// trajectory, set each step by the component that generates it),
+    /// `[N, nj]`; the standing pose without one.
+    reference: Option<Tensor<2>>,
     /// Margolis' command curriculum and its weights' device copy.
     command_curriculum: Option<(CommandCurriculum, Tensor<1>)>,
     /// Joint calibration offsets `δ`, `[N, nj]`.
@@ -365,6 +369,7 @@ impl VecEnv {
             gait: cfg.gait.enabled.then(|| GaitState::new(&cfg.gait, n, &d)),
             gait_curriculum,
             held_gait: None,
+            reference: None,
             command_curriculum,
             joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
@@ -423,11 +428,33 @@ impl VecEnv {
         (self.record(frame, all), critic)
     }
 
-    /// Joint targets `[N, nj]` for actions `[N, nj]` (in the encoders'
-    /// frame, so the true target is off by the calibration offset).
+    /// Joint targets `[N, nj]` for actions `[N, nj]`: the reference (the
+    /// standing pose without one) plus `action_scale · a`, in the encoders'
+    /// frame, so the true target is off by the calibration offset.
     fn targets(&self, actions: Tensor<2>) -> Tensor<2> {
-        actions.mul_scalar(self.cfg.control.action_scale) + self.stand.clone()
-            - self.joint_offset.clone()
+        let base = self.reference.clone().unwrap_or_else(|| self.stand.clone());
+        actions.mul_scalar(self.cfg.control.action_scale) + base - self.joint_offset.clone()
+    }
+
+    /// Make the actions residuals on `reference` `[N, nj]` (joint targets,
+    /// rad): from the next step on, the targets are `reference +
+    /// action_scale · a` (Wang et al.'s residual action space over a
+    /// reference trajectory that another component supplies each step).
+    pub fn set_reference(&mut self, reference: Tensor<2>) -> Result<(), String> {
+        let want = [self.num_envs, self.num_actions];
+        if reference.dims() != want {
+            return Err(format!(
+                "reference joint targets must be {want:?}, got {:?}",
+                reference.dims()
+            ));
+        }
+        self.reference = Some(reference);
+        Ok(())
+    }
+
+    /// Back to actions around the standing pose.
+    pub fn clear_reference(&mut self) {
+        self.reference = None;
     }
 
     /// Advance every env one policy step with `actions` `[N, num_actions]`.
