@@ -126,9 +126,22 @@ pub enum ObsPreset {
     /// Bellegarda et al.'s command, body, joint and foot state (60 dims for
     /// 12 joints and 4 feet).
     Bellegarda,
+    /// Wang et al.'s full observation (49 dims): body velocity, joint
+    /// rates, roll-pitch-yaw and their rates, foot contacts, contact forces
+    /// and foot positions relative to the body.
+    Wang,
+    /// Wang et al.'s partial observation (37 dims): the full one without
+    /// the foot positions.
+    WangPartial,
 }
 
 impl ObsPreset {
+    /// Whether the first observation of an episode needs the contact
+    /// spheres recomputed after the reset (the foot-state presets).
+    pub fn needs_feet(self) -> bool {
+        matches!(self, ObsPreset::Bellegarda | ObsPreset::Wang)
+    }
+
     /// Whether this is one of MASQ's observations.
     pub fn is_masq(self) -> bool {
         matches!(self, ObsPreset::Masq | ObsPreset::MasqGlobal)

@@ -98,3 +98,60 @@ fn view_of_the_wgsl_state_matches_the_download() {
     assert_eq!(rows(view.base_pos), batch.base_pos);
     assert_eq!(rows(view.joint_pos), batch.joint_pos);
 }
+
+/// Roll-pitch-yaw against glam's intrinsic z-y-x angles, and their rates
+/// against a finite difference of the angles under the base-frame angular
+/// velocity (`q' = q · exp(ω dt)`).
+#[test]
+fn euler_angles_and_rates_match_glam_and_a_finite_difference() {
+    let robot = shipped("a1");
+    let layout = GpuLayout::new(&robot.model);
+    let n = 8;
+    let dt = 1e-3;
+    let mut rng = Rng::new(9);
+    let mut now = BatchState::new(&robot.model, n, &robot.standing_state(0.3));
+    let mut later = now.clone();
+    let mut want = Vec::new();
+    for e in 0..n {
+        let mut s = robot.standing_state(0.3);
+        let (y, p, r) = (
+            rng.range(-3.0, 3.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        );
+        s.base_quat = Quat::from_euler(EulerRot::ZYX, y, p, r);
+        let w = Vec3::new(
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+        );
+        s.base_vel = pronk::physics::Motion::new(w, Vec3::ZERO);
+        now.set_env(e, &s);
+        want.extend([r, p, y]);
+        s.base_quat = (s.base_quat * Quat::from_scaled_axis(w * dt)).normalize();
+        later.set_env(e, &s);
+    }
+    let d = Device::flex();
+    let view = |b: &BatchState| {
+        let st = Tensor::<2>::from_data(
+            TensorData::new(layout.pack_state(b), [layout.state_width() as usize, n]),
+            &d,
+        );
+        StateView::new(&st, &layout)
+    };
+    let (a, b) = (view(&now), view(&later));
+    let e0 = rows(a.euler());
+    for (g, w) in e0.iter().zip(&want) {
+        assert!((g - w).abs() < 1e-4, "euler {e0:?} vs {want:?}");
+    }
+    let e1 = rows(b.euler());
+    let rates = rows(a.euler_rates());
+    for k in 0..3 * n {
+        let fd = (e1[k] - e0[k]) / dt;
+        assert!(
+            (rates[k] - fd).abs() < 2e-2,
+            "rate {k}: {} vs finite difference {fd}",
+            rates[k]
+        );
+    }
+}

@@ -626,3 +626,47 @@ fn residual_actions_add_to_the_reference() {
         .unwrap_err();
     assert!(e.contains("[3, 12]"), "{e}");
 }
+
+/// Wang's observations on a standing A1: 49 (full) and 37 (partial) dims;
+/// after settling every foot is in contact, the feet carry the robot's
+/// weight, and the full observation's foot positions are Bellegarda's.
+#[test]
+fn wang_observations_see_contacts_forces_and_feet() {
+    let _rng = rng_lock();
+    let n = 2;
+    let mut cfg = deterministic(n);
+    cfg.observations.preset = pronk::config::ObsPreset::Wang;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    assert_eq!(env.num_obs, 49);
+    let mut obs = env.observations().0;
+    for _ in 0..25 {
+        obs = env.step(zeros(&env)).obs;
+    }
+    let o = host2(&obs);
+    let robot = shipped("a1");
+    let weight = robot.model.total_mass() * 9.81;
+    for e in 0..n {
+        let row = &o[e * 49..(e + 1) * 49];
+        assert_eq!(&row[21..25], &[1.0; 4], "contacts");
+        let fz: f32 = (0..4).map(|f| row[25 + 3 * f + 2]).sum::<f32>() / 0.01;
+        assert!(
+            (fz - weight).abs() < 0.3 * weight,
+            "support {fz} N vs weight {weight} N"
+        );
+    }
+    let mut b = cfg.clone();
+    b.observations.preset = pronk::config::ObsPreset::Bellegarda;
+    let mut bel = VecEnv::new(&b, &Selected::Cpu).unwrap();
+    let mut ob = bel.observations().0;
+    for _ in 0..25 {
+        ob = bel.step(zeros(&bel)).obs;
+    }
+    let ob = host2(&ob);
+    for e in 0..n {
+        let got = &o[e * 49 + 37..e * 49 + 49];
+        let want = &ob[e * 60 + 36..e * 60 + 48];
+        assert!(max_rel_err(got, want) < 1e-5, "{got:?} vs {want:?}");
+    }
+    cfg.observations.preset = pronk::config::ObsPreset::WangPartial;
+    assert_eq!(VecEnv::new(&cfg, &Selected::Cpu).unwrap().num_obs, 37);
+}

@@ -9,7 +9,7 @@
 use burn::tensor::Tensor;
 
 use super::masq_observations::{masq_noise, AGENT_OBS, GLOBAL_OBS};
-use super::state_view::quat_rotate_inverse;
+use super::state_view::{cross, quat_rotate_inverse};
 use super::{Commands, StateView};
 use crate::config::{ObsNoise, ObsPreset};
 
@@ -25,6 +25,8 @@ pub struct ObsScales {
     pub dof_pos: f32,
     /// Joint rates.
     pub dof_vel: f32,
+    /// Foot contact forces (N), in Wang's observation.
+    pub contact_force: f32,
     /// Clip of every entry.
     pub clip: f32,
 }
@@ -36,6 +38,7 @@ impl Default for ObsScales {
             ang_vel: 0.25,
             dof_pos: 1.0,
             dof_vel: 0.05,
+            contact_force: 0.01,
             clip: 100.0,
         }
     }
@@ -61,6 +64,8 @@ pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
         ObsPreset::Masq => 4 * AGENT_OBS,
         ObsPreset::MasqGlobal => GLOBAL_OBS,
         ObsPreset::Bellegarda => 12 + 2 * nj + 6 * (nj / 3),
+        ObsPreset::Wang => 9 + nj + 7 * (nj / 3),
+        ObsPreset::WangPartial => 9 + nj + 4 * (nj / 3),
     }
 }
 
@@ -78,7 +83,11 @@ pub fn preset_obs(
     match preset {
         ObsPreset::LeggedGym => legged_gym_obs(s, c, default_pos, last_actions, k),
         ObsPreset::Margolis => margolis_obs(s, c, default_pos, last_actions, k),
-        ObsPreset::Masq | ObsPreset::MasqGlobal | ObsPreset::Bellegarda => {
+        ObsPreset::Masq
+        | ObsPreset::MasqGlobal
+        | ObsPreset::Bellegarda
+        | ObsPreset::Wang
+        | ObsPreset::WangPartial => {
             unreachable!("VecEnv builds the MASQ and Bellegarda observations from more inputs")
         }
     }
@@ -92,6 +101,8 @@ pub fn preset_noise(preset: ObsPreset, nj: usize, noise: &ObsNoise, k: &ObsScale
         ObsPreset::Masq => masq_noise(true, noise, k),
         ObsPreset::MasqGlobal => masq_noise(false, noise, k),
         ObsPreset::Bellegarda => bellegarda_noise(nj, noise, k),
+        ObsPreset::Wang => wang_noise(nj, true, noise, k),
+        ObsPreset::WangPartial => wang_noise(nj, false, noise, k),
     }
 }
 
@@ -171,19 +182,6 @@ pub fn legged_gym_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> 
     v
 }
 
-/// `a × b` row by row, `[N, 3]`.
-fn cross(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
-    let c = |t: &Tensor<2>, k: usize| t.clone().narrow(1, k, 1);
-    Tensor::cat(
-        vec![
-            c(&a, 1) * c(&b, 2) - c(&a, 2) * c(&b, 1),
-            c(&a, 2) * c(&b, 0) - c(&a, 0) * c(&b, 2),
-            c(&a, 0) * c(&b, 1) - c(&a, 1) * c(&b, 0),
-        ],
-        1,
-    )
-}
-
 /// The feet relative to the base, in the base frame: positions
 /// `R^T (p_f − p_b)` and velocities `R^T v_f − v_b − ω × r`, each
 /// `[N, 3 · feet]`, from the foot spheres' world positions and velocities
@@ -249,5 +247,43 @@ pub fn bellegarda_noise(nj: usize, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> 
     v.extend(std::iter::repeat_n(noise.dof_pos * l * k.dof_pos, nj));
     v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
     v.extend(std::iter::repeat_n(0.0, 6 * (nj / 3)));
+    v
+}
+
+/// Wang et al.'s observation (Section 3, 49 or 37 dims): base velocity
+/// (base frame, scaled), joint rates (scaled), roll-pitch-yaw and their
+/// rates, each foot's contact state (0/1) and contact force (world frame,
+/// × `contact_force`), and with `feet_pos` (`[N, 3 · feet]`, base frame)
+/// the feet's positions relative to the body (the full observation).
+pub fn wang_obs(
+    s: &StateView,
+    contacts: Tensor<2>,
+    forces: Tensor<2>,
+    feet_pos: Option<Tensor<2>>,
+    k: &ObsScales,
+) -> Tensor<2> {
+    let mut parts = vec![
+        s.base_lin_vel.clone().mul_scalar(k.lin_vel),
+        s.joint_vel.clone().mul_scalar(k.dof_vel),
+        s.euler(),
+        s.euler_rates(),
+        contacts,
+        forces.mul_scalar(k.contact_force),
+    ];
+    parts.extend(feet_pos);
+    Tensor::cat(parts, 1).clamp(-k.clip, k.clip)
+}
+
+/// Half-width of the uniform noise on each slot of [`wang_obs`]: legged_gym's
+/// on the base velocity, joint rates (and the gravity level on the angles,
+/// the angular one on their rates); none on contacts, forces and feet.
+pub fn wang_noise(nj: usize, full: bool, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+    let l = if noise.enabled { noise.level } else { 0.0 };
+    let feet = nj / 3;
+    let mut v = vec![noise.lin_vel * l * k.lin_vel; 3];
+    v.extend(std::iter::repeat_n(noise.dof_vel * l * k.dof_vel, nj));
+    v.extend([noise.gravity * l; 3]);
+    v.extend([noise.ang_vel * l; 3]);
+    v.extend(std::iter::repeat_n(0.0, feet * if full { 7 } else { 4 }));
     v
 }

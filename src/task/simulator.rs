@@ -114,10 +114,12 @@ impl Simulator {
         }
     }
 
-    /// Recompute the contact spheres' positions and velocities from the
-    /// state (after [`Self::set_envs`], whose outputs are cleared); torques
-    /// and contact forces read zero until the next step.
-    pub fn refresh_kinematics(&mut self) {
+    /// Recompute the contact spheres' positions and velocities of the envs
+    /// in `mask` (`[N]`) from their state (after [`Self::set_envs`], which
+    /// cleared their outputs); their torques and contact forces read zero
+    /// until the next step, and the other envs' outputs are kept.
+    pub fn refresh_kinematics(&mut self, mask: Tensor<1, Bool>) {
+        let before = self.tensors.out.clone();
         match &mut self.engine {
             Engine::Wgpu(stepper) => stepper.kinematics(&mut self.tensors),
             Engine::Cpu { stepper, batch } => {
@@ -132,6 +134,9 @@ impl Simulator {
                 );
             }
         }
+        let (w, n) = (self.layout.out_width() as usize, self.num_envs);
+        let rows = mask.reshape([1, n]).expand([w, n]);
+        self.tensors.out = before.mask_where(rows, self.tensors.out.clone());
     }
 
     /// Replace the state `[state_width, N]` and env parameters

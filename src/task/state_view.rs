@@ -66,6 +66,43 @@ impl StateView {
             .add_scalar(1.0);
         num.atan2(den).squeeze_dim::<1>(1)
     }
+
+    /// Roll, pitch and yaw (rad, intrinsic z-y-x), `[N, 3]`.
+    pub fn euler(&self) -> Tensor<2> {
+        let [x, y, z, w] = quat_parts(self.base_quat.clone());
+        let sq = |t: &Tensor<2>| t.clone() * t.clone();
+        let roll = (w.clone() * x.clone() + y.clone() * z.clone())
+            .mul_scalar(2.0)
+            .atan2((sq(&x) + sq(&y)).mul_scalar(-2.0).add_scalar(1.0));
+        let pitch = (w.clone() * y.clone() - z.clone() * x.clone())
+            .mul_scalar(2.0)
+            .clamp(-1.0, 1.0)
+            .asin();
+        let yaw = (w * z.clone() + x * y.clone())
+            .mul_scalar(2.0)
+            .atan2((sq(&y) + sq(&z)).mul_scalar(-2.0).add_scalar(1.0));
+        Tensor::cat(vec![roll, pitch, yaw], 1)
+    }
+
+    /// Rates of [`Self::euler`] from the base-frame angular velocity,
+    /// `[N, 3]`: `ṙ = ω_x + (sin r ω_y + cos r ω_z) tan p`, `ṗ = cos r ω_y −
+    /// sin r ω_z`, `ẏ = (sin r ω_y + cos r ω_z) / cos p`.
+    pub fn euler_rates(&self) -> Tensor<2> {
+        let e = self.euler();
+        let (r, p) = (e.clone().narrow(1, 0, 1), e.narrow(1, 1, 1));
+        let w = |k: usize| self.base_ang_vel.clone().narrow(1, k, 1);
+        let (sr, cr) = (r.clone().sin(), r.cos());
+        let turn = sr.clone() * w(1) + cr.clone() * w(2);
+        let cp = p.clone().cos();
+        Tensor::cat(
+            vec![
+                w(0) + turn.clone() * p.sin() / cp.clone(),
+                cr * w(1) - sr * w(2),
+                turn / cp,
+            ],
+            1,
+        )
+    }
 }
 
 /// The four `[N, 1]` columns of a `[N, 4]` quaternion tensor.
@@ -74,7 +111,7 @@ fn quat_parts(q: Tensor<2>) -> [Tensor<2>; 4] {
 }
 
 /// Row-wise cross product of `[N, 3]` tensors.
-fn cross(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
+pub fn cross(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
     let c = |t: &Tensor<2>, k| t.clone().narrow(1, k, 1);
     let (ax, ay, az) = (c(&a, 0), c(&a, 1), c(&a, 2));
     let (bx, by, bz) = (c(&b, 0), c(&b, 1), c(&b, 2));

@@ -20,6 +20,7 @@ use super::{
     episode_ends,
     observations::{
         bellegarda_obs, feet_in_base_frame, obs_width, preset_noise, preset_obs, scaled_command,
+        wang_obs,
     },
     Commands, GaitState, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
 };
@@ -252,9 +253,14 @@ impl VecEnv {
                 m.feet().count()
             ));
         }
-        if cfg.observations.preset == ObsPreset::Bellegarda && 3 * m.feet().count() != nj {
+        let foot_obs = matches!(
+            cfg.observations.preset,
+            ObsPreset::Bellegarda | ObsPreset::Wang | ObsPreset::WangPartial
+        );
+        if foot_obs && 3 * m.feet().count() != nj {
             return Err(format!(
-                "key `observations.preset = \"bellegarda\"` needs three joints per foot; robot `{}` has {nj} joints and {} feet",
+                "key `observations.preset = {:?}` needs three joints per foot; robot `{}` has {nj} joints and {} feet",
+                cfg.observations.preset,
                 cfg.robot,
                 m.feet().count()
             ));
@@ -721,9 +727,9 @@ impl VecEnv {
         );
         let params = self.cfg.randomization.sample_env_params(n, &self.device);
         self.sim.set_envs(mask.clone(), state, params);
-        if self.cfg.observations.preset == ObsPreset::Bellegarda {
+        if self.cfg.observations.preset.needs_feet() {
             // The foot state of the new episodes' first observation.
-            self.sim.refresh_kinematics();
+            self.sim.refresh_kinematics(mask.clone());
         }
         self.commands =
             self.commands
@@ -821,6 +827,18 @@ impl VecEnv {
                 );
                 (
                     bellegarda_obs(&view, &self.commands, self.stand.clone(), feet, &k.scales),
+                    None,
+                )
+            }
+            (p @ (ObsPreset::Wang | ObsPreset::WangPartial), _) => {
+                let pick = |t: Tensor<2>| t.select(1, self.foot_cols.clone());
+                let feet = (p == ObsPreset::Wang).then(|| {
+                    let v = self.sim.sphere_velocities();
+                    feet_in_base_frame(&view, pick(self.sim.sphere_positions()), pick(v)).0
+                });
+                let forces = pick(self.sim.contact_forces());
+                (
+                    wang_obs(&view, self.last_contacts.clone(), forces, feet, &k.scales),
                     None,
                 )
             }
