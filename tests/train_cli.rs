@@ -272,10 +272,11 @@ fn check_play_and_eval(run: &Path) {
     assert!(err.contains("already exists"), "{err}");
 }
 
-/// MASQ's MAPPO through the command line: a tiny run on the masq task,
-/// resumed mid-way (gaits, the unlocked count and the per-agent GRU states
-/// come back: the metrics match the uninterrupted run's, gait columns
-/// included), and `play --gait` on the result.
+/// MASQ's MAPPO through the command line: a tiny run on the masq task
+/// (with the command curriculum on too), resumed mid-way (gaits, the
+/// unlocked count, the curriculum's weights and the per-agent GRU states
+/// come back: the metrics match the uninterrupted run's, curriculum columns
+/// included), then `play --gait` and `eval` on the result.
 #[test]
 fn mappo_runs_resume_exactly_and_play_a_held_gait() {
     let cfg = scratch("masq.toml");
@@ -315,6 +316,12 @@ rnn_hidden_dim = 8
 [runner]
 max_iterations = 4
 save_interval = 1
+
+[commands]
+heading_command = false
+
+[command_curriculum]
+enabled = true
 "#;
     std::fs::write(&cfg, text).unwrap();
     let c = cfg.to_str().unwrap();
@@ -379,4 +386,20 @@ save_interval = 1
         out.contains("  RR ") && out.contains("duty factor"),
         "{out}"
     );
+    // Eval commands its own speeds, with the run's command curriculum off.
+    let (code, out, err) = pronk(&[
+        "eval",
+        "--run",
+        a.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--trials",
+        "1",
+        "--seconds",
+        "0.5",
+        "--gait",
+        "trot",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("success_rate"), "{out}");
 }

@@ -145,6 +145,8 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
     cfg.commands.heading_command = true;
     cfg.commands.min_speed = 0.0;
     cfg.commands.resampling_time = 1.0e9;
+    // Fixed commands: no command curriculum (it would draw its own).
+    cfg.command_curriculum.enabled = false;
     let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
     cfg.terminations.max_episode_steps = steps as i64 + 10;
     let mut env = VecEnv::new(&cfg, &select(device)?)?;
