@@ -318,17 +318,22 @@ impl ActorCritic {
     pub fn act_inference(&self, obs: Tensor<2>, h: &mut Hidden) -> Tensor<2> {
         let b = obs.dims()[0];
         let x = self.split_agents(obs);
-        let y = match &self.mappo {
+        let a = self.agents;
+        let y = self.actor_rows(x, |x| remember(&self.memory_a, x, &mut h.actor, a));
+        y.reshape([b, self.log_std.dims()[0] * a])
+    }
+
+    /// The actor on agent rows `[B · A, D]` → action means `[B · A, k]`,
+    /// with `memory` the actor memory's step or replay: PPO runs it before
+    /// the MLP, MAPPO between its MLP base and its output layers.
+    fn actor_rows(&self, x: Tensor<2>, memory: impl FnOnce(Tensor<2>) -> Tensor<2>) -> Tensor<2> {
+        match &self.mappo {
             Some(l) => {
-                let f = elu(self.actor.forward(l.actor_in.forward(x)));
-                let f = remember(&self.memory_a, f, &mut h.actor, self.agents);
+                let f = memory(elu(self.actor.forward(l.actor_in.forward(x))));
                 l.head.forward(l.actor_out.forward(f))
             }
-            None => self
-                .actor
-                .forward(remember(&self.memory_a, x, &mut h.actor, 1)),
-        };
-        y.reshape([b, self.log_std.dims()[0] * self.agents])
+            None => self.actor.forward(memory(x)),
+        }
     }
 
     /// `[B, A · D]` → `[B · A, D]`: each agent's observation a row.
@@ -350,23 +355,12 @@ impl ActorCritic {
         let h0 = seq.map_or(&none, |s| &s.hidden);
         let (b, a) = (obs.dims()[0], self.agents);
         let x = self.split_agents(obs);
-        let (mean, value) = match &self.mappo {
-            Some(l) => {
-                let f = elu(self.actor.forward(l.actor_in.forward(x)));
-                let f = replay(&self.memory_a, f, &h0.actor, seq, a);
-                let mean = l.head.forward(l.actor_out.forward(f));
-                let value = self.critic.forward(l.critic_in.forward(critic_obs));
-                (mean, value)
-            }
-            None => {
-                let mean = self
-                    .actor
-                    .forward(replay(&self.memory_a, x, &h0.actor, seq, 1));
-                let value =
-                    self.critic
-                        .forward(replay(&self.memory_c, critic_obs, &h0.critic, seq, 1));
-                (mean, value)
-            }
+        let mean = self.actor_rows(x, |x| replay(&self.memory_a, x, &h0.actor, seq, a));
+        let value = match &self.mappo {
+            Some(l) => self.critic.forward(l.critic_in.forward(critic_obs)),
+            None => self
+                .critic
+                .forward(replay(&self.memory_c, critic_obs, &h0.critic, seq, 1)),
         };
         let mean = mean.reshape([b, self.log_std.dims()[0] * a]);
         let log_std = self.log_std_row();

@@ -6,10 +6,10 @@
 //! (the stance indicator smoothed by a normal CDF of width κ), and the
 //! gait part of the 15-dim command.
 
-use burn::tensor::{Bool, Device, Distribution, Int, Tensor, TensorData};
+use burn::tensor::{Bool, Device, Distribution, Int, Tensor};
 use serde::{Deserialize, Serialize};
 
-use super::gait::{gait_director, Gait};
+use super::gait::{gait_director, offsets_tensor, Gait};
 use super::randomization::uniform;
 
 /// `[gait]`: the gait commands and their curriculum.
@@ -112,8 +112,7 @@ impl GaitState {
     /// Every env on the first gait of `cfg.curriculum` at the lowest
     /// frequency (a reset draws them properly).
     pub fn new(cfg: &GaitConfig, n: usize, d: &Device) -> Self {
-        let v: Vec<f32> = cfg.curriculum.iter().flat_map(|g| g.offsets()).collect();
-        let table = Tensor::<2>::from_data(TensorData::new(v, [cfg.curriculum.len(), 4]), d);
+        let table = offsets_tensor(&cfg.curriculum, d);
         Self {
             slot: Tensor::zeros([n], d),
             offsets: table.clone().narrow(0, 0, 1).repeat_dim(0, n),

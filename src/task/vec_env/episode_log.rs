@@ -67,6 +67,17 @@ impl LogSums {
     }
 }
 
+/// Per bin, the sum of `weight` (`[N]`) over the envs whose (float) bin
+/// index `bin` (`[N]`) it is, `[bins]`.
+fn bin_sums(bin: Tensor<1>, weight: Tensor<1>, bins: usize) -> Tensor<1> {
+    let n = bin.dims()[0];
+    let ids = Tensor::<1, Int>::arange(0..bins as i64, &bin.device())
+        .float()
+        .reshape([1, bins]);
+    let onehot = bin.reshape([n, 1]).equal(ids).float() * weight.reshape([n, 1]);
+    onehot.sum_dim(0).reshape([bins])
+}
+
 fn sum1(t: Tensor<1>) -> Tensor<1> {
     t.sum().reshape([1])
 }
@@ -101,15 +112,10 @@ impl VecEnv {
             *acc = acc.clone() + sum1(ep.clone() * d.clone() / secs.clone());
         }
         if let (Some(g), Some(score)) = (&self.gait, score) {
-            let n = self.num_envs;
             let slots = l.gait_counts.dims()[0];
-            let ids = Tensor::<1, Int>::arange(0..slots as i64, &self.device)
-                .float()
-                .reshape([1, slots]);
-            let onehot = g.slot.clone().reshape([n, 1]).equal(ids).float() * d.reshape([n, 1]);
-            let add = |t: Tensor<2>| t.sum_dim(0).reshape([slots]);
-            l.gait_scores = l.gait_scores.clone() + add(onehot.clone() * score.reshape([n, 1]));
-            l.gait_counts = l.gait_counts.clone() + add(onehot);
+            l.gait_scores =
+                l.gait_scores.clone() + bin_sums(g.slot.clone(), score * d.clone(), slots);
+            l.gait_counts = l.gait_counts.clone() + bin_sums(g.slot.clone(), d, slots);
         }
     }
 
@@ -123,17 +129,11 @@ impl VecEnv {
         let ok = lin.greater_equal_elem(c.threshold).float()
             * ang.greater_equal_elem(c.threshold).float()
             * done.clone();
-        let n = self.num_envs;
-        let bins = c.bins[0] * c.bins[1];
         let k = c.joint_bin(
             self.commands.lin_vel_x.clone(),
             self.commands.ang_vel_yaw.clone(),
         );
-        let ids = Tensor::<1, Int>::arange(0..bins as i64, &self.device)
-            .float()
-            .reshape([1, bins]);
-        let onehot = k.reshape([n, 1]).equal(ids).float() * ok.reshape([n, 1]);
-        Some(onehot.sum_dim(0).reshape([bins]))
+        Some(bin_sums(k, ok, c.bins[0] * c.bins[1]))
     }
 
     /// Each episode's mean `term` as a fraction of its maximum, `[N]` (the
