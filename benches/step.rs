@@ -1,5 +1,5 @@
 //! Criterion benches of the CPU physics: each stage of one substep of one A1
-//! standing on flat ground (actuator, kinematics, ABA, contacts, integrate),
+//! standing on flat ground (actuator: joint PD and Cartesian foot PD, kinematics, ABA, contacts, integrate),
 //! and one full policy step of the batched stepper (4 substeps of 5 ms,
 //! contacts on) at 1, 256 and 4096 envs.
 
@@ -8,7 +8,8 @@ use glam::Vec3;
 use pronk::model::Robot;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{
-    aba, AbaWorkspace, BatchState, ContactSolver, CpuStepper, EnvParams, Kinematics, SimParams,
+    aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactSolver, CpuStepper, EnvParams,
+    Kinematics, SimParams,
 };
 use pronk::rng::Rng;
 use pronk::terrain::Heightfield;
@@ -40,7 +41,16 @@ fn bench_stages(c: &mut Criterion) {
     let nj = m.num_joints();
     let (mut tau, mut implicit) = (vec![0.0; nj], vec![0.0; nj]);
     c.bench_function("stage/actuator/a1", |b| {
-        b.iter(|| acts.torques(&s.q, &s.qd, &stand, 1.0, sim.dt, &mut tau, &mut implicit))
+        b.iter(|| acts.torques(m, &s.q, &s.qd, &stand, 1.0, sim.dt, &mut tau, &mut implicit))
+    });
+    // Bellegarda's gains; feet held 0.25 m below the hips.
+    let cartesian = Actuators {
+        cartesian: Some(CartesianPd::new(m, Vec3::splat(500.0), Vec3::splat(10.0), 0.5).unwrap()),
+        ..acts.clone()
+    };
+    let feet = vec![-0.25; nj];
+    c.bench_function("stage/actuator_cartesian/a1", |b| {
+        b.iter(|| cartesian.torques(m, &s.q, &s.qd, &feet, 1.0, sim.dt, &mut tau, &mut implicit))
     });
     let mut kin = Kinematics::new(m);
     c.bench_function("stage/kinematics/a1", |b| {

@@ -36,3 +36,22 @@ fn update_kinematics() {
         w_vel[i] = madd(motion_from_parent(up, w_vel[p]), joint_motion(i, s_qd[i - 1u]));
     }
 }
+
+// Foot of leg l relative to its hip (the first joint's origin), base-frame
+// axes; fills w_leg_jac with the foot Jacobian's columns dp/dq_k.
+var<private> w_leg_jac: array<vec3<f32>, 3>;
+
+fn leg_foot(l: u32) -> vec3<f32> {
+    var pose = Pose(mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0)), vec3<f32>(0.0));
+    var axes: array<vec3<f32>, 3>;
+    var origins: array<vec3<f32>, 3>;
+    for (var k = 0u; k < 3u; k++) {
+        let j = leg_joint(l, k);
+        pose = pose_then(pose, joint_pose(j + 1u, s_q[j]));
+        axes[k] = pose.rot * joint_axis(j + 1u);
+        origins[k] = pose.trans;
+    }
+    let foot = pose_point(pose, mv3(leg_record(l) + L_FOOT));
+    for (var k = 0u; k < 3u; k++) { w_leg_jac[k] = cross(axes[k], foot - origins[k]); }
+    return foot - mv3((leg_joint(l, 0u) + 1u) * B_STRIDE + B_TRANS);
+}

@@ -19,3 +19,5 @@ fn joint_axis(i: u32) -> vec3<f32> { return mv3(i * B_STRIDE + B_AXIS); }
 fn cf(c: u32, field: u32) -> f32 { return model[NB * B_STRIDE + c * C_STRIDE + field]; }
 fn contact_center(c: u32) -> vec3<f32> { return mv3(NB * B_STRIDE + c * C_STRIDE + C_CENTER); }
 fn pv3(o: u32) -> vec3<f32> { return vec3<f32>(params[o], params[o + 1u], params[o + 2u]); }
+fn leg_record(l: u32) -> u32 { return NB * B_STRIDE + NC * C_STRIDE + l * L_STRIDE; }
+fn leg_joint(l: u32, k: u32) -> u32 { return u32(model[leg_record(l) + L_JOINTS + k]); }

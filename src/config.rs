@@ -16,7 +16,8 @@ use crate::task::command_curriculum::CommandCurriculumConfig;
 use crate::task::height_scan::HeightScanConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
-    CommandRanges, GaitConfig, InitNoise, ObsScales, Randomization, RewardTerm, TerminationLimits,
+    ActionSpace, CartesianConfig, CommandRanges, GaitConfig, InitNoise, ObsScales, Randomization,
+    RewardTerm, TerminationLimits,
 };
 use crate::terrain::TerrainPreset;
 
@@ -84,25 +85,33 @@ impl Default for Config {
     }
 }
 
-/// Joint-position actions: `q* = q_stand + action_scale · clip(a, ±clip_actions)`.
+/// How actions become targets: joint positions `q* = q_stand + action_scale
+/// · clip(a, ±clip_actions)` under joint PD, or Cartesian foot positions
+/// under Cartesian PD (`action_space = "cartesian"`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControlConfig {
-    /// Radians per unit action (legged_gym: 0.25).
+    /// Joint or Cartesian foot-position actions.
+    pub action_space: ActionSpace,
+    /// Radians per unit action (legged_gym: 0.25; joint actions).
     pub action_scale: f32,
-    /// Actions are clipped to ± this.
+    /// Actions are clipped to ± this (Cartesian actions then to ±1).
     pub clip_actions: f32,
     /// Policy steps between an action and its use by the actuators (0 =
     /// applied at once); a latency randomisation for sim-to-real.
     pub action_delay_steps: usize,
+    /// Foot ranges and gains of the Cartesian action space.
+    pub cartesian: CartesianConfig,
 }
 
 impl Default for ControlConfig {
     fn default() -> Self {
         Self {
+            action_space: ActionSpace::Joint,
             action_scale: 0.25,
             clip_actions: 100.0,
             action_delay_steps: 0,
+            cartesian: CartesianConfig::default(),
         }
     }
 }
@@ -331,6 +340,16 @@ impl Config {
         }
         positive("control.action_scale", self.control.action_scale)?;
         positive("control.clip_actions", self.control.clip_actions)?;
+        self.control.cartesian.validate()?;
+        if self.control.action_space == ActionSpace::Cartesian
+            && self.randomization.joint_offset != [0.0, 0.0]
+        {
+            return Err(
+                "key `randomization.joint_offset` (encoder calibration offsets) works with joint actions only; \
+                 `control.action_space = \"cartesian\"` needs it [0, 0]"
+                    .into(),
+            );
+        }
         positive("rewards.tracking_sigma", self.rewards.tracking_sigma)?;
         positive(
             "rewards.soft_dof_pos_limit",

@@ -46,6 +46,7 @@ fn drift(name: &str, dt: f32) -> (f32, f32) {
         effort_limit: vec![f32::INFINITY; nj],
         damping: vec![0.0; nj],
         motor: MotorModel::Ideal,
+        cartesian: None,
     };
     let sim = SimParams {
         dt,

@@ -49,6 +49,7 @@ fn slide(tan_theta: f32, mu: f32) -> f32 {
         effort_limit: vec![],
         damping: vec![],
         motor: MotorModel::Ideal,
+        cartesian: None,
     };
     let sim = SimParams::default();
     let normal = Vec3::new(-theta.sin(), 0.0, theta.cos());

@@ -36,6 +36,7 @@ fn leg(urdf: &str, kp: f32, kd: f32, sim: SimParams) -> (CpuStepper, BatchState)
         effort_limit: vec![100.0],
         damping: vec![0.0],
         motor: MotorModel::Ideal,
+        cartesian: None,
     };
     let mut init = RobotState::zeros(&model);
     init.base_pos.z = 10.0;

@@ -35,6 +35,7 @@ fn bounce(e: f32) -> (f32, f32) {
         effort_limit: vec![],
         damping: vec![],
         motor: MotorModel::Ideal,
+        cartesian: None,
     };
     let sim = SimParams {
         decimation: 1,

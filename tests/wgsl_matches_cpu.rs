@@ -158,6 +158,79 @@ fn wgsl_matches_cpu_for_every_robot() {
     }
 }
 
+/// The same comparison under Bellegarda's Cartesian foot PD at the
+/// paper's 1 kHz physics (10 substeps per policy step), with random foot
+/// targets inside the action ranges (the Jacobian-transpose torques and
+/// their implicit diagonal on both sides). Tolerances as above after 1
+/// step; after 50 steps (0.5 s), the same median and worst bounds. These
+/// crouching, many-contact steps also guard the split of a policy step into
+/// several dispatches on lavapipe: run as one dispatch, lavapipe's cap of
+/// 65,535 loop trips per invocation ended the substeps early and this test
+/// failed with exploding GPU envs.
+#[test]
+fn wgsl_cartesian_pd_matches_cpu_for_every_robot() {
+    let _guard = gpu_lock();
+    let Some(device) = lavapipe_or_skip() else {
+        return;
+    };
+    let n = 32;
+    for name in SHIPPED {
+        let robot = shipped(name);
+        let m = &robot.model;
+        let sim = SimParams {
+            dt: 0.001,
+            decimation: 10,
+            ..SimParams::default()
+        };
+        let cfg = pronk::task::CartesianConfig::default();
+        let acts = pronk::physics::Actuators {
+            cartesian: Some(cfg.pd(m).unwrap()),
+            ..robot.actuators()
+        };
+        let (centre, half) = cfg.action_map(m).unwrap();
+        let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
+        let gpu = GpuStepper::new(m, &acts, &Heightfield::flat(), &sim, n, &device).unwrap();
+        assert!(gpu.dispatches_per_step() > 1, "{name}: lavapipe needs the split");
+        let (mut cs, params) = initial(&robot, n, 6);
+        let mut gs = gpu.upload(&cs, &params);
+        let mut back = cs.clone();
+        let nj = m.num_joints();
+        for k in 0..50 {
+            let mut rng = Rng::new(2000 + k as u64);
+            let t: Vec<f32> = (0..n * nj)
+                .map(|i| centre[i % nj] + half[i % nj] * rng.range(-0.4, 0.4))
+                .collect();
+            cpu.step(&mut cs, &params, &t);
+            gpu.step(&mut gs, &gpu.targets(&t));
+            if k == 0 {
+                gpu.download(&gs, &mut back).unwrap();
+                let d = max_field_diff(&cs, &back);
+                println!("{name} (Cartesian PD): after 1 step, largest difference {d:.2e}");
+                assert!(d < 5e-4, "{name}: after 1 step the steppers differ by {d}");
+            }
+        }
+        gpu.download(&gs, &mut back).unwrap();
+        assert_eq!(cs.num_faulted(), 0, "{name}: CPU faults");
+        assert_eq!(back.num_faulted(), 0, "{name}: GPU faults");
+        let mut errs = env_errors(&cs, &back);
+        errs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+        let mut dq: Vec<f32> = errs.iter().map(|e| e.1).collect();
+        dq.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        println!(
+            "{name} (Cartesian PD): after 50 steps, base position Δ median {:.2e} worst {:.2e} m; joint Δ median {:.2e} worst {:.2e} rad",
+            errs[n / 2].0, errs[n - 1].0, dq[n / 2], dq[n - 1]
+        );
+        assert!(
+            errs[n / 2].0 < 0.05 && errs[n - 1].0 < 0.2,
+            "{name}: base positions diverge"
+        );
+        assert!(
+            dq[n / 2] < 0.15 && dq[n - 1] < 0.6,
+            "{name}: joint angles diverge"
+        );
+    }
+}
+
 fn gpu_run(
     device: &burn::tensor::Device,
     robot: &Robot,

@@ -257,6 +257,7 @@ impl RapierWorld {
         for r in 0..self.robots.len() {
             let (q, qd) = self.joints(r);
             acts.torques(
+                model,
                 &q,
                 &qd,
                 &targets[r * nj..(r + 1) * nj],

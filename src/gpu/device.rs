@@ -100,15 +100,23 @@ pub fn gpu_device() -> Result<Device, String> {
     .clone()
 }
 
+/// The lavapipe device once opened.
+static LAVAPIPE: OnceLock<Result<Device, String>> = OnceLock::new();
+
 /// The Burn device on lavapipe.
 pub fn lavapipe_device() -> Result<Device, String> {
-    static DEV: OnceLock<Result<Device, String>> = OnceLock::new();
-    DEV.get_or_init(|| match &probe().lavapipe {
-        Some(_) => open(DeviceKind::Cpu),
-        None => Err(format!(
-            "no lavapipe adapter found (install mesa-vulkan-drivers); available: {}",
-            probe().available()
-        )),
-    })
-    .clone()
+    LAVAPIPE
+        .get_or_init(|| match &probe().lavapipe {
+            Some(_) => open(DeviceKind::Cpu),
+            None => Err(format!(
+                "no lavapipe adapter found (install mesa-vulkan-drivers); available: {}",
+                probe().available()
+            )),
+        })
+        .clone()
+}
+
+/// Whether `device` is the lavapipe device (without opening it).
+pub fn is_lavapipe(device: &Device) -> bool {
+    matches!(LAVAPIPE.get(), Some(Ok(d)) if d == device)
 }

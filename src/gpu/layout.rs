@@ -76,6 +76,19 @@ fields! {
 }
 
 fields! {
+    /// Offsets in one leg record (after the contact spheres; present only
+    /// under Cartesian foot control).
+    leg, "L_" {
+        /// The leg's three joint indices, hip first.
+        JOINTS = 0,
+        /// The foot point in the body of the last joint, 3 floats.
+        FOOT = 3,
+        /// Floats per leg.
+        STRIDE = 6,
+    }
+}
+
+fields! {
     /// Offsets in the params buffer.
     param, "P_" {
         /// Physics step (s).
@@ -118,8 +131,16 @@ fields! {
         HF_NY = 21,
         /// 1 for a fixed base.
         FIXED_BASE = 22,
+        /// Legs under Cartesian foot PD (0: joint PD).
+        CART_LEGS = 23,
+        /// Cartesian position gains, 3 floats.
+        CART_KP = 24,
+        /// Cartesian velocity gains, 3 floats.
+        CART_KD = 27,
+        /// Joint damping gain under Cartesian PD.
+        CART_JOINT_KD = 30,
         /// Floats in the params buffer.
-        COUNT = 23,
+        COUNT = 31,
     }
 }
 
@@ -208,6 +229,31 @@ impl GpuLayout {
         3 * self.nc + self.nj
     }
 
+    /// Worst-case loop iterations of one substep of `shaders/stepper.wgsl`
+    /// with `pgs_iterations` Gauss–Seidel sweeps: every sphere touching and
+    /// every joint at a limit (`max_rows` rows). Counts each loop's trips as
+    /// the shaders write them: actuator and ABA passes, contact and limit
+    /// detection, one impulse response per row for the Delassus matrix, and
+    /// per sweep one column update (`rows` trips) per limit row and three per
+    /// contact. Mesa's llvmpipe (lavapipe) stops every loop of an invocation
+    /// once their trips add up to 65,535 (`LP_MAX_TGSI_LOOP_ITERATIONS`), so
+    /// the stepper splits a policy step into dispatches under that budget
+    /// there.
+    pub fn loop_trips_per_substep(&self, pgs_iterations: u32) -> u64 {
+        let (nb, nj, nc) = (self.nb as u64, self.nj as u64, self.nc as u64);
+        let rows = self.max_rows() as u64;
+        // 6x6 Cholesky factor and solve, with their inner loops.
+        let cholesky = 6 + 6 * 6 * 6 / 2;
+        let solve = 2 * (6 + 6 * 6 / 2);
+        let actuator = 5 * nj;
+        let aba = 3 * nb + cholesky + solve + 2 * nj;
+        let detect = 2 * nc + nj;
+        let response = 3 * nb + solve + nj;
+        let delassus = rows * (response + 3 * nc + nj) + nb + 3 * rows + rows * nj;
+        let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);
+        actuator + aba + detect + delassus + sweeps + 2 * nj
+    }
+
     /// WGSL `const` declarations for every offset and size.
     pub fn wgsl_constants(&self, workgroup_size: u32) -> String {
         let mut c: Vec<(String, u32)> = vec![
@@ -219,7 +265,13 @@ impl GpuLayout {
             ("NDOF".into(), 6 + self.nj),
             ("WORKGROUP_SIZE".into(), workgroup_size),
         ];
-        for table in [body::WGSL, contact::WGSL, param::WGSL, env_param::WGSL] {
+        for table in [
+            body::WGSL,
+            contact::WGSL,
+            leg::WGSL,
+            param::WGSL,
+            env_param::WGSL,
+        ] {
             c.extend(table.iter().map(|(n, v)| (n.to_string(), *v)));
         }
         c.extend(
@@ -236,9 +288,15 @@ impl GpuLayout {
         s
     }
 
-    /// The model buffer: `nb` body records, then `nc` contact records.
+    /// The model buffer: `nb` body records, `nc` contact records, then a
+    /// leg record per leg under Cartesian foot PD.
     pub fn pack_model(&self, model: &RobotModel, acts: &Actuators) -> Vec<f32> {
-        let mut m = vec![0.0f32; (self.nb * body::STRIDE + self.nc * contact::STRIDE) as usize];
+        let legs = acts.cartesian.as_ref().map_or(&[][..], |c| &c.legs[..]);
+        let mut m = vec![
+            0.0f32;
+            (self.nb * body::STRIDE + self.nc * contact::STRIDE + legs.len() as u32 * leg::STRIDE)
+                as usize
+        ];
         for (i, b) in model.bodies.iter().enumerate() {
             let o = i * body::STRIDE as usize;
             let rec = &mut m[o..o + body::STRIDE as usize];
@@ -268,6 +326,13 @@ impl GpuLayout {
             put(rec, contact::CENTER, &c.center.to_array());
             rec[contact::RADIUS as usize] = c.radius;
         }
+        let base = base + (self.nc * contact::STRIDE) as usize;
+        for (l, g) in legs.iter().enumerate() {
+            let rec = &mut m[base + l * leg::STRIDE as usize..][..leg::STRIDE as usize];
+            let joints = g.joints.map(|j| j as f32);
+            put(rec, leg::JOINTS, &joints);
+            put(rec, leg::FOOT, &g.foot.to_array());
+        }
         m
     }
 
@@ -275,7 +340,7 @@ impl GpuLayout {
     pub fn pack_params(
         &self,
         sim: &SimParams,
-        motor: MotorModel,
+        acts: &Actuators,
         terrain: &Heightfield,
         num_envs: usize,
         fixed_base: bool,
@@ -300,7 +365,7 @@ impl GpuLayout {
         if let MotorModel::DcMotor {
             saturation_effort,
             velocity_limit,
-        } = motor
+        } = acts.motor
         {
             set(p::MOTOR_KIND, 1.0);
             set(p::MOTOR_SAT, saturation_effort);
@@ -313,6 +378,14 @@ impl GpuLayout {
         set(p::HF_NX, terrain.nx as f32);
         set(p::HF_NY, terrain.ny as f32);
         set(p::FIXED_BASE, if fixed_base { 1.0 } else { 0.0 });
+        if let Some(c) = &acts.cartesian {
+            set(p::CART_LEGS, c.legs.len() as f32);
+            for k in 0..3 {
+                set(p::CART_KP + k as u32, c.kp[k]);
+                set(p::CART_KD + k as u32, c.kd[k]);
+            }
+            set(p::CART_JOINT_KD, c.joint_kd);
+        }
         v
     }
 

@@ -2,7 +2,9 @@
 //! step, one invocation per env looping over the substeps, launched on Burn's
 //! own compute client over Burn tensors' buffers. No CPU round trip inside
 //! a step; [`GpuStepper::upload`] and [`GpuStepper::download`] are the only
-//! transfers.
+//! transfers. On lavapipe, whose compiler ends an invocation's loops after
+//! 65,535 trips in all, a policy step is split into as few dispatches as
+//! keep each under that budget ([`GpuLayout::loop_trips_per_substep`]).
 
 use std::hash::{DefaultHasher, Hash, Hasher};
 use std::sync::Arc;
@@ -67,7 +69,9 @@ pub struct GpuStepper {
     source: Arc<str>,
     hash: u64,
     model: Tensor<1>,
-    params: Tensor<1>,
+    /// The parameters of each dispatch of a policy step (their substep
+    /// counts add up to the decimation).
+    dispatches: Vec<Tensor<1>>,
     /// The parameters with zero substeps, for [`GpuStepper::kinematics`].
     kinematics_params: Tensor<1>,
     heights: Tensor<1>,
@@ -84,6 +88,37 @@ fn cube<const D: usize>(t: Tensor<D>) -> CubeTensor {
 fn upload1(v: Vec<f32>, device: &Device) -> Tensor<1> {
     let n = v.len();
     Tensor::<1>::from_data(TensorData::new(v, [n]), device)
+}
+
+/// Substeps of each dispatch of a policy step: all of them at once, or on
+/// lavapipe as many per dispatch as its loop budget allows (an error where
+/// one substep alone exceeds it).
+fn substep_chunks(
+    layout: &GpuLayout,
+    sim: &SimParams,
+    lavapipe: bool,
+) -> Result<Vec<usize>, String> {
+    const BUDGET: u64 = 65_535;
+    // Loading, checking and writing back the env, outside the substeps.
+    const OUTSIDE: u64 = 256;
+    let d = sim.decimation;
+    if !lavapipe || d == 0 {
+        return Ok(vec![d]);
+    }
+    let per = layout.loop_trips_per_substep(sim.contact.iterations as u32);
+    if per + OUTSIDE > BUDGET {
+        return Err(format!(
+            "lavapipe stops a shader's loops after {BUDGET} trips; one substep with \
+             `sim.contact.iterations = {}` may need {per}: lower it",
+            sim.contact.iterations
+        ));
+    }
+    let k = (((BUDGET - OUTSIDE) / per) as usize).clamp(1, d);
+    let mut chunks = vec![k; d / k];
+    if d % k > 0 {
+        chunks.push(d % k);
+    }
+    Ok(chunks)
 }
 
 /// Copy a device tensor to the host.
@@ -116,33 +151,33 @@ impl GpuStepper {
             ));
         }
         let layout = GpuLayout::new(model);
+        let chunks = substep_chunks(
+            &layout,
+            sim,
+            super::device::is_lavapipe(&device.clone().without_autodiff()),
+        )?;
         let source = compose("stepper.wgsl", &layout.wgsl_constants(WORKGROUP))?;
         let mut h = DefaultHasher::new();
         source.hash(&mut h);
         let device = device.clone().without_autodiff();
+        let with_substeps = |decimation: usize| {
+            let sim = SimParams {
+                decimation,
+                ..sim.clone()
+            };
+            layout.pack_params(&sim, acts, terrain, num_envs, model.fixed_base)
+        };
         Ok(Self {
             layout,
             num_envs,
             hash: h.finish(),
             source: source.into(),
             model: upload1(layout.pack_model(model, acts), &device),
-            params: upload1(
-                layout.pack_params(sim, acts.motor, terrain, num_envs, model.fixed_base),
-                &device,
-            ),
-            kinematics_params: upload1(
-                layout.pack_params(
-                    &SimParams {
-                        decimation: 0,
-                        ..sim.clone()
-                    },
-                    acts.motor,
-                    terrain,
-                    num_envs,
-                    model.fixed_base,
-                ),
-                &device,
-            ),
+            dispatches: chunks
+                .iter()
+                .map(|&k| upload1(with_substeps(k), &device))
+                .collect(),
+            kinematics_params: upload1(with_substeps(0), &device),
             heights: upload1(terrain.heights.clone(), &device),
             device,
         })
@@ -187,9 +222,17 @@ impl GpuStepper {
     }
 
     /// Advance every env by one policy step towards `targets`
-    /// (`[num_joints, num_envs]`, on the device): one kernel dispatch.
+    /// (`[num_joints, num_envs]`, on the device): one kernel dispatch (on
+    /// lavapipe, [`Self::dispatches_per_step`]).
     pub fn step(&self, st: &mut GpuState, targets: &Tensor<2>) {
-        self.launch(st, targets, &self.params);
+        for params in &self.dispatches {
+            self.launch(st, targets, params);
+        }
+    }
+
+    /// Kernel dispatches per policy step: 1 on a GPU.
+    pub fn dispatches_per_step(&self) -> usize {
+        self.dispatches.len()
     }
 
     /// Recompute the sphere positions and velocities from the state (the

@@ -8,5 +8,5 @@ pub mod urdf_loader;
 
 pub use robot::{shipped_robots, Robot};
 pub use robot_defaults::RobotDefaults;
-pub use robot_model::{Body, ContactKind, ContactSphere, Joint, RobotModel};
+pub use robot_model::{Body, ContactKind, ContactSphere, Joint, Leg, RobotModel};
 pub use urdf_loader::{load_urdf, load_urdf_str, LoadOptions, ModelError};

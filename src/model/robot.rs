@@ -135,6 +135,7 @@ impl Robot {
                 },
                 None => MotorModel::Ideal,
             },
+            cartesian: None,
         }
     }
 }

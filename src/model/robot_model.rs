@@ -77,6 +77,17 @@ pub struct ContactSphere {
     pub kind: ContactKind,
 }
 
+/// One leg: the chain of three joints from the base to a foot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leg {
+    /// Joint indices from the hip down (`joints[0]` moves a child of the
+    /// base, each next one a child of the body the previous one moves).
+    pub joints: [usize; 3],
+    /// The foot point (the foot sphere's centre) in the body moved by
+    /// `joints[2]` (m).
+    pub foot: Vec3,
+}
+
 /// An immutable robot: a floating (or fixed) base and a tree of revolute
 /// joints. Body `i > 0` is moved by joint `i − 1`; bodies are in topological
 /// order (`bodies[i].parent < i`), so one forward loop visits parents first.
@@ -133,6 +144,46 @@ impl RobotModel {
             .iter()
             .enumerate()
             .filter(|(_, c)| c.kind == ContactKind::Foot)
+    }
+
+    /// The legs, in foot order: each foot's chain of joints up to the base.
+    /// An error unless every foot hangs off the base through exactly three
+    /// joints and the legs use every joint once (Cartesian foot control
+    /// needs a `3 × 3` Jacobian per leg and a target slot per joint).
+    pub fn legs(&self) -> Result<Vec<Leg>, String> {
+        let mut legs = Vec::new();
+        let mut used = vec![false; self.num_joints()];
+        for (_, foot) in self.feet() {
+            let mut chain = Vec::new();
+            let mut b = foot.body;
+            while b != 0 {
+                chain.push(b - 1);
+                b = self.bodies[b].parent;
+            }
+            chain.reverse();
+            let joints: [usize; 3] = chain.as_slice().try_into().map_err(|_| {
+                format!(
+                    "robot `{}`: foot `{}` hangs off the base through {} joints, not 3",
+                    self.name,
+                    foot.name,
+                    chain.len()
+                )
+            })?;
+            for j in joints {
+                used[j] = true;
+            }
+            legs.push(Leg {
+                joints,
+                foot: foot.center,
+            });
+        }
+        if let Some(j) = used.iter().position(|u| !u) {
+            return Err(format!(
+                "robot `{}`: joint `{}` is in no leg",
+                self.name, self.joints[j].name
+            ));
+        }
+        Ok(legs)
     }
 
     /// Index of a joint by URDF name.

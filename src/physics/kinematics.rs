@@ -5,7 +5,7 @@ use glam::{Mat3, Vec3};
 
 use super::robot_state::RobotState;
 use super::spatial::{Motion, Pose};
-use crate::model::RobotModel;
+use crate::model::{Leg, RobotModel};
 
 /// Pose of body `i` in its parent for joint angle `q`: the joint placement
 /// followed by a rotation `q` about the joint axis.
@@ -69,6 +69,28 @@ impl Kinematics {
         let v = &self.vel[body];
         self.pose_world[body].rot * (v.lin + v.ang.cross(p_body))
     }
+}
+
+/// Where `leg`'s foot is relative to its hip, and how it moves with the
+/// leg's joints: `(p, [∂p/∂q_0, ∂p/∂q_1, ∂p/∂q_2])`, base-frame axes (m,
+/// m/rad), for joint angles `q` (`[num_joints]`). The hip is the origin of
+/// the first joint; the columns are the foot Jacobian `J(q)`, so the foot
+/// moves relative to the base at `J q̇_leg`.
+pub fn leg_foot(model: &RobotModel, leg: &Leg, q: &[f32]) -> (Vec3, [Vec3; 3]) {
+    let mut pose = Pose::IDENTITY;
+    let mut axes = [Vec3::ZERO; 3];
+    let mut origins = [Vec3::ZERO; 3];
+    for (k, &j) in leg.joints.iter().enumerate() {
+        pose = pose.then(&joint_pose(model, j, q[j]));
+        axes[k] = pose.rot * model.joints[j].axis;
+        origins[k] = pose.trans;
+    }
+    let foot = pose.point(leg.foot);
+    let hip = model.joints[leg.joints[0]].placement.trans;
+    (
+        foot - hip,
+        std::array::from_fn(|k| axes[k].cross(foot - origins[k])),
+    )
 }
 
 /// Joint motion `s · q̇` of joint `j` in its child body's coordinates.

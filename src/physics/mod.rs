@@ -14,7 +14,7 @@ pub mod spatial;
 pub mod stepper;
 
 pub use aba::{aba, AbaWorkspace};
-pub use actuator::{Actuators, MotorModel};
+pub use actuator::{Actuators, CartesianPd, MotorModel};
 pub use batch_state::BatchState;
 pub use contact::{ContactParams, ContactSolver};
 pub use crba::crba;

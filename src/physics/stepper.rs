@@ -343,6 +343,7 @@ impl CpuStepper {
         let dt = self.sim.dt;
         let st = &mut ws.state;
         self.actuators.torques(
+            &self.model,
             &st.q,
             &st.qd,
             target,

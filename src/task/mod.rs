@@ -4,6 +4,7 @@
 //! legged_gym's observation, reward terms, episode ends, resets, domain
 //! randomisation, and the [`VecEnv`] that strings them together.
 
+pub mod action_space;
 pub mod command_curriculum;
 pub mod commands;
 pub mod gait;
@@ -21,6 +22,7 @@ pub mod terminations;
 pub mod terrain_levels;
 pub mod vec_env;
 
+pub use action_space::{ActionSpace, CartesianConfig};
 pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
 pub use gait::{gait_director, Gait};

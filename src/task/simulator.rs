@@ -11,7 +11,7 @@ use crate::cli::device::Selected;
 use crate::gpu::layout::env_param;
 use crate::gpu::{GpuLayout, GpuState, GpuStepper};
 use crate::model::Robot;
-use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
+use crate::physics::{Actuators, BatchState, CpuStepper, EnvParams, SimParams};
 use crate::terrain::Heightfield;
 
 enum Engine {
@@ -45,10 +45,11 @@ fn host(t: &Tensor<2>) -> Vec<f32> {
 }
 
 impl Simulator {
-    /// All envs standing at the origin with nominal parameters; the caller
-    /// resets them to where they start.
+    /// All envs standing at the origin with nominal parameters, driven by
+    /// `acts`; the caller resets them to where they start.
     pub fn new(
         robot: &Robot,
+        acts: Actuators,
         terrain: &Heightfield,
         sim: &SimParams,
         num_envs: usize,
@@ -58,7 +59,6 @@ impl Simulator {
         let batch = BatchState::new(&robot.model, num_envs, &robot.standing_state(h));
         let params = EnvParams::uniform(num_envs, 1.0);
         let layout = GpuLayout::new(&robot.model);
-        let acts = robot.actuators();
         let (engine, tensors, device) = match device {
             Selected::Cpu => {
                 let dev = Device::flex();
@@ -91,7 +91,8 @@ impl Simulator {
         })
     }
 
-    /// Advance every env one policy step towards joint targets `[N, nj]` (rad).
+    /// Advance every env one policy step towards targets `[N, nj]` (joint
+    /// angles in rad, or foot positions in m under Cartesian PD).
     pub fn step(&mut self, targets: Tensor<2>) {
         match &mut self.engine {
             Engine::Wgpu(stepper) => stepper.step(&mut self.tensors, &targets.transpose()),

@@ -13,6 +13,7 @@ use super::episode_log::LogSums;
 use crate::cli::device::Selected;
 use crate::config::{Config, ObsPreset};
 use crate::model::{ContactKind, Robot};
+use crate::task::action_space::{cartesian_map_tensors, ActionSpace};
 use crate::task::command_curriculum::CommandCurriculum;
 use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::gait_schedule::desired_contact;
@@ -90,6 +91,8 @@ pub struct VecEnv {
     /// trajectory, set each step by the component that generates it),
     /// `[N, nj]`; the standing pose without one.
     pub(super) reference: Option<Tensor<2>>,
+    /// Cartesian actions' `[centre, half_range]` (`[1, nj]` each, m).
+    pub(super) cartesian_map: Option<[Tensor<2>; 2]>,
     /// Margolis' command curriculum and its weights' device copy.
     pub(super) command_curriculum: Option<(CommandCurriculum, Tensor<1>)>,
     /// Joint calibration offsets `δ`, `[N, nj]`.
@@ -161,7 +164,12 @@ impl VecEnv {
         let robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
         let n = cfg.num_envs;
         let (terrain, spawn) = cfg.terrain.build(cfg.seed);
-        let sim = Simulator::new(&robot, &terrain, &cfg.sim, n, device)?;
+        let mut acts = robot.actuators();
+        let cartesian = cfg.control.action_space == ActionSpace::Cartesian;
+        if cartesian {
+            acts.cartesian = Some(cfg.control.cartesian.pd(&robot.model)?);
+        }
+        let sim = Simulator::new(&robot, acts, &terrain, &cfg.sim, n, device)?;
         let d = sim.device.clone();
         d.seed(cfg.seed);
         let m = &robot.model;
@@ -297,6 +305,9 @@ impl VecEnv {
             gait_curriculum,
             held_gait: None,
             reference: None,
+            cartesian_map: cartesian
+                .then(|| cartesian_map_tensors(&cfg.control.cartesian, m, &d))
+                .transpose()?,
             command_curriculum,
             joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
@@ -355,10 +366,15 @@ impl VecEnv {
         (self.record(frame, all), critic)
     }
 
-    /// Joint targets `[N, nj]` for actions `[N, nj]`: the reference (the
-    /// standing pose without one) plus `action_scale · a`, in the encoders'
-    /// frame, so the true target is off by the calibration offset.
+    /// Targets `[N, nj]` for actions `[N, nj]`. Joint actions: the
+    /// reference (the standing pose without one) plus `action_scale · a`, in
+    /// the encoders' frame, so the true target is off by the calibration
+    /// offset. Cartesian actions: each leg's foot target `centre +
+    /// half_range · clip(a, ±1)` (m, hip frame).
     fn targets(&self, actions: Tensor<2>) -> Tensor<2> {
+        if let Some([centre, half]) = &self.cartesian_map {
+            return actions.clamp(-1.0, 1.0) * half.clone() + centre.clone();
+        }
         let base = self.reference.clone().unwrap_or_else(|| self.stand.clone());
         actions.mul_scalar(self.cfg.control.action_scale) + base - self.joint_offset.clone()
     }
@@ -368,6 +384,9 @@ impl VecEnv {
     /// action_scale · a` (Wang et al.'s residual action space over a
     /// reference trajectory that another component supplies each step).
     pub fn set_reference(&mut self, reference: Tensor<2>) -> Result<(), String> {
+        if self.cartesian_map.is_some() {
+            return Err("reference joint targets need joint actions, not `control.action_space = \"cartesian\"`".into());
+        }
         let want = [self.num_envs, self.num_actions];
         if reference.dims() != want {
             return Err(format!(
