@@ -99,6 +99,40 @@ fn view_of_the_wgsl_state_matches_the_download() {
     assert_eq!(rows(view.joint_pos), batch.joint_pos);
 }
 
+/// The kernel writes a step into fresh buffers: a view of the state or a
+/// clone of the outputs taken before the step (the task layer keeps last
+/// joint velocities, and outputs to restore after a reset) keeps its values.
+#[test]
+fn tensors_taken_before_a_wgsl_step_keep_their_values() {
+    let _guard = gpu_lock();
+    let Some(dev) = lavapipe_or_skip() else {
+        return;
+    };
+    let robot = shipped("a1");
+    let n = 4;
+    let stepper = GpuStepper::new(
+        &robot.model,
+        &robot.actuators(),
+        &Heightfield::flat(),
+        &SimParams::default(),
+        n,
+        &dev,
+    )
+    .unwrap();
+    let batch = BatchState::new(&robot.model, n, &robot.standing_state(0.35));
+    let mut gs = stepper.upload(&batch, &EnvParams::uniform(n, 0.8));
+    let t = stepper.targets(&vec![robot.standing_joint_angles(); n].concat());
+    stepper.step(&mut gs, &t);
+    let joint_vel = StateView::new(&gs.state, &stepper.layout).joint_vel;
+    let (before_qd, before_out) = (rows(joint_vel.clone()), rows(gs.out.clone()));
+    let out = gs.out.clone();
+    stepper.step(&mut gs, &t);
+    stepper.kinematics(&mut gs);
+    assert_eq!(rows(joint_vel), before_qd, "a view of the state changed");
+    assert_eq!(rows(out), before_out, "a clone of the outputs changed");
+    assert_ne!(rows(gs.out.clone()), before_out, "the step wrote nothing");
+}
+
 /// Roll-pitch-yaw against glam's intrinsic z-y-x angles, and their rates
 /// against a finite difference of the angles under the base-frame angular
 /// velocity (`q' = q · exp(ω dt)`).

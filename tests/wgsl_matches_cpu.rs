@@ -190,7 +190,10 @@ fn wgsl_cartesian_pd_matches_cpu_for_every_robot() {
         let (centre, half) = cfg.action_map(m).unwrap();
         let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
         let gpu = GpuStepper::new(m, &acts, &Heightfield::flat(), &sim, n, &device).unwrap();
-        assert!(gpu.dispatches_per_step() > 1, "{name}: lavapipe needs the split");
+        assert!(
+            gpu.dispatches_per_step() > 1,
+            "{name}: lavapipe needs the split"
+        );
         let (mut cs, params) = initial(&robot, n, 6);
         let mut gs = gpu.upload(&cs, &params);
         let mut back = cs.clone();

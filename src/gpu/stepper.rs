@@ -225,8 +225,8 @@ impl GpuStepper {
     /// (`[num_joints, num_envs]`, on the device): one kernel dispatch (on
     /// lavapipe, [`Self::dispatches_per_step`]).
     pub fn step(&self, st: &mut GpuState, targets: &Tensor<2>) {
-        for params in &self.dispatches {
-            self.launch(st, targets, params);
+        for (k, params) in self.dispatches.iter().enumerate() {
+            self.launch(st, targets, params, k == 0);
         }
     }
 
@@ -239,12 +239,24 @@ impl GpuStepper {
     /// same kernel with zero substeps; torques and forces read zero).
     pub fn kinematics(&self, st: &mut GpuState) {
         let zeros = Tensor::<2>::zeros([self.layout.nj as usize, self.num_envs], &self.device);
-        self.launch(st, &zeros, &self.kinematics_params);
+        self.launch(st, &zeros, &self.kinematics_params, true);
     }
 
-    fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>) {
-        let state = cube(st.state.clone());
-        let out = cube(st.out.clone());
+    /// One dispatch over `st`. The kernel writes the state and outputs in
+    /// place, so with `fresh` it first copies them into buffers of their
+    /// own: tensors the caller took before (clones, views) keep their
+    /// values.
+    fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>, fresh: bool) {
+        let own = |t: &Tensor<2>| {
+            let c = cube(t.clone());
+            if fresh {
+                c.copy()
+            } else {
+                c
+            }
+        };
+        let state = own(&st.state);
+        let out = own(&st.out);
         let model = cube(self.model.clone());
         let params = cube(params.clone());
         let heights = cube(self.heights.clone());
