@@ -65,10 +65,13 @@ fn chol_solve(f: Force) -> Motion {
 
 // Body inertias of one env (mirrors stepper.rs env_inertias): every link
 // scaled by `scale`, plus a point payload (mass, position) on the base.
-fn env_inertias(scale: f32, payload_mass: f32, payload_pos: vec3<f32>) {
+// Body inertias of one env: every body scaled by `scale` and by its own
+// per-body scale (env parameter rows E_LINK_SCALE + i), plus the payload.
+fn env_inertias(env: u32, n: u32, scale: f32, payload_mass: f32, payload_pos: vec3<f32>) {
     for (var i = 0u; i < NB; i++) {
         let o = i * B_STRIDE;
-        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * scale, mv3(o + B_COM), mm3(o + B_ICOM) * scale);
+        let s = scale * env_params[(E_LINK_SCALE + i) * n + env];
+        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * s, mv3(o + B_COM), mm3(o + B_ICOM) * s);
     }
     if (payload_mass != 0.0) {
         w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));

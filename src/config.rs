@@ -158,7 +158,8 @@ impl ObsPreset {
 }
 
 /// Uniform observation noise, `±scale · level` per quantity, before the
-/// observation scales (legged_gym's `noise_scales`).
+/// observation scales (legged_gym's `noise_scales`), and optional Gaussian
+/// noise on every slot (Bellegarda et al.).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObsNoise {
@@ -176,6 +177,9 @@ pub struct ObsNoise {
     pub dof_pos: f32,
     /// Joint rates (rad/s).
     pub dof_vel: f32,
+    /// Standard deviation of Gaussian noise added to every slot of the
+    /// policy observation as it is fed (Bellegarda: 0.05); 0 = none.
+    pub gaussian_std: f32,
 }
 
 impl Default for ObsNoise {
@@ -188,6 +192,7 @@ impl Default for ObsNoise {
             gravity: 0.05,
             dof_pos: 0.01,
             dof_vel: 1.5,
+            gaussian_std: 0.0,
         }
     }
 }
@@ -356,6 +361,12 @@ impl Config {
             self.rewards.soft_dof_pos_limit,
         )?;
         positive("observations.scales.clip", self.observations.scales.clip)?;
+        let g = self.observations.noise.gaussian_std;
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(format!(
+                "key `observations.noise.gaussian_std` must be finite and >= 0, got {g}"
+            ));
+        }
         for (term, s) in &self.rewards.scales {
             if !s.is_finite() {
                 return Err(format!(

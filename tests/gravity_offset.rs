@@ -79,7 +79,7 @@ fn gravity_offsets_are_drawn_per_episode_or_as_impulses() {
         gravity_offset: [-1.0, 1.0],
         ..Randomization::default()
     };
-    let p = host(per_episode.sample_env_params(n, &d));
+    let p = host(per_episode.sample_env_params(n, 13, &d));
     let offsets = &p[g * n..(g + 3) * n];
     assert!(offsets.iter().all(|x| x.abs() <= 1.0) && offsets.iter().any(|x| x.abs() > 0.1));
     assert!(per_episode
@@ -91,7 +91,7 @@ fn gravity_offsets_are_drawn_per_episode_or_as_impulses() {
         gravity_duration_s: 0.04,
         ..per_episode
     };
-    let base = impulses.sample_env_params(n, &d);
+    let base = impulses.sample_env_params(n, 13, &d);
     assert!(host(base.clone())[g * n..(g + 3) * n]
         .iter()
         .all(|x| *x == 0.0));

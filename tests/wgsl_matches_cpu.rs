@@ -2,8 +2,8 @@
 //! same random states (robots dropped near standing, some sliding sideways,
 //! under random walking targets, contacts and joint limits active) every
 //! shipped robot agrees after 1 and after 100 policy steps, with per-env
-//! friction, restitution, motor strength, mass scale, payload and gravity
-//! offset (the
+//! friction, restitution, motor strength, mass scale, per-body mass
+//! scales, payload and gravity offset (the
 //! contact-sphere positions and velocities they output included). Same inputs give
 //! bit-identical GPU results, an env's trajectory does not depend on the env
 //! count, and a blown-up env is flagged without disturbing its neighbours.
@@ -65,6 +65,11 @@ fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {
             p.gravity_offset[e * 3 + k] = gravity_rng.range(-1.0, 1.0);
         }
     }
+    // Per-body mass scales of 0.8-1.2 (their own stream too).
+    let mut link_rng = pronk::rng::Rng::new(seed ^ 0x11C);
+    p.link_mass_scale = (0..n * m.num_bodies())
+        .map(|_| link_rng.range(0.8, 1.2))
+        .collect();
     (s, p)
 }
 

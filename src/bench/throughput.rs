@@ -8,7 +8,7 @@ use super::task_step::task_rate;
 use crate::cli::sim::{self, SimArgs};
 use crate::cli::DeviceArg;
 use crate::config::Config;
-use crate::gpu::layout::{env_param, GpuLayout};
+use crate::gpu::layout::GpuLayout;
 use crate::gpu::stepper::WORKGROUP;
 use crate::model::Robot;
 
@@ -81,7 +81,7 @@ pub struct MemoryReport {
 /// Memory per env for `robot`.
 pub fn memory(robot: &Robot) -> MemoryReport {
     let l = GpuLayout::new(&robot.model);
-    let words = (l.state_width() + l.out_width() + env_param::COUNT + l.nj) as u64;
+    let words = (l.state_width() + l.out_width() + l.env_param_rows() + l.nj) as u64;
     let widest = l.state_width().max(l.out_width()) as u64 * 4;
     MemoryReport {
         bytes_per_env: words * 4,

@@ -145,7 +145,8 @@ fields! {
 }
 
 fields! {
-    /// Fields of the per-env parameter buffer `[COUNT, num_envs]`.
+    /// Fields of the per-env parameter buffer `[COUNT + nb, num_envs]`:
+    /// `COUNT` fixed fields, then one mass scale per body.
     env_param, "E_" {
         /// Friction coefficient.
         FRICTION = 0,
@@ -159,8 +160,10 @@ fields! {
         PAYLOAD = 4,
         /// Offset added to the gravity vector, world frame (m/s², 3 fields).
         GRAVITY = 8,
-        /// Number of fields.
+        /// Number of fixed fields; the per-body mass scales follow.
         COUNT = 11,
+        /// The first per-body mass scale (body `i` at `LINK_SCALE + i`).
+        LINK_SCALE = 11,
     }
 }
 
@@ -433,10 +436,17 @@ impl GpuLayout {
         v
     }
 
-    /// Field-major env-parameter buffer `[env_param::COUNT, num_envs]`.
-    pub fn pack_env_params(p: &EnvParams) -> Vec<f32> {
+    /// Rows of the env-parameter buffer: the fixed fields and a mass
+    /// scale per body.
+    pub fn env_param_rows(&self) -> u32 {
+        env_param::COUNT + self.nb
+    }
+
+    /// Field-major env-parameter buffer `[env_param_rows, num_envs]`.
+    pub fn pack_env_params(&self, p: &EnvParams) -> Vec<f32> {
         let n = p.friction.len();
-        let mut v = vec![0.0f32; env_param::COUNT as usize * n];
+        let nb = self.nb as usize;
+        let mut v = vec![0.0f32; self.env_param_rows() as usize * n];
         let mut row = |k: u32, src: &[f32]| v[k as usize * n..][..n].copy_from_slice(src);
         row(env_param::FRICTION, &p.friction);
         row(env_param::RESTITUTION, &p.restitution);
@@ -449,12 +459,17 @@ impl GpuLayout {
             for k in 0..3 {
                 v[(env_param::GRAVITY as usize + k) * n + e] = p.gravity_offset[e * 3 + k];
             }
+            for b in 0..nb {
+                let s = p.link_mass_scale.get(e * nb + b).copied().unwrap_or(1.0);
+                v[(env_param::LINK_SCALE as usize + b) * n + e] = s;
+            }
         }
         v
     }
 
     /// [`EnvParams`] from a field-major env-parameter buffer of `n` envs.
-    pub fn unpack_env_params(v: &[f32], n: usize) -> EnvParams {
+    pub fn unpack_env_params(&self, v: &[f32], n: usize) -> EnvParams {
+        let nb = self.nb as usize;
         let row = |k: u32| v[k as usize * n..][..n].to_vec();
         EnvParams {
             friction: row(env_param::FRICTION),
@@ -466,6 +481,9 @@ impl GpuLayout {
                 .collect(),
             gravity_offset: (0..n * 3)
                 .map(|i| v[(env_param::GRAVITY as usize + i % 3) * n + i / 3])
+                .collect(),
+            link_mass_scale: (0..n * nb)
+                .map(|i| v[(env_param::LINK_SCALE as usize + i % nb) * n + i / nb])
                 .collect(),
         }
     }

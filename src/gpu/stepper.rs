@@ -18,7 +18,7 @@ use burn::cubecl::server::KernelArguments;
 use burn::cubecl::CubeCount;
 use burn::tensor::{Device, Tensor, TensorData};
 
-use super::layout::{env_param, GpuLayout};
+use super::layout::GpuLayout;
 use super::shader_source::compose;
 use crate::model::RobotModel;
 use crate::physics::{Actuators, BatchState, EnvParams, SimParams};
@@ -51,8 +51,9 @@ impl KernelSource for StepperKernel {
 pub struct GpuState {
     /// Positions and velocities, `[state_width, num_envs]`.
     pub state: Tensor<2>,
-    /// Friction, restitution, motor strength, mass scale, payload
-    /// (`layout::env_param`), `[8, num_envs]`.
+    /// Friction, restitution, motor strength, mass scale, payload, gravity
+    /// offset and per-body mass scales (`layout::env_param`),
+    /// `[env_param_rows, num_envs]`.
     pub env_params: Tensor<2>,
     /// Torques, contact forces, fault flags, `[out_width, num_envs]`.
     pub out: Tensor<2>,
@@ -192,9 +193,9 @@ impl GpuStepper {
             TensorData::new(self.layout.pack_state(batch), [sw, n]),
             &self.device,
         );
-        let ep = GpuLayout::pack_env_params(params);
+        let ep = self.layout.pack_env_params(params);
         let env_params = Tensor::<2>::from_data(
-            TensorData::new(ep, [env_param::COUNT as usize, n]),
+            TensorData::new(ep, [self.layout.env_param_rows() as usize, n]),
             &self.device,
         );
         let ow = self.layout.out_width() as usize;

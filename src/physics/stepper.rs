@@ -54,6 +54,9 @@ pub struct EnvParams {
     pub motor_strength: Vec<f32>,
     /// Scale on every link's mass and inertia (1 = nominal).
     pub mass_scale: Vec<f32>,
+    /// A further scale per body, `[num_envs, num_bodies]` (base first), or
+    /// empty for all 1 (Bellegarda's per-link mass randomisation).
+    pub link_mass_scale: Vec<f32>,
     /// Payload on the base, `[num_envs, 4]`: mass (kg) and its position in
     /// the base frame (m).
     pub payload: Vec<f32>,
@@ -70,6 +73,7 @@ impl EnvParams {
             restitution: vec![0.0; num_envs],
             motor_strength: vec![1.0; num_envs],
             mass_scale: vec![1.0; num_envs],
+            link_mass_scale: Vec::new(),
             payload: vec![0.0; num_envs * 4],
             gravity_offset: vec![0.0; num_envs * 3],
         }
@@ -140,13 +144,14 @@ struct Block<'a> {
     restitution: &'a [f32],
     strength: &'a [f32],
     mass_scale: &'a [f32],
+    link_scale: &'a [f32],
     payload: &'a [f32],
     gravity: &'a [f32],
 }
 
 impl<'a> Block<'a> {
     /// Split the first `k` envs off into their own block.
-    fn split_off_front(&mut self, k: usize, nj: usize, nc: usize) -> Block<'a> {
+    fn split_off_front(&mut self, k: usize, nj: usize, nc: usize, nb: usize) -> Block<'a> {
         fn front<'b, T>(s: &mut &'b mut [T], n: usize) -> &'b mut [T] {
             let (a, b) = std::mem::take(s).split_at_mut(n);
             *s = b;
@@ -174,6 +179,7 @@ impl<'a> Block<'a> {
             restitution: front_ref(&mut self.restitution, k),
             strength: front_ref(&mut self.strength, k),
             mass_scale: front_ref(&mut self.mass_scale, k),
+            link_scale: front_ref(&mut self.link_scale, k * nb),
             payload: front_ref(&mut self.payload, k * 4),
             gravity: front_ref(&mut self.gravity, k * 3),
         }
@@ -235,6 +241,14 @@ impl CpuStepper {
             n,
             "env params must have num_envs entries"
         );
+        let nb = self.model.num_bodies();
+        let links = params.link_mass_scale.len();
+        assert!(
+            links == 0 || links == n * nb,
+            "link mass scales must be empty or [num_envs, num_bodies]"
+        );
+        // Empty link scales: zero-width blocks.
+        let nb_links = if links == 0 { 0 } else { nb };
         let b = self.block.max(1);
         let mut rest = Block {
             base_pos: &mut state.base_pos,
@@ -253,6 +267,7 @@ impl CpuStepper {
             restitution: &params.restitution,
             strength: &params.motor_strength,
             mass_scale: &params.mass_scale,
+            link_scale: &params.link_mass_scale,
             payload: &params.payload,
             gravity: &params.gravity_offset,
         };
@@ -260,7 +275,7 @@ impl CpuStepper {
         let mut left = n;
         while left > 0 {
             let k = b.min(left);
-            blocks.push(rest.split_off_front(k, nj, nc));
+            blocks.push(rest.split_off_front(k, nj, nc, nb_links));
             left -= k;
         }
         let newly = blocks
@@ -284,9 +299,11 @@ impl CpuStepper {
                 continue;
             }
             load(&mut ws.state, &blk, e, nj);
+            let nb = self.model.num_bodies();
             env_inertias(
                 &self.model,
                 blk.mass_scale[e],
+                blk.link_scale.get(e * nb..(e + 1) * nb),
                 &blk.payload[e * 4..e * 4 + 4],
                 &mut ws.aba.body_inertia,
             );
@@ -375,16 +392,19 @@ impl CpuStepper {
     }
 }
 
-/// Body inertias of one env: every link scaled by `scale`, plus a point
-/// payload `[mass, x, y, z]` on the base.
+/// Body inertias of one env: every link scaled by `scale` and by its own
+/// `links[i]` (`[num_bodies]`, all 1 when `None`), plus a point payload
+/// `[mass, x, y, z]` on the base.
 pub fn env_inertias(
     model: &RobotModel,
     scale: f32,
+    links: Option<&[f32]>,
     payload: &[f32],
     out: &mut [ArticulatedInertia],
 ) {
-    for (o, b) in out.iter_mut().zip(&model.bodies) {
-        *o = ArticulatedInertia::rigid(b.mass * scale, b.com, b.inertia_com * scale);
+    for (i, (o, b)) in out.iter_mut().zip(&model.bodies).enumerate() {
+        let s = scale * links.map_or(1.0, |l| l[i]);
+        *o = ArticulatedInertia::rigid(b.mass * s, b.com, b.inertia_com * s);
     }
     if payload[0] != 0.0 {
         out[0] += ArticulatedInertia::rigid(

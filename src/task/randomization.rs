@@ -23,12 +23,19 @@ pub struct Randomization {
     pub restitution: [f32; 2],
     /// Scale on the PD torque.
     pub motor_strength: [f32; 2],
-    /// Scale on every link's mass and inertia (Bellegarda, MASQ: ±20 %).
+    /// Scale on every link's mass and inertia, one draw per env (MASQ:
+    /// ±20 %).
     pub mass_scale: [f32; 2],
+    /// A further scale on each body's mass and inertia, one draw per env
+    /// and body (Bellegarda: each body part individually by up to 20 %).
+    pub link_mass_scale: [f32; 2],
     /// Payload on the base (kg).
     pub payload_mass: [f32; 2],
     /// Half-extents of the box, base frame, where the payload sits (m).
     pub payload_offset: [f32; 3],
+    /// Chance that an env carries the payload at all (Bellegarda: 0.8);
+    /// otherwise its payload mass is 0.
+    pub payload_probability: f32,
     /// Joint calibration offset `δ` per env and joint (rad, MASQ's "joint
     /// position calibration"): the policy observes `q + δ` and its targets
     /// are reached at `q* − δ`, as on a robot whose encoders are off by `δ`.
@@ -56,8 +63,10 @@ impl Default for Randomization {
             restitution: [0.0, 0.0],
             motor_strength: [1.0, 1.0],
             mass_scale: [1.0, 1.0],
+            link_mass_scale: [1.0, 1.0],
             payload_mass: [0.0, 0.0],
             payload_offset: [0.0; 3],
+            payload_probability: 1.0,
             joint_offset: [0.0, 0.0],
             push_interval_s: 15.0,
             push_max_vel: 1.0,
@@ -84,6 +93,7 @@ impl Randomization {
             ("restitution", self.restitution, 0.0, 1.0),
             ("motor_strength", self.motor_strength, 0.0, f32::INFINITY),
             ("mass_scale", self.mass_scale, 0.01, f32::INFINITY),
+            ("link_mass_scale", self.link_mass_scale, 0.01, f32::INFINITY),
             ("payload_mass", self.payload_mass, 0.0, f32::INFINITY),
             ("joint_offset", self.joint_offset, -0.5, 0.5),
             ("gravity_offset", self.gravity_offset, -9.0, 9.0),
@@ -99,6 +109,12 @@ impl Randomization {
             .payload_offset
             .iter()
             .all(|o| o.is_finite() && *o >= 0.0);
+        let p = self.payload_probability;
+        if !(0.0..=1.0).contains(&p) {
+            return Err(format!(
+                "key `randomization.payload_probability` must be in [0, 1], got {p}"
+            ));
+        }
         for (key, ok) in [
             ("payload_offset", offsets_ok),
             (
@@ -125,15 +141,20 @@ impl Randomization {
         Ok(())
     }
 
-    /// Fresh per-env parameters, field-major `[env_param::COUNT, n]`.
-    pub fn sample_env_params(&self, n: usize, device: &Device) -> Tensor<2> {
-        let mut rows = vec![Tensor::<1>::zeros([n], device); env_param::COUNT as usize];
+    /// Fresh per-env parameters for a robot of `nb` bodies, field-major
+    /// `[env_param::COUNT + nb, n]`.
+    pub fn sample_env_params(&self, n: usize, nb: usize, device: &Device) -> Tensor<2> {
+        let mut rows = vec![Tensor::<1>::zeros([n], device); env_param::COUNT as usize + nb];
         rows[env_param::FRICTION as usize] = uniform(self.friction, n, device);
         rows[env_param::RESTITUTION as usize] = uniform(self.restitution, n, device);
         rows[env_param::STRENGTH as usize] = uniform(self.motor_strength, n, device);
         rows[env_param::MASS_SCALE as usize] = uniform(self.mass_scale, n, device);
         let p = env_param::PAYLOAD as usize;
         rows[p] = uniform(self.payload_mass, n, device);
+        if self.payload_probability < 1.0 {
+            let carried = uniform([0.0, 1.0], n, device).lower_elem(self.payload_probability);
+            rows[p] = rows[p].clone().mask_fill(carried.bool_not(), 0.0);
+        }
         for k in 0..3 {
             let h = self.payload_offset[k];
             rows[p + 1 + k] = uniform([-h, h], n, device);
@@ -142,6 +163,9 @@ impl Randomization {
             for k in 0..3 {
                 rows[env_param::GRAVITY as usize + k] = uniform(self.gravity_offset, n, device);
             }
+        }
+        for b in 0..nb {
+            rows[env_param::LINK_SCALE as usize + b] = uniform(self.link_mass_scale, n, device);
         }
         Tensor::stack::<2>(rows, 0)
     }

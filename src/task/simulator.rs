@@ -8,7 +8,6 @@
 use burn::tensor::{Bool, Device, Tensor, TensorData};
 
 use crate::cli::device::Selected;
-use crate::gpu::layout::env_param;
 use crate::gpu::{GpuLayout, GpuState, GpuStepper};
 use crate::model::Robot;
 use crate::physics::{Actuators, BatchState, CpuStepper, EnvParams, SimParams};
@@ -25,7 +24,7 @@ enum Engine {
 /// The physics of `num_envs` envs of one robot on one device.
 pub struct Simulator {
     engine: Engine,
-    /// State `[state_width, N]`, env parameters `[env_param::COUNT, N]` and
+    /// State `[state_width, N]`, env parameters `[env_param_rows, N]` and
     /// outputs (torques, contact forces, fault flags) `[out_width, N]`.
     pub tensors: GpuState,
     /// Buffer layout.
@@ -65,8 +64,8 @@ impl Simulator {
                 let t = GpuState {
                     state: tensor2(layout.pack_state(&batch), layout.state_width(), &dev),
                     env_params: tensor2(
-                        GpuLayout::pack_env_params(&params),
-                        env_param::COUNT,
+                        layout.pack_env_params(&params),
+                        layout.env_param_rows(),
                         &dev,
                     ),
                     out: tensor2(layout.pack_out(&batch), layout.out_width(), &dev),
@@ -99,7 +98,9 @@ impl Simulator {
             Engine::Cpu { stepper, batch } => {
                 let t = &mut self.tensors;
                 self.layout.unpack(&host(&t.state), &host(&t.out), batch);
-                let params = GpuLayout::unpack_env_params(&host(&t.env_params), self.num_envs);
+                let params = self
+                    .layout
+                    .unpack_env_params(&host(&t.env_params), self.num_envs);
                 stepper.step(batch, &params, &host(&targets));
                 t.state = tensor2(
                     self.layout.pack_state(batch),
@@ -126,7 +127,9 @@ impl Simulator {
             Engine::Cpu { stepper, batch } => {
                 let t = &mut self.tensors;
                 self.layout.unpack(&host(&t.state), &host(&t.out), batch);
-                let params = GpuLayout::unpack_env_params(&host(&t.env_params), self.num_envs);
+                let params = self
+                    .layout
+                    .unpack_env_params(&host(&t.env_params), self.num_envs);
                 stepper.kinematics(batch, &params);
                 t.out = tensor2(
                     self.layout.pack_out(batch),
@@ -141,7 +144,7 @@ impl Simulator {
     }
 
     /// Replace the state `[state_width, N]` and env parameters
-    /// `[env_param::COUNT, N]` of the envs in `mask` (`[N]`) and clear their
+    /// `[env_param_rows, N]` of the envs in `mask` (`[N]`) and clear their
     /// outputs (fault flags included); the other envs are untouched.
     pub fn set_envs(&mut self, mask: Tensor<1, Bool>, state: Tensor<2>, env_params: Tensor<2>) {
         let t = &mut self.tensors;
@@ -154,7 +157,7 @@ impl Simulator {
         t.env_params = t
             .env_params
             .clone()
-            .mask_where(rows(env_param::COUNT), env_params);
+            .mask_where(rows(self.layout.env_param_rows()), env_params);
         t.out = t.out.clone().mask_fill(rows(self.layout.out_width()), 0.0);
     }
 

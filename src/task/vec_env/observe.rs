@@ -101,7 +101,14 @@ impl VecEnv {
                 burn::tensor::Distribution::Uniform(-1.0, 1.0),
                 &self.device,
             );
-            clean.clone() + u * self.noise.clone()
+            let noisy = clean.clone() + u * self.noise.clone();
+            let std = k.noise.gaussian_std as f64;
+            if std > 0.0 {
+                let g = burn::tensor::Distribution::Normal(0.0, std);
+                noisy + Tensor::<2>::random(clean.dims(), g, &self.device)
+            } else {
+                noisy
+            }
         } else {
             clean.clone()
         };

@@ -279,7 +279,7 @@ impl VecEnv {
             num_obs,
             num_critic_obs: critic_frame
                 + if obs_k.privileged {
-                    crate::gpu::layout::env_param::COUNT as usize
+                    sim.layout.env_param_rows() as usize
                 } else {
                     0
                 },
@@ -592,7 +592,11 @@ impl VecEnv {
             self.base_height,
             self.stand.clone(),
         );
-        let params = self.cfg.randomization.sample_env_params(n, &self.device);
+        let nb = self.sim.layout.nb as usize;
+        let params = self
+            .cfg
+            .randomization
+            .sample_env_params(n, nb, &self.device);
         self.sim.set_envs(mask.clone(), state, params);
         if self.cfg.observations.preset.needs_feet() {
             // The foot state of the new episodes' first observation.
