@@ -66,12 +66,15 @@ fn chol_solve(f: Force) -> Motion {
 // Body inertias of one env (mirrors stepper.rs env_inertias): every link
 // scaled by `scale`, plus a point payload (mass, position) on the base.
 // Body inertias of one env: every body scaled by `scale` and by its own
-// per-body scale (env parameter rows E_LINK_SCALE + i), plus the payload.
-fn env_inertias(env: u32, n: u32, scale: f32, payload_mass: f32, payload_pos: vec3<f32>) {
+// per-body scale (env parameter rows E_LINK_SCALE + i), the base's centre
+// of mass shifted by `com`, plus the payload.
+fn env_inertias(env: u32, n: u32, scale: f32, com: vec3<f32>, payload_mass: f32, payload_pos: vec3<f32>) {
     for (var i = 0u; i < NB; i++) {
         let o = i * B_STRIDE;
         let s = scale * env_params[(E_LINK_SCALE + i) * n + env];
-        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * s, mv3(o + B_COM), mm3(o + B_ICOM) * s);
+        var c = mv3(o + B_COM);
+        if (i == 0u) { c += com; }
+        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * s, c, mm3(o + B_ICOM) * s);
     }
     if (payload_mass != 0.0) {
         w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));

@@ -56,7 +56,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let strength = env_params[E_STRENGTH * n + env];
     load_env(env, n);
     let payload = vec3<f32>(env_params[(E_PAYLOAD + 1u) * n + env], env_params[(E_PAYLOAD + 2u) * n + env], env_params[(E_PAYLOAD + 3u) * n + env]);
-    env_inertias(env, n, env_params[E_MASS_SCALE * n + env], env_params[E_PAYLOAD * n + env], payload);
+    let com = vec3<f32>(env_params[E_COM * n + env], env_params[(E_COM + 1u) * n + env], env_params[(E_COM + 2u) * n + env]);
+    env_inertias(env, n, env_params[E_MASS_SCALE * n + env], com, env_params[E_PAYLOAD * n + env], payload);
     var ok = true;
     let substeps = u32(params[P_DECIMATION]);
     for (var k = 0u; k < substeps; k++) {

@@ -135,16 +135,16 @@ fn observation_widths_follow_the_config() {
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
     assert_eq!(
         (env.num_obs, env.num_critic_obs, env.num_actions),
-        (48, 72, 12)
+        (48, 75, 12)
     );
     let (obs, critic) = env.reset();
     assert_eq!(obs.dims(), [3, 48]);
-    assert_eq!(critic.dims(), [3, 72]);
-    // The privileged tail (11 fixed parameters, 13 body mass scales) holds
+    assert_eq!(critic.dims(), [3, 75]);
+    // The privileged tail (14 fixed parameters, 13 body mass scales) holds
     // friction from the configured range.
     let c = host2(&critic);
     for e in 0..3 {
-        let mu = c[e * 72 + 48];
+        let mu = c[e * 75 + 48];
         assert!((0.5..=1.25).contains(&mu), "friction {mu}");
     }
 }

@@ -3,7 +3,7 @@
 //! under random walking targets, contacts and joint limits active) every
 //! shipped robot agrees after 1 and after 100 policy steps, with per-env
 //! friction, restitution, motor strength, mass scale, per-body mass
-//! scales, payload and gravity offset (the
+//! scales, base centre-of-mass offset, payload and gravity offset (the
 //! contact-sphere positions and velocities they output included). Same inputs give
 //! bit-identical GPU results, an env's trajectory does not depend on the env
 //! count, and a blown-up env is flagged without disturbing its neighbours.
@@ -70,6 +70,10 @@ fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {
     p.link_mass_scale = (0..n * m.num_bodies())
         .map(|_| link_rng.range(0.8, 1.2))
         .collect();
+    // Base centre-of-mass offsets of up to 2 cm (their own stream, so env
+    // e's draws do not depend on the env count).
+    let mut com_rng = pronk::rng::Rng::new(seed ^ 0xC0F);
+    p.com_offset = (0..n * 3).map(|_| com_rng.range(-0.02, 0.02)).collect();
     (s, p)
 }
 

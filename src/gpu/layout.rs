@@ -160,10 +160,12 @@ fields! {
         PAYLOAD = 4,
         /// Offset added to the gravity vector, world frame (m/s², 3 fields).
         GRAVITY = 8,
+        /// Shift of the base's centre of mass, base frame (m, 3 fields).
+        COM = 11,
         /// Number of fixed fields; the per-body mass scales follow.
-        COUNT = 11,
+        COUNT = 14,
         /// The first per-body mass scale (body `i` at `LINK_SCALE + i`).
-        LINK_SCALE = 11,
+        LINK_SCALE = 14,
     }
 }
 
@@ -458,6 +460,7 @@ impl GpuLayout {
             }
             for k in 0..3 {
                 v[(env_param::GRAVITY as usize + k) * n + e] = p.gravity_offset[e * 3 + k];
+                v[(env_param::COM as usize + k) * n + e] = p.com_offset[e * 3 + k];
             }
             for b in 0..nb {
                 let s = p.link_mass_scale.get(e * nb + b).copied().unwrap_or(1.0);
@@ -481,6 +484,9 @@ impl GpuLayout {
                 .collect(),
             gravity_offset: (0..n * 3)
                 .map(|i| v[(env_param::GRAVITY as usize + i % 3) * n + i / 3])
+                .collect(),
+            com_offset: (0..n * 3)
+                .map(|i| v[(env_param::COM as usize + i % 3) * n + i / 3])
                 .collect(),
             link_mass_scale: (0..n * nb)
                 .map(|i| v[(env_param::LINK_SCALE as usize + i % nb) * n + i / nb])

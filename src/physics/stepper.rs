@@ -62,6 +62,8 @@ pub struct EnvParams {
     pub payload: Vec<f32>,
     /// Added to the gravity vector, world frame (m/s²), `[num_envs, 3]`.
     pub gravity_offset: Vec<f32>,
+    /// Shift of the base's centre of mass, base frame (m), `[num_envs, 3]`.
+    pub com_offset: Vec<f32>,
 }
 
 impl EnvParams {
@@ -76,6 +78,7 @@ impl EnvParams {
             link_mass_scale: Vec::new(),
             payload: vec![0.0; num_envs * 4],
             gravity_offset: vec![0.0; num_envs * 3],
+            com_offset: vec![0.0; num_envs * 3],
         }
     }
 }
@@ -147,6 +150,7 @@ struct Block<'a> {
     link_scale: &'a [f32],
     payload: &'a [f32],
     gravity: &'a [f32],
+    com: &'a [f32],
 }
 
 impl<'a> Block<'a> {
@@ -182,6 +186,7 @@ impl<'a> Block<'a> {
             link_scale: front_ref(&mut self.link_scale, k * nb),
             payload: front_ref(&mut self.payload, k * 4),
             gravity: front_ref(&mut self.gravity, k * 3),
+            com: front_ref(&mut self.com, k * 3),
         }
     }
 }
@@ -243,6 +248,11 @@ impl CpuStepper {
         );
         let nb = self.model.num_bodies();
         let links = params.link_mass_scale.len();
+        assert_eq!(
+            params.com_offset.len(),
+            n * 3,
+            "com offsets must be [num_envs, 3]"
+        );
         assert!(
             links == 0 || links == n * nb,
             "link mass scales must be empty or [num_envs, num_bodies]"
@@ -270,6 +280,7 @@ impl CpuStepper {
             link_scale: &params.link_mass_scale,
             payload: &params.payload,
             gravity: &params.gravity_offset,
+            com: &params.com_offset,
         };
         let mut blocks = Vec::with_capacity(n.div_ceil(b));
         let mut left = n;
@@ -304,6 +315,7 @@ impl CpuStepper {
                 &self.model,
                 blk.mass_scale[e],
                 blk.link_scale.get(e * nb..(e + 1) * nb),
+                Vec3::from_slice(&blk.com[e * 3..e * 3 + 3]),
                 &blk.payload[e * 4..e * 4 + 4],
                 &mut ws.aba.body_inertia,
             );
@@ -393,18 +405,21 @@ impl CpuStepper {
 }
 
 /// Body inertias of one env: every link scaled by `scale` and by its own
-/// `links[i]` (`[num_bodies]`, all 1 when `None`), plus a point payload
-/// `[mass, x, y, z]` on the base.
+/// `links[i]` (`[num_bodies]`, all 1 when `None`), the base's centre of
+/// mass shifted by `com` (base frame), plus a point payload `[mass, x, y,
+/// z]` on the base.
 pub fn env_inertias(
     model: &RobotModel,
     scale: f32,
     links: Option<&[f32]>,
+    com: Vec3,
     payload: &[f32],
     out: &mut [ArticulatedInertia],
 ) {
     for (i, (o, b)) in out.iter_mut().zip(&model.bodies).enumerate() {
         let s = scale * links.map_or(1.0, |l| l[i]);
-        *o = ArticulatedInertia::rigid(b.mass * s, b.com, b.inertia_com * s);
+        let c = if i == 0 { b.com + com } else { b.com };
+        *o = ArticulatedInertia::rigid(b.mass * s, c, b.inertia_com * s);
     }
     if payload[0] != 0.0 {
         out[0] += ArticulatedInertia::rigid(

@@ -36,6 +36,9 @@ pub struct Randomization {
     /// Chance that an env carries the payload at all (Bellegarda: 0.8);
     /// otherwise its payload mass is 0.
     pub payload_probability: f32,
+    /// Half-extents of the box, base frame, where the base's own centre of
+    /// mass is moved (m; Isaac Lab's `randomize_rigid_body_com`).
+    pub com_offset: [f32; 3],
     /// Joint calibration offset `δ` per env and joint (rad, MASQ's "joint
     /// position calibration"): the policy observes `q + δ` and its targets
     /// are reached at `q* − δ`, as on a robot whose encoders are off by `δ`.
@@ -67,6 +70,7 @@ impl Default for Randomization {
             payload_mass: [0.0, 0.0],
             payload_offset: [0.0; 3],
             payload_probability: 1.0,
+            com_offset: [0.0; 3],
             joint_offset: [0.0, 0.0],
             push_interval_s: 15.0,
             push_max_vel: 1.0,
@@ -105,10 +109,7 @@ impl Randomization {
                 ));
             }
         }
-        let offsets_ok = self
-            .payload_offset
-            .iter()
-            .all(|o| o.is_finite() && *o >= 0.0);
+        let box_ok = |b: &[f32; 3]| b.iter().all(|o| o.is_finite() && *o >= 0.0);
         let p = self.payload_probability;
         if !(0.0..=1.0).contains(&p) {
             return Err(format!(
@@ -116,7 +117,8 @@ impl Randomization {
             ));
         }
         for (key, ok) in [
-            ("payload_offset", offsets_ok),
+            ("payload_offset", box_ok(&self.payload_offset)),
+            ("com_offset", box_ok(&self.com_offset)),
             (
                 "push_interval_s",
                 self.push_interval_s.is_finite() && self.push_interval_s >= 0.0,
@@ -158,6 +160,10 @@ impl Randomization {
         for k in 0..3 {
             let h = self.payload_offset[k];
             rows[p + 1 + k] = uniform([-h, h], n, device);
+        }
+        for k in 0..3 {
+            let h = self.com_offset[k];
+            rows[env_param::COM as usize + k] = uniform([-h, h], n, device);
         }
         if self.gravity_interval_s == 0.0 {
             for k in 0..3 {
