@@ -70,6 +70,28 @@ fn view_fields_gravity_and_yaw_match_the_batch() {
     }
 }
 
+/// A WGSL stepper with `n` envs of `robot` standing 0.35 m up, and
+/// standing-pose targets.
+fn standing(
+    robot: &pronk::model::Robot,
+    n: usize,
+    dev: &Device,
+) -> (GpuStepper, pronk::gpu::GpuState, Tensor<2>) {
+    let stepper = GpuStepper::new(
+        &robot.model,
+        &robot.actuators(),
+        &Heightfield::flat(),
+        &SimParams::default(),
+        n,
+        dev,
+    )
+    .unwrap();
+    let batch = BatchState::new(&robot.model, n, &robot.standing_state(0.35));
+    let gs = stepper.upload(&batch, &EnvParams::uniform(n, 0.8));
+    let t = stepper.targets(&vec![robot.standing_joint_angles(); n].concat());
+    (stepper, gs, t)
+}
+
 #[test]
 fn view_of_the_wgsl_state_matches_the_download() {
     let _guard = gpu_lock();
@@ -78,18 +100,8 @@ fn view_of_the_wgsl_state_matches_the_download() {
     };
     let robot = shipped("go2");
     let n = 8;
-    let stepper = GpuStepper::new(
-        &robot.model,
-        &robot.actuators(),
-        &Heightfield::flat(),
-        &SimParams::default(),
-        n,
-        &dev,
-    )
-    .unwrap();
+    let (stepper, mut gs, t) = standing(&robot, n, &dev);
     let mut batch = BatchState::new(&robot.model, n, &robot.standing_state(0.35));
-    let mut gs = stepper.upload(&batch, &EnvParams::uniform(n, 0.8));
-    let t = stepper.targets(&vec![robot.standing_joint_angles(); n].concat());
     for _ in 0..5 {
         stepper.step(&mut gs, &t);
     }
@@ -110,18 +122,7 @@ fn tensors_taken_before_a_wgsl_step_keep_their_values() {
     };
     let robot = shipped("a1");
     let n = 4;
-    let stepper = GpuStepper::new(
-        &robot.model,
-        &robot.actuators(),
-        &Heightfield::flat(),
-        &SimParams::default(),
-        n,
-        &dev,
-    )
-    .unwrap();
-    let batch = BatchState::new(&robot.model, n, &robot.standing_state(0.35));
-    let mut gs = stepper.upload(&batch, &EnvParams::uniform(n, 0.8));
-    let t = stepper.targets(&vec![robot.standing_joint_angles(); n].concat());
+    let (stepper, mut gs, t) = standing(&robot, n, &dev);
     stepper.step(&mut gs, &t);
     let joint_vel = StateView::new(&gs.state, &stepper.layout).joint_vel;
     let (before_qd, before_out) = (rows(joint_vel.clone()), rows(gs.out.clone()));

@@ -118,6 +118,57 @@ fn max_field_diff(a: &BatchState, b: &BatchState) -> f32 {
         .fold(0.0, f32::max)
 }
 
+/// Step both steppers `steps` policy steps from `initial(robot, n, seed)`
+/// under `targets(k)` and check them against the module's tolerances
+/// after 1 step and at the end.
+#[allow(clippy::too_many_arguments)]
+fn compare(
+    label: &str,
+    robot: &Robot,
+    cpu: &CpuStepper,
+    gpu: &GpuStepper,
+    n: usize,
+    seed: u64,
+    steps: usize,
+    targets: impl Fn(usize) -> Vec<f32>,
+) {
+    let (mut cs, params) = initial(robot, n, seed);
+    let mut gs = gpu.upload(&cs, &params);
+    let mut back = cs.clone();
+    for k in 0..steps {
+        let t = targets(k);
+        cpu.step(&mut cs, &params, &t);
+        gpu.step(&mut gs, &gpu.targets(&t));
+        if k == 0 {
+            gpu.download(&gs, &mut back).unwrap();
+            let d = max_field_diff(&cs, &back);
+            println!("{label}: after 1 step, largest difference {d:.2e}");
+            assert!(d < 5e-4, "{label}: after 1 step the steppers differ by {d}");
+        }
+    }
+    gpu.download(&gs, &mut back).unwrap();
+    assert_eq!(cs.num_faulted(), 0, "{label}: CPU faults");
+    assert_eq!(back.num_faulted(), 0, "{label}: GPU faults");
+    let mut errs = env_errors(&cs, &back);
+    errs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+    let (median_pos, worst_pos) = (errs[n / 2].0, errs[n - 1].0);
+    let mut dq: Vec<f32> = errs.iter().map(|e| e.1).collect();
+    dq.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    println!(
+        "{label}: after {steps} steps, base position Δ median {median_pos:.2e} worst {worst_pos:.2e} m; joint Δ median {:.2e} worst {:.2e} rad",
+        dq[n / 2],
+        dq[n - 1]
+    );
+    assert!(
+        median_pos < 0.05 && worst_pos < 0.2,
+        "{label}: base positions diverge"
+    );
+    assert!(
+        dq[n / 2] < 0.15 && dq[n - 1] < 0.6,
+        "{label}: joint angles diverge"
+    );
+}
+
 #[test]
 fn wgsl_matches_cpu_for_every_robot() {
     let _guard = gpu_lock();
@@ -132,38 +183,9 @@ fn wgsl_matches_cpu_for_every_robot() {
         let acts = robot.actuators();
         let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
         let gpu = GpuStepper::new(m, &acts, &Heightfield::flat(), &sim, n, &device).unwrap();
-        let (mut cs, params) = initial(&robot, n, 5);
-        let mut gs = gpu.upload(&cs, &params);
-        let mut back = cs.clone();
-        for k in 0..100 {
-            let t = targets(&robot, n, k);
-            cpu.step(&mut cs, &params, &t);
-            gpu.step(&mut gs, &gpu.targets(&t));
-            if k == 0 {
-                gpu.download(&gs, &mut back).unwrap();
-                let d = max_field_diff(&cs, &back);
-                println!("{name}: after 1 step, largest difference {d:.2e}");
-                assert!(d < 5e-4, "{name}: after 1 step the steppers differ by {d}");
-            }
-        }
-        gpu.download(&gs, &mut back).unwrap();
-        assert_eq!(cs.num_faulted(), 0, "{name}: CPU faults");
-        assert_eq!(back.num_faulted(), 0, "{name}: GPU faults");
-        let mut errs = env_errors(&cs, &back);
-        errs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-        let median_pos = errs[n / 2].0;
-        let worst_pos = errs[n - 1].0;
-        let mut dq: Vec<f32> = errs.iter().map(|e| e.1).collect();
-        dq.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        println!("{name}: after 100 steps, base position Δ median {median_pos:.2e} worst {worst_pos:.2e} m; joint Δ median {:.2e} worst {:.2e} rad", dq[n / 2], dq[n - 1]);
-        assert!(
-            median_pos < 0.05 && worst_pos < 0.2,
-            "{name}: base positions diverge"
-        );
-        assert!(
-            dq[n / 2] < 0.15 && dq[n - 1] < 0.6,
-            "{name}: joint angles diverge"
-        );
+        compare(name, &robot, &cpu, &gpu, n, 5, 100, |k| {
+            targets(&robot, n, k)
+        });
     }
 }
 
@@ -203,43 +225,14 @@ fn wgsl_cartesian_pd_matches_cpu_for_every_robot() {
             gpu.dispatches_per_step() > 1,
             "{name}: lavapipe needs the split"
         );
-        let (mut cs, params) = initial(&robot, n, 6);
-        let mut gs = gpu.upload(&cs, &params);
-        let mut back = cs.clone();
         let nj = m.num_joints();
-        for k in 0..50 {
+        let label = format!("{name} (Cartesian PD)");
+        compare(&label, &robot, &cpu, &gpu, n, 6, 50, |k| {
             let mut rng = Rng::new(2000 + k as u64);
-            let t: Vec<f32> = (0..n * nj)
+            (0..n * nj)
                 .map(|i| centre[i % nj] + half[i % nj] * rng.range(-0.4, 0.4))
-                .collect();
-            cpu.step(&mut cs, &params, &t);
-            gpu.step(&mut gs, &gpu.targets(&t));
-            if k == 0 {
-                gpu.download(&gs, &mut back).unwrap();
-                let d = max_field_diff(&cs, &back);
-                println!("{name} (Cartesian PD): after 1 step, largest difference {d:.2e}");
-                assert!(d < 5e-4, "{name}: after 1 step the steppers differ by {d}");
-            }
-        }
-        gpu.download(&gs, &mut back).unwrap();
-        assert_eq!(cs.num_faulted(), 0, "{name}: CPU faults");
-        assert_eq!(back.num_faulted(), 0, "{name}: GPU faults");
-        let mut errs = env_errors(&cs, &back);
-        errs.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-        let mut dq: Vec<f32> = errs.iter().map(|e| e.1).collect();
-        dq.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        println!(
-            "{name} (Cartesian PD): after 50 steps, base position Δ median {:.2e} worst {:.2e} m; joint Δ median {:.2e} worst {:.2e} rad",
-            errs[n / 2].0, errs[n - 1].0, dq[n / 2], dq[n - 1]
-        );
-        assert!(
-            errs[n / 2].0 < 0.05 && errs[n - 1].0 < 0.2,
-            "{name}: base positions diverge"
-        );
-        assert!(
-            dq[n / 2] < 0.15 && dq[n - 1] < 0.6,
-            "{name}: joint angles diverge"
-        );
+                .collect()
+        });
     }
 }
 

@@ -86,7 +86,8 @@ struct ActiveLimit {
 pub struct ContactSolver {
     active: Vec<ActiveContact>,
     limits: Vec<ActiveLimit>,
-    /// Delassus matrix, row-major `[3k × 3k]`.
+    /// Delassus matrix, column-major `[3k × 3k]` (`w[c · rows + r]` is
+    /// row `r`, column `c`), so a column update reads contiguous memory.
     w: Vec<f32>,
     /// Generalized velocity change per unit impulse, `[3k × num_dofs]`.
     cols: Vec<f32>,
@@ -277,12 +278,13 @@ impl ContactSolver {
                 col[3..6].copy_from_slice(&dv.lin.to_array());
             }
             col[nbase..].copy_from_slice(&self.dqd);
-            for r2 in 0..nc {
+            let w_col = &mut self.w[r * rows..(r + 1) * rows];
+            for (r2, w) in w_col[..nc].iter_mut().enumerate() {
                 let c2 = &self.active[r2 / 3];
-                self.w[r2 * rows + r] = ws.resp_vel[c2.body].dot(&c2.jac[r2 % 3]);
+                *w = ws.resp_vel[c2.body].dot(&c2.jac[r2 % 3]);
             }
-            for (i, l2) in self.limits.iter().enumerate() {
-                self.w[(nc + i) * rows + r] = l2.sign * self.dqd[l2.joint];
+            for (w, l2) in w_col[nc..].iter_mut().zip(&self.limits) {
+                *w = l2.sign * self.dqd[l2.joint];
             }
         }
         ok
@@ -359,12 +361,12 @@ impl ContactSolver {
     }
 }
 
-/// `vc += W[:, col] · delta`.
+/// `vc += W[:, col] · delta` (`w` column-major).
 fn apply(w: &[f32], rows: usize, col: usize, delta: f32, vc: &mut [f32]) {
     if delta == 0.0 {
         return;
     }
-    for (r, v) in vc.iter_mut().enumerate() {
-        *v += w[r * rows + col] * delta;
+    for (v, w) in vc.iter_mut().zip(&w[col * rows..(col + 1) * rows]) {
+        *v += w * delta;
     }
 }
