@@ -37,10 +37,13 @@ pub struct AbaWorkspace {
     u_scalar: Vec<f32>,
     /// Factor of the base's articulated inertia.
     base_chol: Cholesky6,
-    /// Scratch for impulse responses.
-    resp_force: Vec<Force>,
-    /// Body velocity changes of the last impulse response, body coordinates.
-    pub resp_vel: Vec<Motion>,
+    /// Scratch for impulse responses, up to 3 at once, `[num_bodies]`.
+    resp_force: Vec<[Force; 3]>,
+    /// `u_i` of each response, `[num_bodies]`.
+    u_resp: Vec<[f32; 3]>,
+    /// Body velocity changes of the last impulse responses (up to 3), body
+    /// coordinates, `[num_bodies]`.
+    pub resp_vel: Vec<[Motion; 3]>,
     /// Base spatial acceleration in base coordinates (output).
     pub base_acc: Motion,
     /// Joint accelerations `[num_joints]` (output).
@@ -61,8 +64,9 @@ impl AbaWorkspace {
             d_inv: vec![0.0; n],
             u_scalar: vec![0.0; n],
             base_chol: Cholesky6::default(),
-            resp_force: vec![Force::ZERO; n],
-            resp_vel: vec![Motion::ZERO; n],
+            resp_force: vec![[Force::ZERO; 3]; n],
+            u_resp: vec![[0.0; 3]; n],
+            resp_vel: vec![[Motion::ZERO; 3]; n],
             base_acc: Motion::ZERO,
             qdd: vec![0.0; model.num_joints()],
         }
@@ -73,7 +77,8 @@ impl AbaWorkspace {
     /// joint-space impulse `joint_impulse` (joint index, N·m·s) on the state
     /// of the last [`aba`] call. Writes the base change and joint-rate changes
     /// into `dv_base`/`dqd` and every body's twist change into
-    /// [`Self::resp_vel`]. Returns false if the last ABA factorisation failed.
+    /// [`Self::resp_vel`] (its first entry). Returns false if the last ABA
+    /// factorisation failed.
     pub fn impulse_response(
         &mut self,
         model: &RobotModel,
@@ -82,45 +87,87 @@ impl AbaWorkspace {
         dv_base: &mut Motion,
         dqd: &mut [f32],
     ) -> bool {
+        let forces: Vec<(usize, [Force; 1])> = impulses.iter().map(|(b, f)| (*b, [*f])).collect();
+        let mut dv = [Motion::ZERO];
+        let mut rates = vec![[0.0]; dqd.len()];
+        let ok = self.impulse_responses(
+            model,
+            &forces,
+            joint_impulse.map(|(j, t)| (j, [t])),
+            &mut dv,
+            &mut rates,
+        );
+        *dv_base = dv[0];
+        for (d, r) in dqd.iter_mut().zip(&rates) {
+            *d = r[0];
+        }
+        ok
+    }
+
+    /// [`Self::impulse_response`] for `K ≤ 3` right-hand sides at once (the
+    /// three directions of one contact): each is computed with exactly the
+    /// operations of a single response, sharing the passes over the tree.
+    /// `dqd` is `[num_joints]` of `K` rates; body twist changes go to
+    /// [`Self::resp_vel`]`[i][k]`.
+    pub fn impulse_responses<const K: usize>(
+        &mut self,
+        model: &RobotModel,
+        impulses: &[(usize, [Force; K])],
+        joint_impulse: Option<(usize, [f32; K])>,
+        dv_base: &mut [Motion; K],
+        dqd: &mut [[f32; K]],
+    ) -> bool {
+        const { assert!(K <= 3) };
         let nb = model.num_bodies();
-        self.resp_force.iter_mut().for_each(|f| *f = Force::ZERO);
+        for f in self.resp_force.iter_mut() {
+            f[..K].fill(Force::ZERO);
+        }
         for (b, f) in impulses {
-            self.resp_force[*b] -= *f;
+            for k in 0..K {
+                self.resp_force[*b][k] -= f[k];
+            }
         }
         // Backward: p_i ← −f_i; u_i = −sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
         for i in (1..nb).rev() {
             let s = model.joints[i - 1].axis;
-            let p = self.resp_force[i];
             let tau = match joint_impulse {
                 Some((j, t)) if j == i - 1 => t,
-                _ => 0.0,
+                _ => [0.0; K],
             };
-            if tau == 0.0 && p == Force::ZERO {
-                // Off the impulse's path to the root: nothing to propagate.
-                self.u_scalar[i] = 0.0;
+            let p: [Force; K] = std::array::from_fn(|k| self.resp_force[i][k]);
+            if tau.iter().all(|t| *t == 0.0) && p.iter().all(|p| *p == Force::ZERO) {
+                // Off the impulses' path to the root: nothing to propagate.
+                self.u_resp[i][..K].fill(0.0);
                 continue;
             }
-            let u = tau - s.dot(p.ang);
-            self.u_scalar[i] = u;
-            let pa = p + self.u_col[i].scale(u * self.d_inv[i]);
             let parent = model.bodies[i].parent;
-            self.resp_force[parent] += self.kin.pose_up[i].force_to_parent(&pa);
+            for k in 0..K {
+                let u = tau[k] - s.dot(p[k].ang);
+                self.u_resp[i][k] = u;
+                let pa = p[k] + self.u_col[i].scale(u * self.d_inv[i]);
+                let up = self.kin.pose_up[i].force_to_parent(&pa);
+                self.resp_force[parent][k] += up;
+            }
         }
-        let a0 = if model.fixed_base {
-            Motion::ZERO
-        } else {
-            self.base_chol.solve_force(&self.resp_force[0].scale(-1.0))
-        };
-        *dv_base = a0;
-        self.resp_vel[0] = a0;
+        for k in 0..K {
+            dv_base[k] = if model.fixed_base {
+                Motion::ZERO
+            } else {
+                self.base_chol
+                    .solve_force(&self.resp_force[0][k].scale(-1.0))
+            };
+            self.resp_vel[0][k] = dv_base[k];
+        }
         for i in 1..nb {
             let parent = model.bodies[i].parent;
-            let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent]);
-            let qdd = (self.u_scalar[i] - a.dot(&self.u_col[i])) * self.d_inv[i];
-            dqd[i - 1] = qdd;
-            self.resp_vel[i] = a + joint_motion(model, i - 1, qdd);
+            for k in 0..K {
+                let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent][k]);
+                let qdd = (self.u_resp[i][k] - a.dot(&self.u_col[i])) * self.d_inv[i];
+                dqd[i - 1][k] = qdd;
+                self.resp_vel[i][k] = a + joint_motion(model, i - 1, qdd);
+            }
         }
-        a0.is_finite()
+        dv_base.iter().all(|a| a.is_finite())
     }
 }
 

@@ -96,6 +96,10 @@ pub struct ContactSolver {
     vc: Vec<f32>,
     vel: Vec<Motion>,
     dqd: Vec<f32>,
+    /// Joint-rate changes of a contact's three responses, `[num_joints]`.
+    dqd3: Vec<[f32; 3]>,
+    /// Joint-rate changes of a limit row's response, `[num_joints]`.
+    dqd1: Vec<[f32; 1]>,
 }
 
 impl ContactSolver {
@@ -242,52 +246,69 @@ impl ContactSolver {
     }
 
     /// Columns of `M⁻¹ Jᵀ` and the Delassus matrix `J M⁻¹ Jᵀ`; rows are the
-    /// contact triples, then the limit rows.
+    /// contact triples (one three-direction impulse response each), then
+    /// the limit rows.
     fn build_delassus(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
+        let nc = 3 * self.active.len();
+        let rows = nc + self.limits.len();
+        self.w.resize(rows * rows, 0.0);
+        self.cols.resize(rows * model.num_dofs(), 0.0);
+        self.dqd3.resize(model.num_joints(), [0.0; 3]);
+        let mut ok = true;
+        for i in 0..self.active.len() {
+            let c = self.active[i];
+            let mut dv = [Motion::ZERO; 3];
+            ok &= ws.impulse_responses(model, &[(c.body, c.jac)], None, &mut dv, &mut self.dqd3);
+            for (k, dv) in dv.iter().enumerate() {
+                self.dqd
+                    .iter_mut()
+                    .zip(&self.dqd3)
+                    .for_each(|(d, r)| *d = r[k]);
+                self.store_column(model, ws, 3 * i + k, dv, k);
+            }
+        }
+        for i in 0..self.limits.len() {
+            let l = self.limits[i];
+            let mut dv = [Motion::ZERO];
+            let mut rates = std::mem::take(&mut self.dqd1);
+            rates.resize(model.num_joints(), [0.0]);
+            ok &= ws.impulse_responses(model, &[], Some((l.joint, [l.sign])), &mut dv, &mut rates);
+            self.dqd.iter_mut().zip(&rates).for_each(|(d, r)| *d = r[0]);
+            self.dqd1 = rates;
+            self.store_column(model, ws, nc + i, &dv[0], 0);
+        }
+        ok
+    }
+
+    /// Column `r` of `M⁻¹ Jᵀ` (base change `dv`, joint changes in
+    /// `self.dqd`) and of the Delassus matrix, from response `k` of the last
+    /// impulse responses.
+    fn store_column(
+        &mut self,
+        model: &RobotModel,
+        ws: &AbaWorkspace,
+        r: usize,
+        dv: &Motion,
+        k: usize,
+    ) {
         let nc = 3 * self.active.len();
         let rows = nc + self.limits.len();
         let ndof = model.num_dofs();
         let nbase = model.base_dofs();
-        self.w.resize(rows * rows, 0.0);
-        self.cols.resize(rows * ndof, 0.0);
-        let mut ok = true;
-        for r in 0..rows {
-            let mut dv = Motion::ZERO;
-            if r < nc {
-                let c = self.active[r / 3];
-                ok &= ws.impulse_response(
-                    model,
-                    &[(c.body, c.jac[r % 3])],
-                    None,
-                    &mut dv,
-                    &mut self.dqd,
-                );
-            } else {
-                let l = self.limits[r - nc];
-                ok &= ws.impulse_response(
-                    model,
-                    &[],
-                    Some((l.joint, l.sign)),
-                    &mut dv,
-                    &mut self.dqd,
-                );
-            }
-            let col = &mut self.cols[r * ndof..(r + 1) * ndof];
-            if nbase == 6 {
-                col[..3].copy_from_slice(&dv.ang.to_array());
-                col[3..6].copy_from_slice(&dv.lin.to_array());
-            }
-            col[nbase..].copy_from_slice(&self.dqd);
-            let w_col = &mut self.w[r * rows..(r + 1) * rows];
-            for (r2, w) in w_col[..nc].iter_mut().enumerate() {
-                let c2 = &self.active[r2 / 3];
-                *w = ws.resp_vel[c2.body].dot(&c2.jac[r2 % 3]);
-            }
-            for (w, l2) in w_col[nc..].iter_mut().zip(&self.limits) {
-                *w = l2.sign * self.dqd[l2.joint];
-            }
+        let col = &mut self.cols[r * ndof..(r + 1) * ndof];
+        if nbase == 6 {
+            col[..3].copy_from_slice(&dv.ang.to_array());
+            col[3..6].copy_from_slice(&dv.lin.to_array());
         }
-        ok
+        col[nbase..].copy_from_slice(&self.dqd);
+        let w_col = &mut self.w[r * rows..(r + 1) * rows];
+        for (r2, w) in w_col[..nc].iter_mut().enumerate() {
+            let c2 = &self.active[r2 / 3];
+            *w = ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3]);
+        }
+        for (w, l2) in w_col[nc..].iter_mut().zip(&self.limits) {
+            *w = l2.sign * self.dqd[l2.joint];
+        }
     }
 
     /// Projected Gauss–Seidel on `vc + W λ` with soft normal rows and the
