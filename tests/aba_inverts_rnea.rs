@@ -204,3 +204,31 @@ fn cholesky_ok(m: &[f32], n: usize) -> bool {
     }
     true
 }
+
+/// Three impulse responses at once (a contact's normal and tangents) are
+/// bit-for-bit the three single responses.
+#[test]
+fn batched_impulse_responses_equal_single_ones() {
+    let mut rng = Rng::new(8);
+    let robot = shipped("a1");
+    let m = &robot.model;
+    let mut ws = AbaWorkspace::new(m);
+    let s = random_state(m, &mut rng);
+    assert!(aba(m, &s, &vec![0.0; m.num_joints()], &[], &[], G, &mut ws));
+    let body = m.contacts[1].body;
+    let forces: [Force; 3] = std::array::from_fn(|k| {
+        let d = Vec3::AXES[k];
+        Force::new(Vec3::new(0.02, -0.01, 0.05).cross(d), d)
+    });
+    let mut dv3 = [Motion::ZERO; 3];
+    let mut dqd3 = vec![[0.0; 3]; m.num_joints()];
+    assert!(ws.impulse_responses(m, &[(body, forces)], None, &mut dv3, &mut dqd3));
+    for (k, f) in forces.iter().enumerate() {
+        let mut dv = Motion::ZERO;
+        let mut dqd = vec![0.0; m.num_joints()];
+        assert!(ws.impulse_response(m, &[(body, *f)], None, &mut dv, &mut dqd));
+        assert_eq!(dv, dv3[k], "direction {k}: base");
+        let batched: Vec<f32> = dqd3.iter().map(|r| r[k]).collect();
+        assert_eq!(dqd, batched, "direction {k}: joints");
+    }
+}

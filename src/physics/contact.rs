@@ -267,14 +267,16 @@ impl ContactSolver {
                 self.store_column(model, ws, 3 * i + k, dv, k);
             }
         }
+        self.dqd1.resize(model.num_joints(), [0.0]);
         for i in 0..self.limits.len() {
             let l = self.limits[i];
             let mut dv = [Motion::ZERO];
-            let mut rates = std::mem::take(&mut self.dqd1);
-            rates.resize(model.num_joints(), [0.0]);
-            ok &= ws.impulse_responses(model, &[], Some((l.joint, [l.sign])), &mut dv, &mut rates);
-            self.dqd.iter_mut().zip(&rates).for_each(|(d, r)| *d = r[0]);
-            self.dqd1 = rates;
+            let joint = Some((l.joint, [l.sign]));
+            ok &= ws.impulse_responses(model, &[], joint, &mut dv, &mut self.dqd1);
+            self.dqd
+                .iter_mut()
+                .zip(&self.dqd1)
+                .for_each(|(d, r)| *d = r[0]);
             self.store_column(model, ws, nc + i, &dv[0], 0);
         }
         ok
