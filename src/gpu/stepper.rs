@@ -293,3 +293,45 @@ impl GpuStepper {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Robot;
+
+    fn a1_layout() -> GpuLayout {
+        GpuLayout::new(&Robot::load("a1").unwrap().model)
+    }
+
+    fn sim(decimation: usize, iterations: usize) -> SimParams {
+        let mut s = SimParams {
+            decimation,
+            ..SimParams::default()
+        };
+        s.contact.iterations = iterations;
+        s
+    }
+
+    #[test]
+    fn a_gpu_step_is_one_dispatch() {
+        assert_eq!(
+            substep_chunks(&a1_layout(), &sim(10, 12), false),
+            Ok(vec![10])
+        );
+    }
+
+    /// The A1's worst case is about 24.8 k loop trips per substep with 12
+    /// sweeps, so lavapipe takes two substeps per dispatch, and the
+    /// dispatches add up to the decimation.
+    #[test]
+    fn lavapipe_steps_are_split_under_the_loop_budget() {
+        let l = a1_layout();
+        let per = l.loop_trips_per_substep(12);
+        assert!((20_000..32_000).contains(&per), "{per}");
+        assert_eq!(substep_chunks(&l, &sim(10, 12), true), Ok(vec![2; 5]));
+        assert_eq!(substep_chunks(&l, &sim(5, 12), true), Ok(vec![2, 2, 1]));
+        assert_eq!(substep_chunks(&l, &sim(4, 30), true), Ok(vec![1; 4]));
+        let e = substep_chunks(&l, &sim(4, 200), true).unwrap_err();
+        assert!(e.contains("sim.contact.iterations = 200"), "{e}");
+    }
+}
