@@ -375,12 +375,30 @@ impl ContactSolver {
                     l1 *= s;
                     l2 *= s;
                 }
-                apply(&self.w, rows, r1, l1 - self.lambda[r1], &mut self.vc);
-                apply(&self.w, rows, r2, l2 - self.lambda[r2], &mut self.vc);
+                let deltas = [l1 - self.lambda[r1], l2 - self.lambda[r2]];
+                apply_pair(&self.w, rows, [r1, r2], deltas, &mut self.vc);
                 self.lambda[r1] = l1;
                 self.lambda[r2] = l2;
             }
         }
+    }
+}
+
+/// `apply` of two columns in one pass: each entry gets the first column's
+/// term, then the second's, as two `apply` calls would add them.
+fn apply_pair(w: &[f32], rows: usize, [c1, c2]: [usize; 2], [d1, d2]: [f32; 2], vc: &mut [f32]) {
+    if d1 == 0.0 || d2 == 0.0 {
+        apply(w, rows, c1, d1, vc);
+        apply(w, rows, c2, d2, vc);
+        return;
+    }
+    let (w1, w2) = (
+        &w[c1 * rows..(c1 + 1) * rows],
+        &w[c2 * rows..(c2 + 1) * rows],
+    );
+    for ((v, a), b) in vc.iter_mut().zip(w1).zip(w2) {
+        *v += a * d1;
+        *v += b * d2;
     }
 }
 
