@@ -141,9 +141,10 @@ fn impulse_response_equals_inverse_mass_matrix() {
     // A unit force at the foot body; M · Δv must equal Jᵀ f (the generalized force).
     let body = m.contacts[0].body;
     let f = Force::new(Vec3::new(0.01, -0.02, 0.03), Vec3::new(0.0, 0.0, 1.0));
-    let mut dv = Motion::ZERO;
-    let mut dqd = vec![0.0; m.num_joints()];
-    assert!(ws.impulse_response(m, &[(body, f)], None, &mut dv, &mut dqd));
+    let mut dv = [Motion::ZERO];
+    let mut rates = vec![[0.0]; m.num_joints()];
+    assert!(ws.impulse_responses(m, &[(body, [f])], None, &mut dv, &mut rates));
+    let (dv, dqd): (Motion, Vec<f32>) = (dv[0], rates.iter().map(|r| r[0]).collect());
     let mut x = dv.ang.to_array().to_vec();
     x.extend(dv.lin.to_array());
     x.extend(&dqd);
@@ -224,11 +225,12 @@ fn batched_impulse_responses_equal_single_ones() {
     let mut dqd3 = vec![[0.0; 3]; m.num_joints()];
     assert!(ws.impulse_responses(m, &[(body, forces)], None, &mut dv3, &mut dqd3));
     for (k, f) in forces.iter().enumerate() {
-        let mut dv = Motion::ZERO;
-        let mut dqd = vec![0.0; m.num_joints()];
-        assert!(ws.impulse_response(m, &[(body, *f)], None, &mut dv, &mut dqd));
-        assert_eq!(dv, dv3[k], "direction {k}: base");
+        let mut dv = [Motion::ZERO];
+        let mut dqd = vec![[0.0]; m.num_joints()];
+        assert!(ws.impulse_responses(m, &[(body, [*f])], None, &mut dv, &mut dqd));
+        assert_eq!(dv[0], dv3[k], "direction {k}: base");
+        let single: Vec<f32> = dqd.iter().map(|r| r[0]).collect();
         let batched: Vec<f32> = dqd3.iter().map(|r| r[k]).collect();
-        assert_eq!(dqd, batched, "direction {k}: joints");
+        assert_eq!(single, batched, "direction {k}: joints");
     }
 }

@@ -169,6 +169,19 @@ fn compare(
     );
 }
 
+/// The CPU and WGSL steppers of one robot on flat ground.
+fn steppers(
+    m: &pronk::model::RobotModel,
+    acts: &pronk::physics::Actuators,
+    sim: &SimParams,
+    n: usize,
+    device: &burn::tensor::Device,
+) -> (CpuStepper, GpuStepper) {
+    let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
+    let gpu = GpuStepper::new(m, acts, &Heightfield::flat(), sim, n, device).unwrap();
+    (cpu, gpu)
+}
+
 #[test]
 fn wgsl_matches_cpu_for_every_robot() {
     let _guard = gpu_lock();
@@ -181,8 +194,7 @@ fn wgsl_matches_cpu_for_every_robot() {
         let m = &robot.model;
         let sim = SimParams::default();
         let acts = robot.actuators();
-        let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
-        let gpu = GpuStepper::new(m, &acts, &Heightfield::flat(), &sim, n, &device).unwrap();
+        let (cpu, gpu) = steppers(m, &acts, &sim, n, &device);
         compare(name, &robot, &cpu, &gpu, n, 5, 100, |k| {
             targets(&robot, n, k)
         });
@@ -219,8 +231,7 @@ fn wgsl_cartesian_pd_matches_cpu_for_every_robot() {
             ..robot.actuators()
         };
         let (centre, half) = cfg.action_map(m).unwrap();
-        let cpu = CpuStepper::new(m.clone(), acts.clone(), Heightfield::flat(), sim.clone());
-        let gpu = GpuStepper::new(m, &acts, &Heightfield::flat(), &sim, n, &device).unwrap();
+        let (cpu, gpu) = steppers(m, &acts, &sim, n, &device);
         assert!(
             gpu.dispatches_per_step() > 1,
             "{name}: lavapipe needs the split"

@@ -13,7 +13,7 @@ use super::spatial::{ArticulatedInertia, Cholesky6, Force, Motion};
 use crate::model::RobotModel;
 
 /// Workspace and results of one ABA call. After [`aba`], the articulated
-/// inertias and projections stay valid for [`AbaWorkspace::impulse_response`]
+/// inertias and projections stay valid for [`AbaWorkspace::impulse_responses`]
 /// until the next call.
 #[derive(Clone, Debug, Default)]
 pub struct AbaWorkspace {
@@ -72,43 +72,16 @@ impl AbaWorkspace {
         }
     }
 
-    /// Generalized velocity change `M⁻¹ Jᵀ f` caused by spatial impulses
-    /// `impulses` (body index, impulse in body coordinates) and an optional
-    /// joint-space impulse `joint_impulse` (joint index, N·m·s) on the state
-    /// of the last [`aba`] call. Writes the base change and joint-rate changes
-    /// into `dv_base`/`dqd` and every body's twist change into
-    /// [`Self::resp_vel`] (its first entry). Returns false if the last ABA
+    /// Generalized velocity changes `M⁻¹ Jᵀ f` of `K ≤ 3` impulse sets at
+    /// once (e.g. the three directions of one contact) on the state of the
+    /// last [`aba`] call: spatial impulses `impulses` (body index, impulse
+    /// `k` in body coordinates) and an optional joint-space impulse
+    /// `joint_impulse` (joint index, N·m·s per set). Writes the base changes
+    /// into `dv_base`, the joint-rate changes into `dqd` (`[num_joints]` of
+    /// `K`) and every body's twist change into [`Self::resp_vel`]`[i][k]`.
+    /// Each set gets exactly the operations of a single response; the sets
+    /// share the passes over the tree. Returns false if the last ABA
     /// factorisation failed.
-    pub fn impulse_response(
-        &mut self,
-        model: &RobotModel,
-        impulses: &[(usize, Force)],
-        joint_impulse: Option<(usize, f32)>,
-        dv_base: &mut Motion,
-        dqd: &mut [f32],
-    ) -> bool {
-        let forces: Vec<(usize, [Force; 1])> = impulses.iter().map(|(b, f)| (*b, [*f])).collect();
-        let mut dv = [Motion::ZERO];
-        let mut rates = vec![[0.0]; dqd.len()];
-        let ok = self.impulse_responses(
-            model,
-            &forces,
-            joint_impulse.map(|(j, t)| (j, [t])),
-            &mut dv,
-            &mut rates,
-        );
-        *dv_base = dv[0];
-        for (d, r) in dqd.iter_mut().zip(&rates) {
-            *d = r[0];
-        }
-        ok
-    }
-
-    /// [`Self::impulse_response`] for `K ≤ 3` right-hand sides at once (the
-    /// three directions of one contact): each is computed with exactly the
-    /// operations of a single response, sharing the passes over the tree.
-    /// `dqd` is `[num_joints]` of `K` rates; body twist changes go to
-    /// [`Self::resp_vel`]`[i][k]`.
     pub fn impulse_responses<const K: usize>(
         &mut self,
         model: &RobotModel,

@@ -3,7 +3,6 @@
 //! positions in each hip frame, tracked by the Cartesian PD of
 //! [`crate::physics::CartesianPd`].
 
-use burn::tensor::{Device, Tensor, TensorData};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -111,18 +110,4 @@ impl CartesianConfig {
         }
         Ok((centre, half))
     }
-}
-
-/// The action map on the device: `[centre, half_range]`, each `[1, nj]`.
-pub fn cartesian_map_tensors(
-    cfg: &CartesianConfig,
-    model: &RobotModel,
-    device: &Device,
-) -> Result<[Tensor<2>; 2], String> {
-    let (c, h) = cfg.action_map(model)?;
-    let row = |v: Vec<f32>| {
-        let n = v.len();
-        Tensor::<2>::from_data(TensorData::new(v, [1, n]), device)
-    };
-    Ok([row(c), row(h)])
 }

@@ -43,6 +43,13 @@ fn host(t: &Tensor<2>) -> Vec<f32> {
         .expect("f32 tensor data")
 }
 
+/// The CPU stepper's inputs from the `flex` tensors: state and outputs into
+/// `batch`, and the env parameters.
+fn load_batch(layout: &GpuLayout, t: &GpuState, batch: &mut BatchState) -> EnvParams {
+    layout.unpack(&host(&t.state), &host(&t.out), batch);
+    layout.unpack_env_params(&host(&t.env_params), batch.num_envs)
+}
+
 impl Simulator {
     /// All envs standing at the origin with nominal parameters, driven by
     /// `acts`; the caller resets them to where they start.
@@ -96,11 +103,8 @@ impl Simulator {
         match &mut self.engine {
             Engine::Wgpu(stepper) => stepper.step(&mut self.tensors, &targets.transpose()),
             Engine::Cpu { stepper, batch } => {
+                let params = load_batch(&self.layout, &self.tensors, batch);
                 let t = &mut self.tensors;
-                self.layout.unpack(&host(&t.state), &host(&t.out), batch);
-                let params = self
-                    .layout
-                    .unpack_env_params(&host(&t.env_params), self.num_envs);
                 stepper.step(batch, &params, &host(&targets));
                 t.state = tensor2(
                     self.layout.pack_state(batch),
@@ -125,11 +129,8 @@ impl Simulator {
         match &mut self.engine {
             Engine::Wgpu(stepper) => stepper.kinematics(&mut self.tensors),
             Engine::Cpu { stepper, batch } => {
+                let params = load_batch(&self.layout, &self.tensors, batch);
                 let t = &mut self.tensors;
-                self.layout.unpack(&host(&t.state), &host(&t.out), batch);
-                let params = self
-                    .layout
-                    .unpack_env_params(&host(&t.env_params), self.num_envs);
                 stepper.kinematics(batch, &params);
                 t.out = tensor2(
                     self.layout.pack_out(batch),

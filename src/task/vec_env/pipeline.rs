@@ -13,7 +13,7 @@ use super::episode_log::LogSums;
 use crate::cli::device::Selected;
 use crate::config::{Config, ObsPreset};
 use crate::model::{ContactKind, Robot};
-use crate::task::action_space::{cartesian_map_tensors, ActionSpace};
+use crate::task::action_space::ActionSpace;
 use crate::task::command_curriculum::CommandCurriculum;
 use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::gait_schedule::desired_contact;
@@ -306,8 +306,9 @@ impl VecEnv {
             held_gait: None,
             reference: None,
             cartesian_map: cartesian
-                .then(|| cartesian_map_tensors(&cfg.control.cartesian, m, &d))
-                .transpose()?,
+                .then(|| cfg.control.cartesian.action_map(m))
+                .transpose()?
+                .map(|(centre, half)| [row(centre, &d), row(half, &d)]),
             command_curriculum,
             joint_offset: cfg.randomization.sample_joint_offsets(n, nj, &d),
             delayed: (0..cfg.control.action_delay_steps)
