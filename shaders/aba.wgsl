@@ -133,22 +133,23 @@ fn aba(gravity: vec3<f32>) -> bool {
     return ok;
 }
 
-// Velocity change for a unit impulse: spatial impulse f on body `body`
-// (body coordinates), or (when joint < NJ) a joint impulse `jimp` on `joint`.
-// Writes the base change into the returned Motion, joint changes into
-// w_dqd and body twist changes into w_resp_vel.
+// Velocity change M^-1 J^T f of the impulses in w_resp_force (spatial,
+// body coordinates, negated as ABA biases: w_resp_force[i] = -f_i) and
+// w_resp_tau (joint impulses on each body's joint); the backward pass sums
+// into w_resp_force, so clear_impulses() both before the next response.
+// Returns the base change; writes the twist changes of bodies `first` until
+// `end` (a range whose bodies' parents are the base or in the range) into
+// w_resp_vel and their joint-rate changes into w_dqd. w_resp_force[0] is
+// then the impulses' bias at the base (see AbaWorkspace::base_bias).
 var<private> w_dqd: array<f32, NJA>;
+var<private> w_resp_tau: array<f32, NB>;
 
-fn impulse_response(body: u32, f: Force, joint: u32, jimp: f32) -> Motion {
-    for (var i = 0u; i < NB; i++) { w_resp_force[i] = force_zero(); }
-    if (joint >= NJ) { w_resp_force[body] = fscale(f, -1.0); }
+fn impulse_response(first: u32, end: u32) -> Motion {
     for (var ii = 1u; ii < NB; ii++) {
         let i = NB - ii;
         let s = joint_axis(i);
         let p = w_resp_force[i];
-        var tau = 0.0;
-        if (joint == i - 1u) { tau = jimp; }
-        let u = tau - dot(s, p.ang);
+        let u = w_resp_tau[i] - dot(s, p.ang);
         w_u[i] = u;
         let pa = fadd(p, fscale(w_u_col[i], u * w_d_inv[i]));
         let par = body_parent(i);
@@ -157,7 +158,7 @@ fn impulse_response(body: u32, f: Force, joint: u32, jimp: f32) -> Motion {
     var a0 = motion_zero();
     if (!fixed_base()) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
     w_resp_vel[0] = a0;
-    for (var i = 1u; i < NB; i++) {
+    for (var i = first; i < end; i++) {
         let par = body_parent(i);
         let a = motion_from_parent(w_pose_up[i], w_resp_vel[par]);
         let qdd = (w_u[i] - mdot(a, w_u_col[i])) * w_d_inv[i];
@@ -165,4 +166,9 @@ fn impulse_response(body: u32, f: Force, joint: u32, jimp: f32) -> Motion {
         w_resp_vel[i] = madd(a, joint_motion(i, qdd));
     }
     return a0;
+}
+
+// Clear the impulse inputs of impulse_response.
+fn clear_impulses() {
+    for (var i = 0u; i < NB; i++) { w_resp_force[i] = force_zero(); w_resp_tau[i] = 0.0; }
 }

@@ -1,6 +1,7 @@
 // Sphere-heightfield contacts and joint limits as soft unilateral
 // constraints, mirrors src/physics/contact.rs: Delassus matrix from impulse
-// responses, projected Gauss-Seidel, soft normal rows, Coulomb cone.
+// responses (each through its own branch, entries between branches from the
+// base coupling), projected Gauss-Seidel, soft normal rows, Coulomb cone.
 
 #include "aba.wgsl"
 #include "heightfield.wgsl"
@@ -17,7 +18,9 @@ var<private> l_sign: array<f32, NJA>;
 var<private> l_gap: array<f32, NJA>;
 var<private> l_count: u32;
 var<private> k_w: array<f32, MAXR * MAXR>;
-var<private> k_cols: array<f32, MAXR * NDOF>;
+var<private> k_row_branch: array<u32, MAXR>;
+var<private> k_row_dv: array<Motion, MAXR>;
+var<private> k_row_bias: array<Force, MAXR>;
 var<private> k_lambda: array<f32, MAXR>;
 var<private> k_vc: array<f32, MAXR>;
 var<private> k_vel: array<Motion, NB>;
@@ -70,32 +73,65 @@ fn detect_limits() {
     }
 }
 
-fn base_dofs() -> u32 { if (fixed_base()) { return 0u; } return 6u; }
 
+// Row r's unit impulse in w_resp_force / w_resp_tau; returns its body.
+fn set_row_impulse(r: u32, nc: u32) -> u32 {
+    if (r < nc) {
+        let body = c_body[r / 3u];
+        w_resp_force[body] = fscale(c_jac[r / 3u][r % 3u], -1.0);
+        return body;
+    }
+    let body = l_joint[r - nc] + 1u;
+    w_resp_tau[body] = l_sign[r - nc];
+    return body;
+}
+
+// k_w[r2 * rows + r] = J_r2 M^-1 J_r^T: rows of column r's branch from its
+// response, the others (r < r2, both entries of the symmetric pair) as
+// -q_r2 . dv_r.
 fn build_delassus(rows: u32) {
     let nc = 3u * c_count;
-    let nbase = base_dofs();
-    let ndof = nbase + NJ;
     for (var r = 0u; r < rows; r++) {
-        var dv: Motion;
-        if (r < nc) {
-            dv = impulse_response(c_body[r / 3u], c_jac[r / 3u][r % 3u], NJ, 0.0);
-        } else {
-            let l = r - nc;
-            dv = impulse_response(0u, force_zero(), l_joint[l], l_sign[l]);
-        }
-        if (nbase == 6u) {
-            k_cols[r * ndof + 0u] = dv.ang.x; k_cols[r * ndof + 1u] = dv.ang.y; k_cols[r * ndof + 2u] = dv.ang.z;
-            k_cols[r * ndof + 3u] = dv.lin.x; k_cols[r * ndof + 4u] = dv.lin.y; k_cols[r * ndof + 5u] = dv.lin.z;
-        }
-        for (var j = 0u; j < NJ; j++) { k_cols[r * ndof + nbase + j] = w_dqd[j]; }
+        clear_impulses();
+        let body = set_row_impulse(r, nc);
+        let branch = branch_start(body);
+        k_row_dv[r] = impulse_response(branch, branch_end(body));
+        k_row_bias[r] = w_resp_force[0];
+        k_row_branch[r] = branch;
         for (var r2 = 0u; r2 < nc; r2++) {
-            k_w[r2 * rows + r] = mdot(w_resp_vel[c_body[r2 / 3u]], c_jac[r2 / 3u][r2 % 3u]);
+            let b2 = c_body[r2 / 3u];
+            if (branch_start(b2) == branch) {
+                k_w[r2 * rows + r] = mdot(w_resp_vel[b2], c_jac[r2 / 3u][r2 % 3u]);
+            }
         }
         for (var i = 0u; i < l_count; i++) {
-            k_w[(nc + i) * rows + r] = l_sign[i] * w_dqd[l_joint[i]];
+            if (branch_start(l_joint[i] + 1u) == branch) {
+                k_w[(nc + i) * rows + r] = l_sign[i] * w_dqd[l_joint[i]];
+            }
         }
     }
+    for (var r = 0u; r < rows; r++) {
+        for (var r2 = r + 1u; r2 < rows; r2++) {
+            if (k_row_branch[r2] != k_row_branch[r]) {
+                let w = -mdot(k_row_dv[r], k_row_bias[r2]);
+                k_w[r2 * rows + r] = w;
+                k_w[r * rows + r2] = w;
+            }
+        }
+    }
+}
+
+// (s_vel, s_qd) += M^-1 J^T lambda: one response of all solved impulses.
+fn apply_impulses(nc: u32) {
+    clear_impulses();
+    for (var i = 0u; i < c_count; i++) {
+        let j = c_jac[i];
+        let f = fadd(fadd(fscale(j[0], k_lambda[3u * i]), fscale(j[1], k_lambda[3u * i + 1u])), fscale(j[2], k_lambda[3u * i + 2u]));
+        w_resp_force[c_body[i]] = fadd(w_resp_force[c_body[i]], fscale(f, -1.0));
+    }
+    for (var i = 0u; i < l_count; i++) { w_resp_tau[l_joint[i] + 1u] += l_sign[i] * k_lambda[nc + i]; }
+    s_vel = madd(s_vel, impulse_response(1u, NB));
+    for (var j = 0u; j < NJ; j++) { s_qd[j] += w_dqd[j]; }
 }
 
 fn apply_column(rows: u32, col: u32, delta: f32) {
@@ -186,20 +222,7 @@ fn solve_contacts(mu: f32, restitution: f32, dt: f32) {
     for (var i = 0u; i < l_count; i++) { k_vc[nc + i] = l_sign[i] * s_qd[l_joint[i]]; }
     for (var r = 0u; r < rows; r++) { k_lambda[r] = 0.0; }
     gauss_seidel(rows, mu, restitution, dt);
-    let nbase = base_dofs();
-    let ndof = nbase + NJ;
-    var dang = vec3<f32>(0.0);
-    var dlin = vec3<f32>(0.0);
-    for (var r = 0u; r < rows; r++) {
-        let l = k_lambda[r];
-        if (l == 0.0) { continue; }
-        if (nbase == 6u) {
-            dang += l * vec3<f32>(k_cols[r * ndof], k_cols[r * ndof + 1u], k_cols[r * ndof + 2u]);
-            dlin += l * vec3<f32>(k_cols[r * ndof + 3u], k_cols[r * ndof + 4u], k_cols[r * ndof + 5u]);
-        }
-        for (var j = 0u; j < NJ; j++) { s_qd[j] += l * k_cols[r * ndof + nbase + j]; }
-    }
-    s_vel = Motion(s_vel.ang + dang, s_vel.lin + dlin);
+    apply_impulses(nc);
     for (var i = 0u; i < c_count; i++) {
         let d = c_dirs[i];
         k_forces[c_sphere[i]] = (d[0] * k_lambda[3u * i] + d[1] * k_lambda[3u * i + 1u] + d[2] * k_lambda[3u * i + 2u]) / dt;

@@ -15,6 +15,8 @@ fn mv3(o: u32) -> vec3<f32> { return vec3<f32>(model[o], model[o + 1u], model[o 
 fn mm3(o: u32) -> mat3x3<f32> { return mat3x3<f32>(mv3(o), mv3(o + 3u), mv3(o + 6u)); }
 fn bf(i: u32, field: u32) -> f32 { return model[i * B_STRIDE + field]; }
 fn body_parent(i: u32) -> u32 { return u32(bf(i, B_PARENT)); }
+fn branch_start(i: u32) -> u32 { return u32(bf(i, B_BRANCH_START)); }
+fn branch_end(i: u32) -> u32 { return u32(bf(i, B_BRANCH_END)); }
 fn joint_axis(i: u32) -> vec3<f32> { return mv3(i * B_STRIDE + B_AXIS); }
 fn cf(c: u32, field: u32) -> f32 { return model[NB * B_STRIDE + c * C_STRIDE + field]; }
 fn contact_center(c: u32) -> vec3<f32> { return mv3(NB * B_STRIDE + c * C_STRIDE + C_CENTER); }

@@ -143,7 +143,14 @@ fn impulse_response_equals_inverse_mass_matrix() {
     let f = Force::new(Vec3::new(0.01, -0.02, 0.03), Vec3::new(0.0, 0.0, 1.0));
     let mut dv = [Motion::ZERO];
     let mut rates = vec![[0.0]; m.num_joints()];
-    assert!(ws.impulse_responses(m, &[(body, [f])], None, &mut dv, &mut rates));
+    assert!(ws.impulse_responses(
+        m,
+        &[(body, [f])],
+        &[],
+        1..m.num_bodies(),
+        &mut dv,
+        &mut rates
+    ));
     let (dv, dqd): (Motion, Vec<f32>) = (dv[0], rates.iter().map(|r| r[0]).collect());
     let mut x = dv.ang.to_array().to_vec();
     x.extend(dv.lin.to_array());
@@ -223,14 +230,112 @@ fn batched_impulse_responses_equal_single_ones() {
     });
     let mut dv3 = [Motion::ZERO; 3];
     let mut dqd3 = vec![[0.0; 3]; m.num_joints()];
-    assert!(ws.impulse_responses(m, &[(body, forces)], None, &mut dv3, &mut dqd3));
+    assert!(ws.impulse_responses(
+        m,
+        &[(body, forces)],
+        &[],
+        1..m.num_bodies(),
+        &mut dv3,
+        &mut dqd3
+    ));
     for (k, f) in forces.iter().enumerate() {
         let mut dv = [Motion::ZERO];
         let mut dqd = vec![[0.0]; m.num_joints()];
-        assert!(ws.impulse_responses(m, &[(body, [*f])], None, &mut dv, &mut dqd));
+        assert!(ws.impulse_responses(
+            m,
+            &[(body, [*f])],
+            &[],
+            1..m.num_bodies(),
+            &mut dv,
+            &mut dqd
+        ));
         assert_eq!(dv[0], dv3[k], "direction {k}: base");
         let single: Vec<f32> = dqd.iter().map(|r| r[0]).collect();
         let batched: Vec<f32> = dqd3.iter().map(|r| r[k]).collect();
         assert_eq!(single, batched, "direction {k}: joints");
+    }
+}
+
+/// A response that runs forward through its own branch only gives the full
+/// pass's values there; between branches the velocity a body gains along its
+/// own unit impulse `g` is `−q_g · dv_base`, `q_g` being `g`'s bias at the
+/// base. Checked for every shipped robot, between feet of different legs
+/// and between a foot and a joint impulse on another leg. Tolerance 1e-4 of
+/// the entry's scale: the coupled value sums the same terms in another order
+/// (f32).
+#[test]
+fn branch_responses_and_base_coupling_match_the_full_response() {
+    let mut rng = Rng::new(9);
+    for robot in robots() {
+        let m = &robot.model;
+        let (nb, nj) = (m.num_bodies(), m.num_joints());
+        let branches = m.branches();
+        assert_eq!(branches[0], 0..0, "{}: the base has no branch", m.name);
+        let mut ws = AbaWorkspace::new(m);
+        let s = random_state(m, &mut rng);
+        assert!(aba(m, &s, &vec![0.0; nj], &[], &[], G, &mut ws));
+        let feet: Vec<usize> = m.feet().map(|(_, c)| c.body).collect();
+        let (a, b) = (feet[0], feet[feet.len() - 1]);
+        assert_ne!(branches[a].start, branches[b].start, "{}", m.name);
+        let force = |rng: &mut Rng| {
+            Force::new(
+                Vec3::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05), 0.0),
+                Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 1.0),
+            )
+        };
+        let (f, g) = (force(&mut rng), force(&mut rng));
+        let (mut dv, mut dqd) = ([Motion::ZERO], vec![[0.0]; nj]);
+        assert!(ws.impulse_responses(m, &[(a, [f])], &[], 1..nb, &mut dv, &mut dqd));
+        let full_at_a = ws.resp_vel[a][0];
+        let full_at_b = ws.resp_vel[b][0].dot(&g);
+        let full_rates = dqd.clone();
+        let (mut dv2, mut dqd2) = ([Motion::ZERO], vec![[f32::NAN]; nj]);
+        let branch = branches[a].clone();
+        assert!(ws.impulse_responses(m, &[(a, [f])], &[], branch.clone(), &mut dv2, &mut dqd2));
+        assert_eq!(dv2, dv, "{}: base change", m.name);
+        assert_eq!(ws.resp_vel[a][0], full_at_a, "{}: own body", m.name);
+        for i in branch {
+            assert_eq!(
+                dqd2[i - 1],
+                full_rates[i - 1],
+                "{}: joint {}",
+                m.name,
+                i - 1
+            );
+        }
+        // Foot b's bias, and the coupled entry.
+        let mut dv_b = [Motion::ZERO];
+        assert!(ws.impulse_responses(
+            m,
+            &[(b, [g])],
+            &[],
+            branches[b].clone(),
+            &mut dv_b,
+            &mut dqd2
+        ));
+        let coupled = -dv[0].dot(&ws.base_bias(0));
+        let scale = full_at_b.abs().max(1e-2);
+        assert!(
+            (coupled - full_at_b).abs() < 1e-4 * scale,
+            "{}: foot to foot {coupled} vs {full_at_b}",
+            m.name
+        );
+        // A unit joint impulse on b's first joint, against foot a.
+        let j = branches[b].start - 1;
+        assert!(ws.impulse_responses(
+            m,
+            &[],
+            &[(j, [1.0])],
+            branches[b].clone(),
+            &mut dv_b,
+            &mut dqd2
+        ));
+        let coupled = -dv[0].dot(&ws.base_bias(0));
+        let full = full_rates[j][0];
+        assert!(
+            (coupled - full).abs() < 1e-4 * full.abs().max(1e-2),
+            "{}: foot to joint {coupled} vs {full}",
+            m.name
+        );
     }
 }

@@ -9,6 +9,7 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 use common::*;
 use pronk::cli::device::Selected;
 use pronk::config::Config;
+use pronk::task::masq_observations::{AGENT_OBS, GLOBAL_OBS};
 use pronk::task::VecEnv;
 
 fn host2(t: &Tensor<2>) -> Vec<f32> {
@@ -244,23 +245,54 @@ fn masq_env_step_agrees_between_cpu_and_lavapipe() {
     };
     let cpu = record(Selected::Cpu);
     let gpu = record(Selected::Wgpu(lava, "lavapipe".into()));
-    // The same orders of error as the legged_gym env step above.
-    for (t, tol) in [(0, 1e-5), (steps - 1, 1e-3)] {
-        let errs = [
-            max_rel_err(&gpu[t].0, &cpu[t].0),
-            max_rel_err(&gpu[t].1, &cpu[t].1),
-            max_rel_err(&gpu[t].2, &cpu[t].2),
-        ];
-        println!(
-            "step {}: agent obs, global obs, reward errors {errs:?}",
-            t + 1
-        );
-        assert!(
-            errs.iter().all(|e| *e < tol),
-            "after {} steps: {errs:?}",
-            t + 1
-        );
+    // After one step everything agrees to rounding.
+    let errs = [
+        max_rel_err(&gpu[0].0, &cpu[0].0),
+        max_rel_err(&gpu[0].1, &cpu[0].1),
+        max_rel_err(&gpu[0].2, &cpu[0].2),
+    ];
+    println!("step 1: agent obs, global obs, reward errors {errs:?}");
+    assert!(errs.iter().all(|e| *e < 1e-5), "after 1 step: {errs:?}");
+    // Later, the task's own columns (actions, gait directors, command, agent
+    // id) still agree to rounding. The physics columns may not: feet resting
+    // at the boundary between speculative (gap > 0) and soft (gap <= 0)
+    // contact rows switch rows on rounding-level differences, which moved
+    // a joint speed by 0.4 rad/s for a step (0.02 in obs units) when the
+    // steppers' Delassus sums changed order; bound 0.1 there.
+    let t = steps - 1;
+    let agent_task = [6..13, 16..31, 34..35];
+    let global_task = [24..52, 55..70];
+    let (agent_cols, global_cols) = (
+        split_cols(&gpu[t].0, &cpu[t].0, AGENT_OBS, &agent_task),
+        split_cols(&gpu[t].1, &cpu[t].1, GLOBAL_OBS, &global_task),
+    );
+    println!("step {steps}: agent task/physics {agent_cols:?}, global {global_cols:?}");
+    assert!(
+        agent_cols.0 < 1e-5 && global_cols.0 < 1e-5,
+        "task columns after {steps} steps"
+    );
+    assert!(
+        agent_cols.1 < 0.1 && global_cols.1 < 0.1,
+        "physics columns after {steps} steps"
+    );
+    let rew = max_rel_err(&gpu[t].2, &cpu[t].2);
+    assert!(rew < 1e-3, "reward after {steps} steps: {rew}");
+}
+
+/// Largest `max_rel_err` of rows of `width` in the columns `task`, and in
+/// the other columns.
+fn split_cols(a: &[f32], b: &[f32], width: usize, task: &[std::ops::Range<usize>]) -> (f32, f32) {
+    let (mut at, mut bt, mut ap, mut bp) = (vec![], vec![], vec![], vec![]);
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        if task.iter().any(|r| r.contains(&(i % width))) {
+            at.push(*x);
+            bt.push(*y);
+        } else {
+            ap.push(*x);
+            bp.push(*y);
+        }
     }
+    (max_rel_err(&at, &bt), max_rel_err(&ap, &bp))
 }
 
 #[test]

@@ -56,8 +56,12 @@ fields! {
         LOWER = 34,
         /// Upper position limit.
         UPPER = 35,
+        /// First body of the body's branch ([`RobotModel::branches`]).
+        BRANCH_START = 36,
+        /// One past the last body of the branch.
+        BRANCH_END = 37,
         /// Floats per body.
-        STRIDE = 36,
+        STRIDE = 38,
     }
 }
 
@@ -238,9 +242,10 @@ impl GpuLayout {
     /// with `pgs_iterations` Gauss–Seidel sweeps: every sphere touching and
     /// every joint at a limit (`max_rows` rows). Counts each loop's trips as
     /// the shaders write them: actuator and ABA passes, contact and limit
-    /// detection, one impulse response per row for the Delassus matrix, and
-    /// per sweep one column update (`rows` trips) per limit row and three per
-    /// contact. Mesa's llvmpipe (lavapipe) stops every loop of an invocation
+    /// detection, one impulse response per row for the Delassus matrix and
+    /// its entries between branches, per sweep one column update (`rows`
+    /// trips) per limit row and three per contact, and the response that
+    /// applies the impulses. Mesa's llvmpipe (lavapipe) stops every loop of an invocation
     /// once their trips add up to 65,535 (`LP_MAX_TGSI_LOOP_ITERATIONS`), so
     /// the stepper splits a policy step into dispatches under that budget
     /// there.
@@ -253,10 +258,13 @@ impl GpuLayout {
         let actuator = 5 * nj;
         let aba = 3 * nb + cholesky + solve + 2 * nj;
         let detect = 2 * nc + nj;
-        let response = 3 * nb + solve + nj;
-        let delassus = rows * (response + 3 * nc + nj) + nb + 3 * rows + rows * nj;
+        // Clearing the impulses, backward pass, base solve, forward pass.
+        let response = 3 * nb + solve;
+        let delassus = rows * (response + 3 * nc + nj) + rows * (rows + 1) / 2;
+        let apply = response + nc + 2 * nj;
+        let solve_rest = nb + 3 * rows;
         let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);
-        actuator + aba + detect + delassus + sweeps + 2 * nj
+        actuator + aba + detect + delassus + solve_rest + sweeps + apply + 2 * nj
     }
 
     /// WGSL `const` declarations for every offset and size.
@@ -267,7 +275,6 @@ impl GpuLayout {
             ("NJA".into(), self.nj.max(1)),
             ("NC".into(), self.nc),
             ("MAXR".into(), self.max_rows().max(1)),
-            ("NDOF".into(), 6 + self.nj),
             ("WORKGROUP_SIZE".into(), workgroup_size),
         ];
         for table in [
@@ -302,10 +309,13 @@ impl GpuLayout {
             (self.nb * body::STRIDE + self.nc * contact::STRIDE + legs.len() as u32 * leg::STRIDE)
                 as usize
         ];
+        let branches = model.branches();
         for (i, b) in model.bodies.iter().enumerate() {
             let o = i * body::STRIDE as usize;
             let rec = &mut m[o..o + body::STRIDE as usize];
             rec[body::PARENT as usize] = b.parent as f32;
+            rec[body::BRANCH_START as usize] = branches[i].start as f32;
+            rec[body::BRANCH_END as usize] = branches[i].end as f32;
             rec[body::MASS as usize] = b.mass;
             put(rec, body::COM, &b.com.to_array());
             put(rec, body::ICOM, &b.inertia_com.to_cols_array());

@@ -1,6 +1,7 @@
 //! The immutable description of one robot: bodies in topological order,
 //! revolute joints, inertias, limits and contact spheres.
 
+use std::ops::Range;
 use std::path::PathBuf;
 
 use glam::{Mat3, Vec3};
@@ -189,6 +190,34 @@ impl RobotModel {
     /// Index of a joint by URDF name.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Each body's branch: the subtree of the base's child on its path to
+    /// the root, as the index range `root..last + 1` (bodies come after
+    /// their parents, so a pass over the range meets every body of the
+    /// branch after its parent; the range may also hold bodies of another
+    /// branch if the order interleaves them). Two bodies share a branch
+    /// when their ranges start at the same root. The base's range is `0..0`.
+    /// `[num_bodies]`.
+    pub fn branches(&self) -> Vec<Range<usize>> {
+        let root = |mut i: usize| {
+            while i != 0 && self.bodies[i].parent != 0 {
+                i = self.bodies[i].parent;
+            }
+            i
+        };
+        let roots: Vec<usize> = (0..self.bodies.len()).map(root).collect();
+        roots
+            .iter()
+            .map(|&r| {
+                let last = roots.iter().rposition(|&o| o == r).unwrap_or(r);
+                if r == 0 {
+                    0..0
+                } else {
+                    r..last + 1
+                }
+            })
+            .collect()
     }
 
     /// Children of each body.

@@ -5,6 +5,8 @@
 //! Gravity enters as a fictitious acceleration of the base: the passes solve
 //! for `a' = a − a_g` with no gravity forces, then add `a_g` back to the base.
 
+use std::ops::Range;
+
 use glam::Vec3;
 
 use super::kinematics::{joint_motion, Kinematics};
@@ -39,6 +41,8 @@ pub struct AbaWorkspace {
     base_chol: Cholesky6,
     /// Scratch for impulse responses, up to 3 at once, `[num_bodies]`.
     resp_force: Vec<[Force; 3]>,
+    /// Joint impulse on each body's joint (entry 0 unused), `[num_bodies]`.
+    resp_tau: Vec<[f32; 3]>,
     /// `u_i` of each response, `[num_bodies]`.
     u_resp: Vec<[f32; 3]>,
     /// Body velocity changes of the last impulse responses (up to 3), body
@@ -65,6 +69,7 @@ impl AbaWorkspace {
             u_scalar: vec![0.0; n],
             base_chol: Cholesky6::default(),
             resp_force: vec![[Force::ZERO; 3]; n],
+            resp_tau: vec![[0.0; 3]; n],
             u_resp: vec![[0.0; 3]; n],
             resp_vel: vec![[Motion::ZERO; 3]; n],
             base_acc: Motion::ZERO,
@@ -75,10 +80,14 @@ impl AbaWorkspace {
     /// Generalized velocity changes `M⁻¹ Jᵀ f` of `K ≤ 3` impulse sets at
     /// once (e.g. the three directions of one contact) on the state of the
     /// last [`aba`] call: spatial impulses `impulses` (body index, impulse
-    /// `k` in body coordinates) and an optional joint-space impulse
-    /// `joint_impulse` (joint index, N·m·s per set). Writes the base changes
-    /// into `dv_base`, the joint-rate changes into `dqd` (`[num_joints]` of
-    /// `K`) and every body's twist change into [`Self::resp_vel`]`[i][k]`.
+    /// `k` in body coordinates) and joint-space impulses `joint_impulses`
+    /// (joint index, N·m·s per set); repeated bodies or joints add up.
+    /// Writes the base changes into `dv_base`, and for the bodies in
+    /// `forward` (a range of body indices ≥ 1 whose parents are the base or
+    /// in the range; `1..num_bodies` for all) their twist changes into
+    /// [`Self::resp_vel`]`[i][k]` and their joints' rate changes into `dqd`
+    /// (`[num_joints]` of `K`); other entries keep old values.
+    /// [`Self::base_bias`] then holds the impulses' bias at the base.
     /// Each set gets exactly the operations of a single response; the sets
     /// share the passes over the tree. Returns false if the last ABA
     /// factorisation failed.
@@ -86,27 +95,31 @@ impl AbaWorkspace {
         &mut self,
         model: &RobotModel,
         impulses: &[(usize, [Force; K])],
-        joint_impulse: Option<(usize, [f32; K])>,
+        joint_impulses: &[(usize, [f32; K])],
+        forward: Range<usize>,
         dv_base: &mut [Motion; K],
         dqd: &mut [[f32; K]],
     ) -> bool {
         const { assert!(K <= 3) };
         let nb = model.num_bodies();
-        for f in self.resp_force.iter_mut() {
+        for (f, t) in self.resp_force.iter_mut().zip(&mut self.resp_tau) {
             f[..K].fill(Force::ZERO);
+            t[..K].fill(0.0);
         }
         for (b, f) in impulses {
             for k in 0..K {
                 self.resp_force[*b][k] -= f[k];
             }
         }
-        // Backward: p_i ← −f_i; u_i = −sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
+        for (j, t) in joint_impulses {
+            for k in 0..K {
+                self.resp_tau[j + 1][k] += t[k];
+            }
+        }
+        // Backward: p_i ← −f_i; u_i = τ_i − sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
         for i in (1..nb).rev() {
             let s = model.joints[i - 1].axis;
-            let tau = match joint_impulse {
-                Some((j, t)) if j == i - 1 => t,
-                _ => [0.0; K],
-            };
+            let tau: [f32; K] = std::array::from_fn(|k| self.resp_tau[i][k]);
             let p: [Force; K] = std::array::from_fn(|k| self.resp_force[i][k]);
             if tau.iter().all(|t| *t == 0.0) && p.iter().all(|p| *p == Force::ZERO) {
                 // Off the impulses' path to the root: nothing to propagate.
@@ -131,7 +144,7 @@ impl AbaWorkspace {
             };
             self.resp_vel[0][k] = dv_base[k];
         }
-        for i in 1..nb {
+        for i in forward {
             let parent = model.bodies[i].parent;
             for k in 0..K {
                 let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent][k]);
@@ -141,6 +154,17 @@ impl AbaWorkspace {
             }
         }
         dv_base.iter().all(|a| a.is_finite())
+    }
+
+    /// Bias `q_k` at the base of impulse set `k` of the last
+    /// [`Self::impulse_responses`] (base coordinates): `dv_base = −M_A⁻¹ q`
+    /// with `M_A` the base's articulated inertia. A body whose path to the
+    /// root leaves the base by another child sees that base change alone, so
+    /// the velocity it gains along its own unit impulse `g` (whose bias is
+    /// `q_g`) is `−q_g · dv_base`: the Delassus entries between two
+    /// branches of the tree.
+    pub fn base_bias(&self, k: usize) -> Force {
+        self.resp_force[0][k]
     }
 }
 

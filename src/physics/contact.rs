@@ -4,12 +4,16 @@
 //! Per substep: find spheres within `margin` of the terrain and joints within
 //! `joint_limit_margin` of a limit; build the
 //! Delassus matrix `W = J M⁻¹ Jᵀ` in contact frames (normal, two tangents)
-//! from unit-impulse responses that reuse the substep's ABA factorisation;
+//! from unit-impulse responses that reuse the substep's ABA factorisation
+//! (each response walks only its own branch of the tree; entries between
+//! branches come from the base coupling, see [`AbaWorkspace::base_bias`]);
 //! solve the impulses with projected Gauss–Seidel — normal rows softened as a
 //! spring–damper of natural frequency `stiffness_hz` and damping ratio
 //! `damping_ratio` (the "soft step" of Box2D v3), friction projected onto the
 //! Coulomb cone, limit rows softened like normal rows — and apply
-//! `M⁻¹ Jᵀ λ` as a velocity change.
+//! `M⁻¹ Jᵀ λ` as a velocity change (one more response, of all impulses).
+
+use std::ops::Range;
 
 use glam::Vec3;
 
@@ -61,6 +65,8 @@ impl Default for ContactParams {
 struct ActiveContact {
     sphere: usize,
     body: usize,
+    /// First body of `body`'s branch (0 for the base).
+    branch: usize,
     /// Gap along the normal (m), negative when penetrating.
     gap: f32,
     /// World directions: normal, tangent, tangent.
@@ -89,17 +95,28 @@ pub struct ContactSolver {
     /// Delassus matrix, column-major `[3k × 3k]` (`w[c · rows + r]` is
     /// row `r`, column `c`), so a column update reads contiguous memory.
     w: Vec<f32>,
-    /// Generalized velocity change per unit impulse, `[3k × num_dofs]`.
-    cols: Vec<f32>,
+    /// Each body's branch, `[num_bodies]` ([`RobotModel::branches`]).
+    branches: Vec<Range<usize>>,
+    /// Branch (first body) of each row, `[3k]`.
+    row_branch: Vec<usize>,
+    /// Base velocity change of each row's unit impulse, `[3k]`.
+    row_dv: Vec<Motion>,
+    /// Bias at the base of each row's unit impulse, `[3k]`.
+    row_bias: Vec<Force>,
     lambda: Vec<f32>,
     /// Contact-frame velocities `[3k]`.
     vc: Vec<f32>,
     vel: Vec<Motion>,
-    dqd: Vec<f32>,
     /// Joint-rate changes of a contact's three responses, `[num_joints]`.
     dqd3: Vec<[f32; 3]>,
-    /// Joint-rate changes of a limit row's response, `[num_joints]`.
+    /// Joint-rate changes of a limit row's or of the final response,
+    /// `[num_joints]`.
     dqd1: Vec<[f32; 1]>,
+    /// One response's rate changes at the limit joints, `[limits]`.
+    limit_rates: Vec<f32>,
+    /// The solved impulses as ABA inputs: per contact, per limit.
+    impulses: Vec<(usize, [Force; 1])>,
+    joint_impulses: Vec<(usize, [f32; 1])>,
 }
 
 impl ContactSolver {
@@ -107,7 +124,9 @@ impl ContactSolver {
     pub fn new(model: &RobotModel) -> Self {
         Self {
             vel: vec![Motion::ZERO; model.num_bodies()],
-            dqd: vec![0.0; model.num_joints()],
+            dqd3: vec![[0.0; 3]; model.num_joints()],
+            dqd1: vec![[0.0]; model.num_joints()],
+            branches: model.branches(),
             ..Default::default()
         }
     }
@@ -139,7 +158,7 @@ impl ContactSolver {
         if rows == 0 {
             return true;
         }
-        let ok = self.build_delassus(model, ws);
+        let mut ok = self.build_delassus(model, ws);
         ws.kin.velocities_for(model, base_vel, qd, &mut self.vel);
         self.vc.clear();
         for c in &self.active {
@@ -153,25 +172,7 @@ impl ContactSolver {
         self.lambda.clear();
         self.lambda.resize(rows, 0.0);
         self.gauss_seidel(params, friction, restitution, dt);
-        // Apply M⁻¹ Jᵀ λ.
-        let nbase = model.base_dofs();
-        let ndof = model.num_dofs();
-        let mut dv = [0.0f32; 6];
-        for r in 0..rows {
-            let l = self.lambda[r];
-            if l == 0.0 {
-                continue;
-            }
-            let col = &self.cols[r * ndof..(r + 1) * ndof];
-            for (d, c) in dv.iter_mut().zip(&col[..nbase]) {
-                *d += l * c;
-            }
-            for (q, c) in qd.iter_mut().zip(&col[nbase..]) {
-                *q += l * c;
-            }
-        }
-        base_vel.ang += Vec3::new(dv[0], dv[1], dv[2]);
-        base_vel.lin += Vec3::new(dv[3], dv[4], dv[5]);
+        ok &= self.apply_impulses(model, ws, base_vel, qd);
         for (i, c) in self.active.iter().enumerate() {
             let l = &self.lambda[3 * i..3 * i + 3];
             force_world[c.sphere] = (c.dirs[0] * l[0] + c.dirs[1] * l[1] + c.dirs[2] * l[2]) / dt;
@@ -211,6 +212,7 @@ impl ContactSolver {
             self.active.push(ActiveContact {
                 sphere: si,
                 body: s.body,
+                branch: self.branches[s.body].start,
                 gap,
                 dirs,
                 jac,
@@ -245,72 +247,129 @@ impl ContactSolver {
         }
     }
 
-    /// Columns of `M⁻¹ Jᵀ` and the Delassus matrix `J M⁻¹ Jᵀ`; rows are the
-    /// contact triples (one three-direction impulse response each), then
-    /// the limit rows.
+    /// The Delassus matrix `J M⁻¹ Jᵀ`; rows are the contact triples (one
+    /// three-direction impulse response each), then the limit rows. A
+    /// response runs forward through its own branch only and fills the
+    /// entries of rows in that branch; entries between rows `r < r2` of
+    /// different branches are `−q_r2 · dv_r` (base coupling; `W` is
+    /// symmetric, so both entries get that value).
     fn build_delassus(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
         let nc = 3 * self.active.len();
         let rows = nc + self.limits.len();
         self.w.resize(rows * rows, 0.0);
-        self.cols.resize(rows * model.num_dofs(), 0.0);
-        self.dqd3.resize(model.num_joints(), [0.0; 3]);
+        self.row_branch.clear();
+        self.row_branch
+            .extend(self.active.iter().flat_map(|c| [c.branch; 3]));
+        let branches = &self.branches;
+        self.row_branch
+            .extend(self.limits.iter().map(|l| branches[l.joint + 1].start));
+        self.row_dv.resize(rows, Motion::ZERO);
+        self.row_bias.resize(rows, Force::ZERO);
         let mut ok = true;
         for i in 0..self.active.len() {
             let c = self.active[i];
             let mut dv = [Motion::ZERO; 3];
-            ok &= ws.impulse_responses(model, &[(c.body, c.jac)], None, &mut dv, &mut self.dqd3);
+            let forward = self.branches[c.body].clone();
+            let imp = [(c.body, c.jac)];
+            ok &= ws.impulse_responses(model, &imp, &[], forward, &mut dv, &mut self.dqd3);
             for (k, dv) in dv.iter().enumerate() {
-                self.dqd
-                    .iter_mut()
-                    .zip(&self.dqd3)
-                    .for_each(|(d, r)| *d = r[k]);
-                self.store_column(model, ws, 3 * i + k, dv, k);
+                let dqd = &self.dqd3;
+                let rates = self.limits.iter().map(|l| dqd[l.joint][k]);
+                self.limit_rates.clear();
+                self.limit_rates.extend(rates);
+                self.store_branch_column(ws, 3 * i + k, dv, ws.base_bias(k), k);
             }
         }
-        self.dqd1.resize(model.num_joints(), [0.0]);
         for i in 0..self.limits.len() {
             let l = self.limits[i];
             let mut dv = [Motion::ZERO];
-            let joint = Some((l.joint, [l.sign]));
-            ok &= ws.impulse_responses(model, &[], joint, &mut dv, &mut self.dqd1);
-            self.dqd
-                .iter_mut()
-                .zip(&self.dqd1)
-                .for_each(|(d, r)| *d = r[0]);
-            self.store_column(model, ws, nc + i, &dv[0], 0);
+            let forward = self.branches[l.joint + 1].clone();
+            let imp = [(l.joint, [l.sign])];
+            ok &= ws.impulse_responses(model, &[], &imp, forward, &mut dv, &mut self.dqd1);
+            let dqd = &self.dqd1;
+            let rates = self.limits.iter().map(|l| dqd[l.joint][0]);
+            self.limit_rates.clear();
+            self.limit_rates.extend(rates);
+            self.store_branch_column(ws, nc + i, &dv[0], ws.base_bias(0), 0);
+        }
+        // Between branches; the two entries of a pair are one value.
+        for r in 0..rows {
+            for r2 in r + 1..rows {
+                if self.row_branch[r2] != self.row_branch[r] {
+                    let w = -self.row_dv[r].dot(&self.row_bias[r2]);
+                    self.w[r * rows + r2] = w;
+                    self.w[r2 * rows + r] = w;
+                }
+            }
         }
         ok
     }
 
-    /// Column `r` of `M⁻¹ Jᵀ` (base change `dv`, joint changes in
-    /// `self.dqd`) and of the Delassus matrix, from response `k` of the last
-    /// impulse responses.
-    fn store_column(
+    /// Column `r` of the Delassus matrix in the rows of its own branch, from
+    /// response `k` of the last impulse responses (with the rate changes of
+    /// the limit joints in `self.limit_rates`), and the row's base change
+    /// `dv` and bias `bias`.
+    fn store_branch_column(
         &mut self,
-        model: &RobotModel,
         ws: &AbaWorkspace,
         r: usize,
         dv: &Motion,
+        bias: Force,
         k: usize,
     ) {
         let nc = 3 * self.active.len();
         let rows = nc + self.limits.len();
-        let ndof = model.num_dofs();
-        let nbase = model.base_dofs();
-        let col = &mut self.cols[r * ndof..(r + 1) * ndof];
-        if nbase == 6 {
-            col[..3].copy_from_slice(&dv.ang.to_array());
-            col[3..6].copy_from_slice(&dv.lin.to_array());
-        }
-        col[nbase..].copy_from_slice(&self.dqd);
+        self.row_dv[r] = *dv;
+        self.row_bias[r] = bias;
+        let branch = self.row_branch[r];
         let w_col = &mut self.w[r * rows..(r + 1) * rows];
         for (r2, w) in w_col[..nc].iter_mut().enumerate() {
             let c2 = &self.active[r2 / 3];
-            *w = ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3]);
+            if c2.branch == branch {
+                *w = ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3]);
+            }
         }
-        for (w, l2) in w_col[nc..].iter_mut().zip(&self.limits) {
-            *w = l2.sign * self.dqd[l2.joint];
+        let limits = self.limits.iter().zip(&self.limit_rates);
+        for (i, (w, (l2, rate))) in w_col[nc..].iter_mut().zip(limits).enumerate() {
+            if self.row_branch[nc + i] == branch {
+                *w = l2.sign * rate;
+            }
         }
+    }
+
+    /// Apply the solved impulses: `(base_vel, qd) += M⁻¹ Jᵀ λ`, one
+    /// response of all of them at once.
+    fn apply_impulses(
+        &mut self,
+        model: &RobotModel,
+        ws: &mut AbaWorkspace,
+        base_vel: &mut Motion,
+        qd: &mut [f32],
+    ) -> bool {
+        self.impulses.clear();
+        for (i, c) in self.active.iter().enumerate() {
+            let l = &self.lambda[3 * i..3 * i + 3];
+            let f = c.jac[0].scale(l[0]) + c.jac[1].scale(l[1]) + c.jac[2].scale(l[2]);
+            self.impulses.push((c.body, [f]));
+        }
+        let nc = 3 * self.active.len();
+        self.joint_impulses.clear();
+        for (l, lambda) in self.limits.iter().zip(&self.lambda[nc..]) {
+            self.joint_impulses.push((l.joint, [l.sign * lambda]));
+        }
+        let mut dv = [Motion::ZERO];
+        let all = 1..model.num_bodies();
+        let ok = ws.impulse_responses(
+            model,
+            &self.impulses,
+            &self.joint_impulses,
+            all,
+            &mut dv,
+            &mut self.dqd1,
+        );
+        *base_vel += dv[0];
+        qd.iter_mut().zip(&self.dqd1).for_each(|(q, d)| *q += d[0]);
+        ok
     }
 
     /// Projected Gauss–Seidel on `vc + W λ` with soft normal rows and the
@@ -409,5 +468,82 @@ fn apply(w: &[f32], rows: usize, col: usize, delta: f32, vc: &mut [f32]) {
     }
     for (v, w) in vc.iter_mut().zip(&w[col * rows..(col + 1) * rows]) {
         *v += w * delta;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Robot;
+    use crate::physics::aba::aba;
+
+    /// The branch-wise Delassus matrix equals the one read off full
+    /// responses (every body's twist change for every row), with every
+    /// sphere and every joint limit active: foot and knee on one body, the
+    /// base sphere, limit rows in each leg. Tolerance 1e-5 of the largest
+    /// entry: the base-coupled entries sum the same terms in another order.
+    #[test]
+    fn branch_delassus_equals_full_responses() {
+        let robot = Robot::load("a1").unwrap();
+        let m = &robot.model;
+        let mut state = robot.standing_state(0.1);
+        state
+            .qd
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, q)| *q = 0.1 * i as f32);
+        let mut ws = AbaWorkspace::new(m);
+        let g = Vec3::new(0.0, 0.0, -9.81);
+        assert!(aba(
+            m,
+            &state,
+            &vec![0.0; m.num_joints()],
+            &[],
+            &[],
+            g,
+            &mut ws
+        ));
+        let params = ContactParams {
+            margin: 10.0,
+            joint_limit_margin: 10.0,
+            ..ContactParams::default()
+        };
+        let mut solver = ContactSolver::new(m);
+        solver.detect(m, &ws, &Heightfield::flat(), &params);
+        solver.detect_limits(m, &params, &state.q);
+        assert_eq!(solver.active.len(), m.contacts.len());
+        assert_eq!(solver.limits.len(), m.num_joints());
+        assert!(solver.build_delassus(m, &mut ws));
+        let rows = 3 * solver.active.len() + solver.limits.len();
+        let nc = 3 * solver.active.len();
+        let largest = solver.w.iter().fold(0.0f32, |a, w| a.max(w.abs()));
+        let mut worst = 0.0f32;
+        for r in 0..rows {
+            let (mut dv, mut dqd) = ([Motion::ZERO], vec![[0.0]; m.num_joints()]);
+            let all = 1..m.num_bodies();
+            if r < nc {
+                let c = solver.active[r / 3];
+                let imp = [(c.body, [c.jac[r % 3]])];
+                assert!(ws.impulse_responses(m, &imp, &[], all, &mut dv, &mut dqd));
+            } else {
+                let l = solver.limits[r - nc];
+                let imp = [(l.joint, [l.sign])];
+                assert!(ws.impulse_responses(m, &[], &imp, all, &mut dv, &mut dqd));
+            }
+            for r2 in 0..rows {
+                let full = if r2 < nc {
+                    let c2 = &solver.active[r2 / 3];
+                    ws.resp_vel[c2.body][0].dot(&c2.jac[r2 % 3])
+                } else {
+                    let l2 = &solver.limits[r2 - nc];
+                    l2.sign * dqd[l2.joint][0]
+                };
+                worst = worst.max((solver.w[r * rows + r2] - full).abs());
+            }
+        }
+        assert!(
+            worst <= 1e-5 * largest,
+            "largest difference {worst}, largest entry {largest}"
+        );
     }
 }

@@ -9,6 +9,7 @@ use crate::model::{Leg, RobotModel};
 
 /// Pose of body `i` in its parent for joint angle `q`: the joint placement
 /// followed by a rotation `q` about the joint axis.
+#[inline]
 pub fn joint_pose(model: &RobotModel, joint: usize, q: f32) -> Pose {
     let j = &model.joints[joint];
     Pose::new(
@@ -94,6 +95,7 @@ pub fn leg_foot(model: &RobotModel, leg: &Leg, q: &[f32]) -> (Vec3, [Vec3; 3]) {
 }
 
 /// Joint motion `s · q̇` of joint `j` in its child body's coordinates.
+#[inline]
 pub fn joint_motion(model: &RobotModel, j: usize, qd: f32) -> Motion {
     Motion::new(model.joints[j].axis * qd, Vec3::ZERO)
 }

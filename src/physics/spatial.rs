@@ -38,11 +38,13 @@ impl Motion {
     };
 
     /// Build from angular and linear parts.
+    #[inline]
     pub fn new(ang: Vec3, lin: Vec3) -> Self {
         Self { ang, lin }
     }
 
     /// Spatial cross product for motions, `self ×ₘ m`.
+    #[inline]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
         Motion {
             ang: self.ang.cross(m.ang),
@@ -51,6 +53,7 @@ impl Motion {
     }
 
     /// Spatial cross product for forces, `self ×* f`.
+    #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
             ang: self.ang.cross(f.ang) + self.lin.cross(f.lin),
@@ -59,11 +62,13 @@ impl Motion {
     }
 
     /// Power pairing `self · f` (W when velocity and force).
+    #[inline]
     pub fn dot(&self, f: &Force) -> f32 {
         self.ang.dot(f.ang) + self.lin.dot(f.lin)
     }
 
     /// `self * s`.
+    #[inline]
     pub fn scale(&self, s: f32) -> Motion {
         Motion {
             ang: self.ang * s,
@@ -72,6 +77,7 @@ impl Motion {
     }
 
     /// True when every component is finite.
+    #[inline]
     pub fn is_finite(&self) -> bool {
         self.ang.is_finite() && self.lin.is_finite()
     }
@@ -79,6 +85,7 @@ impl Motion {
 
 impl std::ops::Add for Motion {
     type Output = Motion;
+    #[inline]
     fn add(self, o: Motion) -> Motion {
         Motion {
             ang: self.ang + o.ang,
@@ -89,6 +96,7 @@ impl std::ops::Add for Motion {
 
 impl std::ops::Sub for Motion {
     type Output = Motion;
+    #[inline]
     fn sub(self, o: Motion) -> Motion {
         Motion {
             ang: self.ang - o.ang,
@@ -98,6 +106,7 @@ impl std::ops::Sub for Motion {
 }
 
 impl std::ops::AddAssign for Motion {
+    #[inline]
     fn add_assign(&mut self, o: Motion) {
         self.ang += o.ang;
         self.lin += o.lin;
@@ -112,11 +121,13 @@ impl Force {
     };
 
     /// Build from moment and force.
+    #[inline]
     pub fn new(ang: Vec3, lin: Vec3) -> Self {
         Self { ang, lin }
     }
 
     /// `self * s`.
+    #[inline]
     pub fn scale(&self, s: f32) -> Force {
         Force {
             ang: self.ang * s,
@@ -125,6 +136,7 @@ impl Force {
     }
 
     /// The six components `[ang, lin]`.
+    #[inline]
     pub fn to_array(&self) -> [f32; 6] {
         [
             self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
@@ -134,6 +146,7 @@ impl Force {
 
 impl std::ops::Add for Force {
     type Output = Force;
+    #[inline]
     fn add(self, o: Force) -> Force {
         Force {
             ang: self.ang + o.ang,
@@ -144,6 +157,7 @@ impl std::ops::Add for Force {
 
 impl std::ops::Sub for Force {
     type Output = Force;
+    #[inline]
     fn sub(self, o: Force) -> Force {
         Force {
             ang: self.ang - o.ang,
@@ -153,6 +167,7 @@ impl std::ops::Sub for Force {
 }
 
 impl std::ops::AddAssign for Force {
+    #[inline]
     fn add_assign(&mut self, o: Force) {
         self.ang += o.ang;
         self.lin += o.lin;
@@ -160,6 +175,7 @@ impl std::ops::AddAssign for Force {
 }
 
 impl std::ops::SubAssign for Force {
+    #[inline]
     fn sub_assign(&mut self, o: Force) {
         self.ang -= o.ang;
         self.lin -= o.lin;
@@ -176,6 +192,7 @@ pub struct Pose {
 }
 
 impl Default for Pose {
+    #[inline]
     fn default() -> Self {
         Self::IDENTITY
     }
@@ -189,11 +206,13 @@ impl Pose {
     };
 
     /// Build from rotation and translation.
+    #[inline]
     pub fn new(rot: Mat3, trans: Vec3) -> Self {
         Self { rot, trans }
     }
 
     /// From a unit quaternion and translation.
+    #[inline]
     pub fn from_quat(q: Quat, trans: Vec3) -> Self {
         Self {
             rot: Mat3::from_quat(q),
@@ -202,6 +221,7 @@ impl Pose {
     }
 
     /// URDF `<origin xyz rpy>`: rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`.
+    #[inline]
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         let r = Mat3::from_rotation_z(rpy[2] as f32)
             * Mat3::from_rotation_y(rpy[1] as f32)
@@ -213,6 +233,7 @@ impl Pose {
     }
 
     /// Composition: `self` is B in A, `child` is C in B; returns C in A.
+    #[inline]
     pub fn then(&self, child: &Pose) -> Pose {
         Pose {
             rot: self.rot * child.rot,
@@ -221,6 +242,7 @@ impl Pose {
     }
 
     /// A in B.
+    #[inline]
     pub fn inverse(&self) -> Pose {
         let rt = self.rot.transpose();
         Pose {
@@ -230,11 +252,13 @@ impl Pose {
     }
 
     /// A point given in B, in A coordinates.
+    #[inline]
     pub fn point(&self, p_b: Vec3) -> Vec3 {
         self.rot * p_b + self.trans
     }
 
     /// Motion in B coordinates → A coordinates.
+    #[inline]
     pub fn motion_to_parent(&self, m: &Motion) -> Motion {
         let ang = self.rot * m.ang;
         Motion {
@@ -244,6 +268,7 @@ impl Pose {
     }
 
     /// Motion in A coordinates → B coordinates.
+    #[inline]
     pub fn motion_from_parent(&self, m: &Motion) -> Motion {
         let rt = self.rot.transpose();
         Motion {
@@ -253,6 +278,7 @@ impl Pose {
     }
 
     /// Force in B coordinates → A coordinates.
+    #[inline]
     pub fn force_to_parent(&self, f: &Force) -> Force {
         let lin = self.rot * f.lin;
         Force {
@@ -262,6 +288,7 @@ impl Pose {
     }
 
     /// Force in A coordinates → B coordinates.
+    #[inline]
     pub fn force_from_parent(&self, f: &Force) -> Force {
         let rt = self.rot.transpose();
         Force {
@@ -272,6 +299,7 @@ impl Pose {
 
     /// An inertia about B's origin in B coordinates → about A's origin in A
     /// coordinates (`Xᵀ I X`).
+    #[inline]
     pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
         let r = self.rot;
         let rt = r.transpose();
@@ -288,6 +316,7 @@ impl Pose {
 }
 
 /// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+#[inline]
 pub fn skew(v: Vec3) -> Mat3 {
     Mat3::from_cols(
         Vec3::new(0.0, v.z, -v.y),
@@ -310,6 +339,7 @@ pub struct ArticulatedInertia {
 }
 
 impl Default for ArticulatedInertia {
+    #[inline]
     fn default() -> Self {
         Self::ZERO
     }
@@ -326,6 +356,7 @@ impl ArticulatedInertia {
     /// Rigid body of `mass` (kg) with centre of mass `com` (m) and rotational
     /// inertia `inertia_com` about the centre of mass (kg·m²), all in the
     /// body frame; the result is about the body-frame origin.
+    #[inline]
     pub fn rigid(mass: f32, com: Vec3, inertia_com: Mat3) -> Self {
         let cx = skew(com);
         ArticulatedInertia {
@@ -336,6 +367,7 @@ impl ArticulatedInertia {
     }
 
     /// `I · m`.
+    #[inline]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force {
             ang: self.ang * m.ang + self.cross * m.lin,
@@ -344,6 +376,7 @@ impl ArticulatedInertia {
     }
 
     /// `self − u uᵀ / d` for a force-like column `u` (ABA's projection).
+    #[inline]
     pub fn sub_outer(&self, u: &Force, d: f32) -> Self {
         let inv = 1.0 / d;
         ArticulatedInertia {
@@ -354,6 +387,7 @@ impl ArticulatedInertia {
     }
 
     /// The full 6×6 matrix, rows and columns ordered `[ang, lin]`.
+    #[inline]
     pub fn to_mat6(&self) -> [[f32; 6]; 6] {
         let mut m = [[0.0; 6]; 6];
         for r in 0..3 {
@@ -370,6 +404,7 @@ impl ArticulatedInertia {
 
 impl std::ops::Add for ArticulatedInertia {
     type Output = ArticulatedInertia;
+    #[inline]
     fn add(self, o: Self) -> Self {
         ArticulatedInertia {
             ang: self.ang + o.ang,
@@ -380,12 +415,14 @@ impl std::ops::Add for ArticulatedInertia {
 }
 
 impl std::ops::AddAssign for ArticulatedInertia {
+    #[inline]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
 }
 
 /// Outer product `a bᵀ`.
+#[inline]
 pub fn outer(a: Vec3, b: Vec3) -> Mat3 {
     Mat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
@@ -399,6 +436,7 @@ pub struct Cholesky6 {
 
 impl Cholesky6 {
     /// Factor `m = L Lᵀ`; `None` when `m` is not positive definite.
+    #[inline]
     pub fn factor(m: &[[f32; 6]; 6]) -> Option<Self> {
         let mut l = [[0.0f32; 6]; 6];
         for j in 0..6 {
@@ -423,6 +461,7 @@ impl Cholesky6 {
     }
 
     /// Solve `m x = b`.
+    #[inline]
     pub fn solve(&self, b: [f32; 6]) -> [f32; 6] {
         let l = &self.l;
         let mut y = [0.0f32; 6];
@@ -445,6 +484,7 @@ impl Cholesky6 {
     }
 
     /// Solve `I a = f` for a spatial force, returning a motion.
+    #[inline]
     pub fn solve_force(&self, f: &Force) -> Motion {
         let x = self.solve(f.to_array());
         Motion {
