@@ -18,7 +18,8 @@ var<private> w_qdd: array<f32, NJA>;
 var<private> w_tau: array<f32, NJA>;
 var<private> w_implicit: array<f32, NJA>;
 
-// Factor the base articulated inertia into w_chol (lower, row-major).
+// Factor the base articulated inertia into w_chol (lower, row-major, with
+// 1 / L_jj on the diagonal so solves multiply).
 fn cholesky6(i: Inertia6) -> bool {
     var m: array<f32, 36>;
     for (var r = 0u; r < 3u; r++) {
@@ -33,12 +34,12 @@ fn cholesky6(i: Inertia6) -> bool {
         var d = m[j * 6u + j];
         for (var k = 0u; k < j; k++) { d -= w_chol[j * 6u + k] * w_chol[j * 6u + k]; }
         if (!(d > 0.0)) { return false; }
-        d = sqrt(d);
-        w_chol[j * 6u + j] = d;
+        let inv = 1.0 / sqrt(d);
+        w_chol[j * 6u + j] = inv;
         for (var r = j + 1u; r < 6u; r++) {
             var s = m[r * 6u + j];
             for (var k = 0u; k < j; k++) { s -= w_chol[r * 6u + k] * w_chol[j * 6u + k]; }
-            w_chol[r * 6u + j] = s / d;
+            w_chol[r * 6u + j] = s * inv;
         }
     }
     return true;
@@ -51,14 +52,14 @@ fn chol_solve(f: Force) -> Motion {
     for (var i = 0u; i < 6u; i++) {
         var s = b[i];
         for (var k = 0u; k < i; k++) { s -= w_chol[i * 6u + k] * y[k]; }
-        y[i] = s / w_chol[i * 6u + i];
+        y[i] = s * w_chol[i * 6u + i];
     }
     var x: array<f32, 6>;
     for (var ii = 0u; ii < 6u; ii++) {
         let i = 5u - ii;
         var s = y[i];
         for (var k = i + 1u; k < 6u; k++) { s -= w_chol[k * 6u + i] * x[k]; }
-        x[i] = s / w_chol[i * 6u + i];
+        x[i] = s * w_chol[i * 6u + i];
     }
     return Motion(vec3<f32>(x[0], x[1], x[2]), vec3<f32>(x[3], x[4], x[5]));
 }

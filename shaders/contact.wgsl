@@ -22,6 +22,7 @@ var<private> k_row_branch: array<u32, MAXR>;
 var<private> k_row_dv: array<Motion, MAXR>;
 var<private> k_row_bias: array<Force, MAXR>;
 var<private> k_lambda: array<f32, MAXR>;
+var<private> k_inv_w: array<f32, MAXR>;
 var<private> k_vc: array<f32, MAXR>;
 var<private> k_vel: array<Motion, NB>;
 var<private> k_forces: array<vec3<f32>, NC>;
@@ -139,8 +140,9 @@ fn apply_column(rows: u32, col: u32, delta: f32) {
     for (var r = 0u; r < rows; r++) { k_vc[r] += k_w[r * rows + col] * delta; }
 }
 
-fn soft_delta(v: f32, gap: f32, lambda: f32, w: f32, dt: f32) -> f32 {
-    if (gap > 0.0) { return -(v + gap / dt) / w; }
+// inv_w = 1 / W_rr (k_inv_w, hoisted out of the sweeps).
+fn soft_delta(v: f32, gap: f32, lambda: f32, inv_w: f32, dt: f32) -> f32 {
+    if (gap > 0.0) { return -(v + gap / dt) * inv_w; }
     let omega = 6.283185307179586 * params[P_STIFFNESS_HZ];
     let zeta = params[P_DAMPING_RATIO];
     let hw = dt * omega;
@@ -149,19 +151,20 @@ fn soft_delta(v: f32, gap: f32, lambda: f32, w: f32, dt: f32) -> f32 {
     let mass_scale = hw * (2.0 * zeta + hw) / denom;
     let impulse_scale = 1.0 / denom;
     let bias = max(bias_rate * gap, -params[P_MAX_PUSH]);
-    return -mass_scale * (v + bias) / w - impulse_scale * lambda;
+    return -mass_scale * (v + bias) * inv_w - impulse_scale * lambda;
 }
 
 fn gauss_seidel(rows: u32, mu: f32, restitution: f32, dt: f32) {
     let nc = 3u * c_count;
     let iters = u32(params[P_ITERATIONS]);
     let thresh = params[P_RESTITUTION_THRESHOLD];
+    for (var r = 0u; r < rows; r++) { k_inv_w[r] = 1.0 / k_w[r * rows + r]; }
     for (var it = 0u; it < iters; it++) {
         for (var i = 0u; i < l_count; i++) {
             let r = nc + i;
             let w = k_w[r * rows + r];
             if (!(w > 0.0)) { continue; }
-            let nl = max(k_lambda[r] + soft_delta(k_vc[r], l_gap[i], k_lambda[r], w, dt), 0.0);
+            let nl = max(k_lambda[r] + soft_delta(k_vc[r], l_gap[i], k_lambda[r], k_inv_w[r], dt), 0.0);
             apply_column(rows, r, nl - k_lambda[r]);
             k_lambda[r] = nl;
         }
@@ -173,9 +176,9 @@ fn gauss_seidel(rows: u32, mu: f32, restitution: f32, dt: f32) {
             let bounce = restitution > 0.0 && c_vn_before[i] < -thresh;
             var delta: f32;
             if (bounce && c_gap[i] <= 0.0) {
-                delta = -(vn + restitution * c_vn_before[i]) / wnn;
+                delta = -(vn + restitution * c_vn_before[i]) * k_inv_w[rn];
             } else {
-                delta = soft_delta(vn, c_gap[i], k_lambda[rn], wnn, dt);
+                delta = soft_delta(vn, c_gap[i], k_lambda[rn], k_inv_w[rn], dt);
             }
             let nl = max(k_lambda[rn] + delta, 0.0);
             apply_column(rows, rn, nl - k_lambda[rn]);
@@ -185,8 +188,8 @@ fn gauss_seidel(rows: u32, mu: f32, restitution: f32, dt: f32) {
             let w1 = k_w[r1 * rows + r1];
             let w2 = k_w[r2 * rows + r2];
             if (!(w1 > 0.0 && w2 > 0.0)) { continue; }
-            var l1 = k_lambda[r1] - k_vc[r1] / w1;
-            var l2 = k_lambda[r2] - k_vc[r2] / w2;
+            var l1 = k_lambda[r1] - k_vc[r1] * k_inv_w[r1];
+            var l2 = k_lambda[r2] - k_vc[r2] * k_inv_w[r2];
             let limit = mu * nl;
             let norm = sqrt(l1 * l1 + l2 * l2);
             if (norm > limit) {

@@ -263,7 +263,7 @@ impl GpuLayout {
         let delassus = rows * (response + 3 * nc + nj) + rows * (rows + 1) / 2;
         let apply = response + nc + 2 * nj;
         let solve_rest = nb + 3 * rows;
-        let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);
+        let sweeps = rows + pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);
         actuator + aba + detect + delassus + solve_rest + sweeps + apply + 2 * nj
     }
 

@@ -43,6 +43,10 @@ pub struct AbaWorkspace {
     resp_force: Vec<[Force; 3]>,
     /// Joint impulse on each body's joint (entry 0 unused), `[num_bodies]`.
     resp_tau: Vec<[f32; 3]>,
+    /// Bodies on the impulses' paths to the root, leaves first.
+    path: Vec<usize>,
+    /// Whether each body is on `path` (all false between calls), `[num_bodies]`.
+    on_path: Vec<bool>,
     /// `u_i` of each response, `[num_bodies]`.
     u_resp: Vec<[f32; 3]>,
     /// Body velocity changes of the last impulse responses (up to 3), body
@@ -70,6 +74,8 @@ impl AbaWorkspace {
             base_chol: Cholesky6::default(),
             resp_force: vec![[Force::ZERO; 3]; n],
             resp_tau: vec![[0.0; 3]; n],
+            path: Vec::with_capacity(n),
+            on_path: vec![false; n],
             u_resp: vec![[0.0; 3]; n],
             resp_vel: vec![[Motion::ZERO; 3]; n],
             base_acc: Motion::ZERO,
@@ -101,10 +107,24 @@ impl AbaWorkspace {
         dqd: &mut [[f32; K]],
     ) -> bool {
         const { assert!(K <= 3) };
-        let nb = model.num_bodies();
-        for (f, t) in self.resp_force.iter_mut().zip(&mut self.resp_tau) {
-            f[..K].fill(Force::ZERO);
-            t[..K].fill(0.0);
+        // Only the bodies on the impulses' paths to the root take part in
+        // the backward pass; leaves first (descending index).
+        let mut path = std::mem::take(&mut self.path);
+        path.clear();
+        let starts = impulses.iter().map(|(b, _)| *b);
+        for mut i in starts.chain(joint_impulses.iter().map(|(j, _)| j + 1)) {
+            while i != 0 && !self.on_path[i] {
+                self.on_path[i] = true;
+                path.push(i);
+                i = model.bodies[i].parent;
+            }
+        }
+        if impulses.len() + joint_impulses.len() > 1 {
+            path.sort_unstable_by(|a, b| b.cmp(a));
+        }
+        for &i in path.iter().chain(&[0]) {
+            self.resp_force[i][..K].fill(Force::ZERO);
+            self.resp_tau[i][..K].fill(0.0);
         }
         for (b, f) in impulses {
             for k in 0..K {
@@ -117,20 +137,14 @@ impl AbaWorkspace {
             }
         }
         // Backward: p_i ← −f_i; u_i = τ_i − sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
-        for i in (1..nb).rev() {
+        for &i in &path {
             let s = model.joints[i - 1].axis;
-            let tau: [f32; K] = std::array::from_fn(|k| self.resp_tau[i][k]);
-            let p: [Force; K] = std::array::from_fn(|k| self.resp_force[i][k]);
-            if tau.iter().all(|t| *t == 0.0) && p.iter().all(|p| *p == Force::ZERO) {
-                // Off the impulses' path to the root: nothing to propagate.
-                self.u_resp[i][..K].fill(0.0);
-                continue;
-            }
             let parent = model.bodies[i].parent;
             for k in 0..K {
-                let u = tau[k] - s.dot(p[k].ang);
+                let p = self.resp_force[i][k];
+                let u = self.resp_tau[i][k] - s.dot(p.ang);
                 self.u_resp[i][k] = u;
-                let pa = p[k] + self.u_col[i].scale(u * self.d_inv[i]);
+                let pa = p + self.u_col[i].scale(u * self.d_inv[i]);
                 let up = self.kin.pose_up[i].force_to_parent(&pa);
                 self.resp_force[parent][k] += up;
             }
@@ -146,13 +160,20 @@ impl AbaWorkspace {
         }
         for i in forward {
             let parent = model.bodies[i].parent;
+            let on_path = self.on_path[i];
             for k in 0..K {
                 let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent][k]);
-                let qdd = (self.u_resp[i][k] - a.dot(&self.u_col[i])) * self.d_inv[i];
+                // Off the path no impulse passed: u_i = 0.
+                let u = if on_path { self.u_resp[i][k] } else { 0.0 };
+                let qdd = (u - a.dot(&self.u_col[i])) * self.d_inv[i];
                 dqd[i - 1][k] = qdd;
                 self.resp_vel[i][k] = a + joint_motion(model, i - 1, qdd);
             }
         }
+        for &i in &path {
+            self.on_path[i] = false;
+        }
+        self.path = path;
         dv_base.iter().all(|a| a.is_finite())
     }
 

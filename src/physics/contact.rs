@@ -104,6 +104,8 @@ pub struct ContactSolver {
     /// Bias at the base of each row's unit impulse, `[3k]`.
     row_bias: Vec<Force>,
     lambda: Vec<f32>,
+    /// `1 / W_rr` of each row, `[3k]`.
+    inv_w: Vec<f32>,
     /// Contact-frame velocities `[3k]`.
     vc: Vec<f32>,
     vel: Vec<Motion>,
@@ -384,14 +386,18 @@ impl ContactSolver {
         let bias_rate = omega / (2.0 * zeta + hw);
         let mass_scale = hw * (2.0 * zeta + hw) / denom;
         let impulse_scale = 1.0 / denom;
-        let soft = |v: f32, gap: f32, lambda: f32, w: f32| {
+        // `inv_w = 1 / W_rr`, hoisted out of the sweeps.
+        let soft = |v: f32, gap: f32, lambda: f32, inv_w: f32| {
             if gap > 0.0 {
-                -(v + gap / dt) / w
+                -(v + gap / dt) * inv_w
             } else {
                 let bias = (bias_rate * gap).max(-p.max_push_velocity);
-                -mass_scale * (v + bias) / w - impulse_scale * lambda
+                -mass_scale * (v + bias) * inv_w - impulse_scale * lambda
             }
         };
+        self.inv_w.clear();
+        self.inv_w
+            .extend((0..rows).map(|r| 1.0 / self.w[r * rows + r]));
         for _ in 0..p.iterations {
             for (i, l) in self.limits.iter().enumerate() {
                 let r = nc + i;
@@ -399,7 +405,9 @@ impl ContactSolver {
                 if !(w > 0.0) {
                     continue;
                 }
-                let new = (self.lambda[r] + soft(self.vc[r], l.gap, self.lambda[r], w)).max(0.0);
+                let inv_w = self.inv_w[r];
+                let new =
+                    (self.lambda[r] + soft(self.vc[r], l.gap, self.lambda[r], inv_w)).max(0.0);
                 apply(&self.w, rows, r, new - self.lambda[r], &mut self.vc);
                 self.lambda[r] = new;
             }
@@ -412,9 +420,9 @@ impl ContactSolver {
                 let vn = self.vc[rn];
                 let bounce = restitution > 0.0 && c.vn_before < -p.restitution_threshold;
                 let delta = if bounce && c.gap <= 0.0 {
-                    -(vn + restitution * c.vn_before) / wnn
+                    -(vn + restitution * c.vn_before) * self.inv_w[rn]
                 } else {
-                    soft(vn, c.gap, self.lambda[rn], wnn)
+                    soft(vn, c.gap, self.lambda[rn], self.inv_w[rn])
                 };
                 let new = (self.lambda[rn] + delta).max(0.0);
                 apply(&self.w, rows, rn, new - self.lambda[rn], &mut self.vc);
@@ -425,8 +433,8 @@ impl ContactSolver {
                 if !(w1 > 0.0 && w2 > 0.0) {
                     continue;
                 }
-                let mut l1 = self.lambda[r1] - self.vc[r1] / w1;
-                let mut l2 = self.lambda[r2] - self.vc[r2] / w2;
+                let mut l1 = self.lambda[r1] - self.vc[r1] * self.inv_w[r1];
+                let mut l2 = self.lambda[r2] - self.vc[r2] * self.inv_w[r2];
                 let limit = mu * new;
                 let norm = (l1 * l1 + l2 * l2).sqrt();
                 if norm > limit {

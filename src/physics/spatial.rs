@@ -431,6 +431,7 @@ pub fn outer(a: Vec3, b: Vec3) -> Mat3 {
 /// `I a = f` with the base's articulated inertia.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Cholesky6 {
+    /// `L` below the diagonal, `1 / L_jj` on it (solves multiply).
     l: [[f32; 6]; 6],
 }
 
@@ -447,14 +448,14 @@ impl Cholesky6 {
             if !(d > 0.0) {
                 return None;
             }
-            let d = d.sqrt();
-            l[j][j] = d;
+            let inv = 1.0 / d.sqrt();
+            l[j][j] = inv;
             for i in j + 1..6 {
                 let mut s = m[i][j];
                 for k in 0..j {
                     s -= l[i][k] * l[j][k];
                 }
-                l[i][j] = s / d;
+                l[i][j] = s * inv;
             }
         }
         Some(Self { l })
@@ -470,7 +471,7 @@ impl Cholesky6 {
             for k in 0..i {
                 s -= l[i][k] * y[k];
             }
-            y[i] = s / l[i][i];
+            y[i] = s * l[i][i];
         }
         let mut x = [0.0f32; 6];
         for i in (0..6).rev() {
@@ -478,7 +479,7 @@ impl Cholesky6 {
             for k in i + 1..6 {
                 s -= l[k][i] * x[k];
             }
-            x[i] = s / l[i][i];
+            x[i] = s * l[i][i];
         }
         x
     }
