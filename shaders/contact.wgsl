@@ -75,15 +75,20 @@ fn detect_limits() {
 }
 
 
+// The body whose joint or sphere row r acts on.
+fn row_body(r: u32, nc: u32) -> u32 {
+    if (r < nc) { return c_body[r / 3u]; }
+    return l_joint[r - nc] + 1u;
+}
+
 // Row r's unit impulse in w_resp_force / w_resp_tau; returns its body.
 fn set_row_impulse(r: u32, nc: u32) -> u32 {
+    let body = row_body(r, nc);
     if (r < nc) {
-        let body = c_body[r / 3u];
         w_resp_force[body] = fscale(c_jac[r / 3u][r % 3u], -1.0);
-        return body;
+    } else {
+        w_resp_tau[body] = l_sign[r - nc];
     }
-    let body = l_joint[r - nc] + 1u;
-    w_resp_tau[body] = l_sign[r - nc];
     return body;
 }
 
@@ -92,21 +97,20 @@ fn set_row_impulse(r: u32, nc: u32) -> u32 {
 // -q_r2 . dv_r.
 fn build_delassus(rows: u32) {
     let nc = 3u * c_count;
+    for (var r = 0u; r < rows; r++) { k_row_branch[r] = branch_start(row_body(r, nc)); }
     for (var r = 0u; r < rows; r++) {
         clear_impulses();
         let body = set_row_impulse(r, nc);
-        let branch = branch_start(body);
+        let branch = k_row_branch[r];
         k_row_dv[r] = impulse_response(branch, branch_end(body));
         k_row_bias[r] = w_resp_force[0];
-        k_row_branch[r] = branch;
         for (var r2 = 0u; r2 < nc; r2++) {
-            let b2 = c_body[r2 / 3u];
-            if (branch_start(b2) == branch) {
-                k_w[r2 * rows + r] = mdot(w_resp_vel[b2], c_jac[r2 / 3u][r2 % 3u]);
+            if (k_row_branch[r2] == branch) {
+                k_w[r2 * rows + r] = mdot(w_resp_vel[c_body[r2 / 3u]], c_jac[r2 / 3u][r2 % 3u]);
             }
         }
         for (var i = 0u; i < l_count; i++) {
-            if (branch_start(l_joint[i] + 1u) == branch) {
+            if (k_row_branch[nc + i] == branch) {
                 k_w[(nc + i) * rows + r] = l_sign[i] * w_dqd[l_joint[i]];
             }
         }

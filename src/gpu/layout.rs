@@ -260,7 +260,7 @@ impl GpuLayout {
         let detect = 2 * nc + nj;
         // Clearing the impulses, backward pass, base solve, forward pass.
         let response = 3 * nb + solve;
-        let delassus = rows * (response + 3 * nc + nj) + rows * (rows + 1) / 2;
+        let delassus = rows + rows * (response + 3 * nc + nj) + rows * (rows + 1) / 2;
         let apply = response + nc + 2 * nj;
         let solve_rest = nb + 3 * rows;
         let sweeps = rows + pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);

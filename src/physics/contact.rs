@@ -65,8 +65,6 @@ impl Default for ContactParams {
 struct ActiveContact {
     sphere: usize,
     body: usize,
-    /// First body of `body`'s branch (0 for the base).
-    branch: usize,
     /// Gap along the normal (m), negative when penetrating.
     gap: f32,
     /// World directions: normal, tangent, tangent.
@@ -214,7 +212,6 @@ impl ContactSolver {
             self.active.push(ActiveContact {
                 sphere: si,
                 body: s.body,
-                branch: self.branches[s.body].start,
                 gap,
                 dirs,
                 jac,
@@ -259,10 +256,10 @@ impl ContactSolver {
         let nc = 3 * self.active.len();
         let rows = nc + self.limits.len();
         self.w.resize(rows * rows, 0.0);
+        let branches = &self.branches;
         self.row_branch.clear();
         self.row_branch
-            .extend(self.active.iter().flat_map(|c| [c.branch; 3]));
-        let branches = &self.branches;
+            .extend(self.active.iter().flat_map(|c| [branches[c.body].start; 3]));
         self.row_branch
             .extend(self.limits.iter().map(|l| branches[l.joint + 1].start));
         self.row_dv.resize(rows, Motion::ZERO);
@@ -327,7 +324,7 @@ impl ContactSolver {
         let w_col = &mut self.w[r * rows..(r + 1) * rows];
         for (r2, w) in w_col[..nc].iter_mut().enumerate() {
             let c2 = &self.active[r2 / 3];
-            if c2.branch == branch {
+            if self.row_branch[r2] == branch {
                 *w = ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3]);
             }
         }
