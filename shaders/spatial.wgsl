@@ -55,8 +55,20 @@ fn inertia_to_parent(p: Pose, i: Inertia6) -> Inertia6 {
     let a = r * i.ang * rt;
     let b = r * i.cross * rt;
     let c = r * i.lin * rt;
-    let tx = skew(p.trans);
-    return Inertia6(a - b * tx + tx * transpose(b) - tx * c * tx, b + tx * c, c);
+    // Two products with [t]x instead of five (spatial.rs has the algebra).
+    let e = skew_mul(p.trans, c);
+    let f = mul_skew(b + e * 0.5, p.trans);
+    return Inertia6(a - f - transpose(f), b + e, c);
+}
+
+// [v]x m, column by column.
+fn skew_mul(v: vec3<f32>, m: mat3x3<f32>) -> mat3x3<f32> {
+    return mat3x3<f32>(cross(v, m[0]), cross(v, m[1]), cross(v, m[2]));
+}
+
+// m [v]x.
+fn mul_skew(m: mat3x3<f32>, v: vec3<f32>) -> mat3x3<f32> {
+    return mat3x3<f32>(m[1] * v.z - m[2] * v.y, m[2] * v.x - m[0] * v.z, m[0] * v.y - m[1] * v.x);
 }
 
 fn inertia_add(a: Inertia6, b: Inertia6) -> Inertia6 {

@@ -10,7 +10,7 @@
 //! (`p_A = rot · p_B + trans`), the URDF `<origin>` convention. Its methods
 //! move motion and force vectors between the two frames' coordinates.
 
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 
 /// Spatial motion vector (velocity, acceleration): `(ang, lin)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -299,29 +299,53 @@ impl Pose {
 
     /// An inertia about B's origin in B coordinates → about A's origin in A
     /// coordinates (`Xᵀ I X`).
+    ///
+    /// With the blocks rotated into A (`a`, `b`, `c`) and `t = [trans]×`,
+    /// the shift is `ang = a − b t + t bᵀ − t c t`, `cross = b + t c`.
+    /// Since `tᵀ = −t`, `t bᵀ = −(b t)ᵀ`, and `t c t` is symmetric, so with
+    /// `e = t c` and `f = (b + e/2) t` the rotational block is
+    /// `a − f − fᵀ`: two products with `t` instead of five.
     #[inline]
     pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
-        let r = self.rot;
+        let r = Mat3A::from(self.rot);
         let rt = r.transpose();
         let a = r * i.ang * rt;
         let b = r * i.cross * rt;
         let c = r * i.lin * rt;
-        let tx = skew(self.trans);
+        let t = Vec3A::from(self.trans);
+        let e = skew_mul(t, &c);
+        let f = mul_skew(&(b + e * 0.5), t);
         ArticulatedInertia {
-            ang: a - b * tx + tx * b.transpose() - tx * c * tx,
-            cross: b + tx * c,
+            ang: a - f - f.transpose(),
+            cross: b + e,
             lin: c,
         }
     }
 }
 
+/// `[v]× m`, column by column (`v × m_k`).
+#[inline]
+pub fn skew_mul(v: Vec3A, m: &Mat3A) -> Mat3A {
+    Mat3A::from_cols(v.cross(m.x_axis), v.cross(m.y_axis), v.cross(m.z_axis))
+}
+
+/// `m [v]×`: column `k` is `m` times column `k` of `[v]×`.
+#[inline]
+pub fn mul_skew(m: &Mat3A, v: Vec3A) -> Mat3A {
+    Mat3A::from_cols(
+        m.y_axis * v.z - m.z_axis * v.y,
+        m.z_axis * v.x - m.x_axis * v.z,
+        m.x_axis * v.y - m.y_axis * v.x,
+    )
+}
+
 /// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
 #[inline]
-pub fn skew(v: Vec3) -> Mat3 {
-    Mat3::from_cols(
-        Vec3::new(0.0, v.z, -v.y),
-        Vec3::new(-v.z, 0.0, v.x),
-        Vec3::new(v.y, -v.x, 0.0),
+pub fn skew(v: Vec3) -> Mat3A {
+    Mat3A::from_cols(
+        Vec3A::new(0.0, v.z, -v.y),
+        Vec3A::new(-v.z, 0.0, v.x),
+        Vec3A::new(v.y, -v.x, 0.0),
     )
 }
 
@@ -331,11 +355,11 @@ pub fn skew(v: Vec3) -> Mat3 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArticulatedInertia {
     /// Rotational block (kg·m²), symmetric.
-    pub ang: Mat3,
+    pub ang: Mat3A,
     /// Coupling block (kg·m).
-    pub cross: Mat3,
+    pub cross: Mat3A,
     /// Translational block (kg), symmetric.
-    pub lin: Mat3,
+    pub lin: Mat3A,
 }
 
 impl Default for ArticulatedInertia {
@@ -348,9 +372,9 @@ impl Default for ArticulatedInertia {
 impl ArticulatedInertia {
     /// The zero inertia.
     pub const ZERO: ArticulatedInertia = ArticulatedInertia {
-        ang: Mat3::ZERO,
-        cross: Mat3::ZERO,
-        lin: Mat3::ZERO,
+        ang: Mat3A::ZERO,
+        cross: Mat3A::ZERO,
+        lin: Mat3A::ZERO,
     };
 
     /// Rigid body of `mass` (kg) with centre of mass `com` (m) and rotational
@@ -360,9 +384,9 @@ impl ArticulatedInertia {
     pub fn rigid(mass: f32, com: Vec3, inertia_com: Mat3) -> Self {
         let cx = skew(com);
         ArticulatedInertia {
-            ang: inertia_com - mass * cx * cx,
+            ang: Mat3A::from(inertia_com) - mass * cx * cx,
             cross: mass * cx,
-            lin: Mat3::from_diagonal(Vec3::splat(mass)),
+            lin: Mat3A::from_diagonal(Vec3::splat(mass)),
         }
     }
 
@@ -423,8 +447,9 @@ impl std::ops::AddAssign for ArticulatedInertia {
 
 /// Outer product `a bᵀ`.
 #[inline]
-pub fn outer(a: Vec3, b: Vec3) -> Mat3 {
-    Mat3::from_cols(a * b.x, a * b.y, a * b.z)
+pub fn outer(a: Vec3, b: Vec3) -> Mat3A {
+    let a = Vec3A::from(a);
+    Mat3A::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
 /// Cholesky factor of a symmetric positive-definite 6×6 matrix, for solving
