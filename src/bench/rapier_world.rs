@@ -147,11 +147,11 @@ impl RapierWorld {
         for i in 1..model.num_bodies() {
             let j = &model.joints[i - 1];
             let p = model.bodies[i].parent;
-            let a = Rotation::from_rotation_arc(Vector::X, rv(j.axis));
+            let a = Rotation::from_rotation_arc(Vector::X, rv(j.axis.into()));
             let shift = if p == 0 { -com0 } else { Vec3::ZERO };
             let placement = Pose::from_parts(
-                rv(j.placement.trans + shift),
-                rq(Quat::from_mat3(&j.placement.rot)),
+                rv(Vec3::from(j.placement.trans) + shift),
+                rq(Quat::from_mat3a(&j.placement.rot)),
             );
             let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(placement * Pose::from_rotation(a))
@@ -186,8 +186,8 @@ impl RapierWorld {
         }
         mb.apply_displacements(&disp);
         let mut v = mb.generalized_velocity_mut();
-        let w = s.base_quat * s.base_vel.ang;
-        let v_com = s.base_quat * (s.base_vel.lin + s.base_vel.ang.cross(com0));
+        let w = s.base_ang_vel_world();
+        let v_com = s.base_quat * Vec3::from(s.base_vel.lin + s.base_vel.ang.cross(com0.into()));
         for k in 0..3 {
             v[k] = v_com[k];
             v[3 + k] = w[k];
@@ -236,8 +236,8 @@ impl RapierWorld {
             self.bodies[*h].reset_torques(false);
         }
         for i in 1..model.num_bodies() {
-            let axis_world =
-                gq(self.bodies[handles[i]].position().rotation) * model.joints[i - 1].axis;
+            let axis_world = gq(self.bodies[handles[i]].position().rotation)
+                * Vec3::from(model.joints[i - 1].axis);
             let t = rv(axis_world * tau[i - 1]);
             self.bodies[handles[i]].add_torque(t, true);
             self.bodies[handles[model.bodies[i].parent]].add_torque(-t, true);

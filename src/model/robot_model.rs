@@ -4,7 +4,7 @@
 use std::ops::Range;
 use std::path::PathBuf;
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Vec3, Vec3A};
 
 use crate::physics::spatial::{ArticulatedInertia, Pose};
 
@@ -37,7 +37,7 @@ pub struct Joint {
     /// parent body frame.
     pub placement: Pose,
     /// Unit rotation axis in the child body frame.
-    pub axis: Vec3,
+    pub axis: Vec3A,
     /// Position limits (rad); infinite for continuous joints.
     pub lower: f32,
     /// Upper position limit (rad).

@@ -356,7 +356,7 @@ fn make_joint(
     Ok(Joint {
         name: j.name.clone(),
         placement: Pose::new(rot.as_mat3(), trans.as_vec3()),
-        axis: axis.normalize().as_vec3(),
+        axis: axis.normalize().as_vec3().into(),
         lower,
         upper,
         effort: finite_limit(j.limit.effort),

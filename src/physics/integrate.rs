@@ -1,7 +1,7 @@
 //! Semi-implicit (symplectic) Euler: velocities first, then positions with
 //! the new velocities; the base rotation by the exponential map, renormalised.
 
-use glam::Quat;
+use glam::{Quat, Vec3};
 
 use super::robot_state::RobotState;
 use super::spatial::Motion;
@@ -18,8 +18,8 @@ pub fn integrate_velocity(state: &mut RobotState, base_acc: &Motion, qdd: &[f32]
 /// Advance positions by `dt` with the current velocities.
 pub fn integrate_position(state: &mut RobotState, dt: f32) {
     let v = state.base_vel;
-    state.base_pos += state.base_quat * (v.lin * dt);
-    state.base_quat = (state.base_quat * Quat::from_scaled_axis(v.ang * dt)).normalize();
+    state.base_pos += state.base_quat * Vec3::from(v.lin * dt);
+    state.base_quat = (state.base_quat * Quat::from_scaled_axis((v.ang * dt).into())).normalize();
     for (q, v) in state.q.iter_mut().zip(&state.qd) {
         *q += v * dt;
     }

@@ -1,7 +1,7 @@
 //! Forward kinematics: body placements and velocities from the generalized
 //! coordinates.
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3A, Vec3, Vec3A};
 
 use super::robot_state::RobotState;
 use super::spatial::{Motion, Pose};
@@ -13,7 +13,7 @@ use crate::model::{Leg, RobotModel};
 pub fn joint_pose(model: &RobotModel, joint: usize, q: f32) -> Pose {
     let j = &model.joints[joint];
     Pose::new(
-        j.placement.rot * Mat3::from_axis_angle(j.axis, q),
+        j.placement.rot * Mat3A::from_axis_angle(j.axis.into(), q),
         j.placement.trans,
     )
 }
@@ -68,7 +68,7 @@ impl Kinematics {
     /// World velocity of a point fixed to `body`, given in body coordinates.
     pub fn point_velocity_world(&self, body: usize, p_body: Vec3) -> Vec3 {
         let v = &self.vel[body];
-        self.pose_world[body].rot * (v.lin + v.ang.cross(p_body))
+        (self.pose_world[body].rot * (v.lin + v.ang.cross(p_body.into()))).into()
     }
 }
 
@@ -83,11 +83,11 @@ pub fn leg_foot(model: &RobotModel, leg: &Leg, q: &[f32]) -> (Vec3, [Vec3; 3]) {
     let mut origins = [Vec3::ZERO; 3];
     for (k, &j) in leg.joints.iter().enumerate() {
         pose = pose.then(&joint_pose(model, j, q[j]));
-        axes[k] = pose.rot * model.joints[j].axis;
-        origins[k] = pose.trans;
+        axes[k] = (pose.rot * model.joints[j].axis).into();
+        origins[k] = pose.trans.into();
     }
     let foot = pose.point(leg.foot);
-    let hip = model.joints[leg.joints[0]].placement.trans;
+    let hip: Vec3 = model.joints[leg.joints[0]].placement.trans.into();
     (
         foot - hip,
         std::array::from_fn(|k| axes[k].cross(foot - origins[k])),
@@ -97,7 +97,7 @@ pub fn leg_foot(model: &RobotModel, leg: &Leg, q: &[f32]) -> (Vec3, [Vec3; 3]) {
 /// Joint motion `s · q̇` of joint `j` in its child body's coordinates.
 #[inline]
 pub fn joint_motion(model: &RobotModel, j: usize, qd: f32) -> Motion {
-    Motion::new(model.joints[j].axis * qd, Vec3::ZERO)
+    Motion::new(model.joints[j].axis * qd, Vec3A::ZERO)
 }
 
 impl Kinematics {

@@ -57,12 +57,12 @@ impl RobotState {
 
     /// Base linear velocity of the base origin in the world frame (m/s).
     pub fn base_lin_vel_world(&self) -> Vec3 {
-        self.base_quat * self.base_vel.lin
+        (self.base_quat * self.base_vel.lin).into()
     }
 
     /// Base angular velocity in the world frame (rad/s).
     pub fn base_ang_vel_world(&self) -> Vec3 {
-        self.base_quat * self.base_vel.ang
+        (self.base_quat * self.base_vel.ang).into()
     }
 
     /// True when every entry is finite.

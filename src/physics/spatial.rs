@@ -16,31 +16,34 @@ use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {
     /// Angular part ω (rad/s or rad/s²).
-    pub ang: Vec3,
+    pub ang: Vec3A,
     /// Linear part: velocity (acceleration) of the point at the frame origin.
-    pub lin: Vec3,
+    pub lin: Vec3A,
 }
 
 /// Spatial force vector (wrench, momentum): `(ang, lin)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force {
     /// Moment about the frame origin (N·m).
-    pub ang: Vec3,
+    pub ang: Vec3A,
     /// Force (N).
-    pub lin: Vec3,
+    pub lin: Vec3A,
 }
 
 impl Motion {
     /// The zero motion.
     pub const ZERO: Motion = Motion {
-        ang: Vec3::ZERO,
-        lin: Vec3::ZERO,
+        ang: Vec3A::ZERO,
+        lin: Vec3A::ZERO,
     };
 
     /// Build from angular and linear parts.
     #[inline]
-    pub fn new(ang: Vec3, lin: Vec3) -> Self {
-        Self { ang, lin }
+    pub fn new(ang: impl Into<Vec3A>, lin: impl Into<Vec3A>) -> Self {
+        Self {
+            ang: ang.into(),
+            lin: lin.into(),
+        }
     }
 
     /// Spatial cross product for motions, `self ×ₘ m`.
@@ -116,14 +119,17 @@ impl std::ops::AddAssign for Motion {
 impl Force {
     /// The zero force.
     pub const ZERO: Force = Force {
-        ang: Vec3::ZERO,
-        lin: Vec3::ZERO,
+        ang: Vec3A::ZERO,
+        lin: Vec3A::ZERO,
     };
 
     /// Build from moment and force.
     #[inline]
-    pub fn new(ang: Vec3, lin: Vec3) -> Self {
-        Self { ang, lin }
+    pub fn new(ang: impl Into<Vec3A>, lin: impl Into<Vec3A>) -> Self {
+        Self {
+            ang: ang.into(),
+            lin: lin.into(),
+        }
     }
 
     /// `self * s`.
@@ -186,9 +192,9 @@ impl std::ops::SubAssign for Force {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
     /// Rotation taking B coordinates to A coordinates.
-    pub rot: Mat3,
+    pub rot: Mat3A,
     /// Origin of B in A coordinates (m).
-    pub trans: Vec3,
+    pub trans: Vec3A,
 }
 
 impl Default for Pose {
@@ -201,34 +207,37 @@ impl Default for Pose {
 impl Pose {
     /// B coincides with A.
     pub const IDENTITY: Pose = Pose {
-        rot: Mat3::IDENTITY,
-        trans: Vec3::ZERO,
+        rot: Mat3A::IDENTITY,
+        trans: Vec3A::ZERO,
     };
 
     /// Build from rotation and translation.
     #[inline]
-    pub fn new(rot: Mat3, trans: Vec3) -> Self {
-        Self { rot, trans }
+    pub fn new(rot: impl Into<Mat3A>, trans: impl Into<Vec3A>) -> Self {
+        Self {
+            rot: rot.into(),
+            trans: trans.into(),
+        }
     }
 
     /// From a unit quaternion and translation.
     #[inline]
     pub fn from_quat(q: Quat, trans: Vec3) -> Self {
         Self {
-            rot: Mat3::from_quat(q),
-            trans,
+            rot: Mat3A::from_quat(q),
+            trans: trans.into(),
         }
     }
 
     /// URDF `<origin xyz rpy>`: rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`.
     #[inline]
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
-        let r = Mat3::from_rotation_z(rpy[2] as f32)
-            * Mat3::from_rotation_y(rpy[1] as f32)
-            * Mat3::from_rotation_x(rpy[0] as f32);
+        let r = Mat3A::from_rotation_z(rpy[2] as f32)
+            * Mat3A::from_rotation_y(rpy[1] as f32)
+            * Mat3A::from_rotation_x(rpy[0] as f32);
         Self {
             rot: r,
-            trans: Vec3::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32),
+            trans: Vec3A::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32),
         }
     }
 
@@ -254,7 +263,7 @@ impl Pose {
     /// A point given in B, in A coordinates.
     #[inline]
     pub fn point(&self, p_b: Vec3) -> Vec3 {
-        self.rot * p_b + self.trans
+        (self.rot * Vec3A::from(p_b) + self.trans).into()
     }
 
     /// Motion in B coordinates → A coordinates.
@@ -307,12 +316,12 @@ impl Pose {
     /// `a − f − fᵀ`: two products with `t` instead of five.
     #[inline]
     pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
-        let r = Mat3A::from(self.rot);
+        let r = self.rot;
         let rt = r.transpose();
         let a = r * i.ang * rt;
         let b = r * i.cross * rt;
         let c = r * i.lin * rt;
-        let t = Vec3A::from(self.trans);
+        let t = self.trans;
         let e = skew_mul(t, &c);
         let f = mul_skew(&(b + e * 0.5), t);
         ArticulatedInertia {
@@ -447,8 +456,7 @@ impl std::ops::AddAssign for ArticulatedInertia {
 
 /// Outer product `a bᵀ`.
 #[inline]
-pub fn outer(a: Vec3, b: Vec3) -> Mat3A {
-    let a = Vec3A::from(a);
+pub fn outer(a: Vec3A, b: Vec3A) -> Mat3A {
     Mat3A::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
@@ -514,8 +522,8 @@ impl Cholesky6 {
     pub fn solve_force(&self, f: &Force) -> Motion {
         let x = self.solve(f.to_array());
         Motion {
-            ang: Vec3::new(x[0], x[1], x[2]),
-            lin: Vec3::new(x[3], x[4], x[5]),
+            ang: Vec3A::new(x[0], x[1], x[2]),
+            lin: Vec3A::new(x[3], x[4], x[5]),
         }
     }
 }

@@ -4,7 +4,7 @@
 //! Each substep is the pipeline actuator → kinematics + ABA → integrate
 //! velocity → contacts → integrate position.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
 
 use super::aba::{aba, AbaWorkspace};
@@ -441,8 +441,8 @@ fn sane(s: &RobotState) -> bool {
 fn load(s: &mut RobotState, b: &Block, e: usize, nj: usize) {
     s.base_pos = Vec3::from_slice(&b.base_pos[e * 3..]);
     s.base_quat = glam::Quat::from_slice(&b.base_quat[e * 4..]);
-    s.base_vel.ang = Vec3::from_slice(&b.base_ang_vel[e * 3..]);
-    s.base_vel.lin = Vec3::from_slice(&b.base_lin_vel[e * 3..]);
+    s.base_vel.ang = Vec3A::from_slice(&b.base_ang_vel[e * 3..]);
+    s.base_vel.lin = Vec3A::from_slice(&b.base_lin_vel[e * 3..]);
     s.q.copy_from_slice(&b.joint_pos[e * nj..(e + 1) * nj]);
     s.qd.copy_from_slice(&b.joint_vel[e * nj..(e + 1) * nj]);
 }
