@@ -9,6 +9,13 @@
 //! A [`Pose`] is the placement of a frame B in a frame A
 //! (`p_A = rot · p_B + trans`), the URDF `<origin>` convention. Its methods
 //! move motion and force vectors between the two frames' coordinates.
+//!
+//! Vectors and 3×3 blocks are glam's `Vec3A` / `Mat3A` (one 4-lane SIMD
+//! register per vector or column, the fourth lane unused): the ABA and
+//! contact passes are chains of these small products (criterion ABA stage
+//! 1.62 → 1.11 µs against scalar `Vec3` / `Mat3`, 2-core dev VM).
+//! glam evaluates them in the scalar operation order (a matrix times a
+//! vector as `c₀x + c₁y + c₂z`, dot products left to right).
 
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 
