@@ -15,13 +15,17 @@ if [ -f carry/pronk.gz ]; then
   gunzip -c carry/pronk.gz > /tmp/pronk && chmod +x /tmp/pronk && BIN=/tmp/pronk
 fi
 nvidia-smi > "$OUT/nvidia-smi.txt" 2>&1
-# Physics alone against rapier3d and the CPU stepper, one run.
-timeout 240 "$BIN" bench --device gpu,cpu --envs 1024,4096,16384,65536 --seconds 1 \
+# Physics alone on the GPU over env counts (the 4096 and 16384+),
+# first, so a slow rapier step below cannot cost these figures.
+timeout 120 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536,262144 --seconds 1 \
+  --json "$OUT/physics_gpu.json" > "$OUT/physics_gpu.txt" 2>&1
+# GPU and CPU stepper against rapier3d, measured in one run.
+timeout 180 "$BIN" bench --device gpu,cpu --envs 4096,16384 --seconds 1 \
   --vs rapier --json "$OUT/physics.json" > "$OUT/physics.txt" 2>&1
 # Whole task steps (physics + task layer) on the GPU.
-timeout 180 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
+timeout 120 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
   --json "$OUT/task.json" > "$OUT/task.txt" 2>&1
 # A short training run: iteration time at legged_gym's 4096 envs.
-timeout 150 "$BIN" train --device gpu --iterations 20 --run-dir "$OUT/train" \
+timeout 120 "$BIN" train --device gpu --iterations 20 --run-dir "$OUT/train" \
   > "$OUT/train.txt" 2>&1
 tail -n 3 "$OUT"/*.txt
