@@ -1,6 +1,8 @@
 //! The `pronk` binary: `info` prints a robot and its JSON, `sim` runs, and
 //! bad input exits non-zero with a one-line error and no panic.
 
+mod common;
+
 use std::process::Command;
 
 fn pronk(args: &[&str]) -> (i32, String, String) {
@@ -183,4 +185,98 @@ fn bench_measures_whole_task_steps_of_a_config() {
     let (code, _, err) = pronk(&["bench", "--task", "no_such_task", "--envs", "2"]);
     assert_ne!(code, 0);
     assert!(err.contains("no_such_task"), "{err}");
+}
+
+#[test]
+fn bench_measures_each_workgroup_size_and_refuses_bad_ones() {
+    let (code, _, err) = pronk(&[
+        "bench",
+        "--envs",
+        "2",
+        "--device",
+        "cpu",
+        "--workgroup-size",
+        "32",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("--workgroup-size needs a WGSL device"),
+        "{err}"
+    );
+    let (code, _, err) = pronk(&[
+        "sim",
+        "--envs",
+        "2",
+        "--device",
+        "cpu",
+        "--workgroup-size",
+        "32",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("--workgroup-size applies to the WGSL stepper"),
+        "{err}"
+    );
+    if common::lavapipe_or_skip().is_none() {
+        return;
+    }
+    // Sizes whose A1 kernels the WGSL tests compile too (llvmpipe caches
+    // them on disk; a cold compile takes about 45 s).
+    let args = [
+        "sim",
+        "--envs",
+        "2",
+        "--seconds",
+        "0.02",
+        "--device",
+        "lavapipe",
+    ];
+    let (code, _, err) = pronk(&[&args[..], &["--workgroup-size", "300"]].concat());
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("workgroup size 300") && err.contains("1 to 256"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let path = std::env::temp_dir().join(format!("pronk_bench_wg_{}.json", std::process::id()));
+    std::fs::remove_file(&path).ok();
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--envs",
+        "3",
+        "--device",
+        "lavapipe,cpu",
+        "--workgroup-size",
+        "5,64",
+        "--seconds",
+        "0.02",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("workgroup"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let sizes: Vec<_> = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["device"].as_str().unwrap().to_string(),
+                r["workgroup_size"].as_u64(),
+            )
+        })
+        .collect();
+    assert_eq!(sizes.len(), 3, "{sizes:?}");
+    assert!(
+        sizes[0].0.starts_with("lavapipe") && sizes[0].1 == Some(5),
+        "{sizes:?}"
+    );
+    assert!(
+        sizes[1].0.starts_with("lavapipe") && sizes[1].1 == Some(64),
+        "{sizes:?}"
+    );
+    assert_eq!(sizes[2], ("cpu".to_string(), None), "{sizes:?}");
+    std::fs::remove_file(&path).ok();
 }

@@ -19,6 +19,7 @@ mod common;
 
 use common::*;
 use glam::{Quat, Vec3};
+use pronk::gpu::stepper::DEFAULT_WORKGROUP;
 use pronk::gpu::GpuStepper;
 use pronk::model::Robot;
 use pronk::physics::{BatchState, CpuStepper, EnvParams, Motion, SimParams};
@@ -253,10 +254,13 @@ fn gpu_run(
     n: usize,
     steps: usize,
     poison: Option<usize>,
+    workgroup: u32,
 ) -> BatchState {
     let sim = SimParams::default();
     let acts = robot.actuators();
-    let gpu = GpuStepper::new(&robot.model, &acts, &Heightfield::flat(), &sim, n, device).unwrap();
+    let flat = Heightfield::flat();
+    let gpu =
+        GpuStepper::with_workgroup(&robot.model, &acts, &flat, &sim, n, device, workgroup).unwrap();
     let (mut s, params) = initial(robot, n, 9);
     let mut gs = gpu.upload(&s, &params);
     let nj = robot.model.num_joints();
@@ -280,22 +284,27 @@ fn gpu_run(
 }
 
 #[test]
-fn wgsl_is_deterministic_independent_of_env_count_and_contains_faults() {
+fn wgsl_is_deterministic_independent_of_env_count_and_workgroup_and_contains_faults() {
     let _guard = gpu_lock();
     let Some(device) = lavapipe_or_skip() else {
         return;
     };
     let robot = shipped("a1");
-    let a = gpu_run(&device, &robot, 12, 20, None);
-    let b = gpu_run(&device, &robot, 12, 20, None);
+    let wg = DEFAULT_WORKGROUP;
+    let a = gpu_run(&device, &robot, 12, 20, None, wg);
+    let b = gpu_run(&device, &robot, 12, 20, None, wg);
     assert_eq!(a, b, "same inputs, same device: bit-identical");
     // More envs beside the same 12 (the initial states of envs 0..12 come
     // first from the same stream) leave those 12 bit-identical.
-    let wide = gpu_run(&device, &robot, 75, 20, None);
+    let wide = gpu_run(&device, &robot, 75, 20, None, wg);
     for e in 0..12 {
         assert_eq!(a.env(e), wide.env(e), "env {e} changed with the env count");
     }
-    let p = gpu_run(&device, &robot, 12, 20, Some(5));
+    // The decomposition does not change a result: workgroups of 5 envs,
+    // the last one partial.
+    let grouped = gpu_run(&device, &robot, 12, 20, None, 5);
+    assert_eq!(a, grouped, "workgroups of 5 instead of {wg}");
+    let p = gpu_run(&device, &robot, 12, 20, Some(5), wg);
     assert_eq!(p.faulted[5], 1, "the NaN env is flagged");
     assert_eq!(p.num_faulted(), 1);
     for e in (0..12).filter(|&e| e != 5) {

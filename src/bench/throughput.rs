@@ -9,7 +9,7 @@ use crate::cli::sim::{self, SimArgs};
 use crate::cli::DeviceArg;
 use crate::config::Config;
 use crate::gpu::layout::GpuLayout;
-use crate::gpu::stepper::WORKGROUP;
+use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP};
 use crate::model::Robot;
 
 /// What to compare against.
@@ -46,6 +46,11 @@ pub struct BenchArgs {
     /// shipped preset) instead of the physics alone.
     #[arg(long, conflicts_with_all = ["vs", "robot"])]
     pub task: Option<String>,
+    /// Envs per workgroup of the WGSL stepper, comma-separated (each size
+    /// is one measurement per WGSL device and N; default 64); the CPU
+    /// rows are measured once.
+    #[arg(long, value_delimiter = ',', conflicts_with = "task")]
+    pub workgroup_size: Vec<u32>,
 }
 
 /// One measured row.
@@ -59,6 +64,8 @@ pub struct BenchRow {
     pub env_steps_per_s: f64,
     /// Physics steps per second.
     pub physics_steps_per_s: f64,
+    /// Envs per workgroup of the WGSL stepper (`None`: CPU, rapier, task).
+    pub workgroup_size: Option<u32>,
     /// pronk / rapier env-steps/s at this N (when `--vs rapier`).
     pub vs_rapier: Option<f64>,
 }
@@ -70,7 +77,8 @@ pub struct MemoryReport {
     pub bytes_per_env: u64,
     /// Of which the state (positions and velocities).
     pub state_bytes_per_env: u64,
-    /// Largest env count one dispatch covers (65 535 workgroups).
+    /// Largest env count one dispatch covers (65 535 workgroups of the
+    /// default size).
     pub max_envs_dispatch: u64,
     /// Largest env count lavapipe's storage-binding limit allows, if present.
     pub max_envs_lavapipe: Option<u64>,
@@ -86,7 +94,7 @@ pub fn memory(robot: &Robot) -> MemoryReport {
     MemoryReport {
         bytes_per_env: words * 4,
         state_bytes_per_env: l.state_width() as u64 * 4,
-        max_envs_dispatch: 65_535 * WORKGROUP as u64,
+        max_envs_dispatch: max_envs(DEFAULT_WORKGROUP) as u64,
         max_envs_lavapipe: crate::gpu::probe().max_binding.1.map(|b| b / widest),
         max_envs_80gb: 80_000_000_000 / (words * 4),
     }
@@ -104,6 +112,11 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     }
     if args.envs.is_empty() || args.envs.contains(&0) {
         return Err("--envs needs positive env counts".into());
+    }
+    if !args.workgroup_size.is_empty() && args.device.iter().all(|d| *d == DeviceArg::Cpu) {
+        return Err(
+            "--workgroup-size needs a WGSL device in --device (gpu, lavapipe, auto)".into(),
+        );
     }
     let task = match &args.task {
         Some(name) if std::path::Path::new(name).exists() => {
@@ -136,27 +149,32 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     envs: n,
                     env_steps_per_s: rate,
                     physics_steps_per_s: rate * cfg.sim.decimation as f64,
+                    workgroup_size: None,
                     vs_rapier: None,
                 });
                 continue;
             }
-            let r = sim::run(&SimArgs {
-                robot: args.robot.clone(),
-                envs: n,
-                seconds: args.seconds,
-                device: d,
-                seed: 0,
-                target_noise: 0.25,
-                terrain: crate::terrain::TerrainPreset::Flat,
-                json: false,
-            })?;
-            rows.push(BenchRow {
-                device: r.device,
-                envs: n,
-                env_steps_per_s: r.env_steps_per_s,
-                physics_steps_per_s: r.physics_steps_per_s,
-                vs_rapier: rapier[k].map(|(x, _)| r.env_steps_per_s / x),
-            });
+            for wg in workgroup_sizes(args, d) {
+                let r = sim::run(&SimArgs {
+                    robot: args.robot.clone(),
+                    envs: n,
+                    seconds: args.seconds,
+                    device: d,
+                    seed: 0,
+                    target_noise: 0.25,
+                    terrain: crate::terrain::TerrainPreset::Flat,
+                    workgroup_size: wg,
+                    json: false,
+                })?;
+                rows.push(BenchRow {
+                    device: r.device,
+                    envs: n,
+                    env_steps_per_s: r.env_steps_per_s,
+                    physics_steps_per_s: r.physics_steps_per_s,
+                    workgroup_size: r.workgroup_size,
+                    vs_rapier: rapier[k].map(|(x, _)| r.env_steps_per_s / x),
+                });
+            }
         }
     }
     for (k, &n) in args.envs.iter().enumerate() {
@@ -166,6 +184,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 envs: n,
                 env_steps_per_s: x,
                 physics_steps_per_s: x * 4.0,
+                workgroup_size: None,
                 vs_rapier: Some(1.0),
             });
         }
@@ -179,6 +198,22 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     Ok((rows, mem))
 }
 
+/// The workgroup sizes to measure on device `d`: none asked or the CPU
+/// (whose stepper has no workgroups, or `auto` that chose it) is one run at
+/// the stepper's own setting.
+fn workgroup_sizes(args: &BenchArgs, d: DeviceArg) -> Vec<Option<u32>> {
+    let wgsl = match d {
+        DeviceArg::Cpu => false,
+        DeviceArg::Auto => crate::gpu::probe().gpu.is_some(),
+        DeviceArg::Gpu | DeviceArg::Lavapipe => true,
+    };
+    if wgsl && !args.workgroup_size.is_empty() {
+        args.workgroup_size.iter().map(|&w| Some(w)).collect()
+    } else {
+        vec![None]
+    }
+}
+
 /// The table as text; `task` names the run config of a `--task` run.
 pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> String {
     let mut s = match task {
@@ -186,16 +221,19 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         None => String::from("physics: 5 ms step, 4 substeps per policy step, contacts and joint limits on, random PD targets\n"),
     };
     s += &format!(
-        "{:<44} {:>8} {:>14} {:>16} {:>10}\n",
-        "device", "envs", "env-steps/s", "physics-steps/s", "vs rapier"
+        "{:<44} {:>8} {:>10} {:>14} {:>16} {:>10}\n",
+        "device", "envs", "workgroup", "env-steps/s", "physics-steps/s", "vs rapier"
     );
     for r in rows {
         let vs = r
             .vs_rapier
             .map_or(String::from("-"), |x| format!("{x:.1}x"));
+        let wg = r
+            .workgroup_size
+            .map_or(String::from("-"), |w| w.to_string());
         s += &format!(
-            "{:<44} {:>8} {:>14.0} {:>16.0} {:>10}\n",
-            r.device, r.envs, r.env_steps_per_s, r.physics_steps_per_s, vs
+            "{:<44} {:>8} {:>10} {:>14.0} {:>16.0} {:>10}\n",
+            r.device, r.envs, wg, r.env_steps_per_s, r.physics_steps_per_s, vs
         );
     }
     s += &format!(

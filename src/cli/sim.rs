@@ -5,6 +5,7 @@ use std::time::Instant;
 use burn::tensor::{Distribution, Tensor};
 
 use super::device::{select, DeviceArg, Selected};
+use crate::gpu::stepper::DEFAULT_WORKGROUP;
 use crate::gpu::GpuStepper;
 use crate::model::Robot;
 use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
@@ -35,6 +36,10 @@ pub struct SimArgs {
     /// Ground under the envs.
     #[arg(long, value_enum, default_value = "flat")]
     pub terrain: TerrainPreset,
+    /// Envs (invocations) per workgroup of the WGSL stepper, 1 to 256
+    /// (default 64); only for a WGSL device (gpu, lavapipe).
+    #[arg(long)]
+    pub workgroup_size: Option<u32>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -57,6 +62,8 @@ pub struct SimReport {
     pub decimation: usize,
     /// CPU worker threads (0 on a wgpu device).
     pub threads: usize,
+    /// Envs per workgroup of the WGSL stepper (`None` on the CPU).
+    pub workgroup_size: Option<u32>,
     /// Wall time inside the stepper (s).
     pub step_seconds: f64,
     /// Env policy steps per second.
@@ -80,6 +87,12 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         return Err(format!("--seconds must be positive, got {}", args.seconds));
     }
     let device = select(args.device)?;
+    if args.workgroup_size.is_some() && matches!(device, Selected::Cpu) {
+        return Err(
+            "--workgroup-size applies to the WGSL stepper (gpu, lavapipe), not to the CPU stepper this --device chose"
+                .into(),
+        );
+    }
     let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
     let sim = SimParams::default();
     let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
@@ -96,14 +109,29 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
     let params = EnvParams::uniform(args.envs, 1.0);
     let stand = robot.standing_joint_angles();
     let acts = robot.actuators();
-    let step_seconds = match &device {
+    let (step_seconds, workgroup_size) = match &device {
         Selected::Cpu => {
             let stepper = CpuStepper::new(robot.model.clone(), acts, terrain, sim.clone());
-            run_cpu(&stepper, &mut state, &params, &stand, steps, args)
+            (
+                run_cpu(&stepper, &mut state, &params, &stand, steps, args),
+                None,
+            )
         }
         Selected::Wgpu(dev, _) => {
-            let stepper = GpuStepper::new(&robot.model, &acts, &terrain, &sim, args.envs, dev)?;
-            run_gpu(&stepper, &mut state, &params, &stand, steps, args)?
+            let wg = args.workgroup_size.unwrap_or(DEFAULT_WORKGROUP);
+            let stepper = GpuStepper::with_workgroup(
+                &robot.model,
+                &acts,
+                &terrain,
+                &sim,
+                args.envs,
+                dev,
+                wg,
+            )?;
+            (
+                run_gpu(&stepper, &mut state, &params, &stand, steps, args)?,
+                Some(wg),
+            )
         }
     };
     let env_steps = (steps * args.envs) as f64;
@@ -123,6 +151,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         } else {
             0
         },
+        workgroup_size,
         step_seconds,
         env_steps_per_s: env_steps / step_seconds,
         physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
@@ -135,7 +164,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
 /// One-paragraph text form of a report.
 pub fn report_text(r: &SimReport) -> String {
     format!(
-        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}\n\
+        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}{}\n\
          env-steps/s {:.0}   physics-steps/s {:.0}   stepper time {:.3} s   faulted {}   mean base height {:.3} m\n",
         r.robot,
         r.envs,
@@ -144,6 +173,7 @@ pub fn report_text(r: &SimReport) -> String {
         r.dt * 1000.0,
         r.device,
         if r.threads > 0 { format!(" ({} threads)", r.threads) } else { String::new() },
+        r.workgroup_size.map_or(String::new(), |w| format!(", workgroup size {w}")),
         r.env_steps_per_s,
         r.physics_steps_per_s,
         r.step_seconds,

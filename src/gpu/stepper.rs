@@ -24,13 +24,22 @@ use crate::model::RobotModel;
 use crate::physics::{Actuators, BatchState, EnvParams, SimParams};
 use crate::terrain::Heightfield;
 
-/// Invocations per workgroup.
-pub const WORKGROUP: u32 = 64;
+/// Invocations (envs) per workgroup unless [`GpuStepper::with_workgroup`]
+/// asks for another size.
+pub const DEFAULT_WORKGROUP: u32 = 64;
 
-/// The composed stepper shader for one robot layout.
+/// Largest workgroup: WebGPU's default `maxComputeWorkgroupSizeX` and
+/// `maxComputeInvocationsPerWorkgroup`.
+pub const MAX_WORKGROUP: u32 = 256;
+
+/// Workgroups one dispatch may have along x (WebGPU's default limit).
+const MAX_GROUPS: usize = 65_535;
+
+/// The composed stepper shader for one robot layout and workgroup size.
 struct StepperKernel {
     source: Arc<str>,
     hash: u64,
+    workgroup: u32,
 }
 
 impl KernelSource for StepperKernel {
@@ -40,7 +49,7 @@ impl KernelSource for StepperKernel {
     fn id(&self) -> KernelId {
         KernelId::new::<Self>()
             .info(self.hash)
-            .cube_dim(CubeDim::new_1d(WORKGROUP).0)
+            .cube_dim(CubeDim::new_1d(self.workgroup).0)
     }
     fn lang(&self) -> &'static str {
         "wgsl"
@@ -67,6 +76,8 @@ pub struct GpuStepper {
     pub device: Device,
     /// Number of envs.
     pub num_envs: usize,
+    /// Invocations (envs) per workgroup.
+    pub workgroup: u32,
     source: Arc<str>,
     hash: u64,
     model: Tensor<1>,
@@ -132,8 +143,14 @@ fn read(t: &Tensor<2>) -> Result<Vec<f32>, String> {
         .map_err(|e| format!("reading the device state: {e:?}"))
 }
 
+/// Largest env count one dispatch covers with `workgroup` envs per group.
+pub fn max_envs(workgroup: u32) -> usize {
+    MAX_GROUPS * workgroup as usize
+}
+
 impl GpuStepper {
-    /// Compose the shader and upload the model, parameters and terrain.
+    /// Compose the shader and upload the model, parameters and terrain, with
+    /// [`DEFAULT_WORKGROUP`] envs per workgroup.
     pub fn new(
         model: &RobotModel,
         acts: &Actuators,
@@ -142,13 +159,41 @@ impl GpuStepper {
         num_envs: usize,
         device: &Device,
     ) -> Result<Self, String> {
+        Self::with_workgroup(
+            model,
+            acts,
+            terrain,
+            sim,
+            num_envs,
+            device,
+            DEFAULT_WORKGROUP,
+        )
+    }
+
+    /// [`Self::new`] with `workgroup` envs (invocations) per workgroup,
+    /// 1 to [`MAX_WORKGROUP`]. The size changes only how the envs are
+    /// grouped on the device, never an env's result.
+    pub fn with_workgroup(
+        model: &RobotModel,
+        acts: &Actuators,
+        terrain: &Heightfield,
+        sim: &SimParams,
+        num_envs: usize,
+        device: &Device,
+        workgroup: u32,
+    ) -> Result<Self, String> {
         if model.num_joints() == 0 {
             return Err("the WGSL stepper needs a robot with at least one joint".into());
         }
-        let max_envs = 65_535 * WORKGROUP as usize;
+        if !(1..=MAX_WORKGROUP).contains(&workgroup) {
+            return Err(format!(
+                "workgroup size {workgroup}: the WGSL stepper takes 1 to {MAX_WORKGROUP}"
+            ));
+        }
+        let max_envs = max_envs(workgroup);
         if num_envs == 0 || num_envs > max_envs {
             return Err(format!(
-                "the WGSL stepper takes 1 to {max_envs} envs, got {num_envs}"
+                "the WGSL stepper takes 1 to {max_envs} envs at workgroup size {workgroup}, got {num_envs}"
             ));
         }
         let layout = GpuLayout::new(model);
@@ -157,7 +202,7 @@ impl GpuStepper {
             sim,
             super::device::is_lavapipe(&device.clone().without_autodiff()),
         )?;
-        let source = compose("stepper.wgsl", &layout.wgsl_constants(WORKGROUP))?;
+        let source = compose("stepper.wgsl", &layout.wgsl_constants(workgroup))?;
         let mut h = DefaultHasher::new();
         source.hash(&mut h);
         let device = device.clone().without_autodiff();
@@ -171,6 +216,7 @@ impl GpuStepper {
         Ok(Self {
             layout,
             num_envs,
+            workgroup,
             hash: h.finish(),
             source: source.into(),
             model: upload1(layout.pack_model(model, acts), &device),
@@ -266,10 +312,11 @@ impl GpuStepper {
         let kernel = StepperKernel {
             source: self.source.clone(),
             hash: self.hash,
+            workgroup: self.workgroup,
         };
-        let groups = (self.num_envs as u32).div_ceil(WORKGROUP);
+        let groups = (self.num_envs as u32).div_ceil(self.workgroup);
         state.client.launch(
-            Box::new(SourceKernel::new(kernel, CubeDim::new_1d(WORKGROUP))),
+            Box::new(SourceKernel::new(kernel, CubeDim::new_1d(self.workgroup))),
             CubeCount::Static(groups, 1, 1),
             KernelArguments::new()
                 .with_buffer(model.handle.clone().binding())
