@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use pronk::gpu::layout::{body, param};
-use pronk::gpu::shader_source::{compose, SHADERS};
+use pronk::gpu::shader_source::{compose, private_bytes, SHADERS};
 use pronk::gpu::GpuLayout;
 use wgpu::naga;
 
@@ -83,4 +83,26 @@ fn wgsl_constants_mirror_the_rust_layout() {
     );
     // Every field of a body record fits in the stride, with no overlap.
     assert!(body::UPPER < body::STRIDE && body::ICOM + 9 <= body::ARMATURE);
+}
+
+#[test]
+fn private_workspace_is_read_off_the_shader() {
+    // 10 f32 and a vec3<f32> (12 bytes by WGSL's layout); workgroup memory
+    // is not private.
+    let src = "var<private> a: array<f32, 10>;\nvar<private> b: vec3<f32>;\n\
+               var<workgroup> c: array<f32, 100>;\n\
+               @compute @workgroup_size(1) fn main() { a[0] = b.x; c[0] = 1.0; }";
+    assert_eq!(private_bytes(src).unwrap(), 52);
+    for name in SHIPPED {
+        let layout = GpuLayout::new(&shipped(name).model);
+        let src = compose("stepper.wgsl", &layout.wgsl_constants(64)).unwrap();
+        let bytes = private_bytes(&src).unwrap();
+        // At least the Delassus matrix (MAXR² f32) and the per-body
+        // articulated inertias (27 f32 each, twice: model and ABA).
+        let rows = layout.max_rows() as u64;
+        let nb = layout.nb as u64;
+        let floor = 4 * (rows * rows + 2 * 27 * nb);
+        assert!(bytes >= floor, "{name}: {bytes} B < {floor} B");
+        println!("{name}: {bytes} B private per invocation ({rows} rows)");
+    }
 }

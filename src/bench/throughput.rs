@@ -9,6 +9,7 @@ use crate::cli::sim::{self, SimArgs};
 use crate::cli::DeviceArg;
 use crate::config::Config;
 use crate::gpu::layout::GpuLayout;
+use crate::gpu::shader_source::{compose, private_bytes};
 use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP};
 use crate::model::Robot;
 
@@ -77,6 +78,10 @@ pub struct MemoryReport {
     pub bytes_per_env: u64,
     /// Of which the state (positions and velocities).
     pub state_bytes_per_env: u64,
+    /// The kernel's private workspace per invocation (`var<private>`,
+    /// WGSL layout): held only by the invocations resident at once, not
+    /// per env.
+    pub workspace_bytes_per_invocation: u64,
     /// Largest env count one dispatch covers (65 535 workgroups of the
     /// default size).
     pub max_envs_dispatch: u64,
@@ -87,17 +92,19 @@ pub struct MemoryReport {
 }
 
 /// Memory per env for `robot`.
-pub fn memory(robot: &Robot) -> MemoryReport {
+pub fn memory(robot: &Robot) -> Result<MemoryReport, String> {
     let l = GpuLayout::new(&robot.model);
     let words = (l.state_width() + l.out_width() + l.env_param_rows() + l.nj) as u64;
     let widest = l.state_width().max(l.out_width()) as u64 * 4;
-    MemoryReport {
+    let source = compose("stepper.wgsl", &l.wgsl_constants(DEFAULT_WORKGROUP))?;
+    Ok(MemoryReport {
         bytes_per_env: words * 4,
         state_bytes_per_env: l.state_width() as u64 * 4,
+        workspace_bytes_per_invocation: private_bytes(&source)?,
         max_envs_dispatch: max_envs(DEFAULT_WORKGROUP) as u64,
         max_envs_lavapipe: crate::gpu::probe().max_binding.1.map(|b| b / widest),
         max_envs_80gb: 80_000_000_000 / (words * 4),
-    }
+    })
 }
 
 /// Run the grid; print the table; write JSON if asked.
@@ -189,7 +196,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
             });
         }
     }
-    let mem = memory(&robot);
+    let mem = memory(&robot)?;
     if let Some(p) = &args.json {
         let v = serde_json::json!({ "robot": robot.model.name, "task": args.task, "dt": 0.005, "decimation": 4, "rows": rows, "memory": mem });
         std::fs::write(p, serde_json::to_string_pretty(&v).expect("serialises"))
@@ -237,9 +244,10 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         );
     }
     s += &format!(
-        "WGSL memory: {} B per env ({} B state); largest N per dispatch {}, on lavapipe's binding limit {}, on an 80 GB GPU {}\n",
+        "WGSL memory: {} B per env ({} B state), {} B private workspace per resident invocation; largest N per dispatch {}, on lavapipe's binding limit {}, on an 80 GB GPU {}\n",
         mem.bytes_per_env,
         mem.state_bytes_per_env,
+        mem.workspace_bytes_per_invocation,
         mem.max_envs_dispatch,
         mem.max_envs_lavapipe.map_or("n/a".into(), |x| x.to_string()),
         mem.max_envs_80gb

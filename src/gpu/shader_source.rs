@@ -41,6 +41,26 @@ pub fn compose(file: &str, prelude: &str) -> Result<String, String> {
     compose_from(SHADERS, file, prelude)
 }
 
+/// Bytes of one invocation's `var<private>` globals in a composed shader,
+/// by WGSL's layout rules (naga's layouter: a `vec3<f32>` takes 12 bytes,
+/// array strides are rounded up to the element alignment): the workspace
+/// each invocation keeps, in registers or the GPU's local memory as the
+/// driver's compiler decides.
+pub fn private_bytes(source: &str) -> Result<u64, String> {
+    use wgpu::naga;
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    let mut layouter = naga::proc::Layouter::default();
+    layouter
+        .update(module.to_ctx())
+        .map_err(|e| format!("laying out the shader's types: {e}"))?;
+    Ok(module
+        .global_variables
+        .iter()
+        .filter(|(_, g)| g.space == naga::AddressSpace::Private)
+        .map(|(_, g)| layouter[g.ty].size as u64)
+        .sum())
+}
+
 fn expand(
     files: &[(&str, &str)],
     file: &str,
