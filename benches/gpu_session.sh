@@ -16,20 +16,23 @@ if [ -f carry/pronk.gz ]; then
 fi
 nvidia-smi > "$OUT/nvidia-smi.txt" 2>&1
 # Physics alone on the GPU over env counts (the 4096 and 16384+),
-# first, so a slow rapier step below cannot cost these figures.
-timeout 100 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536,262144 --seconds 0.5 \
+# first, so a slow step below cannot cost these figures (bench writes its
+# table at the end, so the largest N runs on its own).
+timeout 80 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536 --seconds 0.5 \
   --json "$OUT/physics_gpu.json" > "$OUT/physics_gpu.txt" 2>&1
+timeout 40 "$BIN" bench --device gpu --envs 262144 --seconds 0.5 \
+  --json "$OUT/physics_gpu_262144.json" > "$OUT/physics_gpu_262144.txt" 2>&1
 # The decomposition: envs per workgroup (one invocation per env).
-timeout 90 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
+timeout 80 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
   --seconds 0.5 --json "$OUT/workgroups.json" > "$OUT/workgroups.txt" 2>&1
 # GPU and CPU stepper against rapier3d, measured in one run (rapier's
 # one-world layout is single-threaded: 4096 envs only).
-timeout 150 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
+timeout 140 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
   --vs rapier --json "$OUT/physics.json" > "$OUT/physics.txt" 2>&1
 # Whole task steps (physics + task layer) on the GPU.
-timeout 100 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
+timeout 110 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
   --json "$OUT/task.json" > "$OUT/task.txt" 2>&1
 # A short training run: iteration time at legged_gym's 4096 envs.
-timeout 100 "$BIN" train --device gpu --iterations 20 --run-dir "$OUT/train" \
+timeout 110 "$BIN" train --device gpu --iterations 20 --run-dir "$OUT/train" \
   > "$OUT/train.txt" 2>&1
 tail -n 3 "$OUT"/*.txt

@@ -217,27 +217,20 @@ fn bench_measures_each_workgroup_size_and_refuses_bad_ones() {
         err.contains("--workgroup-size applies to the WGSL stepper"),
         "{err}"
     );
+    for (cmd, size) in [("sim", "300"), ("bench", "0")] {
+        let (code, _, err) = pronk(&[cmd, "--device", "lavapipe", "--workgroup-size", size]);
+        assert_ne!(code, 0);
+        assert!(
+            err.contains("--workgroup-size") && err.contains(size) && err.contains("1..=256"),
+            "{cmd}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
     if common::lavapipe_or_skip().is_none() {
         return;
     }
     // Sizes whose A1 kernels the WGSL tests compile too (llvmpipe caches
     // them on disk; a cold compile takes about 45 s).
-    let args = [
-        "sim",
-        "--envs",
-        "2",
-        "--seconds",
-        "0.02",
-        "--device",
-        "lavapipe",
-    ];
-    let (code, _, err) = pronk(&[&args[..], &["--workgroup-size", "300"]].concat());
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("workgroup size 300") && err.contains("1 to 256"),
-        "{err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
     let path = std::env::temp_dir().join(format!("pronk_bench_wg_{}.json", std::process::id()));
     std::fs::remove_file(&path).ok();
     let (code, out, err) = pronk(&[

@@ -7,6 +7,7 @@ mod common;
 use common::*;
 use pronk::gpu::layout::{body, param};
 use pronk::gpu::shader_source::{compose, private_bytes, SHADERS};
+use pronk::gpu::stepper::DEFAULT_WORKGROUP;
 use pronk::gpu::GpuLayout;
 use wgpu::naga;
 
@@ -25,7 +26,7 @@ fn validate(src: &str) -> Result<naga::Module, String> {
 fn every_shader_validates_for_every_robot() {
     for name in SHIPPED {
         let layout = GpuLayout::new(&shipped(name).model);
-        let consts = layout.wgsl_constants(64);
+        let consts = layout.wgsl_constants(DEFAULT_WORKGROUP);
         for (file, _) in SHADERS {
             let src = compose(file, &consts).unwrap();
             if let Err(e) = validate(&src) {
@@ -38,11 +39,11 @@ fn every_shader_validates_for_every_robot() {
 #[test]
 fn stepper_has_one_entry_point_with_the_declared_bindings() {
     let layout = GpuLayout::new(&shipped("a1").model);
-    let src = compose("stepper.wgsl", &layout.wgsl_constants(64)).unwrap();
+    let src = compose("stepper.wgsl", &layout.wgsl_constants(DEFAULT_WORKGROUP)).unwrap();
     let m = validate(&src).unwrap();
     assert_eq!(m.entry_points.len(), 1);
     assert_eq!(m.entry_points[0].name, "main");
-    assert_eq!(m.entry_points[0].workgroup_size, [64, 1, 1]);
+    assert_eq!(m.entry_points[0].workgroup_size, [DEFAULT_WORKGROUP, 1, 1]);
     let bindings: Vec<u32> = m
         .global_variables
         .iter()
@@ -54,7 +55,7 @@ fn stepper_has_one_entry_point_with_the_declared_bindings() {
 #[test]
 fn wgsl_constants_mirror_the_rust_layout() {
     let layout = GpuLayout::new(&shipped("a1").model);
-    let consts = layout.wgsl_constants(64);
+    let consts = layout.wgsl_constants(DEFAULT_WORKGROUP);
     let m = validate(&consts).unwrap();
     let value = |name: &str| -> u32 {
         let (_, c) = m
@@ -95,7 +96,7 @@ fn private_workspace_is_read_off_the_shader() {
     assert_eq!(private_bytes(src).unwrap(), 52);
     for name in SHIPPED {
         let layout = GpuLayout::new(&shipped(name).model);
-        let src = compose("stepper.wgsl", &layout.wgsl_constants(64)).unwrap();
+        let src = compose("stepper.wgsl", &layout.wgsl_constants(DEFAULT_WORKGROUP)).unwrap();
         let bytes = private_bytes(&src).unwrap();
         // At least the Delassus matrix (MAXR² f32) and the per-body
         // articulated inertias (27 f32 each, twice: model and ABA).

@@ -10,7 +10,7 @@ use crate::cli::DeviceArg;
 use crate::config::Config;
 use crate::gpu::layout::GpuLayout;
 use crate::gpu::shader_source::{compose, private_bytes};
-use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP};
+use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP, MAX_WORKGROUP};
 use crate::model::Robot;
 
 /// What to compare against.
@@ -50,7 +50,12 @@ pub struct BenchArgs {
     /// Envs per workgroup of the WGSL stepper, comma-separated (each size
     /// is one measurement per WGSL device and N; default 64); the CPU
     /// rows are measured once.
-    #[arg(long, value_delimiter = ',', conflicts_with = "task")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        conflicts_with = "task",
+        value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64)
+    )]
     pub workgroup_size: Vec<u32>,
 }
 
@@ -83,7 +88,7 @@ pub struct MemoryReport {
     /// per env.
     pub workspace_bytes_per_invocation: u64,
     /// Largest env count one dispatch covers (65 535 workgroups of the
-    /// default size).
+    /// default size, 64).
     pub max_envs_dispatch: u64,
     /// Largest env count lavapipe's storage-binding limit allows, if present.
     pub max_envs_lavapipe: Option<u64>,
@@ -120,9 +125,10 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     if args.envs.is_empty() || args.envs.contains(&0) {
         return Err("--envs needs positive env counts".into());
     }
-    if !args.workgroup_size.is_empty() && args.device.iter().all(|d| *d == DeviceArg::Cpu) {
+    if !args.workgroup_size.is_empty() && !args.device.iter().any(|d| d.runs_wgsl()) {
         return Err(
-            "--workgroup-size needs a WGSL device in --device (gpu, lavapipe, auto)".into(),
+            "--workgroup-size needs a WGSL device in --device (gpu, lavapipe, or auto where a GPU exists)"
+                .into(),
         );
     }
     let task = match &args.task {
@@ -156,7 +162,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     envs: n,
                     env_steps_per_s: rate,
                     physics_steps_per_s: rate * cfg.sim.decimation as f64,
-                    workgroup_size: None,
+                    workgroup_size: d.runs_wgsl().then_some(DEFAULT_WORKGROUP),
                     vs_rapier: None,
                 });
                 continue;
@@ -209,12 +215,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
 /// (whose stepper has no workgroups, or `auto` that chose it) is one run at
 /// the stepper's own setting.
 fn workgroup_sizes(args: &BenchArgs, d: DeviceArg) -> Vec<Option<u32>> {
-    let wgsl = match d {
-        DeviceArg::Cpu => false,
-        DeviceArg::Auto => crate::gpu::probe().gpu.is_some(),
-        DeviceArg::Gpu | DeviceArg::Lavapipe => true,
-    };
-    if wgsl && !args.workgroup_size.is_empty() {
+    if d.runs_wgsl() && !args.workgroup_size.is_empty() {
         args.workgroup_size.iter().map(|&w| Some(w)).collect()
     } else {
         vec![None]
@@ -244,11 +245,12 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         );
     }
     s += &format!(
-        "WGSL memory: {} B per env ({} B state), {} B private workspace per resident invocation; largest N per dispatch {}, on lavapipe's binding limit {}, on an 80 GB GPU {}\n",
+        "WGSL memory: {} B per env ({} B state), {} B private workspace per resident invocation; largest N per dispatch {} (workgroup {}), on lavapipe's binding limit {}, on an 80 GB GPU {}\n",
         mem.bytes_per_env,
         mem.state_bytes_per_env,
         mem.workspace_bytes_per_invocation,
         mem.max_envs_dispatch,
+        DEFAULT_WORKGROUP,
         mem.max_envs_lavapipe.map_or("n/a".into(), |x| x.to_string()),
         mem.max_envs_80gb
     );

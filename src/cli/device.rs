@@ -15,6 +15,18 @@ pub enum DeviceArg {
     Cpu,
 }
 
+impl DeviceArg {
+    /// Whether [`select`] picks the WGSL stepper for this argument (`auto`
+    /// does where a GPU adapter exists).
+    pub fn runs_wgsl(self) -> bool {
+        match self {
+            DeviceArg::Cpu => false,
+            DeviceArg::Auto => probe().gpu.is_some(),
+            DeviceArg::Gpu | DeviceArg::Lavapipe => true,
+        }
+    }
+}
+
 /// Where the physics will run.
 #[derive(Clone, Debug)]
 pub enum Selected {

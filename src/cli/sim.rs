@@ -5,7 +5,7 @@ use std::time::Instant;
 use burn::tensor::{Distribution, Tensor};
 
 use super::device::{select, DeviceArg, Selected};
-use crate::gpu::stepper::DEFAULT_WORKGROUP;
+use crate::gpu::stepper::{DEFAULT_WORKGROUP, MAX_WORKGROUP};
 use crate::gpu::GpuStepper;
 use crate::model::Robot;
 use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
@@ -38,7 +38,7 @@ pub struct SimArgs {
     pub terrain: TerrainPreset,
     /// Envs (invocations) per workgroup of the WGSL stepper, 1 to 256
     /// (default 64); only for a WGSL device (gpu, lavapipe).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64))]
     pub workgroup_size: Option<u32>,
     /// Print one JSON object instead of text.
     #[arg(long)]

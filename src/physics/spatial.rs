@@ -13,7 +13,7 @@
 //! Vectors and 3×3 blocks are glam's `Vec3A` / `Mat3A` (one 4-lane SIMD
 //! register per vector or column, the fourth lane unused): the ABA and
 //! contact passes are chains of these small products (criterion ABA stage
-//! 1.62 → 1.11 µs against scalar `Vec3` / `Mat3`, 2-core dev VM).
+//! 1.76 → 1.11 µs against scalar `Vec3` / `Mat3`, 2-core dev VM).
 //! glam evaluates them in the scalar operation order (a matrix times a
 //! vector as `c₀x + c₁y + c₂z`, dot products left to right).
 
@@ -320,7 +320,9 @@ impl Pose {
     /// the shift is `ang = a − b t + t bᵀ − t c t`, `cross = b + t c`.
     /// Since `tᵀ = −t`, `t bᵀ = −(b t)ᵀ`, and `t c t` is symmetric, so with
     /// `e = t c` and `f = (b + e/2) t` the rotational block is
-    /// `a − f − fᵀ`: two products with `t` instead of five.
+    /// `a − f − fᵀ`: two products with `t` instead of five. This uses the
+    /// symmetry of `lin` (exact for spatial inertias; the rotated float
+    /// block is symmetric to rounding, so the two forms differ by rounding).
     #[inline]
     pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
         let r = self.rot;
@@ -341,13 +343,13 @@ impl Pose {
 
 /// `[v]× m`, column by column (`v × m_k`).
 #[inline]
-pub fn skew_mul(v: Vec3A, m: &Mat3A) -> Mat3A {
+fn skew_mul(v: Vec3A, m: &Mat3A) -> Mat3A {
     Mat3A::from_cols(v.cross(m.x_axis), v.cross(m.y_axis), v.cross(m.z_axis))
 }
 
 /// `m [v]×`: column `k` is `m` times column `k` of `[v]×`.
 #[inline]
-pub fn mul_skew(m: &Mat3A, v: Vec3A) -> Mat3A {
+fn mul_skew(m: &Mat3A, v: Vec3A) -> Mat3A {
     Mat3A::from_cols(
         m.y_axis * v.z - m.z_axis * v.y,
         m.z_axis * v.x - m.x_axis * v.z,
@@ -558,16 +560,30 @@ mod tests {
     #[test]
     fn inertia_transform_matches_force_of_transformed_motion() {
         let p = pose();
-        let i_b = ArticulatedInertia::rigid(
+        let rigid = ArticulatedInertia::rigid(
             2.0,
             Vec3::new(0.1, 0.05, -0.2),
             Mat3::from_diagonal(Vec3::new(0.1, 0.2, 0.15)),
         );
-        let i_a = p.inertia_to_parent(&i_b);
-        let m_a = Motion::new(Vec3::new(0.3, -1.0, 0.2), Vec3::new(0.5, 0.1, -0.7));
-        let f_a = i_a.mul_motion(&m_a);
-        let f_a2 = p.force_to_parent(&i_b.mul_motion(&p.motion_from_parent(&m_a)));
-        assert!((f_a.ang - f_a2.ang).length() < 1e-4 && (f_a.lin - f_a2.lin).length() < 1e-4);
+        // An articulated inertia too (ABA's projection): `lin` no longer a
+        // multiple of the identity, `cross` no longer skew.
+        let u = Force::new(Vec3::new(0.3, -0.2, 0.1), Vec3::new(0.4, 0.6, -0.5));
+        let articulated = rigid.sub_outer(&u, 0.9);
+        for i_b in [rigid, articulated] {
+            let i_a = p.inertia_to_parent(&i_b);
+            let m_a = Motion::new(Vec3::new(0.3, -1.0, 0.2), Vec3::new(0.5, 0.1, -0.7));
+            let f_a = i_a.mul_motion(&m_a);
+            let f_a2 = p.force_to_parent(&i_b.mul_motion(&p.motion_from_parent(&m_a)));
+            let err = (f_a.ang - f_a2.ang).length() + (f_a.lin - f_a2.lin).length();
+            assert!(err < 1e-4, "{err}");
+            // The result stays symmetric.
+            let m = i_a.to_mat6();
+            for r in 0..6 {
+                for c in 0..6 {
+                    assert!((m[r][c] - m[c][r]).abs() < 1e-5, "({r}, {c})");
+                }
+            }
+        }
     }
 
     #[test]
