@@ -189,34 +189,22 @@ fn bench_measures_whole_task_steps_of_a_config() {
 
 #[test]
 fn bench_measures_each_workgroup_size_and_refuses_bad_ones() {
-    let (code, _, err) = pronk(&[
-        "bench",
-        "--envs",
-        "2",
-        "--device",
-        "cpu",
-        "--workgroup-size",
-        "32",
-    ]);
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("--workgroup-size needs a WGSL device"),
-        "{err}"
-    );
-    let (code, _, err) = pronk(&[
-        "sim",
-        "--envs",
-        "2",
-        "--device",
-        "cpu",
-        "--workgroup-size",
-        "32",
-    ]);
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("--workgroup-size applies to the WGSL stepper"),
-        "{err}"
-    );
+    for (cmd, says) in [
+        ("bench", "--workgroup-size needs a WGSL device"),
+        ("sim", "--workgroup-size applies to the WGSL stepper"),
+    ] {
+        let (code, _, err) = pronk(&[
+            cmd,
+            "--envs",
+            "2",
+            "--device",
+            "cpu",
+            "--workgroup-size",
+            "32",
+        ]);
+        assert_ne!(code, 0);
+        assert!(err.contains(says), "{cmd}: {err}");
+    }
     for (cmd, size) in [("sim", "300"), ("bench", "0")] {
         let (code, _, err) = pronk(&[cmd, "--device", "lavapipe", "--workgroup-size", size]);
         assert_ne!(code, 0);
