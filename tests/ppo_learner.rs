@@ -824,3 +824,156 @@ fn mappo_learns_a_per_agent_task() {
     println!("MAPPO per-agent MSE {before:.4} -> {after:.4}");
     assert!(after < 0.05, "MAPPO did not learn: MSE {before} -> {after}");
 }
+
+/// Every parameter's gradient in `a` and `b`, flattened, by parameter.
+struct GradPairs<'a> {
+    a: &'a GradientsParams,
+    b: &'a GradientsParams,
+    pairs: Vec<(Vec<f32>, Vec<f32>)>,
+}
+
+impl burn::module::ModuleVisitor for GradPairs<'_> {
+    fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+        let get = |g: &GradientsParams| g.get::<D>(p.id).map(host).unwrap_or_default();
+        self.pairs.push((get(self.a), get(self.b)));
+    }
+}
+
+/// The written-out PPO gradient of the feed-forward update equals Burn's
+/// autodiff of the same loss (the path every update took before it), for
+/// every parameter, whole or split into row shards, on a batch whose ratios
+/// and values fall on both sides of their clip ranges; so do the losses and
+/// the KL. Tolerance: 1e-4 of each parameter's largest gradient entry (f32
+/// sums over 512 rows in another order).
+#[test]
+fn written_out_ppo_gradient_matches_autodiff() {
+    use burn::module::Module;
+    use pronk::learn::ppo_gradient::{ppo_loss_gradients, MiniBatch};
+    let _rng = rng_lock();
+    let d = Device::flex();
+    d.seed(11);
+    for clipped_value in [true, false] {
+        let cfg = PpoConfig {
+            actor_hidden_dims: vec![32, 16],
+            critic_hidden_dims: vec![24, 16],
+            use_clipped_value_loss: clipped_value,
+            init_noise_std: 0.7,
+            ..PpoConfig::default()
+        };
+        let ppo = pronk::learn::Ppo::new(&cfg, 10, 14, 4, &d);
+        let b = 512;
+        let normal = |shape: [usize; 2], s: f64| {
+            Tensor::<2>::random(shape, Distribution::Normal(0.0, s), &d)
+        };
+        let obs = normal([b, 10], 1.0);
+        let critic_obs = normal([b, 14], 1.0);
+        let policy = ppo.inference();
+        let mut h = Hidden::default();
+        let (actions, lp, means) = policy.act(obs.clone(), &mut h);
+        let values = policy.value(critic_obs.clone(), &mut h);
+        let old_log_std = policy.log_std_row().add_scalar(0.1);
+        // Old log-probabilities, means and values moved off the current
+        // ones, so ratios leave [0.8, 1.2], values the clip range, and the
+        // KL is not zero.
+        let mb = MiniBatch {
+            obs,
+            critic_obs,
+            actions,
+            means: means + normal([b, 4], 0.2),
+            log_probs: lp + normal([b, 1], 0.3),
+            values: values + normal([b, 1], 0.3),
+            returns: normal([b, 1], 1.0),
+            advantages: normal([b, 1], 1.0),
+        };
+        let (ga, sa) = ppo.autodiff_loss_gradients(&mb, &old_log_std, None);
+        let sa = host(sa);
+        let rows = |r: std::ops::Range<usize>| MiniBatch {
+            obs: mb.obs.clone().slice(r.clone()),
+            critic_obs: mb.critic_obs.clone().slice(r.clone()),
+            actions: mb.actions.clone().slice(r.clone()),
+            means: mb.means.clone().slice(r.clone()),
+            log_probs: mb.log_probs.clone().slice(r.clone()),
+            values: mb.values.clone().slice(r.clone()),
+            returns: mb.returns.clone().slice(r.clone()),
+            advantages: mb.advantages.clone().slice(r),
+        };
+        for shards in [vec![rows(0..b)], vec![rows(0..200), rows(200..b)]] {
+            let (gw, sw) = ppo_loss_gradients(&policy, &shards, &old_log_std, &cfg);
+            let sw = host(sw);
+            assert!(sa[3] > 1e-3, "KL {sa:?}");
+            for (x, y) in sa.iter().zip(&sw) {
+                assert!(
+                    (x - y).abs() <= 1e-5 * x.abs().max(1.0),
+                    "stats {sa:?} vs {sw:?}"
+                );
+            }
+            let mut v = GradPairs {
+                a: &ga,
+                b: &gw,
+                pairs: vec![],
+            };
+            ppo.model.visit(&mut v);
+            assert_eq!(v.pairs.len(), 3 * 2 + 3 * 2 + 1, "weights, biases, log std");
+            for (i, (a, w)) in v.pairs.iter().enumerate() {
+                assert!(!a.is_empty() && a.len() == w.len(), "parameter {i}");
+                let scale = a.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                assert!(scale > 0.0, "parameter {i} has no gradient");
+                let err = a
+                    .iter()
+                    .zip(w)
+                    .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+                assert!(
+                    err <= 1e-4 * scale,
+                    "parameter {i} ({} shards, clipped value loss {clipped_value}): error {err} of {scale}",
+                    shards.len()
+                );
+            }
+        }
+    }
+}
+
+/// The taped MLP forward (the one-pass ELU on the CPU) gives the plain
+/// forward's outputs to rounding, and the one-pass ELU and derivative
+/// match Burn's ops on values across the exponential's range.
+#[test]
+fn taped_mlp_forward_and_one_pass_elu_match_the_plain_ones() {
+    use pronk::learn::elu_kernel::{elu_in_place, exp_nonpositive};
+    let _rng = rng_lock();
+    let d = Device::flex();
+    d.seed(5);
+    let mlp = pronk::learn::mlp::Mlp::new(9, &[33, 17], 3, &d);
+    let x = Tensor::<2>::random([64, 9], Distribution::Normal(0.0, 2.0), &d);
+    let (y, _) = mlp.forward_taped(x.clone());
+    let (a, b) = (host(y), host(mlp.forward(x)));
+    let err = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f32, |m, (p, q)| m.max((p - q).abs()));
+    assert!(err <= 1e-5, "taped forward differs by {err}");
+    // exp within 2 ulp of std's over [-87, 0].
+    for i in 0..=200_000 {
+        let x = -87.0 * i as f32 / 200_000.0;
+        let (got, want) = (exp_nonpositive(x), x.exp());
+        let ulp = (got.to_bits() as i64 - want.to_bits() as i64).abs();
+        assert!(ulp <= 2, "exp({x}) = {got}, std {want}: {ulp} ulp");
+    }
+    assert!(exp_nonpositive(f32::NAN).is_nan());
+    let v: Vec<f32> = (0..1000).map(|i| (i as f32 - 700.0) * 0.03).collect();
+    let (mut y, mut e) = (v.clone(), vec![0.0; v.len()]);
+    elu_in_place(&mut y, &mut e);
+    for ((x, y), e) in v.iter().zip(&y).zip(&e) {
+        let (want_y, want_e) = if *x > 0.0 {
+            (*x, 1.0)
+        } else {
+            (x.exp() - 1.0, x.exp())
+        };
+        assert!(
+            (y - want_y).abs() <= 2e-7 * want_y.abs().max(1.0),
+            "elu({x}) = {y}"
+        );
+        assert!((e - want_e).abs() <= 2e-7, "elu'({x}) = {e}");
+    }
+    let mut nan = [f32::NAN];
+    elu_in_place(&mut nan, &mut [0.0]);
+    assert!(nan[0].is_nan(), "NaN stays NaN");
+}

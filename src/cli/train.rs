@@ -217,21 +217,50 @@ fn plot(metrics: &Path, png: &Path) -> Result<Vec<(f64, f64)>, String> {
     write_learning_curve(png, &[series(5), series(6)])
 }
 
-/// One progress line.
-pub fn progress_line(s: &IterationStats, total: usize) -> String {
-    let or_dash = |x: f32, p: usize| {
+/// `h:mm:ss` (or `m:ss` under an hour) of a number of seconds.
+pub fn clock(seconds: f64) -> String {
+    let t = seconds.max(0.0).round() as u64;
+    let (h, m, s) = (t / 3600, t / 60 % 60, t % 60);
+    if h > 0 {
+        format!("{h}:{m:02}:{s:02}")
+    } else {
+        format!("{m}:{s:02}")
+    }
+}
+
+/// Where a run stands after an iteration, for the progress line.
+pub struct Progress {
+    /// Iterations the run is to reach.
+    pub total: usize,
+    /// Env steps simulated so far in the run.
+    pub env_steps: u64,
+    /// Wall time of this invocation so far (s).
+    pub elapsed: f64,
+    /// Estimated wall time left (s): the mean iteration time of this
+    /// invocation times the iterations left, capped by `--minutes`.
+    pub eta: f64,
+}
+
+/// One progress line (rsl_rl's: iteration, throughput and its split, total
+/// env steps, elapsed time and ETA, return, losses).
+pub fn progress_line(s: &IterationStats, p: &Progress) -> String {
+    let or_dash = |x: f32, d: usize| {
         if x.is_finite() {
-            format!("{x:.p$}")
+            format!("{x:.d$}")
         } else {
             "-".into()
         }
     };
     format!(
-        "it {:>5}/{total} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | return {:>7} | len {:>6} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
+        "it {:>5}/{} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | {:.2} M steps | {} elapsed, ETA {} | return {:>7} | len {:>6} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
         s.iteration,
+        p.total,
         s.steps_per_s(),
         s.sim_seconds,
         s.learn_seconds,
+        p.env_steps as f64 / 1e6,
+        clock(p.elapsed),
+        clock(p.eta),
         or_dash(s.episodes.mean_return, 3),
         or_dash(s.episodes.mean_length, 1),
         s.update.value_loss,
@@ -303,6 +332,8 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let mut events = EventWriter::create(&dir.join("tensorboard"))?;
     let started = std::time::Instant::now();
     let total = cfg.runner.max_iterations;
+    let first = trainer.iteration;
+    let steps_per_iteration = (cfg.num_envs * cfg.ppo.num_steps_per_env) as u64;
     let mut last = checkpoint::newest(&dir).ok();
     while trainer.iteration < total {
         let s = trainer.iterate();
@@ -317,7 +348,19 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         writeln!(f, "{}", csv_row(&s)).map_err(|e| io(&metrics, e))?;
         events.scalars(s.iteration as i64, &scalars(&s))?;
         if !args.quiet {
-            println!("{}", progress_line(&s, total));
+            let elapsed = started.elapsed().as_secs_f64();
+            let per_iteration = elapsed / (trainer.iteration - first) as f64;
+            let mut eta = per_iteration * (total - trainer.iteration) as f64;
+            if let Some(m) = args.minutes {
+                eta = eta.min((60.0 * m - elapsed).max(0.0));
+            }
+            let p = Progress {
+                total,
+                env_steps: trainer.iteration as u64 * steps_per_iteration,
+                elapsed,
+                eta,
+            };
+            println!("{}", progress_line(&s, &p));
         }
         let out_of_time = args
             .minutes

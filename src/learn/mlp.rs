@@ -1,14 +1,26 @@
-//! A multilayer perceptron with ELU between layers (rsl_rl's default).
+//! A multilayer perceptron with ELU between layers (rsl_rl's default), with
+//! a hand-written backward pass ([`Mlp::forward_taped`], [`Mlp::backward`])
+//! for the feed-forward PPO update, which needs no autodiff graph.
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
+use burn::optim::GradientsParams;
 use burn::tensor::activation::relu;
-use burn::tensor::{Device, Tensor};
+use burn::tensor::{DType, Device, Tensor, TensorData};
+
+use super::elu_kernel::elu_in_place;
 
 /// `input → hidden… → output`, ELU after every layer but the last.
 #[derive(Module, Debug)]
 pub struct Mlp {
     layers: Vec<Linear>,
+}
+
+/// What [`Mlp::forward_taped`] keeps for [`Mlp::backward`]: each layer's
+/// input `[B, in_l]` and each hidden layer's ELU derivative `[B, out_l]`.
+pub struct MlpTape {
+    inputs: Vec<Tensor<2>>,
+    elu_grads: Vec<Tensor<2>>,
 }
 
 impl Mlp {
@@ -36,6 +48,82 @@ impl Mlp {
         }
         x
     }
+
+    /// [`Self::forward`] (to rounding), keeping what [`Self::backward`]
+    /// needs: `[B, input] → [B, output]` and the tape. Meant for networks
+    /// without autodiff.
+    pub fn forward_taped(&self, mut x: Tensor<2>) -> (Tensor<2>, MlpTape) {
+        let last = self.layers.len() - 1;
+        let mut tape = MlpTape {
+            inputs: Vec::with_capacity(last + 1),
+            elu_grads: Vec::with_capacity(last),
+        };
+        for (i, layer) in self.layers.iter().enumerate() {
+            tape.inputs.push(x.clone());
+            x = layer.forward(x);
+            if i < last {
+                let (y, dy) = elu_with_derivative(x);
+                tape.elu_grads.push(dy);
+                x = y;
+            }
+        }
+        (x, tape)
+    }
+
+    /// The gradients of a loss with respect to every weight `[in, out]` and
+    /// bias `[out]`, last layer first, given its gradient `d_out`
+    /// `[B, output]` with respect to the output of the pass that made
+    /// `tape`. The input's gradient is not formed.
+    pub fn backward(&self, tape: MlpTape, d_out: Tensor<2>) -> Vec<LayerGrad> {
+        let mut dz = d_out;
+        let mut elu_grads = tape.elu_grads;
+        let mut out = Vec::with_capacity(self.layers.len());
+        for (layer, x) in self.layers.iter().zip(tape.inputs).rev() {
+            out.push(LayerGrad {
+                weight: x.transpose().matmul(dz.clone()),
+                bias: layer
+                    .bias
+                    .as_ref()
+                    .map(|_| dz.clone().sum_dim(0).squeeze_dim::<1>(0)),
+            });
+            match elu_grads.pop() {
+                Some(e) => dz = dz.matmul(layer.weight.val().transpose()) * e,
+                None => break,
+            }
+        }
+        out
+    }
+
+    /// Register [`Self::backward`]'s gradients under the parameters' ids.
+    pub fn register(&self, grads: Vec<LayerGrad>, into: &mut GradientsParams) {
+        for (layer, g) in self.layers.iter().rev().zip(grads) {
+            into.register(layer.weight.id, g.weight);
+            if let (Some(b), Some(gb)) = (&layer.bias, g.bias) {
+                into.register(b.id, gb);
+            }
+        }
+    }
+}
+
+/// One layer's gradients: weight `[in, out]`, bias `[out]`.
+pub struct LayerGrad {
+    /// Weight gradient.
+    pub weight: Tensor<2>,
+    /// Bias gradient (a layer without bias has none).
+    pub bias: Option<Tensor<1>>,
+}
+
+impl LayerGrad {
+    /// The sum of two layers' gradients (shards of one batch).
+    pub fn add(self, other: LayerGrad) -> LayerGrad {
+        LayerGrad {
+            weight: self.weight + other.weight,
+            bias: match (self.bias, other.bias) {
+                (Some(a), Some(b)) => Some(a + b),
+                (a, _) => a,
+            },
+        }
+    }
 }
 
 /// ELU with α = 1, as `relu(x) + exp(x − relu(x)) − 1`: the same function
@@ -45,4 +133,22 @@ impl Mlp {
 pub fn elu(x: Tensor<2>) -> Tensor<2> {
     let r = relu(x.clone());
     r.clone() + (x - r).exp().sub_scalar(1.0)
+}
+
+/// [`elu`] and its derivative `e = exp(min(x, 0))` (1 where `x > 0`, `eˣ`
+/// elsewhere), `elu(x) = relu(x) + (e − 1)`, shapes as `x`. On the CPU
+/// (flex) backend one pass over the data ([`elu_in_place`]); elsewhere
+/// Burn's ops. Both are [`elu`]'s values to rounding.
+pub fn elu_with_derivative(x: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+    let device = x.device();
+    if device == Device::flex() && x.dtype() == DType::F32 {
+        let shape = x.dims();
+        let mut data = x.into_data();
+        let mut d = vec![0.0f32; data.num_elements()];
+        elu_in_place(data.as_mut_slice::<f32>().expect("f32 data"), &mut d);
+        let d = Tensor::from_data(TensorData::new(d, shape), &device);
+        return (Tensor::from_data(data, &device), d);
+    }
+    let e = x.clone().clamp_max(0.0).exp();
+    (relu(x) + e.clone().sub_scalar(1.0), e)
 }

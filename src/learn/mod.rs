@@ -4,6 +4,7 @@
 
 pub mod actor_critic;
 pub mod checkpoint;
+pub mod elu_kernel;
 pub mod environment;
 pub mod gae;
 pub mod gaussian;
@@ -12,6 +13,7 @@ pub mod memory;
 pub mod mlp;
 pub mod normalizer;
 pub mod ppo;
+pub mod ppo_gradient;
 pub mod rollout_storage;
 pub mod runner;
 

@@ -12,6 +12,7 @@ use super::actor_critic::{ActorCritic, MemoryShape, Sequences};
 use super::gaussian::kl;
 use super::grad_clip::clip_global_norm;
 use super::memory::RnnType;
+use super::ppo_gradient::{ppo_loss_gradients, LossStats, MiniBatch, SHARDS};
 use super::rollout_storage::Batch;
 use crate::rng::Rng;
 
@@ -327,10 +328,13 @@ impl Ppo {
 
     /// Epochs of mini-batch updates on `batch`; `rng` orders the samples
     /// (a feed-forward policy) or the envs (a recurrent one, whose
-    /// mini-batches are whole env sequences, as rsl_rl's).
+    /// mini-batches are whole env sequences, as rsl_rl's). A feed-forward
+    /// policy with one agent takes the written-out gradient
+    /// ([`ppo_loss_gradients`]), the others Burn's autodiff.
     pub fn update(&mut self, batch: &Batch, rng: &mut Rng) -> UpdateStats {
         let c = self.cfg.clone();
         let recurrent = self.model.is_recurrent();
+        let written = !recurrent && self.model.agents == 1 && self.model.mappo.is_none();
         let b = batch.advantages.dims()[0];
         let n = b / batch.steps.max(1);
         let units = if recurrent { n } else { b };
@@ -356,24 +360,38 @@ impl Ppo {
                 } else {
                     part.to_vec()
                 };
-                let idx = ints(rows);
-                let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
-                let seq = recurrent.then(|| Sequences {
-                    steps: batch.steps,
-                    hidden: batch.hidden.select(ints(part.to_vec())),
-                    dones: batch.dones.clone().select(0, idx.clone()),
-                });
-                let ev = self.model.evaluate(
-                    pick2(&batch.obs),
-                    pick2(&batch.critic_obs),
-                    pick2(&batch.actions),
-                    seq.as_ref(),
-                );
-                let old_means = pick2(&batch.means);
-                let new_mean = ev.mean.clone().detach().without_autodiff();
-                let new_log_std = ev.log_std.clone().detach().without_autodiff();
-                let kl_mean =
-                    scalar(kl(old_means, old_log_std.clone(), new_mean, new_log_std).mean());
+                let pick = |rows: &[i64]| {
+                    let idx = ints(rows.to_vec());
+                    let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
+                    MiniBatch {
+                        obs: pick2(&batch.obs),
+                        critic_obs: pick2(&batch.critic_obs),
+                        actions: pick2(&batch.actions),
+                        means: pick2(&batch.means),
+                        log_probs: pick2(&batch.log_probs),
+                        values: pick2(&batch.values),
+                        returns: pick2(&batch.returns),
+                        advantages: pick2(&batch.advantages),
+                    }
+                };
+                let (mut grads, stats) = if written {
+                    let size = rows.len().div_ceil(SHARDS);
+                    let shards: Vec<MiniBatch> = rows.chunks(size).map(pick).collect();
+                    ppo_loss_gradients(&self.inference(), &shards, &old_log_std, &c)
+                } else {
+                    let seq = recurrent.then(|| Sequences {
+                        steps: batch.steps,
+                        hidden: batch.hidden.select(ints(part.to_vec())),
+                        dones: batch.dones.clone().select(0, ints(rows.clone())),
+                    });
+                    self.autodiff_loss_gradients(&pick(&rows), &old_log_std, seq.as_ref())
+                };
+                let stats = stats
+                    .into_data()
+                    .convert::<f32>()
+                    .try_to_vec::<f32>()
+                    .expect("f32");
+                let kl_mean = stats[3];
                 if c.schedule == Schedule::Adaptive {
                     if kl_mean > 2.0 * c.desired_kl {
                         self.learning_rate = (self.learning_rate / 1.5).max(1e-5);
@@ -381,33 +399,13 @@ impl Ppo {
                         self.learning_rate = (self.learning_rate * 1.5).min(1e-2);
                     }
                 }
-                let ratio = (ev.log_prob - pick2(&batch.log_probs)).exp();
-                let surrogate = mappo_surrogate_loss(ratio, pick2(&batch.advantages), c.clip_param);
-                let vloss = value_loss(
-                    ev.value,
-                    pick2(&batch.values),
-                    pick2(&batch.returns),
-                    c.use_clipped_value_loss.then_some(c.clip_param),
-                );
-                let ent = sum_of_agent_means(ev.entropy);
-                let loss = surrogate.clone() + vloss.clone().mul_scalar(c.value_loss_coef)
-                    - ent.clone().mul_scalar(c.entropy_coef);
-                let mut grads = GradientsParams::from_grads(loss.backward(), &self.model);
                 clip_global_norm(&self.model, &mut grads, c.max_grad_norm);
                 self.model = self
                     .optim
                     .step(self.learning_rate, self.model.clone(), grads);
-                let vals = Tensor::cat(vec![vloss.detach(), surrogate.detach(), ent.detach()], 0)
-                    .without_autodiff();
-                let v = vals
-                    .into_data()
-                    .convert::<f32>()
-                    .try_to_vec::<f32>()
-                    .expect("f32");
-                for i in 0..3 {
-                    sums[i] += v[i];
+                for (sum, x) in sums.iter_mut().zip(stats) {
+                    *sum += x;
                 }
-                sums[3] += kl_mean;
                 count += 1;
             }
         }
@@ -421,6 +419,43 @@ impl Ppo {
             learning_rate: self.learning_rate,
             noise_std: scalar(std),
         }
+    }
+
+    /// The loss of one mini-batch through Burn's autodiff (any policy; the
+    /// fields of `mb` are `[B, A]` per agent), its gradient and statistics
+    /// (as [`ppo_loss_gradients`]'); `old_log_std` `[1, num_actions]` is
+    /// the collecting policy's.
+    pub fn autodiff_loss_gradients(
+        &self,
+        mb: &MiniBatch,
+        old_log_std: &Tensor<2>,
+        seq: Option<&Sequences>,
+    ) -> (GradientsParams, LossStats) {
+        let c = &self.cfg;
+        let ev = self.model.evaluate(
+            mb.obs.clone(),
+            mb.critic_obs.clone(),
+            mb.actions.clone(),
+            seq,
+        );
+        let mean = ev.mean.clone().detach().without_autodiff();
+        let log_std = ev.log_std.clone().detach().without_autodiff();
+        let kl_mean = kl(mb.means.clone(), old_log_std.clone(), mean, log_std).mean();
+        let ratio = (ev.log_prob - mb.log_probs.clone()).exp();
+        let surrogate = mappo_surrogate_loss(ratio, mb.advantages.clone(), c.clip_param);
+        let vloss = value_loss(
+            ev.value,
+            mb.values.clone(),
+            mb.returns.clone(),
+            c.use_clipped_value_loss.then_some(c.clip_param),
+        );
+        let ent = sum_of_agent_means(ev.entropy);
+        let loss = surrogate.clone() + vloss.clone().mul_scalar(c.value_loss_coef)
+            - ent.clone().mul_scalar(c.entropy_coef);
+        let grads = GradientsParams::from_grads(loss.backward(), &self.model);
+        let losses = Tensor::cat(vec![vloss.detach(), surrogate.detach(), ent.detach()], 0)
+            .without_autodiff();
+        (grads, Tensor::cat(vec![losses, kl_mean], 0))
     }
 }
 
