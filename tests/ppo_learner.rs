@@ -976,4 +976,10 @@ fn taped_mlp_forward_and_one_pass_elu_match_the_plain_ones() {
     let mut nan = [f32::NAN];
     elu_in_place(&mut nan, &mut [0.0]);
     assert!(nan[0].is_nan(), "NaN stays NaN");
+    // With autodiff the forward keeps its graph: every layer gets a gradient.
+    let ad = d.clone().autodiff();
+    let mlp = pronk::learn::mlp::Mlp::new(9, &[33, 17], 3, &ad);
+    let x = Tensor::<2>::random([64, 9], Distribution::Normal(0.0, 2.0), &ad);
+    let grads = GradientsParams::from_grads(mlp.forward(x).sum().backward(), &mlp);
+    assert_eq!(grads.len(), 6, "weights and biases of three layers");
 }

@@ -43,10 +43,36 @@ fn elu_loop(x: &mut [f32], d: &mut [f32]) {
     }
 }
 
+#[inline(always)]
+fn elu_values_loop(x: &mut [f32]) {
+    for xi in x.iter_mut() {
+        let e = exp_nonpositive(if *xi > 0.0 { 0.0 } else { *xi });
+        *xi = if *xi > 0.0 { *xi } else { 0.0 } + (e - 1.0);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn elu_loop_avx2(x: &mut [f32], d: &mut [f32]) {
     elu_loop(x, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn elu_values_loop_avx2(x: &mut [f32]) {
+    elu_values_loop(x)
+}
+
+/// Whether the AVX2 + FMA loops can run here.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// `x ← elu(x)` (α = 1, as `relu(x) + (e − 1)`) and `d ← e = exp(min(x, 0))`,
@@ -54,9 +80,19 @@ unsafe fn elu_loop_avx2(x: &mut [f32], d: &mut [f32]) {
 pub fn elu_in_place(x: &mut [f32], d: &mut [f32]) {
     assert_eq!(x.len(), d.len(), "elu_in_place: lengths differ");
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if has_avx2() {
         // SAFETY: the CPU has the features the function is compiled for.
         return unsafe { elu_loop_avx2(x, d) };
     }
     elu_loop(x, d)
+}
+
+/// `x ← elu(x)` only, as [`elu_in_place`] (for inference).
+pub fn elu_values_in_place(x: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { elu_values_loop_avx2(x) };
+    }
+    elu_values_loop(x)
 }

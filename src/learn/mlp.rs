@@ -8,7 +8,7 @@ use burn::optim::GradientsParams;
 use burn::tensor::activation::relu;
 use burn::tensor::{DType, Device, Tensor, TensorData};
 
-use super::elu_kernel::elu_in_place;
+use super::elu_kernel::{elu_in_place, elu_values_in_place};
 
 /// `input → hidden… → output`, ELU after every layer but the last.
 #[derive(Module, Debug)]
@@ -37,13 +37,18 @@ impl Mlp {
         }
     }
 
-    /// `[B, input] → [B, output]`.
+    /// `[B, input] → [B, output]`. Without autodiff on the CPU (rollouts,
+    /// play) the ELU is one pass ([`elu_values_in_place`]); otherwise
+    /// [`elu`].
     pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len() - 1;
         for (i, layer) in self.layers.iter().enumerate() {
             x = layer.forward(x);
             if i < last {
-                x = elu(x);
+                x = match on_host(&x) {
+                    true => in_host_memory(x, elu_values_in_place),
+                    false => elu(x),
+                };
             }
         }
         x
@@ -126,6 +131,21 @@ impl LayerGrad {
     }
 }
 
+/// Whether `x` is an f32 tensor of the CPU (flex) backend without autodiff,
+/// whose data the one-pass kernels can work on in place.
+fn on_host(x: &Tensor<2>) -> bool {
+    !x.is_autodiff() && x.device() == Device::flex() && x.dtype() == DType::F32
+}
+
+/// `f` applied to the data of `x` (an [`on_host`] tensor) in place: no copy
+/// where `x` holds its buffer alone, as a layer's fresh output does.
+fn in_host_memory(x: Tensor<2>, f: impl FnOnce(&mut [f32])) -> Tensor<2> {
+    let device = x.device();
+    let mut data = x.into_data();
+    f(data.as_mut_slice::<f32>().expect("f32 data"));
+    Tensor::from_data(data, &device)
+}
+
 /// ELU with α = 1, as `relu(x) + exp(x − relu(x)) − 1`: the same function
 /// as Burn's `elu` (and the same gradient, 1 at 0 too), built from ops whose
 /// gradients avoid `mask_where` (which took a fifth of a CPU training
@@ -140,14 +160,11 @@ pub fn elu(x: Tensor<2>) -> Tensor<2> {
 /// (flex) backend one pass over the data ([`elu_in_place`]); elsewhere
 /// Burn's ops. Both are [`elu`]'s values to rounding.
 pub fn elu_with_derivative(x: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-    let device = x.device();
-    if device == Device::flex() && x.dtype() == DType::F32 {
-        let shape = x.dims();
-        let mut data = x.into_data();
-        let mut d = vec![0.0f32; data.num_elements()];
-        elu_in_place(data.as_mut_slice::<f32>().expect("f32 data"), &mut d);
-        let d = Tensor::from_data(TensorData::new(d, shape), &device);
-        return (Tensor::from_data(data, &device), d);
+    if on_host(&x) {
+        let (shape, device) = (x.dims(), x.device());
+        let mut d = vec![0.0f32; shape[0] * shape[1]];
+        let y = in_host_memory(x, |v| elu_in_place(v, &mut d));
+        return (y, Tensor::from_data(TensorData::new(d, shape), &device));
     }
     let e = x.clone().clamp_max(0.0).exp();
     (relu(x) + e.clone().sub_scalar(1.0), e)
