@@ -14,5 +14,6 @@ pub mod model;
 pub mod physics;
 pub mod record;
 pub mod rng;
+pub mod spatial;
 pub mod task;
 pub mod terrain;

@@ -11,8 +11,9 @@ mod common;
 use common::*;
 use glam::Vec3;
 use pronk::model::Robot;
-use pronk::physics::{aba, crba, rnea, AbaWorkspace, Force, Motion};
+use pronk::physics::{aba, crba, rnea, AbaWorkspace};
 use pronk::rng::Rng;
+use pronk::spatial::{Force, Motion};
 
 const G: Vec3 = Vec3::new(0.0, 0.0, -9.81);
 const TOL: f32 = 2e-3;

@@ -15,7 +15,8 @@ mod common;
 use common::*;
 use glam::{Quat, Vec3};
 use pronk::model::Robot;
-use pronk::physics::{aba, AbaWorkspace, Motion, RobotState};
+use pronk::physics::{aba, AbaWorkspace, RobotState};
+use pronk::spatial::Motion;
 use serde_json::Value;
 
 fn v3(v: &Value) -> Vec3 {

@@ -8,9 +8,9 @@ mod common;
 use burn::tensor::{Device, Tensor, TensorData};
 use common::*;
 use glam::Vec3;
-use pronk::cli::device::Selected;
 use pronk::config::{Config, ObsPreset};
 use pronk::gpu::layout::env_param;
+use pronk::gpu::Selected;
 use pronk::physics::kinematics::leg_foot;
 use pronk::task::{ActionSpace, Randomization, StateView, VecEnv};
 

@@ -134,8 +134,8 @@ fn device_draws_land_in_open_bins() {
 /// commands are drawn from the open bins.
 #[test]
 fn env_curriculum_opens_bins_on_successful_episodes() {
-    use pronk::cli::device::Selected;
     use pronk::config::Config;
+    use pronk::gpu::Selected;
     use pronk::task::VecEnv;
     let mut cfg = Config {
         num_envs: 16,

@@ -34,7 +34,7 @@ fn every_preset_loads_round_trips_and_builds() {
         let back: Config = toml::from_str(&cfg.to_toml()).unwrap();
         assert_eq!(back, cfg, "{} round trip", f.display());
         let small = Config { num_envs: 2, ..cfg };
-        pronk::task::VecEnv::new(&small, &pronk::cli::device::Selected::Cpu)
+        pronk::task::VecEnv::new(&small, &pronk::gpu::Selected::Cpu)
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
     }
 }

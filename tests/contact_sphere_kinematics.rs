@@ -21,8 +21,9 @@ mod common;
 use common::*;
 use glam::Vec3;
 use pronk::model::ContactKind;
-use pronk::physics::{BatchState, CpuStepper, EnvParams, Motion, SimParams};
+use pronk::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use pronk::rng::Rng;
+use pronk::spatial::Motion;
 use pronk::terrain::Heightfield;
 
 #[test]

@@ -15,9 +15,10 @@ mod common;
 use common::*;
 use glam::Vec3;
 use pronk::physics::{
-    crba, Actuators, BatchState, CpuStepper, EnvParams, Force, MotorModel, RobotState, SimParams,
+    crba, Actuators, BatchState, CpuStepper, EnvParams, MotorModel, RobotState, SimParams,
 };
 use pronk::rng::Rng;
+use pronk::spatial::Force;
 use pronk::terrain::Heightfield;
 
 fn energy_and_momentum(model: &pronk::model::RobotModel, s: &RobotState) -> (f32, [f32; 6]) {

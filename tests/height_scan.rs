@@ -3,8 +3,8 @@
 //! and the scan's width adds to the observation sizes.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use pronk::cli::device::Selected;
 use pronk::config::Config;
+use pronk::gpu::Selected;
 use pronk::task::{HeightScan, HeightScanConfig, VecEnv};
 use pronk::terrain::Heightfield;
 

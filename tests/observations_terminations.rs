@@ -9,7 +9,8 @@ use burn::tensor::{Device, Int, Tensor, TensorData};
 use common::*;
 use glam::{Quat, Vec3};
 use pronk::gpu::GpuLayout;
-use pronk::physics::{BatchState, Motion};
+use pronk::physics::BatchState;
+use pronk::spatial::Motion;
 use pronk::task::observations::margolis_obs;
 use pronk::task::{
     episode_ends, legged_gym_obs, Commands, ObsScales, StateView, TerminationLimits,

@@ -56,7 +56,7 @@ fn free_flight_matches_rapier_multibody() {
         let robot = shipped(name);
         let model = &robot.model;
         let mut s = robot.standing_state(1.0);
-        s.base_vel = pronk::physics::Motion::new(
+        s.base_vel = pronk::spatial::Motion::new(
             Vec3::new(
                 rng.range(-1.0, 1.0),
                 rng.range(-1.0, 1.0),

@@ -8,7 +8,8 @@ use burn::tensor::{Device, Tensor, TensorData};
 use common::*;
 use glam::{Quat, Vec3};
 use pronk::gpu::GpuLayout;
-use pronk::physics::{BatchState, Motion};
+use pronk::physics::BatchState;
+use pronk::spatial::Motion;
 use pronk::task::rewards::GaitInputs;
 use pronk::task::{Commands, RewardInputs, RewardSet, RewardTerm, StateView};
 

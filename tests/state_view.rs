@@ -160,7 +160,7 @@ fn euler_angles_and_rates_match_glam_and_a_finite_difference() {
             rng.range(-2.0, 2.0),
             rng.range(-2.0, 2.0),
         );
-        s.base_vel = pronk::physics::Motion::new(w, Vec3::ZERO);
+        s.base_vel = pronk::spatial::Motion::new(w, Vec3::ZERO);
         now.set_env(e, &s);
         want.extend([r, p, y]);
         s.base_quat = (s.base_quat * Quat::from_scaled_axis(w * dt)).normalize();

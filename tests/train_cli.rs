@@ -74,6 +74,10 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
     ]);
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("it     4/4"), "{out}");
+    assert!(
+        out.contains("0.00 M steps") && out.contains("elapsed, ETA 0:00"),
+        "progress line with total steps, elapsed time and ETA: {out}"
+    );
     assert!(a.join("config.toml").is_file());
     assert!(a.join("checkpoints/model_000004/model.bpk").is_file());
     assert!(a.join("learning_curve.png").is_file());

@@ -7,8 +7,8 @@ mod common;
 
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 use common::*;
-use pronk::cli::device::Selected;
 use pronk::config::Config;
+use pronk::gpu::Selected;
 use pronk::task::masq_observations::{AGENT_OBS, GLOBAL_OBS};
 use pronk::task::VecEnv;
 

@@ -22,8 +22,9 @@ use glam::{Quat, Vec3};
 use pronk::gpu::stepper::DEFAULT_WORKGROUP;
 use pronk::gpu::GpuStepper;
 use pronk::model::Robot;
-use pronk::physics::{BatchState, CpuStepper, EnvParams, Motion, SimParams};
+use pronk::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use pronk::rng::Rng;
+use pronk::spatial::Motion;
 use pronk::terrain::Heightfield;
 
 fn initial(robot: &Robot, n: usize, seed: u64) -> (BatchState, EnvParams) {

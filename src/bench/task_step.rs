@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use burn::tensor::{Distribution, Tensor};
 
-use crate::cli::device::select;
-use crate::cli::DeviceArg;
 use crate::config::Config;
+use crate::gpu::select;
+use crate::gpu::DeviceArg;
 use crate::task::VecEnv;
 
 /// Env-steps/s of `n` envs of `cfg` on `device` over `seconds` of

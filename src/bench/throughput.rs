@@ -4,13 +4,13 @@
 
 use std::time::Instant;
 
+use super::physics_rate::{measure, PhysicsRun};
 use super::task_step::task_rate;
-use crate::cli::sim::{self, SimArgs};
-use crate::cli::DeviceArg;
 use crate::config::Config;
 use crate::gpu::layout::GpuLayout;
 use crate::gpu::shader_source::{compose, private_bytes};
 use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP, MAX_WORKGROUP};
+use crate::gpu::DeviceArg;
 use crate::model::Robot;
 
 /// What to compare against.
@@ -168,7 +168,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 continue;
             }
             for wg in workgroup_sizes(args, d) {
-                let r = sim::run(&SimArgs {
+                let r = measure(&PhysicsRun {
                     robot: args.robot.clone(),
                     envs: n,
                     seconds: args.seconds,
@@ -177,7 +177,6 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     target_noise: 0.25,
                     terrain: crate::terrain::TerrainPreset::Flat,
                     workgroup_size: wg,
-                    json: false,
                 })?;
                 rows.push(BenchRow {
                     device: r.device,

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use burn::tensor::{Tensor, TensorData};
 
-use super::device::{select, DeviceArg};
 use crate::config::Config;
+use crate::gpu::{select, DeviceArg};
 use crate::learn::{check_agent_split, checkpoint, Normalizer, Ppo};
 use crate::task::{Gait, VecEnv};
 

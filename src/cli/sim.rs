@@ -1,15 +1,10 @@
-//! `pronk sim`: step many envs under random PD targets and report throughput.
+//! `pronk sim`: step many envs under random PD targets and report throughput
+//! (the measurement is [`crate::bench::physics_rate`]'s).
 
-use std::time::Instant;
-
-use burn::tensor::{Distribution, Tensor};
-
-use super::device::{select, DeviceArg, Selected};
-use crate::gpu::stepper::{DEFAULT_WORKGROUP, MAX_WORKGROUP};
-use crate::gpu::GpuStepper;
-use crate::model::Robot;
-use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
-use crate::rng::Rng;
+use crate::bench::physics_rate::{measure, PhysicsRun};
+pub use crate::bench::physics_rate::{report_text, SimReport};
+use crate::gpu::stepper::MAX_WORKGROUP;
+use crate::gpu::DeviceArg;
 use crate::terrain::TerrainPreset;
 
 /// Arguments of `pronk sim`.
@@ -45,197 +40,16 @@ pub struct SimArgs {
     pub json: bool,
 }
 
-/// What a `pronk sim` run measured.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct SimReport {
-    /// Robot name.
-    pub robot: String,
-    /// Device that ran.
-    pub device: String,
-    /// Envs.
-    pub envs: usize,
-    /// Policy steps taken.
-    pub policy_steps: usize,
-    /// Physics step (s).
-    pub dt: f32,
-    /// Substeps per policy step.
-    pub decimation: usize,
-    /// CPU worker threads (0 on a wgpu device).
-    pub threads: usize,
-    /// Envs per workgroup of the WGSL stepper (`None` on the CPU).
-    pub workgroup_size: Option<u32>,
-    /// Wall time inside the stepper (s).
-    pub step_seconds: f64,
-    /// Env policy steps per second.
-    pub env_steps_per_s: f64,
-    /// Env physics steps per second (`env_steps_per_s × decimation`).
-    pub physics_steps_per_s: f64,
-    /// Envs that faulted.
-    pub faulted: usize,
-    /// Terrain.
-    pub terrain: TerrainPreset,
-    /// Mean base height at the end (m).
-    pub mean_base_height: f32,
-}
-
 /// Run the benchmark.
 pub fn run(args: &SimArgs) -> Result<SimReport, String> {
-    if args.envs == 0 {
-        return Err("--envs must be at least 1".into());
-    }
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        return Err(format!("--seconds must be positive, got {}", args.seconds));
-    }
-    let device = select(args.device)?;
-    if args.workgroup_size.is_some() && matches!(device, Selected::Cpu) {
-        return Err(
-            "--workgroup-size applies to the WGSL stepper (gpu, lavapipe), not to the CPU stepper this --device chose"
-                .into(),
-        );
-    }
-    let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
-    let sim = SimParams::default();
-    let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
-    let height = robot.defaults.stand.base_height.max(0.05);
-    let (terrain, spawn) = args.terrain.build(args.seed);
-    let mut state = BatchState::new(&robot.model, args.envs, &robot.standing_state(height));
-    for e in 0..args.envs {
-        let [x, y] = spawn[e % spawn.len()];
-        let mut s = robot.standing_state(height + terrain.height_and_normal(x, y).0);
-        s.base_pos.x = x;
-        s.base_pos.y = y;
-        state.set_env(e, &s);
-    }
-    let params = EnvParams::uniform(args.envs, 1.0);
-    let stand = robot.standing_joint_angles();
-    let acts = robot.actuators();
-    let (step_seconds, workgroup_size) = match &device {
-        Selected::Cpu => {
-            let stepper = CpuStepper::new(robot.model.clone(), acts, terrain, sim.clone());
-            (
-                run_cpu(&stepper, &mut state, &params, &stand, steps, args),
-                None,
-            )
-        }
-        Selected::Wgpu(dev, _) => {
-            let wg = args.workgroup_size.unwrap_or(DEFAULT_WORKGROUP);
-            let stepper = GpuStepper::with_workgroup(
-                &robot.model,
-                &acts,
-                &terrain,
-                &sim,
-                args.envs,
-                dev,
-                wg,
-            )?;
-            (
-                run_gpu(&stepper, &mut state, &params, &stand, steps, args)?,
-                Some(wg),
-            )
-        }
-    };
-    let env_steps = (steps * args.envs) as f64;
-    let mean_h = (0..args.envs)
-        .map(|e| state.base_pos[e * 3 + 2])
-        .sum::<f32>()
-        / args.envs as f32;
-    Ok(SimReport {
-        robot: robot.model.name.clone(),
-        device: device.label(),
+    measure(&PhysicsRun {
+        robot: args.robot.clone(),
         envs: args.envs,
-        policy_steps: steps,
-        dt: sim.dt,
-        decimation: sim.decimation,
-        threads: if matches!(device, Selected::Cpu) {
-            rayon::current_num_threads()
-        } else {
-            0
-        },
-        workgroup_size,
-        step_seconds,
-        env_steps_per_s: env_steps / step_seconds,
-        physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
-        faulted: state.num_faulted(),
+        seconds: args.seconds,
+        device: args.device,
+        seed: args.seed,
+        target_noise: args.target_noise,
         terrain: args.terrain,
-        mean_base_height: mean_h,
+        workgroup_size: args.workgroup_size,
     })
-}
-
-/// One-paragraph text form of a report.
-pub fn report_text(r: &SimReport) -> String {
-    format!(
-        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}{}\n\
-         env-steps/s {:.0}   physics-steps/s {:.0}   stepper time {:.3} s   faulted {}   mean base height {:.3} m\n",
-        r.robot,
-        r.envs,
-        r.policy_steps,
-        r.decimation,
-        r.dt * 1000.0,
-        r.device,
-        if r.threads > 0 { format!(" ({} threads)", r.threads) } else { String::new() },
-        r.workgroup_size.map_or(String::new(), |w| format!(", workgroup size {w}")),
-        r.env_steps_per_s,
-        r.physics_steps_per_s,
-        r.step_seconds,
-        r.faulted,
-        r.mean_base_height
-    )
-}
-
-/// CPU stepper loop; returns the seconds spent stepping.
-fn run_cpu(
-    stepper: &CpuStepper,
-    state: &mut BatchState,
-    params: &EnvParams,
-    stand: &[f32],
-    steps: usize,
-    args: &SimArgs,
-) -> f64 {
-    let mut rng = Rng::new(args.seed);
-    let nj = stand.len();
-    let mut targets = vec![0.0; args.envs * nj];
-    let mut seconds = 0.0;
-    for _ in 0..steps {
-        for (i, t) in targets.iter_mut().enumerate() {
-            *t = stand[i % nj] + rng.range(-args.target_noise, args.target_noise);
-        }
-        let t0 = Instant::now();
-        stepper.step(state, params, &targets);
-        seconds += t0.elapsed().as_secs_f64();
-    }
-    seconds
-}
-
-/// WGSL stepper loop: targets are drawn on the device, nothing leaves it
-/// until the end. One warm-up step (shader compilation) is not timed.
-fn run_gpu(
-    stepper: &GpuStepper,
-    state: &mut BatchState,
-    params: &EnvParams,
-    stand: &[f32],
-    steps: usize,
-    args: &SimArgs,
-) -> Result<f64, String> {
-    let dev = &stepper.device;
-    dev.seed(args.seed);
-    let n = args.envs;
-    let nj = stand.len();
-    let stand_col: Vec<f32> = stand
-        .iter()
-        .flat_map(|a| std::iter::repeat_n(*a, n))
-        .collect();
-    let stand_t = Tensor::<2>::from_data(burn::tensor::TensorData::new(stand_col, [nj, n]), dev);
-    let noise = Distribution::Uniform(-args.target_noise as f64, args.target_noise as f64);
-    let mut gs = stepper.upload(state, params);
-    let draw = || stand_t.clone() + Tensor::<2>::random([nj, n], noise, dev);
-    stepper.step(&mut gs, &draw());
-    dev.sync().map_err(|e| format!("{e:?}"))?;
-    let t0 = Instant::now();
-    for _ in 1..steps {
-        stepper.step(&mut gs, &draw());
-    }
-    dev.sync().map_err(|e| format!("{e:?}"))?;
-    let seconds = t0.elapsed().as_secs_f64();
-    stepper.download(&gs, state)?;
-    Ok(seconds * steps as f64 / (steps - 1).max(1) as f64)
 }

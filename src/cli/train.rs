@@ -6,8 +6,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::device::{select, DeviceArg, Selected};
 use crate::config::Config;
+use crate::gpu::{select, DeviceArg, Selected};
 use crate::learn::checkpoint::{self, CheckpointState};
 use crate::learn::{check_agent_split, IterationStats, Normalizer, Trainer};
 use crate::record::{write_learning_curve, EventWriter};

@@ -12,7 +12,7 @@ use super::actor_critic::{ActorCritic, MemoryShape, Sequences};
 use super::gaussian::kl;
 use super::grad_clip::clip_global_norm;
 use super::memory::RnnType;
-use super::ppo_gradient::{ppo_loss_gradients, LossStats, MiniBatch, SHARDS};
+use super::ppo_gradient::{ppo_loss_gradients, shards_for, LossStats, MiniBatch};
 use super::rollout_storage::Batch;
 use crate::rng::Rng;
 
@@ -375,7 +375,7 @@ impl Ppo {
                     }
                 };
                 let (mut grads, stats) = if written {
-                    let size = rows.len().div_ceil(SHARDS);
+                    let size = rows.len().div_ceil(shards_for(&device));
                     let shards: Vec<MiniBatch> = rows.chunks(size).map(pick).collect();
                     ppo_loss_gradients(&self.inference(), &shards, &old_log_std, &c)
                 } else {

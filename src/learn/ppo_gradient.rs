@@ -11,17 +11,26 @@
 //!   larger, else `2 c_V (V_clip − R)/B` inside the clip range and 0 outside.
 
 use burn::optim::GradientsParams;
-use burn::tensor::Tensor;
+use burn::tensor::{Device, Tensor};
 
 use super::actor_critic::ActorCritic;
 use super::gaussian::{entropy_terms, kl, log_prob};
 use super::mlp::LayerGrad;
 use super::ppo::PpoConfig;
 
-/// Row shards a mini-batch is split into for [`ppo_loss_gradients`]; their
-/// gradients are computed concurrently (rayon) and summed. Fixed, so a
-/// result does not depend on the machine's thread count.
-pub const SHARDS: usize = 2;
+/// Row shards a mini-batch is split into for [`ppo_loss_gradients`] on a
+/// device: on the CPU (flex) two, whose gradients are computed at once on
+/// two threads (rayon) and summed, since flex runs element-wise ops on one
+/// thread and its GEMM gains little from a second at these sizes; on a GPU
+/// one. Fixed per device, so a result does not depend on the machine's
+/// thread count.
+pub fn shards_for(device: &Device) -> usize {
+    if *device == Device::flex() {
+        2
+    } else {
+        1
+    }
+}
 
 /// One mini-batch of stored transitions, `B` rows (per-agent columns
 /// `[B, A]` on the autodiff path; one agent here).
@@ -78,7 +87,7 @@ fn at_least(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
 }
 
 /// The PPO loss of `model` (feed-forward, one agent, no autodiff) on the
-/// mini-batch made of `shards` (rows split as [`SHARDS`]), its statistics
+/// mini-batch made of `shards` (its rows in [`shards_for`] parts), its statistics
 /// and its gradient with respect to every parameter, keyed by parameter
 /// id. `old_log_std` `[1, k]` is the collecting policy's.
 pub fn ppo_loss_gradients(

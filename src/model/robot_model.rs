@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use glam::{Mat3, Vec3, Vec3A};
 
-use crate::physics::spatial::{ArticulatedInertia, Pose};
+use crate::spatial::{ArticulatedInertia, Pose};
 
 /// One rigid body of the reduced-coordinate tree (URDF links joined by fixed
 /// joints are lumped into one body).

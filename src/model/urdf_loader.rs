@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::{DMat3, DVec3, Mat3, Vec3};
 
 use super::robot_model::{Body, ContactKind, ContactSphere, Joint, RobotModel};
-use crate::physics::spatial::{ArticulatedInertia, Pose};
+use crate::spatial::{ArticulatedInertia, Pose};
 
 /// A model that could not be loaded: the file and what is wrong with it.
 #[derive(Clone, Debug, PartialEq)]

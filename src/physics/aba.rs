@@ -11,8 +11,8 @@ use glam::Vec3;
 
 use super::kinematics::{joint_motion, Kinematics};
 use super::robot_state::RobotState;
-use super::spatial::{ArticulatedInertia, Cholesky6, Force, Motion};
 use crate::model::RobotModel;
+use crate::spatial::{ArticulatedInertia, Cholesky6, Force, Motion};
 
 /// Workspace and results of one ABA call. After [`aba`], the articulated
 /// inertias and projections stay valid for [`AbaWorkspace::impulse_responses`]

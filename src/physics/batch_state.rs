@@ -89,7 +89,7 @@ impl BatchState {
         RobotState {
             base_pos: v3(&self.base_pos),
             base_quat: Quat::from_slice(&self.base_quat[e * 4..e * 4 + 4]),
-            base_vel: super::spatial::Motion::new(v3(&self.base_ang_vel), v3(&self.base_lin_vel)),
+            base_vel: crate::spatial::Motion::new(v3(&self.base_ang_vel), v3(&self.base_lin_vel)),
             q: self.joint_pos[e * nj..(e + 1) * nj].to_vec(),
             qd: self.joint_vel[e * nj..(e + 1) * nj].to_vec(),
         }

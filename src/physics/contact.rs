@@ -18,8 +18,8 @@ use std::ops::Range;
 use glam::Vec3;
 
 use super::aba::AbaWorkspace;
-use super::spatial::{Force, Motion};
 use crate::model::RobotModel;
+use crate::spatial::{Force, Motion};
 use crate::terrain::Heightfield;
 
 /// Contact model parameters (shared by all envs).

@@ -3,8 +3,8 @@
 
 use super::kinematics::Kinematics;
 use super::robot_state::RobotState;
-use super::spatial::{ArticulatedInertia, Force};
 use crate::model::RobotModel;
+use crate::spatial::{ArticulatedInertia, Force};
 
 /// `M(q)` as a dense row-major `[num_dofs × num_dofs]` matrix, generalized
 /// velocities ordered `[ω_body, v_body, q̇]` (base rows absent for a fixed

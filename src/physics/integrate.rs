@@ -4,7 +4,7 @@
 use glam::{Quat, Vec3};
 
 use super::robot_state::RobotState;
-use super::spatial::Motion;
+use crate::spatial::Motion;
 
 /// Advance velocities by `dt` with accelerations (base spatial acceleration in
 /// base coordinates and `q̈`).

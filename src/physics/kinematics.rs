@@ -4,8 +4,8 @@
 use glam::{Mat3A, Vec3, Vec3A};
 
 use super::robot_state::RobotState;
-use super::spatial::{Motion, Pose};
 use crate::model::{Leg, RobotModel};
+use crate::spatial::{Motion, Pose};
 
 /// Pose of body `i` in its parent for joint angle `q`: the joint placement
 /// followed by a rotation `q` about the joint axis.

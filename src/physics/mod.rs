@@ -1,5 +1,6 @@
-//! The CPU reference physics: spatial algebra, Featherstone's algorithms,
-//! actuators, contacts, integration and the batched stepper.
+//! The CPU reference physics: Featherstone's algorithms, actuators,
+//! contacts, integration and the batched stepper, over the spatial algebra
+//! of [`crate::spatial`].
 
 pub mod aba;
 pub mod actuator;
@@ -10,7 +11,6 @@ pub mod integrate;
 pub mod kinematics;
 pub mod rnea;
 pub mod robot_state;
-pub mod spatial;
 pub mod stepper;
 
 pub use aba::{aba, AbaWorkspace};
@@ -21,5 +21,4 @@ pub use crba::crba;
 pub use kinematics::Kinematics;
 pub use rnea::rnea;
 pub use robot_state::RobotState;
-pub use spatial::{ArticulatedInertia, Force, Motion, Pose};
 pub use stepper::{CpuStepper, EnvParams, SimParams, StepReport};

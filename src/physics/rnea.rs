@@ -5,8 +5,8 @@ use glam::Vec3;
 
 use super::kinematics::{joint_motion, Kinematics};
 use super::robot_state::RobotState;
-use super::spatial::{Force, Motion};
 use crate::model::RobotModel;
+use crate::spatial::{Force, Motion};
 
 /// Generalized force `M(q) a + h(q, v)` for generalized acceleration
 /// `acc = [base spatial acceleration in base coordinates (6), q̈ (n)]`

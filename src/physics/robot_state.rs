@@ -2,8 +2,8 @@
 
 use glam::{Quat, Vec3};
 
-use super::spatial::{Motion, Pose};
 use crate::model::RobotModel;
+use crate::spatial::{Motion, Pose};
 
 /// Position and velocity of one robot.
 ///

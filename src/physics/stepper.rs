@@ -13,8 +13,8 @@ use super::batch_state::BatchState;
 use super::contact::{ContactParams, ContactSolver};
 use super::integrate::{integrate_position, integrate_velocity};
 use super::robot_state::RobotState;
-use super::spatial::ArticulatedInertia;
 use crate::model::RobotModel;
+use crate::spatial::ArticulatedInertia;
 use crate::terrain::Heightfield;
 
 /// Simulation constants shared by all envs.
@@ -397,7 +397,7 @@ impl CpuStepper {
             &mut ws.forces,
         );
         if self.model.fixed_base {
-            st.base_vel = super::spatial::Motion::ZERO;
+            st.base_vel = crate::spatial::Motion::ZERO;
         }
         integrate_position(st, dt);
         ok

@@ -7,7 +7,7 @@
 
 use burn::tensor::{Bool, Device, Tensor, TensorData};
 
-use crate::cli::device::Selected;
+use crate::gpu::Selected;
 use crate::gpu::{GpuLayout, GpuState, GpuStepper};
 use crate::model::Robot;
 use crate::physics::{Actuators, BatchState, CpuStepper, EnvParams, SimParams};

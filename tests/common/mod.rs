@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 use glam::{Quat, Vec3};
 use pronk::model::{Robot, RobotModel};
-use pronk::physics::{Motion, RobotState};
+use pronk::physics::RobotState;
 use pronk::rng::Rng;
+use pronk::spatial::Motion;
 
 /// The robots shipped in robots/.
 pub const SHIPPED: [&str; 4] = ["a1", "go1", "go2", "mini_cheetah"];

@@ -10,8 +10,8 @@
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use super::episode_log::LogSums;
-use crate::cli::device::Selected;
 use crate::config::{Config, ObsPreset};
+use crate::gpu::Selected;
 use crate::model::{ContactKind, Robot};
 use crate::task::action_space::ActionSpace;
 use crate::task::command_curriculum::CommandCurriculum;

@@ -1,6 +1,8 @@
-//! `--device auto|gpu|lavapipe|cpu`: which stepper runs the physics.
+//! Which stepper runs the physics, from a request `auto|gpu|lavapipe|cpu`
+//! (the CLI's `--device`): below the task layer, which takes a
+//! [`Selected`].
 
-use crate::gpu::device::{gpu_device, lavapipe_device, probe};
+use super::device::{gpu_device, lavapipe_device, probe};
 
 /// A requested compute device.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -48,6 +50,10 @@ impl Selected {
 
 /// The device that will run, or an error naming what is available.
 pub fn select(arg: DeviceArg) -> Result<Selected, String> {
+    if arg == DeviceArg::Cpu {
+        // No adapter probe: Vulkan loaders print to stderr while probing.
+        return Ok(Selected::Cpu);
+    }
     let adapters = probe();
     match arg {
         DeviceArg::Cpu => Ok(Selected::Cpu),
