@@ -18,21 +18,25 @@ nvidia-smi > "$OUT/nvidia-smi.txt" 2>&1
 # Physics alone on the GPU over env counts (the issue's 4096 and 16384+),
 # first, so a slow step below cannot cost these figures (bench writes its
 # table at the end, so the largest N runs on its own).
-timeout 80 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536 --seconds 0.5 \
+timeout 70 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536 --seconds 0.5 \
   --json "$OUT/physics_gpu.json" > "$OUT/physics_gpu.txt" 2>&1
 timeout 40 "$BIN" bench --device gpu --envs 262144 --seconds 0.5 \
   --json "$OUT/physics_gpu_262144.json" > "$OUT/physics_gpu_262144.txt" 2>&1
 # The decomposition: envs per workgroup (one invocation per env).
-timeout 80 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
+timeout 60 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
   --seconds 0.5 --json "$OUT/workgroups.json" > "$OUT/workgroups.txt" 2>&1
 # GPU and CPU stepper against rapier3d, measured in one run (rapier's
 # one-world layout is single-threaded: 4096 envs only).
-timeout 140 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
+timeout 120 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
   --vs rapier --json "$OUT/physics.json" > "$OUT/physics.txt" 2>&1
 # Whole task steps (physics + task layer) on the GPU.
-timeout 110 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
+timeout 90 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
   --json "$OUT/task.json" > "$OUT/task.txt" 2>&1
-# A short training run: iteration time at legged_gym's 4096 envs.
-timeout 110 "$BIN" train --device gpu --iterations 20 --run-dir "$OUT/train" \
+# Time to walk (issue goal: the a1_flat preset, 4096 envs, passes the eval
+# criterion within 2 minutes on one H100): train for 2 minutes of wall
+# time, then Bellegarda's protocol on the result.
+timeout 140 "$BIN" train --device gpu --minutes 2 --run-dir "$OUT/train" \
   > "$OUT/train.txt" 2>&1
+timeout 30 "$BIN" eval --device gpu --run "$OUT/train" --trials 10 --seconds 20 \
+  --speeds 0.5,0.75,1.0 --json "$OUT/eval.json" > "$OUT/eval.txt" 2>&1
 tail -n 3 "$OUT"/*.txt
