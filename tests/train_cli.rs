@@ -81,6 +81,13 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
     assert!(a.join("config.toml").is_file());
     assert!(a.join("checkpoints/model_000004/model.bpk").is_file());
     assert!(a.join("learning_curve.png").is_file());
+    // `env_steps` is per iteration; `total_env_steps` sums them (8 envs × 4 steps).
+    let rows = std::fs::read_to_string(a.join("metrics.csv")).unwrap();
+    let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let last: Vec<&str> = rows.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[col("env_steps")], "32");
+    assert_eq!(last[col("total_env_steps")], "128");
     let tb = std::fs::read_dir(a.join("tensorboard")).unwrap().count();
     assert_eq!(tb, 1, "one event file");
     check_play_and_eval(&a);

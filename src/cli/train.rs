@@ -105,7 +105,7 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
 /// terms, and with gaits the curriculum's columns).
 fn csv_header(e: &EpisodeLog) -> String {
     let mut h = String::from(
-        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level",
+        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level,total_env_steps",
     );
     for (t, _) in &e.terms {
         h.push_str(&format!(",rew_{t}"));
@@ -126,7 +126,7 @@ fn csv_row(s: &IterationStats) -> String {
     let e = &s.episodes;
     let u = &s.update;
     let mut r = format!(
-        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         s.iteration,
         s.env_steps,
         s.sim_seconds,
@@ -143,7 +143,8 @@ fn csv_row(s: &IterationStats) -> String {
         u.kl,
         u.learning_rate,
         u.noise_std,
-        e.terrain_level
+        e.terrain_level,
+        s.iteration * s.env_steps
     );
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
