@@ -8,10 +8,11 @@ mod common;
 use burn::tensor::{Device, Tensor, TensorData};
 use common::*;
 use glam::Vec3;
-use pronk::config::{Config, ObsPreset};
+use pronk::config::Config;
 use pronk::gpu::layout::env_param;
 use pronk::gpu::Selected;
 use pronk::physics::kinematics::leg_foot;
+use pronk::task::ObsPreset;
 use pronk::task::{ActionSpace, Randomization, StateView, VecEnv};
 
 fn host(t: Tensor<2>) -> Vec<f32> {

@@ -581,7 +581,7 @@ fn masq_env_unlocks_gaits_on_episode_scores() {
 /// Bellegarda's observation with every draw constant.
 fn bellegarda(n: usize) -> Config {
     let mut cfg = deterministic(n);
-    cfg.observations.preset = pronk::config::ObsPreset::Bellegarda;
+    cfg.observations.preset = pronk::task::ObsPreset::Bellegarda;
     cfg
 }
 
@@ -678,7 +678,7 @@ fn wang_observations_see_contacts_forces_and_feet() {
     let _rng = rng_lock();
     let n = 2;
     let mut cfg = deterministic(n);
-    cfg.observations.preset = pronk::config::ObsPreset::Wang;
+    cfg.observations.preset = pronk::task::ObsPreset::Wang;
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
     assert_eq!(env.num_obs, 49);
     let mut obs = env.observations().0;
@@ -698,7 +698,7 @@ fn wang_observations_see_contacts_forces_and_feet() {
         );
     }
     let mut b = cfg.clone();
-    b.observations.preset = pronk::config::ObsPreset::Bellegarda;
+    b.observations.preset = pronk::task::ObsPreset::Bellegarda;
     let mut bel = VecEnv::new(&b, &Selected::Cpu).unwrap();
     let mut ob = bel.observations().0;
     for _ in 0..25 {
@@ -710,6 +710,6 @@ fn wang_observations_see_contacts_forces_and_feet() {
         let want = &ob[e * 60 + 36..e * 60 + 48];
         assert!(max_rel_err(got, want) < 1e-5, "{got:?} vs {want:?}");
     }
-    cfg.observations.preset = pronk::config::ObsPreset::WangPartial;
+    cfg.observations.preset = pronk::task::ObsPreset::WangPartial;
     assert_eq!(VecEnv::new(&cfg, &Selected::Cpu).unwrap().num_obs, 37);
 }

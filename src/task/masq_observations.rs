@@ -13,8 +13,8 @@
 
 use burn::tensor::{Device, Tensor};
 
+use super::ObsNoise;
 use super::ObsScales;
-use crate::config::ObsNoise;
 
 /// Width of one agent's observation.
 pub const AGENT_OBS: usize = 35;

@@ -11,7 +11,7 @@ use burn::tensor::Tensor;
 use super::masq_observations::{masq_noise, AGENT_OBS, GLOBAL_OBS};
 use super::state_view::{cross, quat_rotate_inverse};
 use super::{Commands, StateView};
-use crate::config::{ObsNoise, ObsPreset};
+use super::{ObsNoise, ObsPreset};
 
 /// legged_gym's observation scales.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

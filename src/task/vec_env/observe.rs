@@ -5,11 +5,11 @@
 use burn::tensor::{Bool, Tensor};
 
 use super::pipeline::VecEnv;
-use crate::config::ObsPreset;
 use crate::task::masq_observations::{masq_agent_obs, masq_global_obs, MasqInputs};
 use crate::task::observations::{
     bellegarda_obs, feet_in_base_frame, preset_obs, scaled_command, wang_obs,
 };
+use crate::task::ObsPreset;
 use crate::task::StateView;
 
 impl VecEnv {

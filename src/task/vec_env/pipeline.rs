@@ -10,7 +10,7 @@
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use super::episode_log::LogSums;
-use crate::config::{Config, ObsPreset};
+use crate::config::Config;
 use crate::gpu::Selected;
 use crate::model::{ContactKind, Robot};
 use crate::task::action_space::ActionSpace;
@@ -21,6 +21,7 @@ use crate::task::masq_observations::GLOBAL_OBS;
 use crate::task::rewards::GaitInputs;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
+use crate::task::ObsPreset;
 use crate::task::{
     episode_ends,
     observations::{obs_width, preset_noise},
@@ -145,7 +146,7 @@ fn soft_limits(m: &crate::model::RobotModel, soft: f32, d: &Device) -> [Tensor<2
 }
 
 /// Half-width of the uniform noise on each policy-observation slot.
-fn noise_scales(k: &crate::config::ObsConfig, nj: usize) -> Vec<f32> {
+fn noise_scales(k: &crate::task::ObsConfig, nj: usize) -> Vec<f32> {
     let mut v = preset_noise(k.preset, nj, &k.noise, &k.scales);
     let hs = &k.height_scan;
     let level = if k.noise.enabled { k.noise.level } else { 0.0 };
