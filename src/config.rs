@@ -221,10 +221,7 @@ impl Config {
         if self.num_envs == 0 {
             return Err("key `num_envs` must be at least 1".into());
         }
-        positive("sim.dt", self.sim.dt)?;
-        if self.sim.decimation == 0 {
-            return Err("key `sim.decimation` must be at least 1".into());
-        }
+        self.sim.validate()?;
         positive("control.action_scale", self.control.action_scale)?;
         positive("control.clip_actions", self.control.clip_actions)?;
         self.control.cartesian.validate()?;

@@ -70,6 +70,38 @@ fn bad_files_name_the_file_and_key() {
         ("bad_type", "seed = \"one\"\n", "seed"),
         ("bad_terrain", "terrain = \"lava\"\n", "lava"),
         ("negative_dt", "[sim]\ndt = -0.005\n", "sim.dt"),
+        ("one_second_dt", "[sim]\ndt = 1.0\n", "sim.dt"),
+        ("nan_dt", "[sim]\ndt = nan\n", "sim.dt"),
+        (
+            "zero_decimation",
+            "[sim]\ndecimation = 0\n",
+            "sim.decimation",
+        ),
+        (
+            "absurd_gravity",
+            "[sim]\ngravity = [0.0, 0.0, 1e30]\n",
+            "sim.gravity",
+        ),
+        (
+            "infinite_gravity",
+            "[sim]\ngravity = [0.0, inf, -9.81]\n",
+            "sim.gravity",
+        ),
+        (
+            "negative_stiffness",
+            "[sim.contact]\nstiffness_hz = -50.0\n",
+            "sim.contact.stiffness_hz",
+        ),
+        (
+            "nan_margin",
+            "[sim.contact]\nmargin = nan\n",
+            "sim.contact.margin",
+        ),
+        (
+            "no_sweeps",
+            "[sim.contact]\niterations = 0\n",
+            "sim.contact.iterations",
+        ),
         (
             "mappo_without_agents",
             "[ppo]\nalgorithm = \"mappo\"\n",

@@ -60,6 +60,40 @@ impl Default for ContactParams {
     }
 }
 
+impl ContactParams {
+    /// Reject values the contact model cannot mean, naming the key
+    /// (`sim.contact.…`).
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.stiffness_hz.is_finite() && self.stiffness_hz > 0.0) {
+            return Err(format!(
+                "key `sim.contact.stiffness_hz` must be a positive frequency, got {}",
+                self.stiffness_hz
+            ));
+        }
+        let non_negative = [
+            ("damping_ratio", self.damping_ratio),
+            ("max_push_velocity", self.max_push_velocity),
+            ("margin", self.margin),
+            ("restitution_threshold", self.restitution_threshold),
+            ("joint_limit_margin", self.joint_limit_margin),
+        ];
+        for (k, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "key `sim.contact.{k}` must be finite and >= 0, got {v}"
+                ));
+            }
+        }
+        if !(1..=1000).contains(&self.iterations) {
+            return Err(format!(
+                "key `sim.contact.iterations` must be 1 to 1000 sweeps, got {}",
+                self.iterations
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One active contact row triple (normal, tangent 1, tangent 2).
 #[derive(Clone, Copy, Debug, Default)]
 struct ActiveContact {

@@ -43,6 +43,40 @@ impl Default for SimParams {
     }
 }
 
+impl SimParams {
+    /// Largest physics step accepted (s): legged_gym and Isaac Lab step at
+    /// 5 ms, the soft contact step is tested there; 20 ms is already coarse.
+    pub const MAX_DT: f32 = 0.02;
+    /// Largest gravity magnitude accepted (m/s², about 10 g).
+    pub const MAX_GRAVITY: f32 = 100.0;
+
+    /// Reject values the physics cannot mean, naming the key (`sim.…`).
+    pub fn validate(&self) -> Result<(), String> {
+        let dt = self.dt;
+        if !(dt.is_finite() && dt > 0.0 && dt <= Self::MAX_DT) {
+            return Err(format!(
+                "key `sim.dt` must be a step in (0, {}] s, got {dt}",
+                Self::MAX_DT
+            ));
+        }
+        if !(1..=100).contains(&self.decimation) {
+            return Err(format!(
+                "key `sim.decimation` must be 1 to 100 physics steps per policy step, got {}",
+                self.decimation
+            ));
+        }
+        let g = self.gravity;
+        let norm = g.iter().map(|x| x * x).sum::<f32>().sqrt();
+        if !(g.iter().all(|x| x.is_finite()) && norm <= Self::MAX_GRAVITY) {
+            return Err(format!(
+                "key `sim.gravity` must be finite with a magnitude of at most {} m/s², got {g:?}",
+                Self::MAX_GRAVITY
+            ));
+        }
+        self.contact.validate()
+    }
+}
+
 /// Per-env physical parameters (domain randomisation), `[num_envs]` each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvParams {
