@@ -131,6 +131,73 @@ fn bad_inputs_give_clear_errors() {
     assert!(load_err("<robot name=\"t\"><link name=\"a\"></robot>").contains("malformed URDF"));
 }
 
+/// Numbers that parse but mean nothing physically are refused with the
+/// element named, not read as "no limit" or used as they are.
+#[test]
+fn non_physical_numbers_are_refused() {
+    let hip = |origin: &str, limit: &str, extra: &str| {
+        format!(
+            r#"<joint name="hip" type="revolute"><origin {origin}/><parent link="base"/>
+               <child link="thigh"/><axis xyz="0 1 0"/><limit {limit}/>{extra}</joint>"#
+        )
+    };
+    let good_origin = r#"xyz="0 0 -0.1" rpy="0 0 0""#;
+    let good_limit = r#"lower="-1" upper="1" effort="10" velocity="10""#;
+    let cases = [
+        (
+            hip(r#"xyz="0 nan -0.1" rpy="0 0 0""#, good_limit, ""),
+            "joint 'hip' has a non-finite origin",
+        ),
+        (
+            hip(
+                good_origin,
+                r#"lower="nan" upper="1" effort="10" velocity="10""#,
+                "",
+            ),
+            "joint 'hip' has a limit that is not a number",
+        ),
+        (
+            hip(
+                good_origin,
+                r#"lower="-1" upper="1" effort="-5" velocity="10""#,
+                "",
+            ),
+            "joint 'hip' has effort limit -5",
+        ),
+        (
+            hip(
+                good_origin,
+                r#"lower="-1" upper="1" effort="10" velocity="nan""#,
+                "",
+            ),
+            "joint 'hip' has velocity limit NaN",
+        ),
+        (
+            hip(good_origin, good_limit, r#"<dynamics damping="nan"/>"#),
+            "joint 'hip' has damping NaN",
+        ),
+    ];
+    for (j, want) in cases {
+        let mut parts = valid();
+        parts[3] = j;
+        let e = load_err(&robot(&parts));
+        assert!(e.contains(want), "want `{want}`: {e}");
+    }
+    let mut sphere = valid();
+    sphere[2] = r#"<link name="foot"><inertial><mass value="0.1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+        <collision><geometry><sphere radius="-0.02"/></geometry></collision></link>"#
+        .into();
+    let e = load_err(&robot(&sphere));
+    assert!(
+        e.contains("link 'foot' has a collision sphere of radius -0.02"),
+        "{e}"
+    );
+    let mut inertia = valid();
+    inertia[1] = r#"<link name="thigh"><inertial><mass value="1"/><inertia ixx="nan" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#.into();
+    let e = load_err(&robot(&inertia));
+    assert!(e.contains("link 'thigh' has a non-finite inertial"), "{e}");
+}
+
 #[test]
 fn missing_file_names_the_path() {
     let e = load_urdf(

@@ -146,6 +146,7 @@ fn build_model(
     path: &Path,
     opts: &LoadOptions,
 ) -> Result<RobotModel, String> {
+    check_numbers(urdf)?;
     let link_index = index_links(urdf)?;
     let (children, root) = link_tree(urdf, &link_index)?;
 
@@ -313,6 +314,65 @@ fn empty_body(name: &str, parent: usize) -> Body {
     }
 }
 
+/// Every number the model reads means something physically: origins and
+/// inertias finite, limits not NaN, effort and velocity limits >= 0,
+/// collision spheres of positive radius (masses, damping and the inertias'
+/// definiteness are checked where they are used).
+fn check_numbers(urdf: &urdf_rs::Robot) -> Result<(), String> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let pose_ok = |o: &urdf_rs::Pose| finite(&o.xyz.0) && finite(&o.rpy.0);
+    for j in &urdf.joints {
+        if !pose_ok(&j.origin) {
+            return Err(format!(
+                "joint '{}' has a non-finite origin (xyz {:?}, rpy {:?})",
+                j.name, j.origin.xyz.0, j.origin.rpy.0
+            ));
+        }
+        let l = &j.limit;
+        if l.lower.is_nan() || l.upper.is_nan() {
+            return Err(format!(
+                "joint '{}' has a limit that is not a number (lower {}, upper {})",
+                j.name, l.lower, l.upper
+            ));
+        }
+        for (what, v) in [("effort", l.effort), ("velocity", l.velocity)] {
+            if !(v >= 0.0) {
+                return Err(format!(
+                    "joint '{}' has {what} limit {v}: it must be >= 0 (0 or absent: none)",
+                    j.name
+                ));
+            }
+        }
+    }
+    for link in &urdf.links {
+        let ine = &link.inertial;
+        let i = &ine.inertia;
+        if !pose_ok(&ine.origin) || !finite(&[i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz]) {
+            return Err(format!(
+                "link '{}' has a non-finite inertial origin or inertia",
+                link.name
+            ));
+        }
+        for c in &link.collision {
+            if !pose_ok(&c.origin) {
+                return Err(format!(
+                    "link '{}' has a collision with a non-finite origin",
+                    link.name
+                ));
+            }
+            if let urdf_rs::Geometry::Sphere { radius } = c.geometry {
+                if !(radius.is_finite() && radius > 0.0) {
+                    return Err(format!(
+                        "link '{}' has a collision sphere of radius {radius}: it must be positive",
+                        link.name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn finite_limit(x: f64) -> f32 {
     if x.is_finite() && x > 0.0 {
         x as f32
@@ -349,7 +409,7 @@ fn make_joint(
     let damping = j.dynamics.as_ref().map_or(0.0, |d| d.damping);
     if !(damping >= 0.0) {
         return Err(format!(
-            "joint '{}' has negative damping {}",
+            "joint '{}' has damping {} (must be >= 0)",
             j.name, damping
         ));
     }
