@@ -45,7 +45,19 @@ enum Command {
     },
 }
 
+/// Probing Vulkan adapters loads the drivers' window-system code, which
+/// prints `error: XDG_RUNTIME_DIR is invalid or not set` on a headless
+/// machine without that variable; pronk opens no window, so it points the
+/// variable at the temporary directory when it is unset. Called first in
+/// `main`, while the process has one thread.
+fn quiet_display_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_display_probe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info { robot, json } => Robot::load(&robot).map_err(|e| e.to_string()).map(|r| {

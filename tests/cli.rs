@@ -261,3 +261,26 @@ fn bench_measures_each_workgroup_size_and_refuses_bad_ones() {
     assert_eq!(sizes[2], ("cpu".to_string(), None), "{sizes:?}");
     std::fs::remove_file(&path).ok();
 }
+
+/// A healthy run on a headless machine prints no error line while it probes
+/// the Vulkan adapters (`auto` probes them; lavapipe's window-system code
+/// complained about a missing XDG_RUNTIME_DIR).
+#[test]
+fn probing_adapters_prints_no_error_without_a_runtime_dir() {
+    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
+        .args([
+            "sim",
+            "--device",
+            "auto",
+            "--envs",
+            "1",
+            "--seconds",
+            "0.02",
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .expect("run pronk");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.to_lowercase().contains("error"), "stderr: {err}");
+}
