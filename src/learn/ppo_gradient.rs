@@ -5,10 +5,15 @@
 //! then through the MLPs by [`Mlp::backward`](super::mlp::Mlp::backward).
 //!
 //! With `r = exp(log π(a) − log π_old(a))`, `z = (a − μ)/σ` and `σ = exp(s)`:
-//! - `∂L/∂r = −A/B` where the unclipped term is the larger, else 0;
+//! - `∂L/∂r = −A/B` where the unclipped term is the larger (or equal: inside
+//!   the clip range both are), else 0;
 //! - `∂ log π/∂μ = z/σ`, `∂ log π/∂s = z² − 1`, `∂H/∂s = 1` per dimension;
 //! - `∂L_V/∂V = 2 c_V (V − R)/B` where the unclipped value error is the
-//!   larger, else `2 c_V (V_clip − R)/B` inside the clip range and 0 outside.
+//!   larger, else `2 c_V (V_clip − R)/B` inside the clip range and 0 outside;
+//! - the entropy bonus adds `−c_H` to each `∂L/∂s` once.
+//!
+//! On the CPU a mini-batch is computed in row shards at once ([`shards_for`])
+//! and the shards' gradients summed.
 
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor};
