@@ -126,7 +126,8 @@ pub struct RewardConfig {
     pub scales: BTreeMap<RewardTerm, f32>,
     /// Width of the tracking kernels (legged_gym: 0.25).
     pub tracking_sigma: f32,
-    /// Target base height for `base_height` (m).
+    /// Target base height above the terrain under the base for
+    /// `base_height` and `base_height_abs` (m).
     pub base_height_target: f32,
     /// Soft joint limits as a fraction of the URDF range, about its middle.
     pub soft_dof_pos_limit: f32,

@@ -74,6 +74,8 @@ fn terms_match_hand_computed_values() {
         collision_forces: t2(forces, 6, &dev),
         tracking_sigma: 0.25,
         base_height_target: 0.3,
+        // Above flat ground at 0: the bases' world heights.
+        base_height: t1(vec![0.28, 0.3], &dev),
         last_joint_vel: t2(vec![0.0; 2 * nj], nj, &dev),
         dt: 0.02,
         // Env 0: feet 0 and 1 touch down after 0.7 s and 0.2 s in the air;

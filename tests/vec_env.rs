@@ -713,3 +713,34 @@ fn wang_observations_see_contacts_forces_and_feet() {
     cfg.observations.preset = pronk::task::ObsPreset::WangPartial;
     assert_eq!(VecEnv::new(&cfg, &Selected::Cpu).unwrap().num_obs, 37);
 }
+
+/// The base-height terms measure the height above the terrain under the
+/// base, not world z: on MASQ's uneven ground (a raised pyramid), robots
+/// spawned standing on it pay almost nothing for `base_height`, though
+/// their world heights are far from the target.
+#[test]
+fn base_height_is_measured_above_the_terrain() {
+    use pronk::task::RewardTerm;
+    let mut cfg = small(8);
+    cfg.terrain = pronk::terrain::TerrainPreset::Uneven;
+    cfg.rewards.scales.clear();
+    cfg.rewards.scales.insert(RewardTerm::BaseHeight, -1.0);
+    cfg.rewards.only_positive_rewards = false;
+    let target = cfg.rewards.base_height_target;
+    let (env, r) = run(&cfg, 1, false);
+    let z: Vec<f32> = host2(&env.sim.tensors.state.clone().slice([2..3, 0..8]));
+    let far = z.iter().filter(|h| (*h - target).abs() > 0.15).count();
+    assert!(
+        far >= 4,
+        "world heights {z:?} should be far from {target} on raised ground"
+    );
+    let dt = cfg.policy_dt();
+    for (e, rew) in host1(&r.rewards).iter().enumerate() {
+        // -(h - target)² · dt with h within 8 cm of the target.
+        assert!(
+            *rew <= 0.0 && *rew > -0.0064 * dt,
+            "env {e}: reward {rew} (world z {})",
+            z[e]
+        );
+    }
+}

@@ -135,6 +135,15 @@ impl HeightScan {
         lo * one(&fy) + hi * fy
     }
 
+    /// Height of each base above the terrain under it (m), `[N]`, for
+    /// bases at `base_pos` `[N, 3]` (world frame).
+    pub fn height_above_terrain(&self, base_pos: Tensor<2>) -> Tensor<1> {
+        let x = base_pos.clone().narrow(1, 0, 1);
+        let y = base_pos.clone().narrow(1, 1, 1);
+        let z = base_pos.narrow(1, 2, 1);
+        (z - self.terrain_height(x, y)).squeeze_dim::<1>(1)
+    }
+
     /// The scan observation `[N, P]` for bases at `base_pos` `[N, 3]` with
     /// headings `yaw` `[N]`, before noise.
     pub fn observe(&self, base_pos: Tensor<2>, yaw: Tensor<1>) -> Tensor<2> {

@@ -157,8 +157,10 @@ pub struct RewardInputs<'a> {
     pub collision_forces: Tensor<2>,
     /// Tracking width σ (legged_gym: 0.25).
     pub tracking_sigma: f32,
-    /// Target base height (m).
+    /// Target base height above the terrain (m).
     pub base_height_target: f32,
+    /// Base height above the terrain under it (m), `[N]`.
+    pub base_height: Tensor<1>,
     /// Joint rates of the previous policy step, `[N, nj]`.
     pub last_joint_vel: Tensor<2>,
     /// Policy step (s).
@@ -231,7 +233,9 @@ impl RewardTerm {
             RewardTerm::LinVelZ => col(&s.base_lin_vel, 2).square(),
             RewardTerm::AngVelXy => sum_sq(s.base_ang_vel.clone().narrow(1, 0, 2)),
             RewardTerm::Orientation => sum_sq(s.projected_gravity().narrow(1, 0, 2)),
-            RewardTerm::BaseHeight => col(&s.base_pos, 2)
+            RewardTerm::BaseHeight => x
+                .base_height
+                .clone()
                 .sub_scalar(x.base_height_target)
                 .square(),
             RewardTerm::Torques => sum_sq(x.torques.clone()),
@@ -293,7 +297,9 @@ impl RewardTerm {
                 sum_sq(s.base_quat.clone() - id).sqrt()
             }
             RewardTerm::LateralDrift => col(&x.from_origin, 1).abs(),
-            RewardTerm::BaseHeightAbs => col(&s.base_pos, 2).sub_scalar(x.base_height_target).abs(),
+            RewardTerm::BaseHeightAbs => {
+                x.base_height.clone().sub_scalar(x.base_height_target).abs()
+            }
             RewardTerm::FeetSwing => (x.stride_time.clone().sub_scalar(0.5)
                 * x.first_contact.clone())
             .sum_dim(1)

@@ -70,6 +70,9 @@ pub struct VecEnv {
     pub episode_steps: Tensor<1, Int>,
     pub(super) rewards: RewardSet,
     pub(super) scan: Option<HeightScan>,
+    /// The terrain on the device, for heights above the ground (the scan's
+    /// when there is one).
+    pub(super) ground: HeightScan,
     pub(super) levels: Option<TerrainLevels>,
     pub(super) dt: f32,
     pub(super) base_height: f32,
@@ -247,6 +250,9 @@ impl VecEnv {
             .height_scan
             .enabled
             .then(|| HeightScan::new(&terrain, &obs_k.height_scan, &d));
+        let ground = scan
+            .clone()
+            .unwrap_or_else(|| HeightScan::new(&terrain, &obs_k.height_scan, &d));
         let points = obs_k.height_scan.num_points();
         let frame = obs_width(obs_k.preset, nj) + points;
         let num_obs = frame * obs_k.history_length.max(1);
@@ -299,6 +305,7 @@ impl VecEnv {
             soft_limits: limits,
             noise: row(noise_scales(&cfg.observations, nj), &d),
             scan,
+            ground,
             history: None,
             actions: zeros2(nj),
             prev_actions: zeros2(nj),
@@ -457,6 +464,7 @@ impl VecEnv {
             collision_forces: forces.select(1, self.knee_cols.clone()),
             tracking_sigma: self.cfg.rewards.tracking_sigma,
             base_height_target: self.cfg.rewards.base_height_target,
+            base_height: self.ground.height_above_terrain(view.base_pos.clone()),
             last_joint_vel: self.last_joint_vel.clone(),
             dt: self.dt,
             feet_air_time,
