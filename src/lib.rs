@@ -9,6 +9,7 @@ pub mod bench;
 pub mod cli;
 pub mod config;
 pub mod gpu;
+pub mod host_memory;
 pub mod learn;
 pub mod model;
 pub mod physics;

@@ -284,3 +284,39 @@ fn probing_adapters_prints_no_error_without_a_runtime_dir() {
     assert!(out.status.success(), "{err}");
     assert!(!err.to_lowercase().contains("error"), "stderr: {err}");
 }
+
+/// An env count the machine cannot hold is refused before anything is
+/// allocated or written: `sim` and `train` on the CPU name the flag or key
+/// and the memory it would need.
+#[test]
+fn env_counts_beyond_host_memory_are_refused() {
+    let (code, _, err) = pronk(&["sim", "--device", "cpu", "--envs", "1000000000000"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("--envs 1000000000000 needs at least") && err.contains("GB"),
+        "{err}"
+    );
+    let dir = std::env::temp_dir().join(format!("pronk_cli_{}_huge", std::process::id()));
+    let (code, _, err) = pronk(&[
+        "train",
+        "--device",
+        "cpu",
+        "--envs",
+        "1000000000000",
+        "--run-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("num_envs 1000000000000 needs at least"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing written");
+    assert!(pronk::host_memory::check_fits("--envs", 10, 100, Some(1000)).is_ok());
+    assert!(pronk::host_memory::check_fits("--envs", 10, 100, None).is_ok());
+    let e = pronk::host_memory::check_fits("--envs", 10, 100, Some(999)).unwrap_err();
+    assert!(
+        e.contains("--envs 10") && e.contains("100 B per env"),
+        "{e}"
+    );
+}

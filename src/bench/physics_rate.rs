@@ -7,8 +7,10 @@ use std::time::Instant;
 use burn::tensor::{Distribution, Tensor};
 
 use crate::gpu::stepper::DEFAULT_WORKGROUP;
+use crate::gpu::GpuLayout;
 use crate::gpu::GpuStepper;
 use crate::gpu::{select, DeviceArg, Selected};
+use crate::host_memory::{available_bytes, check_fits};
 use crate::model::Robot;
 use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use crate::rng::Rng;
@@ -85,6 +87,14 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
         );
     }
     let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
+    if matches!(device, Selected::Cpu) {
+        check_fits(
+            "--envs",
+            args.envs,
+            GpuLayout::new(&robot.model).cpu_bytes_per_env(),
+            available_bytes(),
+        )?;
+    }
     let sim = SimParams::default();
     let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
     let height = robot.defaults.stand.base_height.max(0.05);

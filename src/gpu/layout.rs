@@ -448,6 +448,14 @@ impl GpuLayout {
         v
     }
 
+    /// Host bytes one env of the CPU stepper takes at least: its state and
+    /// outputs as a `BatchState` and packed as tensors, its parameters and
+    /// its joint targets (f32 each).
+    pub fn cpu_bytes_per_env(&self) -> u64 {
+        let words = 2 * (self.state_width() + self.out_width()) + self.env_param_rows() + self.nj;
+        words as u64 * 4
+    }
+
     /// Rows of the env-parameter buffer: the fixed fields and a mass
     /// scale per body.
     pub fn env_param_rows(&self) -> u32 {

@@ -11,7 +11,8 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use super::episode_log::LogSums;
 use crate::config::Config;
-use crate::gpu::Selected;
+use crate::gpu::{GpuLayout, Selected};
+use crate::host_memory::{available_bytes, check_fits};
 use crate::model::{ContactKind, Robot};
 use crate::task::action_space::ActionSpace;
 use crate::task::command_curriculum::CommandCurriculum;
@@ -167,6 +168,10 @@ impl VecEnv {
         cfg.validate()?;
         let robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
         let n = cfg.num_envs;
+        if matches!(device, Selected::Cpu) {
+            let per_env = GpuLayout::new(&robot.model).cpu_bytes_per_env();
+            check_fits("num_envs", n, per_env, available_bytes())?;
+        }
         let (terrain, spawn) = cfg.terrain.build(cfg.seed);
         let mut acts = robot.actuators();
         let cartesian = cfg.control.action_space == ActionSpace::Cartesian;
