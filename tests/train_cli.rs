@@ -281,6 +281,15 @@ fn check_play_and_eval(run: &Path) {
     let (code, _, err) = pronk(&[&args[..], &["--json", json.to_str().unwrap()]].concat());
     assert_ne!(code, 0, "an existing report is not overwritten");
     assert!(err.contains("already exists"), "{err}");
+    // Speeds that are no speeds are refused by name, in play and eval.
+    for (cmd, bad) in [("eval", "nan,1"), ("play", "nan"), ("eval", "0.5,1e9")] {
+        let (code, _, err) = pronk(&[cmd, "--run", r, "--device", "cpu", "--speeds", bad]);
+        assert_eq!(code, 1, "{cmd} --speeds {bad}: {err}");
+        assert!(
+            err.contains("--speeds") && err.contains("not a forward speed"),
+            "{cmd} --speeds {bad}: {err}"
+        );
+    }
 }
 
 /// MASQ's MAPPO through the command line: a tiny run on the masq task

@@ -108,6 +108,10 @@ struct TrialSetup {
 }
 
 /// One env per entry of `commands`, run for `seconds`.
+/// Largest commanded speed `play` and `eval` accept (m/s): faster than any
+/// quadruped of the papers runs (Bellegarda's A1: 4 m/s).
+const MAX_SPEED: f32 = 10.0;
+
 fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Trial>, String> {
     let TrialSetup {
         device,
@@ -117,6 +121,14 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
     } = setup;
     if commands.is_empty() {
         return Err("give at least one speed".into());
+    }
+    if let Some(v) = commands
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= MAX_SPEED))
+    {
+        return Err(format!(
+            "--speeds: {v} is not a forward speed within ±{MAX_SPEED} m/s"
+        ));
     }
     if !(seconds.is_finite() && seconds > 0.0) {
         return Err(format!("--seconds must be positive, got {seconds}"));
