@@ -38,19 +38,6 @@ fn batch(ppo: &Ppo, rows: usize, steps: usize, w: [usize; 3], d: &Device) -> Bat
     }
 }
 
-fn rows_of(b: &Batch, r: std::ops::Range<usize>) -> MiniBatch {
-    MiniBatch {
-        obs: b.obs.clone().slice(r.clone()),
-        critic_obs: b.critic_obs.clone().slice(r.clone()),
-        actions: b.actions.clone().slice(r.clone()),
-        means: b.means.clone().slice(r.clone()),
-        log_probs: b.log_probs.clone().slice(r.clone()),
-        values: b.values.clone().slice(r.clone()),
-        returns: b.returns.clone().slice(r.clone()),
-        advantages: b.advantages.clone().slice(r),
-    }
-}
-
 fn bench_update(c: &mut Criterion) {
     let cfg = Config::preset("a1_flat_cpu").unwrap();
     let env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
@@ -65,15 +52,16 @@ fn bench_update(c: &mut Criterion) {
     let old_log_std = ppo.inference().log_std_row();
     let shards = shards_for(&d);
     let part = mb.div_ceil(shards);
+    let all = MiniBatch::whole(&b);
     let split: Vec<MiniBatch> = (0..shards)
-        .map(|k| rows_of(&b, k * part..((k + 1) * part).min(mb)))
+        .map(|k| all.rows(k * part..((k + 1) * part).min(mb)))
         .collect();
     let mut group = c.benchmark_group("ppo_update/a1_flat_cpu");
     group.sample_size(10);
     group.bench_function("minibatch_written_out", |bench| {
         bench.iter(|| ppo_loss_gradients(&ppo.inference(), &split, &old_log_std, &cfg.ppo))
     });
-    let whole = rows_of(&b, 0..mb);
+    let whole = all.rows(0..mb);
     group.bench_function("minibatch_autodiff", |bench| {
         bench.iter(|| ppo.autodiff_loss_gradients(&whole, &old_log_std, None))
     });

@@ -887,16 +887,7 @@ fn written_out_ppo_gradient_matches_autodiff() {
         };
         let (ga, sa) = ppo.autodiff_loss_gradients(&mb, &old_log_std, None);
         let sa = host(sa);
-        let rows = |r: std::ops::Range<usize>| MiniBatch {
-            obs: mb.obs.clone().slice(r.clone()),
-            critic_obs: mb.critic_obs.clone().slice(r.clone()),
-            actions: mb.actions.clone().slice(r.clone()),
-            means: mb.means.clone().slice(r.clone()),
-            log_probs: mb.log_probs.clone().slice(r.clone()),
-            values: mb.values.clone().slice(r.clone()),
-            returns: mb.returns.clone().slice(r.clone()),
-            advantages: mb.advantages.clone().slice(r),
-        };
+        let rows = |r: std::ops::Range<usize>| mb.rows(r);
         for shards in [vec![rows(0..b)], vec![rows(0..200), rows(200..b)]] {
             let (gw, sw) = ppo_loss_gradients(&policy, &shards, &old_log_std, &cfg);
             let sw = host(sw);

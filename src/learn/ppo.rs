@@ -344,6 +344,7 @@ impl Ppo {
         let mut count = 0;
         // The noise std of the policy that collected the batch.
         let old_log_std = self.inference().log_std_row();
+        let all = MiniBatch::whole(batch);
         for _ in 0..c.num_learning_epochs {
             let perm = permutation(units, rng);
             for k in 0..c.num_mini_batches {
@@ -360,20 +361,7 @@ impl Ppo {
                 } else {
                     part.to_vec()
                 };
-                let pick = |rows: &[i64]| {
-                    let idx = ints(rows.to_vec());
-                    let pick2 = |t: &Tensor<2>| t.clone().select(0, idx.clone());
-                    MiniBatch {
-                        obs: pick2(&batch.obs),
-                        critic_obs: pick2(&batch.critic_obs),
-                        actions: pick2(&batch.actions),
-                        means: pick2(&batch.means),
-                        log_probs: pick2(&batch.log_probs),
-                        values: pick2(&batch.values),
-                        returns: pick2(&batch.returns),
-                        advantages: pick2(&batch.advantages),
-                    }
-                };
+                let pick = |rows: &[i64]| all.select(ints(rows.to_vec()));
                 let (mut grads, stats) = if written {
                     let size = rows.len().div_ceil(shards_for(&device));
                     let shards: Vec<MiniBatch> = rows.chunks(size).map(pick).collect();

@@ -16,12 +16,13 @@
 //! and the shards' gradients summed.
 
 use burn::optim::GradientsParams;
-use burn::tensor::{Device, Tensor};
+use burn::tensor::{Device, Int, Tensor};
 
 use super::actor_critic::ActorCritic;
 use super::gaussian::{entropy_terms, kl, log_prob};
 use super::mlp::LayerGrad;
 use super::ppo::PpoConfig;
+use super::rollout_storage::Batch;
 
 /// Row shards a mini-batch is split into for [`ppo_loss_gradients`] on a
 /// device: on the CPU (flex) two, whose gradients are computed at once on
@@ -56,6 +57,46 @@ pub struct MiniBatch {
     pub returns: Tensor<2>,
     /// Normalised advantages `[B, A]`.
     pub advantages: Tensor<2>,
+}
+
+impl MiniBatch {
+    /// All `B = T·N` rows of a rollout batch.
+    pub fn whole(b: &Batch) -> MiniBatch {
+        MiniBatch {
+            obs: b.obs.clone(),
+            critic_obs: b.critic_obs.clone(),
+            actions: b.actions.clone(),
+            means: b.means.clone(),
+            log_probs: b.log_probs.clone(),
+            values: b.values.clone(),
+            returns: b.returns.clone(),
+            advantages: b.advantages.clone(),
+        }
+    }
+
+    /// Each field through `f` (a row selection of the same rows for all).
+    fn map(&self, f: impl Fn(Tensor<2>) -> Tensor<2>) -> MiniBatch {
+        MiniBatch {
+            obs: f(self.obs.clone()),
+            critic_obs: f(self.critic_obs.clone()),
+            actions: f(self.actions.clone()),
+            means: f(self.means.clone()),
+            log_probs: f(self.log_probs.clone()),
+            values: f(self.values.clone()),
+            returns: f(self.returns.clone()),
+            advantages: f(self.advantages.clone()),
+        }
+    }
+
+    /// Rows `idx` `[R]`, gathered (contiguous copies).
+    pub fn select(&self, idx: Tensor<1, Int>) -> MiniBatch {
+        self.map(|t| t.select(0, idx.clone()))
+    }
+
+    /// Rows `r`, as views.
+    pub fn rows(&self, r: std::ops::Range<usize>) -> MiniBatch {
+        self.map(|t| t.slice(r.clone()))
+    }
 }
 
 /// Value loss, surrogate loss, entropy and `KL(old ‖ new)`, each a mean
