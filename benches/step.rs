@@ -8,8 +8,8 @@ use glam::Vec3;
 use pronk::model::Robot;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{
-    aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactSolver, CpuStepper, EnvParams,
-    Kinematics, SimParams,
+    aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactParams, ContactSolver,
+    CpuStepper, EnvParams, Kinematics, SimParams,
 };
 use pronk::rng::Rng;
 use pronk::terrain::Heightfield;
@@ -85,6 +85,31 @@ fn bench_stages(c: &mut Criterion) {
                 &mut ws,
                 &Heightfield::flat(),
                 &sim.contact,
+                1.0,
+                0.0,
+                sim.dt,
+                &free.q,
+                &mut v.base_vel,
+                &mut v.qd,
+                &mut forces,
+            )
+        })
+    });
+    // The same without the Gauss–Seidel sweeps: detection, the Delassus
+    // factors and the final response alone.
+    let no_sweeps = ContactParams {
+        iterations: 0,
+        ..sim.contact.clone()
+    };
+    c.bench_function("stage/contact_no_sweeps/a1_standing", |b| {
+        b.iter(|| {
+            v.base_vel = free.base_vel;
+            v.qd.copy_from_slice(&free.qd);
+            solver.solve(
+                m,
+                &mut ws,
+                &Heightfield::flat(),
+                &no_sweeps,
                 1.0,
                 0.0,
                 sim.dt,

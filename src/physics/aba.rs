@@ -106,6 +106,42 @@ impl AbaWorkspace {
         dv_base: &mut [Motion; K],
         dqd: &mut [[f32; K]],
     ) -> bool {
+        let base = BaseInForward::Moves;
+        self.responses(model, impulses, joint_impulses, forward, base, dv_base, dqd)
+    }
+
+    /// As [`Self::impulse_responses`], but the forward pass holds the base
+    /// still: `resp_vel` and `dqd` are the branch's own part of the
+    /// response, the velocity change it would have on a welded base.
+    /// `dv_base` and [`Self::base_bias`] are those of the full response.
+    /// The full response of a body on the path adds the base coupling:
+    /// along a unit impulse `g` of bias `q_g`, `−q_g · dv_base`
+    /// (the forward pass is linear in the base change; see
+    /// [`Self::base_bias`]). The contact solve's leg blocks.
+    pub fn impulse_responses_base_held<const K: usize>(
+        &mut self,
+        model: &RobotModel,
+        impulses: &[(usize, [Force; K])],
+        joint_impulses: &[(usize, [f32; K])],
+        forward: Range<usize>,
+        dv_base: &mut [Motion; K],
+        dqd: &mut [[f32; K]],
+    ) -> bool {
+        let base = BaseInForward::Held;
+        self.responses(model, impulses, joint_impulses, forward, base, dv_base, dqd)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn responses<const K: usize>(
+        &mut self,
+        model: &RobotModel,
+        impulses: &[(usize, [Force; K])],
+        joint_impulses: &[(usize, [f32; K])],
+        forward: Range<usize>,
+        base: BaseInForward,
+        dv_base: &mut [Motion; K],
+        dqd: &mut [[f32; K]],
+    ) -> bool {
         const { assert!(K <= 3) };
         // Only the bodies on the impulses' paths to the root take part in
         // the backward pass; leaves first (descending index).
@@ -156,7 +192,10 @@ impl AbaWorkspace {
                 self.base_chol
                     .solve_force(&self.resp_force[0][k].scale(-1.0))
             };
-            self.resp_vel[0][k] = dv_base[k];
+            self.resp_vel[0][k] = match base {
+                BaseInForward::Moves => dv_base[k],
+                BaseInForward::Held => Motion::ZERO,
+            };
         }
         for i in forward {
             let parent = model.bodies[i].parent;
@@ -187,6 +226,15 @@ impl AbaWorkspace {
     pub fn base_bias(&self, k: usize) -> Force {
         self.resp_force[0][k]
     }
+}
+
+/// What the forward pass of an impulse response starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum BaseInForward {
+    /// The base's velocity change: the full response.
+    Moves,
+    /// No base change: each branch's own part.
+    Held,
 }
 
 /// Forward dynamics: base acceleration and `q̈` for joint torques `tau`

@@ -119,35 +119,59 @@ struct ActiveLimit {
     gap: f32,
 }
 
+/// The rows of one leg (one branch of the tree; the base's own rows form a
+/// group too, whose block is zero) and where its block lies.
+#[derive(Clone, Copy, Debug, Default)]
+struct RowGroup {
+    /// First body of the branch (0 for the base).
+    branch: usize,
+    /// First entry of this group in [`ContactSolver::group_rows`].
+    start: usize,
+    /// Rows in the group.
+    len: usize,
+    /// Offset of its `[len × len]` column-major block in
+    /// [`ContactSolver::w_leg`].
+    offset: usize,
+}
+
 /// Reusable contact workspace for one env at a time.
 #[derive(Clone, Debug, Default)]
 pub struct ContactSolver {
     active: Vec<ActiveContact>,
     limits: Vec<ActiveLimit>,
-    /// Delassus matrix, column-major `[3k × 3k]` (`w[c · rows + r]` is
-    /// row `r`, column `c`), so a column update reads contiguous memory.
-    w: Vec<f32>,
     /// Each body's branch, `[num_bodies]` ([`RobotModel::branches`]).
     branches: Vec<Range<usize>>,
-    /// Branch (first body) of each row, `[3k]`.
-    row_branch: Vec<usize>,
-    /// Base velocity change of each row's unit impulse, `[3k]`.
+    /// The row groups, one per leg with active rows.
+    groups: Vec<RowGroup>,
+    /// Rows ordered by group, `[rows]`.
+    group_rows: Vec<usize>,
+    /// Group of each row, `[rows]`.
+    row_group: Vec<usize>,
+    /// Position of each row in its group, `[rows]`.
+    row_slot: Vec<usize>,
+    /// The leg blocks: entry `(r2, r)` of a group's block is row `r2`'s
+    /// velocity gain from a unit impulse on row `r` with the base held.
+    w_leg: Vec<f32>,
+    /// Base velocity change of each row's unit impulse, `[rows]`.
     row_dv: Vec<Motion>,
-    /// Bias at the base of each row's unit impulse, `[3k]`.
+    /// Bias at the base of each row's unit impulse, `[rows]`.
     row_bias: Vec<Force>,
-    lambda: Vec<f32>,
-    /// `1 / W_rr` of each row, `[3k]`.
+    /// `W_rr` of each row, `[rows]`.
+    diag: Vec<f32>,
+    /// `1 / W_rr` of each row, `[rows]`.
     inv_w: Vec<f32>,
-    /// Contact-frame velocities `[3k]`.
-    vc: Vec<f32>,
+    lambda: Vec<f32>,
+    /// Each row's velocity without the base coupling: the free velocity
+    /// plus its leg block's share of the impulses so far, `[rows]`.
+    v_leg: Vec<f32>,
+    /// Base velocity change of the impulses so far (base coordinates).
+    base_dv: Motion,
     vel: Vec<Motion>,
     /// Joint-rate changes of a contact's three responses, `[num_joints]`.
     dqd3: Vec<[f32; 3]>,
     /// Joint-rate changes of a limit row's or of the final response,
     /// `[num_joints]`.
     dqd1: Vec<[f32; 1]>,
-    /// One response's rate changes at the limit joints, `[limits]`.
-    limit_rates: Vec<f32>,
     /// The solved impulses as ABA inputs: per contact, per limit.
     impulses: Vec<(usize, [Force; 1])>,
     joint_impulses: Vec<(usize, [f32; 1])>,
@@ -192,19 +216,21 @@ impl ContactSolver {
         if rows == 0 {
             return true;
         }
-        let mut ok = self.build_delassus(model, ws);
+        self.group_rows();
+        let mut ok = self.build_blocks(model, ws);
         ws.kin.velocities_for(model, base_vel, qd, &mut self.vel);
-        self.vc.clear();
+        self.v_leg.clear();
         for c in &self.active {
             for d in 0..3 {
-                self.vc.push(self.vel[c.body].dot(&c.jac[d]));
+                self.v_leg.push(self.vel[c.body].dot(&c.jac[d]));
             }
         }
         for l in &self.limits {
-            self.vc.push(l.sign * qd[l.joint]);
+            self.v_leg.push(l.sign * qd[l.joint]);
         }
         self.lambda.clear();
         self.lambda.resize(rows, 0.0);
+        self.base_dv = Motion::ZERO;
         self.gauss_seidel(params, friction, restitution, dt);
         ok &= self.apply_impulses(model, ws, base_vel, qd);
         for (i, c) in self.active.iter().enumerate() {
@@ -280,22 +306,63 @@ impl ContactSolver {
         }
     }
 
-    /// The Delassus matrix `J M⁻¹ Jᵀ`; rows are the contact triples (one
-    /// three-direction impulse response each), then the limit rows. A
-    /// response runs forward through its own branch only and fills the
-    /// entries of rows in that branch; entries between rows `r < r2` of
-    /// different branches are `−q_r2 · dv_r` (base coupling; `W` is
-    /// symmetric, so both entries get that value).
-    fn build_delassus(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
+    /// The body a row acts on (a contact's body, a limit joint's child).
+    fn row_body(&self, r: usize) -> usize {
+        let nc = 3 * self.active.len();
+        if r < nc {
+            self.active[r / 3].body
+        } else {
+            self.limits[r - nc].joint + 1
+        }
+    }
+
+    /// Group the rows by leg (groups in order of first row, rows in row
+    /// order within a group) and lay out the zeroed leg blocks.
+    fn group_rows(&mut self) {
+        let rows = 3 * self.active.len() + self.limits.len();
+        self.groups.clear();
+        self.row_group.clear();
+        for r in 0..rows {
+            let branch = self.branches[self.row_body(r)].start;
+            let g = match self.groups.iter().position(|g| g.branch == branch) {
+                Some(g) => g,
+                None => {
+                    self.groups.push(RowGroup {
+                        branch,
+                        ..Default::default()
+                    });
+                    self.groups.len() - 1
+                }
+            };
+            self.groups[g].len += 1;
+            self.row_group.push(g);
+        }
+        let (mut start, mut offset) = (0, 0);
+        for g in &mut self.groups {
+            (g.start, g.offset) = (start, offset);
+            start += g.len;
+            offset += g.len * g.len;
+            g.len = 0;
+        }
+        self.group_rows.resize(rows, 0);
+        self.row_slot.resize(rows, 0);
+        for r in 0..rows {
+            let g = &mut self.groups[self.row_group[r]];
+            self.row_slot[r] = g.len;
+            self.group_rows[g.start + g.len] = r;
+            g.len += 1;
+        }
+        self.w_leg.clear();
+        self.w_leg.resize(offset, 0.0);
+    }
+
+    /// Every row's base bias and base change, and the leg blocks: one
+    /// response per contact (its three directions at once) and per limit,
+    /// each through its own leg with the base held. `W_rr` follows as the
+    /// block's diagonal entry plus the base coupling `−q_r · dv_r`.
+    fn build_blocks(&mut self, model: &RobotModel, ws: &mut AbaWorkspace) -> bool {
         let nc = 3 * self.active.len();
         let rows = nc + self.limits.len();
-        self.w.resize(rows * rows, 0.0);
-        let branches = &self.branches;
-        self.row_branch.clear();
-        self.row_branch
-            .extend(self.active.iter().flat_map(|c| [branches[c.body].start; 3]));
-        self.row_branch
-            .extend(self.limits.iter().map(|l| branches[l.joint + 1].start));
         self.row_dv.resize(rows, Motion::ZERO);
         self.row_bias.resize(rows, Force::ZERO);
         let mut ok = true;
@@ -304,69 +371,88 @@ impl ContactSolver {
             let mut dv = [Motion::ZERO; 3];
             let forward = self.branches[c.body].clone();
             let imp = [(c.body, c.jac)];
-            ok &= ws.impulse_responses(model, &imp, &[], forward, &mut dv, &mut self.dqd3);
+            ok &=
+                ws.impulse_responses_base_held(model, &imp, &[], forward, &mut dv, &mut self.dqd3);
+            let dqd = std::mem::take(&mut self.dqd3);
             for (k, dv) in dv.iter().enumerate() {
-                let dqd = &self.dqd3;
-                let rates = self.limits.iter().map(|l| dqd[l.joint][k]);
-                self.limit_rates.clear();
-                self.limit_rates.extend(rates);
-                self.store_branch_column(ws, 3 * i + k, dv, ws.base_bias(k), k);
+                self.store_row(ws, 3 * i + k, *dv, ws.base_bias(k), k, |j| dqd[j][k]);
             }
+            self.dqd3 = dqd;
         }
         for i in 0..self.limits.len() {
             let l = self.limits[i];
             let mut dv = [Motion::ZERO];
             let forward = self.branches[l.joint + 1].clone();
             let imp = [(l.joint, [l.sign])];
-            ok &= ws.impulse_responses(model, &[], &imp, forward, &mut dv, &mut self.dqd1);
-            let dqd = &self.dqd1;
-            let rates = self.limits.iter().map(|l| dqd[l.joint][0]);
-            self.limit_rates.clear();
-            self.limit_rates.extend(rates);
-            self.store_branch_column(ws, nc + i, &dv[0], ws.base_bias(0), 0);
+            ok &=
+                ws.impulse_responses_base_held(model, &[], &imp, forward, &mut dv, &mut self.dqd1);
+            let dqd = std::mem::take(&mut self.dqd1);
+            self.store_row(ws, nc + i, dv[0], ws.base_bias(0), 0, |j| dqd[j][0]);
+            self.dqd1 = dqd;
         }
-        // Between branches; the two entries of a pair are one value.
+        self.diag.clear();
+        self.inv_w.clear();
         for r in 0..rows {
-            for r2 in r + 1..rows {
-                if self.row_branch[r2] != self.row_branch[r] {
-                    let w = -self.row_dv[r].dot(&self.row_bias[r2]);
-                    self.w[r * rows + r2] = w;
-                    self.w[r2 * rows + r] = w;
-                }
-            }
+            let g = &self.groups[self.row_group[r]];
+            let own = self.w_leg[g.offset + (g.len + 1) * self.row_slot[r]];
+            let w = own - self.row_dv[r].dot(&self.row_bias[r]);
+            self.diag.push(w);
+            self.inv_w.push(1.0 / w);
         }
         ok
     }
 
-    /// Column `r` of the Delassus matrix in the rows of its own branch, from
-    /// response `k` of the last impulse responses (with the rate changes of
-    /// the limit joints in `self.limit_rates`), and the row's base change
-    /// `dv` and bias `bias`.
-    fn store_branch_column(
+    /// Row `r`'s base change `dv` and bias `bias`, and its column of the leg
+    /// block from response `k` of the last base-held impulse responses
+    /// (`rate(j)`: joint `j`'s rate change in that response).
+    fn store_row(
         &mut self,
         ws: &AbaWorkspace,
         r: usize,
-        dv: &Motion,
+        dv: Motion,
         bias: Force,
         k: usize,
+        rate: impl Fn(usize) -> f32,
     ) {
         let nc = 3 * self.active.len();
-        let rows = nc + self.limits.len();
-        self.row_dv[r] = *dv;
+        self.row_dv[r] = dv;
         self.row_bias[r] = bias;
-        let branch = self.row_branch[r];
-        let w_col = &mut self.w[r * rows..(r + 1) * rows];
-        for (r2, w) in w_col[..nc].iter_mut().enumerate() {
-            let c2 = &self.active[r2 / 3];
-            if self.row_branch[r2] == branch {
-                *w = ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3]);
-            }
+        let g = self.groups[self.row_group[r]];
+        let col = g.offset + self.row_slot[r] * g.len;
+        let members = &self.group_rows[g.start..g.start + g.len];
+        for (w, &r2) in self.w_leg[col..col + g.len].iter_mut().zip(members) {
+            *w = if r2 < nc {
+                let c2 = &self.active[r2 / 3];
+                ws.resp_vel[c2.body][k].dot(&c2.jac[r2 % 3])
+            } else {
+                let l2 = &self.limits[r2 - nc];
+                l2.sign * rate(l2.joint)
+            };
         }
-        let limits = self.limits.iter().zip(&self.limit_rates);
-        for (i, (w, (l2, rate))) in w_col[nc..].iter_mut().zip(limits).enumerate() {
-            if self.row_branch[nc + i] == branch {
-                *w = l2.sign * rate;
-            }
+    }
+
+    /// Row `r`'s velocity under the impulses so far: its leg's part and the
+    /// base coupling.
+    #[inline]
+    fn row_velocity(&self, r: usize) -> f32 {
+        self.v_leg[r] - self.base_dv.dot(&self.row_bias[r])
+    }
+
+    /// Set row `r`'s impulse to `new`: the base change and the velocities
+    /// of the rows of its leg follow (`W` times the change, factored).
+    #[inline]
+    fn set_impulse(&mut self, r: usize, new: f32) {
+        let delta = new - self.lambda[r];
+        self.lambda[r] = new;
+        if delta == 0.0 {
+            return;
+        }
+        self.base_dv += self.row_dv[r].scale(delta);
+        let g = self.groups[self.row_group[r]];
+        let col = g.offset + self.row_slot[r] * g.len;
+        let members = &self.group_rows[g.start..g.start + g.len];
+        for (w, &r2) in self.w_leg[col..col + g.len].iter().zip(members) {
+            self.v_leg[r2] += w * delta;
         }
     }
 
@@ -405,11 +491,11 @@ impl ContactSolver {
         ok
     }
 
-    /// Projected Gauss–Seidel on `vc + W λ` with soft normal rows and the
-    /// friction cone `|λ_t| ≤ μ λ_n`.
+    /// Projected Gauss–Seidel on `v + W λ` with soft normal rows and the
+    /// friction cone `|λ_t| ≤ μ λ_n`: limit rows, then each contact's
+    /// normal and its two tangents at once.
     fn gauss_seidel(&mut self, p: &ContactParams, mu: f32, restitution: f32, dt: f32) {
         let nc = 3 * self.active.len();
-        let rows = nc + self.limits.len();
         let omega = 2.0 * std::f32::consts::PI * p.stiffness_hz;
         let zeta = p.damping_ratio;
         let hw = dt * omega;
@@ -426,163 +512,202 @@ impl ContactSolver {
                 -mass_scale * (v + bias) * inv_w - impulse_scale * lambda
             }
         };
-        self.inv_w.clear();
-        self.inv_w
-            .extend((0..rows).map(|r| 1.0 / self.w[r * rows + r]));
         for _ in 0..p.iterations {
-            for (i, l) in self.limits.iter().enumerate() {
+            for i in 0..self.limits.len() {
                 let r = nc + i;
-                let w = self.w[r * rows + r];
-                if !(w > 0.0) {
+                if !(self.diag[r] > 0.0) {
                     continue;
                 }
-                let inv_w = self.inv_w[r];
-                let new =
-                    (self.lambda[r] + soft(self.vc[r], l.gap, self.lambda[r], inv_w)).max(0.0);
-                apply(&self.w, rows, r, new - self.lambda[r], &mut self.vc);
-                self.lambda[r] = new;
+                let (v, lambda) = (self.row_velocity(r), self.lambda[r]);
+                let new = (lambda + soft(v, self.limits[i].gap, lambda, self.inv_w[r])).max(0.0);
+                self.set_impulse(r, new);
             }
-            for (i, c) in self.active.iter().enumerate() {
+            for i in 0..self.active.len() {
+                let c = self.active[i];
                 let rn = 3 * i;
-                let wnn = self.w[rn * rows + rn];
-                if !(wnn > 0.0) {
+                if !(self.diag[rn] > 0.0) {
                     continue;
                 }
-                let vn = self.vc[rn];
+                let (vn, lambda) = (self.row_velocity(rn), self.lambda[rn]);
                 let bounce = restitution > 0.0 && c.vn_before < -p.restitution_threshold;
                 let delta = if bounce && c.gap <= 0.0 {
                     -(vn + restitution * c.vn_before) * self.inv_w[rn]
                 } else {
-                    soft(vn, c.gap, self.lambda[rn], self.inv_w[rn])
+                    soft(vn, c.gap, lambda, self.inv_w[rn])
                 };
-                let new = (self.lambda[rn] + delta).max(0.0);
-                apply(&self.w, rows, rn, new - self.lambda[rn], &mut self.vc);
-                self.lambda[rn] = new;
+                let new = (lambda + delta).max(0.0);
+                self.set_impulse(rn, new);
                 // Friction: both tangents at once, clamped to the cone.
                 let (r1, r2) = (rn + 1, rn + 2);
-                let (w1, w2) = (self.w[r1 * rows + r1], self.w[r2 * rows + r2]);
-                if !(w1 > 0.0 && w2 > 0.0) {
+                if !(self.diag[r1] > 0.0 && self.diag[r2] > 0.0) {
                     continue;
                 }
-                let mut l1 = self.lambda[r1] - self.vc[r1] * self.inv_w[r1];
-                let mut l2 = self.lambda[r2] - self.vc[r2] * self.inv_w[r2];
+                let mut l1 = self.lambda[r1] - self.row_velocity(r1) * self.inv_w[r1];
+                let mut l2 = self.lambda[r2] - self.row_velocity(r2) * self.inv_w[r2];
+                // Inside the cone (the common, sticking case) costs no
+                // square root: `|l| > μλ_n` compared squared (μλ_n ≥ 0).
                 let limit = mu * new;
-                let norm = (l1 * l1 + l2 * l2).sqrt();
-                if norm > limit {
+                let norm2 = l1 * l1 + l2 * l2;
+                if norm2 > limit * limit {
+                    let norm = norm2.sqrt();
                     let s = if norm > 0.0 { limit / norm } else { 0.0 };
                     l1 *= s;
                     l2 *= s;
                 }
-                let deltas = [l1 - self.lambda[r1], l2 - self.lambda[r2]];
-                apply_pair(&self.w, rows, [r1, r2], deltas, &mut self.vc);
-                self.lambda[r1] = l1;
-                self.lambda[r2] = l2;
+                self.set_impulse(r1, l1);
+                self.set_impulse(r2, l2);
             }
         }
-    }
-}
-
-/// `apply` of two columns in one pass: each entry gets the first column's
-/// term, then the second's, as two `apply` calls would add them.
-fn apply_pair(w: &[f32], rows: usize, [c1, c2]: [usize; 2], [d1, d2]: [f32; 2], vc: &mut [f32]) {
-    if d1 == 0.0 || d2 == 0.0 {
-        apply(w, rows, c1, d1, vc);
-        apply(w, rows, c2, d2, vc);
-        return;
-    }
-    let (w1, w2) = (
-        &w[c1 * rows..(c1 + 1) * rows],
-        &w[c2 * rows..(c2 + 1) * rows],
-    );
-    for ((v, a), b) in vc.iter_mut().zip(w1).zip(w2) {
-        *v += a * d1;
-        *v += b * d2;
-    }
-}
-
-/// `vc += W[:, col] · delta` (`w` column-major).
-fn apply(w: &[f32], rows: usize, col: usize, delta: f32, vc: &mut [f32]) {
-    if delta == 0.0 {
-        return;
-    }
-    for (v, w) in vc.iter_mut().zip(&w[col * rows..(col + 1) * rows]) {
-        *v += w * delta;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Robot;
+    use crate::model::{shipped_robots, Robot};
     use crate::physics::aba::aba;
+    use crate::physics::RobotState;
+    use crate::rng::Rng;
+    use glam::Quat;
 
-    /// The branch-wise Delassus matrix equals the one read off full
-    /// responses (every body's twist change for every row), with every
-    /// sphere and every joint limit active: foot and knee on one body, the
-    /// base sphere, limit rows in each leg. Tolerance 1e-5 of the largest
-    /// entry: the base-coupled entries sum the same terms in another order.
-    #[test]
-    fn branch_delassus_equals_full_responses() {
-        let robot = Robot::load("a1").unwrap();
-        let m = &robot.model;
+    /// Every shipped robot, and ANYmal C where `../shared/robots` exists.
+    fn robots() -> Vec<Robot> {
+        let mut v: Vec<Robot> = shipped_robots()
+            .iter()
+            .map(|n| Robot::load(n).unwrap())
+            .collect();
+        let anymal = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/robots/legged_gym_anymal_c/anymal_c.urdf"
+        );
+        if std::path::Path::new(anymal).exists() {
+            v.push(Robot::load(anymal).unwrap());
+        }
+        v
+    }
+
+    /// A random state: any orientation, joints within ±1 rad, rates ±2.
+    fn random_state(robot: &Robot, rng: &mut Rng) -> RobotState {
         let mut state = robot.standing_state(0.1);
+        let axis = Vec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        );
+        state.base_quat = Quat::from_axis_angle(axis.normalize_or(Vec3::Z), rng.range(-3.0, 3.0));
+        state.base_vel = Motion::new(
+            Vec3::new(
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+            ),
+            Vec3::new(
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+            ),
+        );
+        state.q.iter_mut().for_each(|q| *q = rng.range(-1.0, 1.0));
+        state.qd.iter_mut().for_each(|q| *q = rng.range(-2.0, 2.0));
         state
-            .qd
-            .iter_mut()
-            .enumerate()
-            .for_each(|(i, q)| *q = 0.1 * i as f32);
-        let mut ws = AbaWorkspace::new(m);
+    }
+
+    /// The base-coupled Delassus matrix (leg blocks with the base held plus
+    /// `−q_r2 · dv_r` between every pair of rows) equals the one read off
+    /// full responses (every body's twist change for every row), with every
+    /// sphere and every joint limit active, on random states of every
+    /// shipped robot and ANYmal C. Tolerance 1e-5 of the largest entry: the
+    /// two sum the same terms in another order, in f32.
+    #[test]
+    fn base_coupled_delassus_equals_full_responses() {
+        let mut rng = Rng::new(3);
         let g = Vec3::new(0.0, 0.0, -9.81);
-        assert!(aba(
-            m,
-            &state,
-            &vec![0.0; m.num_joints()],
-            &[],
-            &[],
-            g,
-            &mut ws
-        ));
         let params = ContactParams {
             margin: 10.0,
             joint_limit_margin: 10.0,
             ..ContactParams::default()
         };
-        let mut solver = ContactSolver::new(m);
-        solver.detect(m, &ws, &Heightfield::flat(), &params);
-        solver.detect_limits(m, &params, &state.q);
-        assert_eq!(solver.active.len(), m.contacts.len());
-        assert_eq!(solver.limits.len(), m.num_joints());
-        assert!(solver.build_delassus(m, &mut ws));
-        let rows = 3 * solver.active.len() + solver.limits.len();
-        let nc = 3 * solver.active.len();
-        let largest = solver.w.iter().fold(0.0f32, |a, w| a.max(w.abs()));
-        let mut worst = 0.0f32;
+        let robots = robots();
+        assert!(robots.len() >= 4);
+        for robot in &robots {
+            let m = &robot.model;
+            let mut ws = AbaWorkspace::new(m);
+            let mut solver = ContactSolver::new(m);
+            for _ in 0..5 {
+                let state = random_state(robot, &mut rng);
+                let tau = vec![0.0; m.num_joints()];
+                assert!(aba(m, &state, &tau, &[], &[], g, &mut ws));
+                solver.detect(m, &ws, &Heightfield::flat(), &params);
+                solver.detect_limits(m, &params, &state.q);
+                assert_eq!(solver.active.len(), m.contacts.len());
+                let finite = m.joints.iter().filter(|j| j.lower.is_finite()).count();
+                assert_eq!(solver.limits.len(), finite, "{}", m.name);
+                solver.group_rows();
+                assert!(solver.build_blocks(m, &mut ws));
+                let full = full_delassus(&solver, m, &mut ws);
+                let rows = solver.row_group.len();
+                let largest = full.iter().fold(0.0f32, |a, w| a.max(w.abs()));
+                let mut worst = 0.0f32;
+                for r in 0..rows {
+                    for r2 in 0..rows {
+                        let coupled = factored_entry(&solver, r2, r);
+                        worst = worst.max((coupled - full[r * rows + r2]).abs());
+                    }
+                    let diag = full[r * rows + r];
+                    assert!(
+                        (solver.diag[r] - diag).abs() <= 1e-5 * largest,
+                        "{}",
+                        m.name
+                    );
+                }
+                assert!(
+                    worst <= 1e-5 * largest,
+                    "{}: largest difference {worst}, largest entry {largest}",
+                    m.name
+                );
+            }
+        }
+    }
+
+    /// Entry `(r2, r)` of `W` from the factored form.
+    fn factored_entry(s: &ContactSolver, r2: usize, r: usize) -> f32 {
+        let coupling = -s.row_dv[r].dot(&s.row_bias[r2]);
+        let g = &s.groups[s.row_group[r]];
+        let own = if s.row_group[r2] == s.row_group[r] {
+            s.w_leg[g.offset + s.row_slot[r] * g.len + s.row_slot[r2]]
+        } else {
+            0.0
+        };
+        coupling + own
+    }
+
+    /// The oracle: `W` column-major from one full response per row.
+    fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Vec<f32> {
+        let nc = 3 * s.active.len();
+        let rows = nc + s.limits.len();
+        let mut w = vec![0.0; rows * rows];
         for r in 0..rows {
             let (mut dv, mut dqd) = ([Motion::ZERO], vec![[0.0]; m.num_joints()]);
             let all = 1..m.num_bodies();
             if r < nc {
-                let c = solver.active[r / 3];
+                let c = s.active[r / 3];
                 let imp = [(c.body, [c.jac[r % 3]])];
                 assert!(ws.impulse_responses(m, &imp, &[], all, &mut dv, &mut dqd));
             } else {
-                let l = solver.limits[r - nc];
+                let l = s.limits[r - nc];
                 let imp = [(l.joint, [l.sign])];
                 assert!(ws.impulse_responses(m, &[], &imp, all, &mut dv, &mut dqd));
             }
             for r2 in 0..rows {
-                let full = if r2 < nc {
-                    let c2 = &solver.active[r2 / 3];
+                w[r * rows + r2] = if r2 < nc {
+                    let c2 = &s.active[r2 / 3];
                     ws.resp_vel[c2.body][0].dot(&c2.jac[r2 % 3])
                 } else {
-                    let l2 = &solver.limits[r2 - nc];
+                    let l2 = &s.limits[r2 - nc];
                     l2.sign * dqd[l2.joint][0]
                 };
-                worst = worst.max((solver.w[r * rows + r2] - full).abs());
             }
         }
-        assert!(
-            worst <= 1e-5 * largest,
-            "largest difference {worst}, largest entry {largest}"
-        );
+        w
     }
 }
