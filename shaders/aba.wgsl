@@ -140,12 +140,14 @@ fn aba(gravity: vec3<f32>) -> bool {
 // into w_resp_force, so clear_impulses() both before the next response.
 // Returns the base change; writes the twist changes of bodies `first` until
 // `end` (a range whose bodies' parents are the base or in the range) into
-// w_resp_vel and their joint-rate changes into w_dqd. w_resp_force[0] is
-// then the impulses' bias at the base (see AbaWorkspace::base_bias).
+// w_resp_vel and their joint-rate changes into w_dqd, with the base moving
+// or, when `hold_base`, held still (each branch's own part, see
+// AbaWorkspace::impulse_responses_base_held). w_resp_force[0] is then the
+// impulses' bias at the base (see AbaWorkspace::base_bias).
 var<private> w_dqd: array<f32, NJA>;
 var<private> w_resp_tau: array<f32, NB>;
 
-fn impulse_response(first: u32, end: u32) -> Motion {
+fn impulse_response(first: u32, end: u32, hold_base: bool) -> Motion {
     for (var ii = 1u; ii < NB; ii++) {
         let i = NB - ii;
         let s = joint_axis(i);
@@ -159,6 +161,7 @@ fn impulse_response(first: u32, end: u32) -> Motion {
     var a0 = motion_zero();
     if (!fixed_base()) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
     w_resp_vel[0] = a0;
+    if (hold_base) { w_resp_vel[0] = motion_zero(); }
     for (var i = first; i < end; i++) {
         let par = body_parent(i);
         let a = motion_from_parent(w_pose_up[i], w_resp_vel[par]);

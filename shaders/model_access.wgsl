@@ -21,5 +21,10 @@ fn joint_axis(i: u32) -> vec3<f32> { return mv3(i * B_STRIDE + B_AXIS); }
 fn cf(c: u32, field: u32) -> f32 { return model[NB * B_STRIDE + c * C_STRIDE + field]; }
 fn contact_center(c: u32) -> vec3<f32> { return mv3(NB * B_STRIDE + c * C_STRIDE + C_CENTER); }
 fn pv3(o: u32) -> vec3<f32> { return vec3<f32>(params[o], params[o + 1u], params[o + 2u]); }
-fn leg_record(l: u32) -> u32 { return NB * B_STRIDE + NC * C_STRIDE + l * L_STRIDE; }
+// Contact-solve slots: the row in slot s (-1: padding), the slots of a
+// sphere's normal and of a joint's limit.
+fn slot_row(s: u32) -> i32 { return i32(model[NB * B_STRIDE + NC * C_STRIDE + s * S_STRIDE + S_ROW]); }
+fn sphere_slot(c: u32) -> u32 { return u32(cf(c, C_SLOT)); }
+fn limit_slot(j: u32) -> u32 { return u32(bf(j + 1u, B_LIMIT_SLOT)); }
+fn leg_record(l: u32) -> u32 { return NB * B_STRIDE + NC * C_STRIDE + NS * S_STRIDE + l * L_STRIDE; }
 fn leg_joint(l: u32, k: u32) -> u32 { return u32(model[leg_record(l) + L_JOINTS + k]); }

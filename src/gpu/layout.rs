@@ -60,8 +60,10 @@ fields! {
         BRANCH_START = 36,
         /// One past the last body of the branch.
         BRANCH_END = 37,
+        /// Contact-solve slot of the joint's limit row.
+        LIMIT_SLOT = 38,
         /// Floats per body.
-        STRIDE = 38,
+        STRIDE = 39,
     }
 }
 
@@ -74,11 +76,27 @@ fields! {
         CENTER = 1,
         /// Radius.
         RADIUS = 4,
+        /// Contact-solve slot of the normal row; the tangents follow.
+        SLOT = 5,
         /// Floats per sphere.
-        STRIDE = 5,
+        STRIDE = 6,
     }
 }
 
+fields! {
+    /// Offsets in one contact-row slot record (after the contact spheres).
+    /// The slots are group-major: slot `g · max_group_len + k` is row `k`
+    /// of row group `g` ([`RowGroups`]), every row the contact solve can
+    /// have in a fixed place.
+    slot, "S_" {
+        /// The slot's row: `3 · c + d` for direction `d` (normal, tangent,
+        /// tangent) of sphere `c`, `3 · nc + j` for joint `j`'s limit, −1
+        /// for a padding slot.
+        ROW = 0,
+        /// Floats per slot.
+        STRIDE = 1,
+    }
+}
 fields! {
     /// Offsets in one leg record (after the contact spheres; present only
     /// under Cartesian foot control).
@@ -176,6 +194,59 @@ fields! {
 /// Largest sane speed or distance; mirrors the CPU stepper's.
 pub const ABSURD: f32 = 1.0e4;
 
+/// The contact solve's rows grouped by leg: a row belongs to the branch of
+/// the tree its body is on ([`RobotModel::branches`]; the base's own spheres
+/// form a group too), groups numbered in row order. Rows are numbered
+/// spheres first (`3 · c + d`), then joint limits (`3 · nc + j`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RowGroups {
+    /// Each group's rows, in row order.
+    pub members: Vec<Vec<u32>>,
+}
+
+impl RowGroups {
+    /// The grouping of `model`'s rows.
+    pub fn new(model: &RobotModel) -> Self {
+        let branches = model.branches();
+        let bodies = model.contacts.iter().flat_map(|c| [c.body; 3]);
+        let row_body = bodies.chain(1..model.num_bodies());
+        let mut starts: Vec<usize> = Vec::new();
+        let mut members: Vec<Vec<u32>> = Vec::new();
+        for (row, body) in row_body.enumerate() {
+            let start = branches[body].start;
+            let k = starts.iter().position(|&s| s == start).unwrap_or_else(|| {
+                starts.push(start);
+                members.push(Vec::new());
+                starts.len() - 1
+            });
+            members[k].push(row as u32);
+        }
+        Self { members }
+    }
+
+    /// Rows in the largest group.
+    pub fn max_len(&self) -> u32 {
+        self.members
+            .iter()
+            .map(|m| m.len() as u32)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Each row's slot (group-major, `max_len` slots per group),
+    /// `[rows]`.
+    pub fn row_slots(&self) -> Vec<u32> {
+        let rows = self.members.iter().map(Vec::len).sum();
+        let mut slot = vec![0; rows];
+        for (g, m) in self.members.iter().enumerate() {
+            for (k, &r) in m.iter().enumerate() {
+                slot[r as usize] = g as u32 * self.max_len() + k as u32;
+            }
+        }
+        slot
+    }
+}
+
 /// Sizes of one robot's buffers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GpuLayout {
@@ -185,15 +256,22 @@ pub struct GpuLayout {
     pub nj: u32,
     /// Contact spheres.
     pub nc: u32,
+    /// Row groups (legs) of the contact solve ([`RowGroups`]).
+    pub ng: u32,
+    /// Rows in the largest row group: the slots of every group.
+    pub max_group_len: u32,
 }
 
 impl GpuLayout {
     /// The layout for `model`.
     pub fn new(model: &RobotModel) -> Self {
+        let groups = RowGroups::new(model);
         Self {
             nb: model.num_bodies() as u32,
             nj: model.num_joints() as u32,
             nc: model.contacts.len() as u32,
+            ng: groups.members.len() as u32,
+            max_group_len: groups.max_len(),
         }
     }
 
@@ -240,31 +318,33 @@ impl GpuLayout {
 
     /// Worst-case loop iterations of one substep of `shaders/stepper.wgsl`
     /// with `pgs_iterations` Gauss–Seidel sweeps: every sphere touching and
-    /// every joint at a limit (`max_rows` rows). Counts each loop's trips as
-    /// the shaders write them: actuator and ABA passes, contact and limit
-    /// detection, one impulse response per row for the Delassus matrix and
-    /// its entries between branches, per sweep one column update (`rows`
-    /// trips) per limit row and three per contact, and the response that
-    /// applies the impulses. Mesa's llvmpipe (lavapipe) stops every loop of an invocation
+    /// every joint at a limit (all `max_rows` slots active). Counts each
+    /// loop's trips as the shaders write them: actuator and ABA passes,
+    /// contact and limit detection, one impulse response per slot for the
+    /// Delassus factors and its leg-block column (`max_group_len` trips),
+    /// per sweep one impulse update (a leg-block column) per limit row and
+    /// three per contact, and the response that applies the impulses.
+    /// Mesa's llvmpipe (lavapipe) stops every loop of an invocation
     /// once their trips add up to 65,535 (`LP_MAX_TGSI_LOOP_ITERATIONS`), so
     /// the stepper splits a policy step into dispatches under that budget
     /// there.
     pub fn loop_trips_per_substep(&self, pgs_iterations: u32) -> u64 {
         let (nb, nj, nc) = (self.nb as u64, self.nj as u64, self.nc as u64);
         let rows = self.max_rows() as u64;
+        let group = self.max_group_len as u64;
         // 6x6 Cholesky factor and solve, with their inner loops.
         let cholesky = 6 + 6 * 6 * 6 / 2;
         let solve = 2 * (6 + 6 * 6 / 2);
         let actuator = 5 * nj;
         let aba = 3 * nb + cholesky + solve + 2 * nj;
-        let detect = 2 * nc + nj;
+        let detect = 4 * nc + nj;
         // Clearing the impulses, backward pass, base solve, forward pass.
         let response = 3 * nb + solve;
-        let delassus = rows + rows * (response + 3 * nc + nj) + rows * (rows + 1) / 2;
+        let blocks = rows * (response + group) + 4 * nc + nj;
         let apply = response + nc + 2 * nj;
-        let solve_rest = nb + 3 * rows;
-        let sweeps = rows + pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * rows);
-        actuator + aba + detect + delassus + solve_rest + sweeps + apply + 2 * nj
+        let solve_rest = 7 * nc + 2 * nj + nb + self.slots() as u64;
+        let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * group);
+        actuator + aba + detect + blocks + solve_rest + sweeps + apply + 2 * nj
     }
 
     /// WGSL `const` declarations for every offset and size.
@@ -275,11 +355,15 @@ impl GpuLayout {
             ("NJA".into(), self.nj.max(1)),
             ("NC".into(), self.nc),
             ("MAXR".into(), self.max_rows().max(1)),
+            ("NG".into(), self.ng.max(1)),
+            ("MAXGS".into(), self.max_group_len.max(1)),
+            ("NS".into(), self.slots().max(1)),
             ("WORKGROUP_SIZE".into(), workgroup_size),
         ];
         for table in [
             body::WGSL,
             contact::WGSL,
+            slot::WGSL,
             leg::WGSL,
             param::WGSL,
             env_param::WGSL,
@@ -300,16 +384,26 @@ impl GpuLayout {
         s
     }
 
-    /// The model buffer: `nb` body records, `nc` contact records, then a
-    /// leg record per leg under Cartesian foot PD.
+    /// Slots of the contact solve: `max_group_len` per row group.
+    pub fn slots(&self) -> u32 {
+        self.ng * self.max_group_len
+    }
+
+    /// Offset of the leg records in the model buffer.
+    fn legs_offset(&self) -> u32 {
+        self.nb * body::STRIDE + self.nc * contact::STRIDE + self.slots().max(1) * slot::STRIDE
+    }
+
+    /// The model buffer: `nb` body records, `nc` contact records, the
+    /// slot records of the contact solve, then a leg record per leg under
+    /// Cartesian foot PD.
     pub fn pack_model(&self, model: &RobotModel, acts: &Actuators) -> Vec<f32> {
         let legs = acts.cartesian.as_ref().map_or(&[][..], |c| &c.legs[..]);
-        let mut m = vec![
-            0.0f32;
-            (self.nb * body::STRIDE + self.nc * contact::STRIDE + legs.len() as u32 * leg::STRIDE)
-                as usize
-        ];
+        let mut m = vec![0.0f32; (self.legs_offset() + legs.len() as u32 * leg::STRIDE) as usize];
         let branches = model.branches();
+        let groups = RowGroups::new(model);
+        let row_slot = groups.row_slots();
+        let nc3 = 3 * model.contacts.len();
         for (i, b) in model.bodies.iter().enumerate() {
             let o = i * body::STRIDE as usize;
             let rec = &mut m[o..o + body::STRIDE as usize];
@@ -331,6 +425,7 @@ impl GpuLayout {
                 rec[body::DAMPING as usize] = acts.damping[i - 1];
                 rec[body::LOWER as usize] = j.lower;
                 rec[body::UPPER as usize] = j.upper;
+                rec[body::LIMIT_SLOT as usize] = row_slot[nc3 + i - 1] as f32;
             }
         }
         let base = (self.nb * body::STRIDE) as usize;
@@ -340,8 +435,14 @@ impl GpuLayout {
             rec[contact::BODY as usize] = c.body as f32;
             put(rec, contact::CENTER, &c.center.to_array());
             rec[contact::RADIUS as usize] = c.radius;
+            rec[contact::SLOT as usize] = row_slot[3 * k] as f32;
         }
         let base = base + (self.nc * contact::STRIDE) as usize;
+        m[base..base + self.slots().max(1) as usize].fill(-1.0);
+        for (row, &slot) in groups.row_slots().iter().enumerate() {
+            m[base + (slot * slot::STRIDE + slot::ROW) as usize] = row as f32;
+        }
+        let base = self.legs_offset() as usize;
         for (l, g) in legs.iter().enumerate() {
             let rec = &mut m[base + l * leg::STRIDE as usize..][..leg::STRIDE as usize];
             let joints = g.joints.map(|j| j as f32);

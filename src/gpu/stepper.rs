@@ -367,17 +367,18 @@ mod tests {
         );
     }
 
-    /// The A1's worst case is about 24.8 k loop trips per substep with 12
-    /// sweeps, so lavapipe takes two substeps per dispatch, and the
-    /// dispatches add up to the decimation.
+    /// The A1's worst case is about 8.8 k loop trips per substep with 12
+    /// sweeps (39 slots, legs of 9), so lavapipe takes seven substeps per
+    /// dispatch, and the dispatches add up to the decimation.
     #[test]
     fn lavapipe_steps_are_split_under_the_loop_budget() {
         let l = a1_layout();
         let per = l.loop_trips_per_substep(12);
-        assert!((20_000..32_000).contains(&per), "{per}");
-        assert_eq!(substep_chunks(&l, &sim(10, 12), true), Ok(vec![2; 5]));
-        assert_eq!(substep_chunks(&l, &sim(5, 12), true), Ok(vec![2, 2, 1]));
-        assert_eq!(substep_chunks(&l, &sim(4, 30), true), Ok(vec![1; 4]));
+        assert!((8_190..9_360).contains(&per), "{per}");
+        assert_eq!(substep_chunks(&l, &sim(10, 12), true), Ok(vec![7, 3]));
+        assert_eq!(substep_chunks(&l, &sim(5, 12), true), Ok(vec![5]));
+        assert_eq!(substep_chunks(&l, &sim(4, 30), true), Ok(vec![4]));
+        assert_eq!(substep_chunks(&l, &sim(4, 100), true), Ok(vec![1; 4]));
         let e = substep_chunks(&l, &sim(4, 200), true).unwrap_err();
         assert!(e.contains("sim.contact.iterations = 200"), "{e}");
     }
