@@ -23,8 +23,12 @@ timeout 70 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536 --seconds 0.
 timeout 40 "$BIN" bench --device gpu --envs 262144 --seconds 0.5 \
   --json "$OUT/physics_gpu_262144.json" > "$OUT/physics_gpu_262144.txt" 2>&1
 # The decomposition: envs per workgroup (one invocation per env).
-timeout 60 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
+timeout 50 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
   --seconds 0.5 --json "$OUT/workgroups.json" > "$OUT/workgroups.txt" 2>&1
+# What the kernel's time is: PGS sweeps 0 vs 12, contacts and limits off
+# (the dynamics alone), at a small and a large N.
+timeout 45 "$BIN" bench --device gpu --envs 4096,65536 --pgs-sweeps 0,12 --contacts on,off \
+  --seconds 0.5 --json "$OUT/variants.json" > "$OUT/variants.txt" 2>&1
 # GPU and CPU stepper against rapier3d, measured in one run (rapier's
 # one-world layout is single-threaded: 4096 envs only).
 timeout 120 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
@@ -35,7 +39,7 @@ timeout 90 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 
 # Time to walk (issue goal: the a1_flat preset, 4096 envs, passes the eval
 # criterion within 2 minutes on one H100): train for 2 minutes of wall
 # time, then Bellegarda's protocol on the result.
-timeout 140 "$BIN" train --device gpu --minutes 2 --run-dir "$OUT/train" \
+timeout 135 "$BIN" train --device gpu --minutes 2 --run-dir "$OUT/train" \
   > "$OUT/train.txt" 2>&1
 timeout 30 "$BIN" eval --device gpu --run "$OUT/train" --trials 10 --seconds 20 \
   --speeds 0.5,0.75,1.0 --json "$OUT/eval.json" > "$OUT/eval.txt" 2>&1

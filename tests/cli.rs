@@ -157,6 +157,51 @@ fn bench_writes_a_table_and_json() {
 }
 
 #[test]
+fn bench_measures_sweep_and_contact_variants() {
+    let path = std::env::temp_dir().join(format!("pronk_bench_var_{}.json", std::process::id()));
+    std::fs::remove_file(&path).ok();
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--envs",
+        "2",
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.1",
+        "--pgs-sweeps",
+        "0,12",
+        "--contacts",
+        "on,off",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("sweeps") && out.contains("contacts"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let got: Vec<(u64, bool)> = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["pgs_sweeps"].as_u64().unwrap(),
+                r["contacts"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(got, [(0, true), (0, false), (12, true), (12, false)]);
+    std::fs::remove_file(&path).ok();
+    let (code, _, err) = pronk(&["bench", "--envs", "2", "--contacts", "maybe"]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("maybe") && err.contains("`on` or `off`"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
 fn bench_measures_whole_task_steps_of_a_config() {
     let path = std::env::temp_dir().join(format!("pronk_bench_task_{}.json", std::process::id()));
     std::fs::remove_file(&path).ok();

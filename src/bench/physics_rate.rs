@@ -36,6 +36,12 @@ pub struct PhysicsRun {
     pub terrain: TerrainPreset,
     /// Envs per workgroup of the WGSL stepper (`None`: the default, 64).
     pub workgroup_size: Option<u32>,
+    /// Projected Gauss–Seidel sweeps per substep (`None`: the default, 12;
+    /// 0 measures the contact solve without its sweeps).
+    pub sweeps: Option<usize>,
+    /// Contacts and joint limits solved (false: the dynamics alone, the
+    /// robots fall through the ground).
+    pub contacts: bool,
 }
 
 /// What a `pronk sim` run measured.
@@ -57,6 +63,10 @@ pub struct SimReport {
     pub threads: usize,
     /// Envs per workgroup of the WGSL stepper (`None` on the CPU).
     pub workgroup_size: Option<u32>,
+    /// PGS sweeps per substep.
+    pub pgs_sweeps: usize,
+    /// Whether contacts and joint limits were solved.
+    pub contacts: bool,
     /// Wall time inside the stepper (s).
     pub step_seconds: f64,
     /// Env policy steps per second.
@@ -69,6 +79,19 @@ pub struct SimReport {
     pub terrain: TerrainPreset,
     /// Mean base height at the end (m).
     pub mean_base_height: f32,
+}
+
+/// The physics of a run: the defaults, with its sweeps and contacts.
+fn sim_params(args: &PhysicsRun) -> SimParams {
+    let mut sim = SimParams::default();
+    if let Some(k) = args.sweeps {
+        sim.contact.iterations = k;
+    }
+    if !args.contacts {
+        sim.contact.margin = f32::NEG_INFINITY;
+        sim.contact.joint_limits = false;
+    }
+    sim
 }
 
 /// Simulate and measure.
@@ -95,7 +118,7 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
             available_bytes(),
         )?;
     }
-    let sim = SimParams::default();
+    let sim = sim_params(args);
     let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);
     let height = robot.defaults.stand.base_height.max(0.05);
     let (terrain, spawn) = args.terrain.build(args.seed);
@@ -153,6 +176,8 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
             0
         },
         workgroup_size,
+        pgs_sweeps: sim.contact.iterations,
+        contacts: args.contacts,
         step_seconds,
         env_steps_per_s: env_steps / step_seconds,
         physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,

@@ -57,6 +57,23 @@ pub struct BenchArgs {
         value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64)
     )]
     pub workgroup_size: Vec<u32>,
+    /// Projected Gauss–Seidel sweeps per substep, comma-separated (each is
+    /// one measurement per device and N; default 12, the physics default;
+    /// 0 times the contact solve without its sweeps).
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["task", "vs"], value_parser = clap::value_parser!(u32).range(0..=1000))]
+    pub pgs_sweeps: Vec<u32>,
+    /// Contacts and joint limits solved or not, comma-separated (`on`,
+    /// `off`: the dynamics alone, robots falling through the ground).
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["task", "vs"], value_parser = parse_on_off)]
+    pub contacts: Vec<bool>,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("`{s}`: expected `on` or `off`")),
+    }
 }
 
 /// One measured row.
@@ -72,6 +89,10 @@ pub struct BenchRow {
     pub physics_steps_per_s: f64,
     /// Envs per workgroup of the WGSL stepper (`None`: CPU, rapier, task).
     pub workgroup_size: Option<u32>,
+    /// PGS sweeps per substep (`None`: rapier, task: their own settings).
+    pub pgs_sweeps: Option<usize>,
+    /// Contacts and joint limits solved.
+    pub contacts: bool,
     /// pronk / rapier env-steps/s at this N (when `--vs rapier`).
     pub vs_rapier: Option<f64>,
 }
@@ -163,11 +184,13 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     env_steps_per_s: rate,
                     physics_steps_per_s: rate * cfg.sim.decimation as f64,
                     workgroup_size: d.runs_wgsl().then_some(DEFAULT_WORKGROUP),
+                    pgs_sweeps: None,
+                    contacts: true,
                     vs_rapier: None,
                 });
                 continue;
             }
-            for wg in workgroup_sizes(args, d) {
+            for (wg, sweeps, contacts) in variants(args, d) {
                 let r = measure(&PhysicsRun {
                     robot: args.robot.clone(),
                     envs: n,
@@ -177,6 +200,8 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     target_noise: 0.25,
                     terrain: crate::terrain::TerrainPreset::Flat,
                     workgroup_size: wg,
+                    sweeps,
+                    contacts,
                 })?;
                 rows.push(BenchRow {
                     device: r.device,
@@ -184,6 +209,8 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     env_steps_per_s: r.env_steps_per_s,
                     physics_steps_per_s: r.physics_steps_per_s,
                     workgroup_size: r.workgroup_size,
+                    pgs_sweeps: Some(r.pgs_sweeps),
+                    contacts: r.contacts,
                     vs_rapier: rapier[k].map(|(x, _)| r.env_steps_per_s / x),
                 });
             }
@@ -197,6 +224,8 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 env_steps_per_s: x,
                 physics_steps_per_s: x * 4.0,
                 workgroup_size: None,
+                pgs_sweeps: None,
+                contacts: true,
                 vs_rapier: Some(1.0),
             });
         }
@@ -210,26 +239,52 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     Ok((rows, mem))
 }
 
-/// The workgroup sizes to measure on device `d`: none asked or the CPU
-/// (whose stepper has no workgroups, or `auto` that chose it) is one run at
-/// the stepper's own setting.
-fn workgroup_sizes(args: &BenchArgs, d: DeviceArg) -> Vec<Option<u32>> {
-    if d.runs_wgsl() && !args.workgroup_size.is_empty() {
+/// The variants to measure on device `d`: each workgroup size (none asked
+/// or the CPU, whose stepper has no workgroups, or `auto` that chose it:
+/// one run at the stepper's own setting) × PGS sweeps × contacts on/off.
+fn variants(args: &BenchArgs, d: DeviceArg) -> Vec<(Option<u32>, Option<usize>, bool)> {
+    let wgs: Vec<Option<u32>> = if d.runs_wgsl() && !args.workgroup_size.is_empty() {
         args.workgroup_size.iter().map(|&w| Some(w)).collect()
     } else {
         vec![None]
+    };
+    let sweeps: Vec<Option<usize>> = if args.pgs_sweeps.is_empty() {
+        vec![None]
+    } else {
+        args.pgs_sweeps.iter().map(|&k| Some(k as usize)).collect()
+    };
+    let contacts = if args.contacts.is_empty() {
+        vec![true]
+    } else {
+        args.contacts.clone()
+    };
+    let mut v = Vec::new();
+    for &w in &wgs {
+        for &k in &sweeps {
+            for &c in &contacts {
+                v.push((w, k, c));
+            }
+        }
     }
+    v
 }
 
 /// The table as text; `task` names the run config of a `--task` run.
 pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> String {
     let mut s = match task {
         Some(t) => format!("whole task steps of `{t}` (physics, commands, rewards, resets, observations), random actions in [-1, 1]\n"),
-        None => String::from("physics: 5 ms step, 4 substeps per policy step, contacts and joint limits on, random PD targets\n"),
+        None => String::from("physics: 5 ms step, 4 substeps per policy step, random PD targets; contacts: contacts and joint limits solved\n"),
     };
     s += &format!(
-        "{:<44} {:>8} {:>10} {:>14} {:>16} {:>10}\n",
-        "device", "envs", "workgroup", "env-steps/s", "physics-steps/s", "vs rapier"
+        "{:<44} {:>8} {:>10} {:>7} {:>9} {:>14} {:>16} {:>10}\n",
+        "device",
+        "envs",
+        "workgroup",
+        "sweeps",
+        "contacts",
+        "env-steps/s",
+        "physics-steps/s",
+        "vs rapier"
     );
     for r in rows {
         let vs = r
@@ -238,9 +293,11 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         let wg = r
             .workgroup_size
             .map_or(String::from("-"), |w| w.to_string());
+        let sweeps = r.pgs_sweeps.map_or(String::from("-"), |k| k.to_string());
+        let contacts = if r.contacts { "on" } else { "off" };
         s += &format!(
-            "{:<44} {:>8} {:>10} {:>14.0} {:>16.0} {:>10}\n",
-            r.device, r.envs, wg, r.env_steps_per_s, r.physics_steps_per_s, vs
+            "{:<44} {:>8} {:>10} {:>7} {:>9} {:>14.0} {:>16.0} {:>10}\n",
+            r.device, r.envs, wg, sweeps, contacts, r.env_steps_per_s, r.physics_steps_per_s, vs
         );
     }
     s += &format!(

@@ -51,5 +51,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         target_noise: args.target_noise,
         terrain: args.terrain,
         workgroup_size: args.workgroup_size,
+        sweeps: None,
+        contacts: true,
     })
 }
