@@ -111,10 +111,15 @@ fn quat_mul(a: vec4<f32>, b: vec4<f32>) -> vec4<f32> {
 
 fn quat_rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> { return quat_to_mat(q) * v; }
 
-// Rotation by the vector v (axis * angle).
+// Rotation by the vector v (axis * angle). Below 1e-2 rad (a base turning
+// at 2 rad/s over 5 ms) sin(angle/2)/angle and cos(angle/2) by their series
+// (dropped terms below 1e-11 relative): GPU sin/cos are accurate to an
+// absolute, not relative, error, which at such angles is a large share of
+// the rotation.
 fn quat_from_scaled_axis(v: vec3<f32>) -> vec4<f32> {
-    let angle = length(v);
-    if (angle == 0.0) { return vec4<f32>(0.0, 0.0, 0.0, 1.0); }
+    let a2 = dot(v, v);
+    if (a2 < 1e-4) { return vec4<f32>(v * (0.5 - a2 / 48.0), 1.0 - a2 / 8.0 + a2 * a2 / 384.0); }
+    let angle = sqrt(a2);
     let half = 0.5 * angle;
     return vec4<f32>(v * (sin(half) / angle), cos(half));
 }

@@ -32,7 +32,9 @@ fn store_env(env: u32, n: u32) {
     }
 }
 
-fn finite(x: f32) -> bool { return x == x && abs(x) < ABSURD; }
+// Not NaN or infinite by the exponent bits (a driver may fold `x == x` to
+// true), and within ABSURD.
+fn finite(x: f32) -> bool { return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u && abs(x) < ABSURD; }
 
 fn sane() -> bool {
     var ok = finite(s_pos.x) && finite(s_pos.y) && finite(s_pos.z);
