@@ -1,8 +1,9 @@
 //! Episode statistics summed on the device and read once per call, and the
 //! curricula that advance on them (MASQ's gaits, Margolis' commands).
 
-use burn::tensor::{Bool, Device, Int, Tensor};
+use burn::tensor::{Bool, Int, Tensor};
 
+use super::log_sums::LogSums;
 use super::pipeline::VecEnv;
 use crate::task::RewardTerm;
 
@@ -33,38 +34,6 @@ pub struct EpisodeLog {
     /// Fraction of the command curriculum's domain open, with
     /// `[command_curriculum]`.
     pub command_area: Option<f32>,
-}
-
-/// Device-side running sums behind [`EpisodeLog`].
-pub(super) struct LogSums {
-    episodes: Tensor<1>,
-    terminated: Tensor<1>,
-    faulted: Tensor<1>,
-    returns: Tensor<1>,
-    lengths: Tensor<1>,
-    terms: Vec<Tensor<1>>,
-    /// Per curriculum gait: summed tracking scores and episode counts.
-    gait_scores: Tensor<1>,
-    gait_counts: Tensor<1>,
-    /// Per command-curriculum bin: successful episodes.
-    bin_successes: Tensor<1>,
-}
-
-impl LogSums {
-    pub(super) fn zeros(k: usize, gaits: usize, bins: usize, d: &Device) -> Self {
-        let z = || Tensor::<1>::zeros([1], d);
-        Self {
-            episodes: z(),
-            terminated: z(),
-            faulted: z(),
-            returns: z(),
-            lengths: z(),
-            terms: (0..k).map(|_| z()).collect(),
-            gait_scores: Tensor::zeros([gaits], d),
-            gait_counts: Tensor::zeros([gaits], d),
-            bin_successes: Tensor::zeros([bins], d),
-        }
-    }
 }
 
 /// Per bin, the sum of `weight` (`[N]`) over the envs whose (float) bin

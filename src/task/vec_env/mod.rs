@@ -4,6 +4,7 @@
 //! and checkpoint snapshots.
 
 mod episode_log;
+mod log_sums;
 mod observe;
 mod pipeline;
 mod snapshot;

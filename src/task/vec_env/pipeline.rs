@@ -9,7 +9,7 @@
 
 use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
-use super::episode_log::LogSums;
+use super::log_sums::LogSums;
 use crate::config::Config;
 use crate::gpu::{GpuLayout, Selected};
 use crate::host_memory::{available_bytes, check_fits};
