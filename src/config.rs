@@ -211,6 +211,54 @@ impl Config {
         Ok(cfg)
     }
 
+    /// A config file, or a preset's name (`a1_flat`) where no such file
+    /// exists.
+    pub fn load_or_preset(spec: &Path) -> Result<Config, String> {
+        match spec.to_str() {
+            Some(name) if !spec.exists() && Config::preset(name).is_ok() => Config::preset(name),
+            _ => Config::load(spec),
+        }
+    }
+
+    /// The config with `key.path=value` overrides applied in order (the
+    /// command line's `--set`), checked as a TOML file is: an unknown key,
+    /// a value of the wrong type or out of range is refused, naming the
+    /// override. The value is read as TOML (`0.5`, `true`, `[1, 2]`,
+    /// `"go2"`), and as a string where it is not TOML (`robot=go2`).
+    pub fn with_overrides(&self, sets: &[String]) -> Result<Config, String> {
+        if sets.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut root = toml::Table::try_from(self).expect("a config serialises");
+        for set in sets {
+            let (path, value) = parse_override(set)?;
+            let keys: Vec<&str> = path.split('.').collect();
+            let (last, tables) = keys.split_last().expect("split yields one key");
+            let mut t = &mut root;
+            for k in tables {
+                let entry = t
+                    .entry(k.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                t = entry.as_table_mut().ok_or_else(|| {
+                    format!("--set {set}: key `{k}` holds a value, not a table of keys")
+                })?;
+            }
+            t.insert(last.to_string(), value);
+        }
+        let cfg: Config = toml::Value::Table(root)
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                format!(
+                    "--set {}: {}",
+                    sets.join(" --set "),
+                    one_line(&e.to_string())
+                )
+            })?;
+        cfg.validate()
+            .map_err(|e| format!("--set {}: {e}", sets.join(" --set ")))?;
+        Ok(cfg)
+    }
+
     /// The configuration as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a config serialises")
@@ -379,6 +427,25 @@ fn positive_f32(key: &str, v: f32) -> Result<(), String> {
 }
 
 /// toml's multi-line error (with a source excerpt) as one line.
+/// `key.path=value` as a key path and a TOML value.
+fn parse_override(set: &str) -> Result<(&str, toml::Value), String> {
+    let (path, text) = set
+        .split_once('=')
+        .ok_or_else(|| format!("--set {set}: expected key.path=value"))?;
+    let path = path.trim();
+    let valid = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !path.split('.').all(valid) {
+        return Err(format!(
+            "--set {set}: `{path}` is not a key path (keys joined by `.`)"
+        ));
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) => t.remove("v").expect("parsed one key"),
+        Err(_) => toml::Value::String(text.trim().to_string()),
+    };
+    Ok((path, value))
+}
+
 fn one_line(e: &str) -> String {
     e.lines()
         .map(str::trim)

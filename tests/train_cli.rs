@@ -191,6 +191,67 @@ fn bad_resume_and_config_input_are_clear_errors() {
     );
 }
 
+/// legged_gym's spellings (`--task` with a preset's name, `--num_envs`,
+/// `--max_iterations`) and `--set` overrides reach the run's resolved
+/// config; bad overrides are refused by name before a run directory exists.
+#[test]
+fn set_overrides_and_legged_gym_spellings_reach_the_run() {
+    let run = scratch("overrides");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--task",
+        "a1_flat_cpu",
+        "--device",
+        "cpu",
+        "--num_envs",
+        "4",
+        "--max_iterations",
+        "1",
+        "--set",
+        "ppo.num_steps_per_env=2",
+        "--set",
+        "ppo.actor_hidden_dims=[8]",
+        "--set",
+        "ppo.critic_hidden_dims=[8]",
+        "--set",
+        "seed=5",
+        "--run-dir",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let cfg = pronk::config::Config::load(&run.join("config.toml")).unwrap();
+    assert_eq!(
+        (cfg.num_envs, cfg.seed, cfg.ppo.num_steps_per_env),
+        (4, 5, 2)
+    );
+    assert_eq!(cfg.ppo.actor_hidden_dims, vec![8]);
+    let _ = std::fs::remove_dir_all(&run);
+    for (set, says) in [
+        ("ppo.no_such_key=1", "no_such_key"),
+        ("num_envs=0", "num_envs"),
+        ("ppo.gamma=\"high\"", "gamma"),
+        ("ppo", "key.path=value"),
+        ("seed.x=1", "seed"),
+    ] {
+        let (code, _, err) = pronk(&[
+            "train",
+            "--task",
+            "a1_flat_cpu",
+            "--device",
+            "cpu",
+            "--set",
+            set,
+            "--run-dir",
+            run.to_str().unwrap(),
+        ]);
+        assert_ne!(code, 0, "{set}");
+        assert!(err.contains(says) && err.contains("--set"), "{set}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!run.exists(), "{set}: no run directory");
+    }
+}
+
 /// The final networks' outputs on a fixed input (the files themselves
 /// differ: they also store each parameter's random id).
 fn outputs(run: &Path) -> Vec<f32> {

@@ -16,27 +16,37 @@ use crate::task::{EpisodeLog, VecEnv};
 /// Arguments of `pronk train`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Run configuration (TOML); default: legged_gym-style A1 on flat ground
-    /// (`configs/a1_flat.toml` on a GPU, `configs/a1_flat_cpu.toml` on the CPU).
-    #[arg(long)]
+    /// Run configuration: a TOML file or a preset's name (`a1_flat`,
+    /// `a1_flat_cpu`, `a1_rough`); default: legged_gym-style A1 on flat
+    /// ground (`a1_flat` on a GPU, `a1_flat_cpu` on the CPU). legged_gym's
+    /// `--task` is accepted for it.
+    #[arg(long, visible_alias = "task")]
     pub config: Option<PathBuf>,
+    /// Override one config key, `key.path=value` (repeatable, applied in
+    /// order, before --seed/--envs/--iterations): e.g. `--set
+    /// ppo.learning_rate=3e-4 --set sim.contact.iterations=8`. Checked as
+    /// the TOML is: unknown keys and bad values are refused.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Where simulation and learning run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
     /// Seed (overrides the config's).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Parallel envs (overrides `num_envs`).
-    #[arg(long)]
+    /// Parallel envs (overrides `num_envs`; legged_gym's `--num_envs`).
+    #[arg(long, visible_alias = "num_envs")]
     pub envs: Option<usize>,
-    /// Iterations (overrides `runner.max_iterations`; with `--resume`, the total).
-    #[arg(long)]
+    /// Iterations (overrides `runner.max_iterations`; with `--resume`, the
+    /// total; legged_gym's `--max_iterations`).
+    #[arg(long, visible_alias = "max_iterations")]
     pub iterations: Option<usize>,
     /// Run directory (must not exist); default `runs/<config>_<seed>_<time>`.
     #[arg(long)]
     pub run_dir: Option<PathBuf>,
-    /// Continue the run in this directory from its newest checkpoint.
-    #[arg(long, conflicts_with_all = ["config", "run_dir"])]
+    /// Continue the run in this directory from its newest checkpoint
+    /// (legged_gym's `--load_run`, given as the run's directory).
+    #[arg(long, visible_alias = "load_run", conflicts_with_all = ["config", "run_dir", "set"])]
     pub resume: Option<PathBuf>,
     /// Stop after the iteration that passes this many minutes of wall time
     /// (a checkpoint is written there).
@@ -55,9 +65,10 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
         Some(dir) => (Config::load(&dir.join("config.toml"))?, dir.clone()),
         None => {
             let cfg = match &args.config {
-                Some(p) => Config::load(p)?,
+                Some(p) => Config::load_or_preset(p)?,
                 None => Config::preset(default)?,
-            };
+            }
+            .with_overrides(&args.set)?;
             let dir = match &args.run_dir {
                 Some(d) => d.clone(),
                 None => {
