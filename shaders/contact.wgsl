@@ -30,6 +30,9 @@ var<private> k_inv_w: array<f32, NS>;
 var<private> k_lambda: array<f32, NS>;
 var<private> k_vleg: array<f32, NS>;
 var<private> k_base_dv: Motion;
+// Per leg, one past its last active slot: the loops over a leg's slots stop
+// there (a leg's slots are its feet's first, then knees, then limits).
+var<private> k_last: array<u32, NG>;
 var<private> k_vel: array<Motion, NB>;
 var<private> k_forces: array<vec3<f32>, NC>;
 
@@ -116,7 +119,7 @@ fn build_slot(r: u32, s: u32) {
     k_dv[s] = impulse_response(branch_start(body), branch_end(body), true);
     k_bias[s] = w_resp_force[0];
     let first = (s / MAXGS) * MAXGS;
-    for (var k = 0u; k < MAXGS; k++) { k_wleg[s * MAXGS + k] = slot_gain(first + k); }
+    for (var k = 0u; k < k_last[s / MAXGS]; k++) { k_wleg[s * MAXGS + k] = slot_gain(first + k); }
     k_diag[s] = k_wleg[s * MAXGS + s - first] - mdot(k_dv[s], k_bias[s]);
     k_inv_w[s] = 1.0 / k_diag[s];
 }
@@ -162,7 +165,7 @@ fn set_impulse(s: u32, value: f32) {
     if (delta == 0.0) { return; }
     k_base_dv = madd(k_base_dv, mscale(k_dv[s], delta));
     let first = (s / MAXGS) * MAXGS;
-    for (var k = 0u; k < MAXGS; k++) { k_vleg[first + k] += k_wleg[s * MAXGS + k] * delta; }
+    for (var k = 0u; k < k_last[s / MAXGS]; k++) { k_vleg[first + k] += k_wleg[s * MAXGS + k] * delta; }
 }
 
 // inv_w = 1 / W_rr (k_inv_w, hoisted out of the sweeps).
@@ -235,6 +238,13 @@ fn solve_contacts(mu: f32, restitution: f32, dt: f32) {
     for (var c = 0u; c < NC; c++) { any = any || c_active[c]; }
     for (var j = 0u; j < NJ; j++) { any = any || l_active[j]; }
     if (!any) { return; }
+    for (var g = 0u; g < NG; g++) { k_last[g] = 0u; }
+    for (var c = 0u; c < NC; c++) {
+        if (c_active[c]) { let s = sphere_slot(c); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 3u); }
+    }
+    for (var j = 0u; j < NJ; j++) {
+        if (l_active[j]) { let s = limit_slot(j); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 1u); }
+    }
     build_blocks();
     // Body twists of the free velocity on this substep's placements.
     k_vel[0] = s_vel;

@@ -342,7 +342,7 @@ impl GpuLayout {
         let response = 3 * nb + solve;
         let blocks = rows * (response + group) + 4 * nc + nj;
         let apply = response + nc + 2 * nj;
-        let solve_rest = 7 * nc + 2 * nj + nb + self.slots() as u64;
+        let solve_rest = 8 * nc + 3 * nj + nb + self.ng as u64 + self.slots() as u64;
         let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * group);
         actuator + aba + detect + blocks + solve_rest + sweeps + apply + 2 * nj
     }
