@@ -413,6 +413,37 @@ fn normaliser_statistics_match_the_whole_data() {
     assert_eq!(back.state(), s, "state round trip");
 }
 
+/// MAPPO's `[N, agents · k]` observation through a normaliser of one
+/// agent's width: statistics over the `[agents · N, k]` rows, so each
+/// agent's constant identifier column keeps a distinct value (per column of
+/// the wide observation it would normalise to 0 for every agent).
+#[test]
+fn normaliser_of_agent_rows_keeps_each_agents_identifier() {
+    let _rng = rng_lock();
+    let d = Device::flex();
+    let (n, agents) = (6, 4);
+    // Per agent: one varying value and its id l / 3.
+    let wide: Vec<f32> = (0..n)
+        .flat_map(|e| {
+            (0..agents).flat_map(move |l| [(e * agents + l) as f32 * 0.1, l as f32 / 3.0])
+        })
+        .collect();
+    let mut norm = pronk::learn::Normalizer::new(2, &d);
+    norm.update(t2(&wide, 2 * agents, &d));
+    let s = norm.state();
+    assert_eq!(s.count, (n * agents) as f64, "one row per agent");
+    let mean_id = 0.5;
+    assert!((s.mean[1] - mean_id).abs() < 1e-6, "{:?}", s.mean);
+    let z = host(norm.normalize(t2(&wide, 2 * agents, &d)));
+    assert_eq!(z.len(), wide.len());
+    let ids: Vec<f32> = (0..agents).map(|l| z[2 * l + 1]).collect();
+    for l in 0..agents {
+        let want = (l as f32 / 3.0 - s.mean[1]) / (s.var[1].sqrt() + 0.01);
+        assert!((ids[l] - want).abs() < 1e-5, "{ids:?}");
+    }
+    assert!(ids.windows(2).all(|w| w[1] > w[0] + 0.5), "{ids:?}");
+}
+
 /// Step a recurrent policy through `T` steps with resets, then replay the
 /// same inputs as stored sequences: the update must see exactly what the
 /// rollout saw (the carried state, zeroed after each episode end).

@@ -1,6 +1,12 @@
 //! rsl_rl's empirical observation normaliser: running mean and variance
 //! over every observation seen (Chan et al.'s parallel update), applied as
 //! `(x − μ) / (σ + 0.01)`.
+//!
+//! An observation wider than the statistics is read as consecutive rows of
+//! their width: MAPPO's `[N, agents · k]` observation is normalised as
+//! `[agents · N, k]`, one set of statistics shared by the agents as their
+//! actor is. Per column of the wide observation, an agent's identifier
+//! would be a constant column, and normalising it would erase it.
 
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
@@ -36,8 +42,25 @@ impl Normalizer {
         }
     }
 
-    /// Fold a batch `[B, k]` into the statistics.
+    /// Width of the rows the statistics are over.
+    pub fn width(&self) -> usize {
+        self.mean.dims()[1]
+    }
+
+    /// `[B, g · k]` as `[g · B, k]` rows (k the statistics' width).
+    fn rows(&self, x: Tensor<2>) -> Tensor<2> {
+        let [b, w] = x.dims();
+        let k = self.width();
+        assert!(
+            w % k == 0,
+            "observation width {w} is not a multiple of the normaliser's {k}"
+        );
+        x.reshape([b * (w / k), k])
+    }
+
+    /// Fold a batch `[B, g · k]` into the statistics.
     pub fn update(&mut self, x: Tensor<2>) {
+        let x = self.rows(x);
         let b = x.dims()[0] as f64;
         if b == 0.0 {
             return;
@@ -54,9 +77,12 @@ impl Normalizer {
         self.count = total;
     }
 
-    /// `(x − μ) / (σ + 0.01)`, `[B, k]`.
+    /// `(x − μ) / (σ + 0.01)` of each `k`-wide row, `[B, g · k]`.
     pub fn normalize(&self, x: Tensor<2>) -> Tensor<2> {
-        (x - self.mean.clone()) / self.var.clone().sqrt().add_scalar(EPS)
+        let [b, w] = x.dims();
+        let x = self.rows(x);
+        let y = (x - self.mean.clone()) / self.var.clone().sqrt().add_scalar(EPS);
+        y.reshape([b, w])
     }
 
     /// The statistics on the host.

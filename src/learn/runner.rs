@@ -90,9 +90,11 @@ impl<E: Environment> Trainer<E> {
             &device,
         );
         let (obs, critic_obs) = env.reset();
+        // MAPPO's agents share the actor's statistics: rows of one agent's
+        // width (see `Normalizer`).
         let normalizers = cfg.empirical_normalization.then(|| {
             [
-                Normalizer::new(env.num_obs(), &device),
+                Normalizer::new(env.num_obs() / cfg.agents(), &device),
                 Normalizer::new(env.num_critic_obs(), &device),
             ]
         });
