@@ -2,16 +2,21 @@
 //! velocity-level soft unilateral constraints.
 //!
 //! Per substep: find spheres within `margin` of the terrain and joints within
-//! `joint_limit_margin` of a limit; build the
-//! Delassus matrix `W = J M⁻¹ Jᵀ` in contact frames (normal, two tangents)
+//! `joint_limit_margin` of a limit; build the Delassus matrix
+//! `W = J M⁻¹ Jᵀ` (rows in contact frames: normal, two tangents) in its
+//! base-coupled form `W = −Qᵀ DV + blockdiag(W_leg)`: every row `r` keeps the
+//! bias `q_r` its unit impulse leaves at the base and the base velocity
+//! change `dv_r = −S⁻¹ q_r` it causes (`S` the base's articulated inertia,
+//! see [`AbaWorkspace::base_bias`]), and each leg (a branch of the tree) a
+//! small dense block of its own rows' responses with the base held — all
 //! from unit-impulse responses that reuse the substep's ABA factorisation
-//! (each response walks only its own branch of the tree; entries between
-//! branches come from the base coupling, see [`AbaWorkspace::base_bias`]);
-//! solve the impulses with projected Gauss–Seidel — normal rows softened as a
-//! spring–damper of natural frequency `stiffness_hz` and damping ratio
-//! `damping_ratio` (the "soft step" of Box2D v3), friction projected onto the
-//! Coulomb cone, limit rows softened like normal rows — and apply
-//! `M⁻¹ Jᵀ λ` as a velocity change (one more response, of all impulses).
+//! and walk only their own leg. The impulses are solved by projected
+//! Gauss–Seidel against the leg blocks and one 6-vector, the base velocity
+//! change so far — normal rows softened as a spring–damper of natural
+//! frequency `stiffness_hz` and damping ratio `damping_ratio` (the "soft
+//! step" of Box2D v3), friction projected onto the Coulomb cone, limit rows
+//! softened like normal rows — and `M⁻¹ Jᵀ λ` is applied as a velocity
+//! change (one more response, of all impulses).
 
 use std::ops::Range;
 
