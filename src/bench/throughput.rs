@@ -17,7 +17,7 @@ use crate::model::Robot;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Versus {
     /// rapier3d multibodies, one world for all envs or one per env, whichever
-    /// is faster (needs `--features rapier`).
+    /// is faster (the `rapier` feature, on by default).
     Rapier,
 }
 
