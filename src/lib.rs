@@ -10,6 +10,7 @@ pub mod cli;
 pub mod config;
 pub mod gpu;
 pub mod host_memory;
+pub mod json_file;
 pub mod learn;
 pub mod model;
 pub mod physics;

@@ -1,11 +1,13 @@
 //! The `pronk` command.
 
+use std::path::Path;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
 use pronk::cli::{compare, evaluate, info, sim, train};
 use pronk::config::Config;
+use pronk::json_file;
 use pronk::model::Robot;
 
 /// pronk: batched quadruped simulation and learning.
@@ -22,9 +24,10 @@ enum Command {
     Info {
         /// A robot name in robots/ (a1, go1, go2, mini_cheetah) or a URDF path.
         robot: String,
-        /// Print one JSON object.
-        #[arg(long)]
-        json: bool,
+        /// Write one JSON object to this file (refuses to overwrite), or
+        /// print it instead of the text with `-` (or `--json` alone).
+        #[arg(long, num_args = 0..=1, default_missing_value = json_file::STDOUT)]
+        json: Option<std::path::PathBuf>,
     },
     /// Step many envs under random PD targets and print env-steps/s.
     Sim(sim::SimArgs),
@@ -60,20 +63,33 @@ fn main() -> ExitCode {
     quiet_display_probe();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { robot, json } => Robot::load(&robot).map_err(|e| e.to_string()).map(|r| {
-            if json {
-                println!("{}", info::info_json(&r));
-            } else {
-                print!("{}", info::info_text(&r));
-            }
-        }),
-        Command::Sim(args) => sim::run(&args).map(|r| {
-            if args.json {
-                println!("{}", serde_json::to_string(&r).expect("report serialises"));
-            } else {
-                print!("{}", sim::report_text(&r));
-            }
-        }),
+        Command::Info { robot, json } => json
+            .as_deref()
+            .map_or(Ok(()), json_file::check_target)
+            .and_then(|()| Robot::load(&robot).map_err(|e| e.to_string()))
+            .and_then(|r| {
+                if let Some(p) = &json {
+                    json_file::write(p, &info::info_json(&r))?;
+                }
+                if !json_file::is_stdout(json.as_deref()) {
+                    print!("{}", info::info_text(&r));
+                }
+                Ok(())
+            }),
+        Command::Sim(args) => args
+            .json
+            .as_deref()
+            .map_or(Ok(()), json_file::check_target)
+            .and_then(|()| sim::run(&args))
+            .and_then(|r| {
+                if let Some(p) = &args.json {
+                    json_file::write(p, &r)?;
+                }
+                if !json_file::is_stdout(args.json.as_deref()) {
+                    print!("{}", sim::report_text(&r));
+                }
+                Ok(())
+            }),
         Command::Train(args) => train::run(&args).map(|r| {
             println!(
                 "trained {} iterations in {:.1} s; newest checkpoint {}",
@@ -83,20 +99,23 @@ fn main() -> ExitCode {
             )
         }),
         Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
-        Command::Compare(args) => {
-            compare::run(&args).map(|r| print!("{}", compare::report_table(&r)))
-        }
-        Command::Eval(args) => evaluate::eval(&args).map(|r| {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&r).expect("report serialises")
-            )
+        Command::Compare(args) => compare::run(&args).map(|r| {
+            if !json_file::is_stdout(args.json.as_deref()) {
+                print!("{}", compare::report_table(&r))
+            }
+        }),
+        Command::Eval(args) => evaluate::eval(&args).and_then(|r| {
+            // The report is the text form: printed once, `--json -` or not.
+            json_file::write(Path::new(json_file::STDOUT), &r)
         }),
         Command::Config { file } => file
             .map_or(Ok(Config::default()), |f| Config::load(&f))
             .map(|c| print!("{}", c.to_toml())),
-        Command::Bench(args) => throughput::run(&args)
-            .map(|(rows, mem)| print!("{}", throughput::table(&rows, &mem, args.task.as_deref()))),
+        Command::Bench(args) => throughput::run(&args).map(|(rows, mem)| {
+            if !json_file::is_stdout(args.json.as_deref()) {
+                print!("{}", throughput::table(&rows, &mem, args.task.as_deref()))
+            }
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -201,6 +201,49 @@ fn bench_measures_sweep_and_contact_variants() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
+/// `--json` has one meaning in every command: a file that must not exist,
+/// or `-` (and `--json` alone) for standard output instead of the text.
+#[test]
+fn json_is_a_file_or_stdout_in_every_command() {
+    let (code, out, err) = pronk(&["bench", "--envs", "2", "--seconds", "0.05", "--json", "-"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("only JSON on stdout");
+    assert_eq!(v["rows"][0]["envs"], 2);
+    let path = std::env::temp_dir().join(format!("pronk_sim_json_{}.json", std::process::id()));
+    std::fs::remove_file(&path).ok();
+    let p = path.to_str().unwrap();
+    let args = [
+        "sim",
+        "--envs",
+        "2",
+        "--seconds",
+        "0.05",
+        "--device",
+        "cpu",
+        "--json",
+        p,
+    ];
+    let (code, out, err) = pronk(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("env-steps/s"), "the text form too: {out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v["envs"], 2);
+    for cmd in [&args[..], &["info", "a1", "--json", p][..]] {
+        let (code, _, err) = pronk(cmd);
+        assert_ne!(code, 0);
+        assert!(err.contains("already exists"), "{err}");
+    }
+    std::fs::remove_file(&path).ok();
+    let (code, out, err) = pronk(&["info", "a1", "--json", p]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("base"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v["num_actuated"], 12);
+    std::fs::remove_file(&path).ok();
+}
+
 #[test]
 fn bench_measures_whole_task_steps_of_a_config() {
     let path = std::env::temp_dir().join(format!("pronk_bench_task_{}.json", std::process::id()));

@@ -39,8 +39,9 @@ pub struct BenchArgs {
     /// Also run this engine on the same robots and print the ratio.
     #[arg(long, value_enum)]
     pub vs: Option<Versus>,
-    /// Write the results as JSON to this file (refuses to overwrite).
-    #[arg(long)]
+    /// Write the results as JSON to this file (refuses to overwrite), or
+    /// print them instead of the table with `-` (or `--json` alone).
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
     pub json: Option<std::path::PathBuf>,
     /// Measure whole task steps (physics and the task layer: commands,
     /// rewards, resets, observations) of this run config (`a1_flat` for the
@@ -136,12 +137,7 @@ pub fn memory(robot: &Robot) -> Result<MemoryReport, String> {
 /// Run the grid; print the table; write JSON if asked.
 pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     if let Some(p) = &args.json {
-        if p.exists() {
-            return Err(format!(
-                "{}: already exists; not overwriting it",
-                p.display()
-            ));
-        }
+        crate::json_file::check_target(p)?;
     }
     if args.envs.is_empty() || args.envs.contains(&0) {
         return Err("--envs needs positive env counts".into());
@@ -233,8 +229,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     let mem = memory(&robot)?;
     if let Some(p) = &args.json {
         let v = serde_json::json!({ "robot": robot.model.name, "task": args.task, "dt": 0.005, "decimation": 4, "rows": rows, "memory": mem });
-        std::fs::write(p, serde_json::to_string_pretty(&v).expect("serialises"))
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+        crate::json_file::write(p, &v)?;
     }
     Ok((rows, mem))
 }

@@ -27,8 +27,9 @@ pub struct CompareArgs {
     /// Write the plot here (must not exist).
     #[arg(long)]
     pub png: PathBuf,
-    /// Write the table as JSON here too (must not exist).
-    #[arg(long)]
+    /// Write the table as JSON here too (must not exist), or print it
+    /// instead of the table with `-` (or `--json` alone).
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
     pub json: Option<PathBuf>,
 }
 
@@ -191,12 +192,7 @@ fn parse_method(s: &str) -> Result<(String, Vec<PathBuf>), String> {
 /// `pronk compare`.
 pub fn run(args: &CompareArgs) -> Result<CompareReport, String> {
     for p in std::iter::once(&args.png).chain(&args.json) {
-        if p.exists() {
-            return Err(format!(
-                "{}: already exists; not overwriting it",
-                p.display()
-            ));
-        }
+        crate::json_file::check_target(p)?;
     }
     if args.window == 0 || args.last == 0 {
         return Err("--window and --last must be at least 1".into());
@@ -262,11 +258,7 @@ pub fn run(args: &CompareArgs) -> Result<CompareReport, String> {
         y_range,
     };
     if let Some(p) = &args.json {
-        std::fs::write(
-            p,
-            serde_json::to_string_pretty(&report).expect("serialises"),
-        )
-        .map_err(|e| format!("{}: {e}", p.display()))?;
+        crate::json_file::write(p, &report)?;
     }
     Ok(report)
 }

@@ -68,8 +68,9 @@ pub struct EvalArgs {
     /// trials; pushes stay off.
     #[arg(long)]
     pub randomize: bool,
-    /// Write the JSON report here as well as printing it (must not exist).
-    #[arg(long)]
+    /// Write the JSON report here as well as printing it (must not exist;
+    /// `-` or `--json` alone: print it only).
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
     pub json: Option<PathBuf>,
     /// Hold this gait (runs trained with `[gait]`).
     #[arg(long, value_enum)]
@@ -336,12 +337,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         return Err("--trials must be at least 1".into());
     }
     if let Some(p) = &args.json {
-        if p.exists() {
-            return Err(format!(
-                "{}: already exists; not overwriting it",
-                p.display()
-            ));
-        }
+        crate::json_file::check_target(p)?;
     }
     let commands: Vec<f32> = args
         .speeds
@@ -377,11 +373,9 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
             .collect(),
     };
     if let Some(p) = &args.json {
-        std::fs::write(
-            p,
-            serde_json::to_string_pretty(&report).expect("serialises"),
-        )
-        .map_err(|e| format!("{}: {e}", p.display()))?;
+        if !crate::json_file::is_stdout(Some(p)) {
+            crate::json_file::write(p, &report)?;
+        }
     }
     Ok(report)
 }

@@ -35,9 +35,10 @@ pub struct SimArgs {
     /// (default 64); only for a WGSL device (gpu, lavapipe).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64))]
     pub workgroup_size: Option<u32>,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    pub json: bool,
+    /// Write the report as JSON to this file (refuses to overwrite), or
+    /// print it instead of the text with `-` (or `--json` alone).
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
+    pub json: Option<std::path::PathBuf>,
 }
 
 /// Run the benchmark.

@@ -1,0 +1,35 @@
+//! The one meaning of `--json PATH` in every command: a file that must not
+//! exist yet (checked before any work, so nothing is lost or overwritten),
+//! or `-` (and `--json` alone) for standard output instead of the text form.
+
+use std::path::Path;
+
+/// What `--json` with no value means: standard output.
+pub const STDOUT: &str = "-";
+
+/// Whether `--json` asked for standard output.
+pub fn is_stdout(path: Option<&Path>) -> bool {
+    path.is_some_and(|p| p == Path::new(STDOUT))
+}
+
+/// Refuse a `--json` file that already exists.
+pub fn check_target(path: &Path) -> Result<(), String> {
+    if path != Path::new(STDOUT) && path.exists() {
+        return Err(format!(
+            "{}: already exists; not overwriting it",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Write `value` as pretty JSON to `path`, or print it for `-`.
+pub fn write(path: &Path, value: &impl serde::Serialize) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(value).expect("a report serialises");
+    if path == Path::new(STDOUT) {
+        println!("{text}");
+        return Ok(());
+    }
+    check_target(path)?;
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
