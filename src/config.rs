@@ -214,9 +214,19 @@ impl Config {
     /// A config file, or a preset's name (`a1_flat`) where no such file
     /// exists.
     pub fn load_or_preset(spec: &Path) -> Result<Config, String> {
+        if spec.exists() {
+            return Config::load(spec);
+        }
         match spec.to_str() {
-            Some(name) if !spec.exists() && Config::preset(name).is_ok() => Config::preset(name),
-            _ => Config::load(spec),
+            Some(name) if PRESETS.iter().any(|(n, _)| *n == name) => Config::preset(name),
+            _ => {
+                let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+                Err(format!(
+                    "{}: no such file, and no preset of that name (presets: {})",
+                    spec.display(),
+                    names.join(", ")
+                ))
+            }
         }
     }
 

@@ -272,7 +272,47 @@ fn bench_measures_whole_task_steps_of_a_config() {
     std::fs::remove_file(&path).ok();
     let (code, _, err) = pronk(&["bench", "--task", "no_such_task", "--envs", "2"]);
     assert_ne!(code, 0);
-    assert!(err.contains("no_such_task"), "{err}");
+    assert!(
+        err.contains("no_such_task") && err.contains("a1_flat_cpu"),
+        "{err}"
+    );
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--task",
+        "a1_flat_cpu",
+        "--set",
+        "num_envs=3",
+        "--set",
+        "sim.decimation=2",
+        "--envs",
+        "3",
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.05",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let row = &v["rows"][0];
+    let ratio =
+        row["physics_steps_per_s"].as_f64().unwrap() / row["env_steps_per_s"].as_f64().unwrap();
+    assert!(
+        (ratio - 2.0).abs() < 1e-9,
+        "the override's decimation: {ratio}"
+    );
+    let (code, _, err) = pronk(&[
+        "bench",
+        "--task",
+        "a1_flat_cpu",
+        "--set",
+        "sim.nope=1",
+        "--envs",
+        "2",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("nope"), "{err}");
 }
 
 #[test]

@@ -48,6 +48,10 @@ pub struct BenchArgs {
     /// shipped preset) instead of the physics alone.
     #[arg(long, conflicts_with_all = ["vs", "robot"])]
     pub task: Option<String>,
+    /// Override a key of the `--task` config, `key.path=value`
+    /// (repeatable; as `pronk train --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "task")]
+    pub set: Vec<String>,
     /// Envs per workgroup of the WGSL stepper, comma-separated (each size
     /// is one measurement per WGSL device and N; default 64); the CPU
     /// rows are measured once.
@@ -149,11 +153,10 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
         );
     }
     let task = match &args.task {
-        Some(name) if std::path::Path::new(name).exists() => {
-            Some(Config::load(std::path::Path::new(name))?)
-        }
         Some(name) => Some(
-            Config::preset(name).map_err(|e| format!("--task {name}: {e} (and no such file)"))?,
+            Config::load_or_preset(std::path::Path::new(name))
+                .map_err(|e| format!("--task {name}: {e}"))?
+                .with_overrides(&args.set)?,
         ),
         None => None,
     };
