@@ -3,12 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{Quat, Vec3};
-
 use super::robot_defaults::RobotDefaults;
 use super::robot_model::RobotModel;
 use super::urdf_loader::{load_urdf, LoadOptions, ModelError};
-use crate::physics::{Actuators, MotorModel, RobotState};
 
 /// A robot model with its defaults (from `<stem>.toml` beside the URDF, or
 /// built-in defaults where there is none).
@@ -107,36 +104,6 @@ impl Robot {
                     .unwrap_or(0.0)
             })
             .collect()
-    }
-
-    /// At rest in the standing pose with the base `height` m above the origin.
-    pub fn standing_state(&self, height: f32) -> RobotState {
-        RobotState {
-            base_pos: Vec3::new(0.0, 0.0, height),
-            base_quat: Quat::IDENTITY,
-            q: self.standing_joint_angles(),
-            ..RobotState::zeros(&self.model)
-        }
-    }
-
-    /// The PD actuators of the defaults, limits from the URDF.
-    pub fn actuators(&self) -> Actuators {
-        let n = self.model.num_joints();
-        let pd = &self.defaults.pd;
-        Actuators {
-            kp: vec![pd.kp; n],
-            kd: vec![pd.kd; n],
-            effort_limit: self.model.joints.iter().map(|j| j.effort).collect(),
-            damping: self.model.joints.iter().map(|j| j.damping).collect(),
-            motor: match &self.defaults.motor {
-                Some(m) => MotorModel::DcMotor {
-                    saturation_effort: m.saturation_effort,
-                    velocity_limit: m.velocity_limit,
-                },
-                None => MotorModel::Ideal,
-            },
-            cartesian: None,
-        }
     }
 }
 

@@ -5,7 +5,7 @@
 use glam::Vec3;
 
 use super::kinematics::leg_foot;
-use crate::model::{Leg, RobotModel};
+use crate::model::{Leg, Robot, RobotModel};
 
 /// Torque–speed model of the motor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -226,5 +226,29 @@ mod tests {
             &mut imp,
         );
         assert!((t[0] - 6.0).abs() < 1e-5, "{}", t[0]);
+    }
+}
+
+/// The robot's actuators, here rather than in `model` so that the model
+/// layer does not depend on the physics.
+impl Robot {
+    /// The PD actuators of the defaults, limits from the URDF.
+    pub fn actuators(&self) -> Actuators {
+        let n = self.model.num_joints();
+        let pd = &self.defaults.pd;
+        Actuators {
+            kp: vec![pd.kp; n],
+            kd: vec![pd.kd; n],
+            effort_limit: self.model.joints.iter().map(|j| j.effort).collect(),
+            damping: self.model.joints.iter().map(|j| j.damping).collect(),
+            motor: match &self.defaults.motor {
+                Some(m) => MotorModel::DcMotor {
+                    saturation_effort: m.saturation_effort,
+                    velocity_limit: m.velocity_limit,
+                },
+                None => MotorModel::Ideal,
+            },
+            cartesian: None,
+        }
     }
 }

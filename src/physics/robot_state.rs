@@ -2,7 +2,7 @@
 
 use glam::{Quat, Vec3};
 
-use crate::model::RobotModel;
+use crate::model::{Robot, RobotModel};
 use crate::spatial::{Motion, Pose};
 
 /// Position and velocity of one robot.
@@ -71,5 +71,19 @@ impl RobotState {
             && self.base_quat.is_finite()
             && self.base_vel.is_finite()
             && self.q.iter().chain(&self.qd).all(|x| x.is_finite())
+    }
+}
+
+/// The robot's standing state, here rather than in `model` so that the
+/// model layer does not depend on the physics.
+impl Robot {
+    /// At rest in the standing pose with the base `height` m above the origin.
+    pub fn standing_state(&self, height: f32) -> RobotState {
+        RobotState {
+            base_pos: Vec3::new(0.0, 0.0, height),
+            base_quat: Quat::IDENTITY,
+            q: self.standing_joint_angles(),
+            ..RobotState::zeros(&self.model)
+        }
     }
 }
