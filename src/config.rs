@@ -15,8 +15,8 @@ use crate::physics::SimParams;
 use crate::task::command_curriculum::CommandCurriculumConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
-    ActionSpace, CartesianConfig, CommandRanges, GaitConfig, InitNoise, ObsConfig, ObsPreset,
-    Randomization, RewardTerm, TerminationLimits,
+    ActionSpace, CartesianConfig, CommandRanges, GaitConfig, InitNoise, ObsConfig, Randomization,
+    RewardTerm, TerminationLimits,
 };
 use crate::terrain::TerrainPreset;
 
@@ -406,10 +406,10 @@ impl Config {
                 }
             }
         }
-        if self.ppo.algorithm == crate::learn::Algorithm::Mappo && obs.preset != ObsPreset::Masq {
+        if self.ppo.algorithm == crate::learn::Algorithm::Mappo && obs.preset.agent_id().is_none() {
             return Err(format!(
-                "key `ppo.algorithm = \"mappo\"` needs `observations.preset = \"masq\"` (one \
-                 observation per leg), got {:?}",
+                "key `ppo.algorithm = \"mappo\"` needs `observations.preset = \"masq\"` or \
+                 \"masq_one_hot\"` (one observation per leg), got {:?}",
                 obs.preset
             ));
         }

@@ -252,6 +252,49 @@ fn set_overrides_and_legged_gym_spellings_reach_the_run() {
     }
 }
 
+/// MAPPO trains on the one-hot agent identifiers (`masq_one_hot`: 38 per
+/// agent), and a per-agent preset is still required.
+#[test]
+fn mappo_trains_with_one_hot_agent_ids() {
+    let cfg = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/masq_go2_flat.toml");
+    let run = scratch("one_hot");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--config",
+        cfg,
+        "--device",
+        "cpu",
+        "--num_envs",
+        "4",
+        "--max_iterations",
+        "1",
+        "--set",
+        "observations.preset=\"masq_one_hot\"",
+        "--set",
+        "ppo.num_steps_per_env=4",
+        "--run-dir",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let text = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(text.contains("masq_one_hot"), "{text}");
+    let _ = std::fs::remove_dir_all(&run);
+    let (code, _, err) = pronk(&[
+        "train",
+        "--config",
+        cfg,
+        "--device",
+        "cpu",
+        "--set",
+        "observations.preset=\"masq_global\"",
+        "--run-dir",
+        run.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("masq_one_hot"), "{err}");
+}
+
 /// The final networks' outputs on a fixed input (the files themselves
 /// differ: they also store each parameter's random id).
 fn outputs(run: &Path) -> Vec<f32> {

@@ -9,15 +9,30 @@
 //! positions, speeds, previous actions and actions, the 4 directors,
 //! gravity, command and body speeds. The paper's identifier is "a one-hot
 //! encoding in R¹"; a one-hot vector of one entry cannot tell four agents
-//! apart, so pronk uses the leg index scaled to `l / 3 ∈ {0, ⅓, ⅔, 1}`.
+//! apart, so the `masq` preset uses the leg index scaled to
+//! `l / 3 ∈ {0, ⅓, ⅔, 1}`, and `masq_one_hot` a 4-way one-hot vector
+//! (38 numbers per agent): [`AgentId`].
 
 use burn::tensor::{Device, Tensor};
 
+use super::observation_config::AgentId;
 use super::ObsNoise;
 use super::ObsScales;
 
-/// Width of one agent's observation.
+/// Width of one agent's observation with the scalar identifier.
 pub const AGENT_OBS: usize = 35;
+
+/// Width of one agent's observation with identifier `id`.
+pub fn agent_obs_width(id: AgentId) -> usize {
+    AGENT_OBS - 1 + id_width(id)
+}
+
+fn id_width(id: AgentId) -> usize {
+    match id {
+        AgentId::Scalar => 1,
+        AgentId::OneHot => LEGS,
+    }
+}
 /// Width of the global observation.
 pub const GLOBAL_OBS: usize = 73;
 /// Width of the command vector.
@@ -70,11 +85,25 @@ pub fn agent_id(l: usize) -> f32 {
     l as f32 / (LEGS - 1) as f32
 }
 
-/// The four agents' observations side by side, `[N, 4·35]` (columns
-/// `35 l .. 35 l + 35` are leg `l`'s), so `reshape([4·N, 35])` gives one
-/// row per agent for the shared actor (row `4 e + l`), whose `[4·N, 3]`
-/// actions reshape back into the robot's `[N, 12]`.
-pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
+/// Leg `l`'s identifier columns `[N, 1]` (scalar) or `[N, 4]` (one-hot).
+fn id_columns(id: AgentId, l: usize, n: usize, device: &Device) -> Tensor<2> {
+    match id {
+        AgentId::Scalar => Tensor::<2>::full([n, 1], agent_id(l), device),
+        AgentId::OneHot => {
+            let row: Vec<f32> = (0..LEGS).map(|k| if k == l { 1.0 } else { 0.0 }).collect();
+            Tensor::<1>::from_floats(row.as_slice(), device)
+                .reshape([1, LEGS])
+                .repeat_dim(0, n)
+        }
+    }
+}
+
+/// The four agents' observations side by side, `[N, 4·w]` with `w` =
+/// [`agent_obs_width`] (35 with the scalar identifier; columns
+/// `w l .. w l + w` are leg `l`'s), so `reshape([4·N, w])` gives one row
+/// per agent for the shared actor (row `4 e + l`), whose `[4·N, 3]` actions
+/// reshape back into the robot's `[N, 12]`.
+pub fn masq_agent_obs(i: &MasqInputs, id: AgentId) -> Tensor<2> {
     let n = i.joint_pos.dims()[0];
     let device: Device = i.joint_pos.device();
     let legs = (0..LEGS)
@@ -90,7 +119,7 @@ pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
                     i.gravity.clone(),
                     i.command.clone(),
                     i.body_vel.clone(),
-                    Tensor::<2>::full([n, 1], agent_id(l), &device),
+                    id_columns(id, l, n, &device),
                 ],
                 1,
             )
@@ -99,13 +128,13 @@ pub fn masq_agent_obs(i: &MasqInputs) -> Tensor<2> {
     Tensor::cat(legs, 1)
 }
 
-/// Half-widths of the uniform noise on the agents' observations (`agents`,
-/// `[140]`) or the global one (`[73]`): the joint, gravity and body-speed
-/// slots get legged_gym's noise; actions, directors, commands and
-/// identifiers none.
-pub fn masq_noise(agents: bool, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
+/// Half-widths of the uniform noise on the agents' observations (`agents`
+/// with identifier `Some(id)`, `[4·w]`) or the global one (`None`, `[73]`):
+/// the joint, gravity and body-speed slots get legged_gym's noise;
+/// actions, directors, commands and identifiers none.
+pub fn masq_noise(agents: Option<AgentId>, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
     let l = if noise.enabled { noise.level } else { 0.0 };
-    let legs = if agents { 1 } else { LEGS };
+    let legs = if agents.is_some() { 1 } else { LEGS };
     let block = |v: &mut Vec<f32>| {
         v.extend(std::iter::repeat_n(
             noise.dof_pos * l * k.dof_pos,
@@ -121,10 +150,10 @@ pub fn masq_noise(agents: bool, noise: &ObsNoise, k: &ObsScales) -> Vec<f32> {
         v.extend([noise.lin_vel * l * k.lin_vel; 3]);
     };
     let mut v = Vec::new();
-    if agents {
+    if let Some(id) = agents {
         for _ in 0..LEGS {
             block(&mut v);
-            v.push(0.0);
+            v.extend(std::iter::repeat_n(0.0, id_width(id)));
         }
     } else {
         block(&mut v);

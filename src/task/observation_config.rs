@@ -20,6 +20,9 @@ pub enum ObsPreset {
     /// for the policy, the 73-dim global observation for the critic; needs
     /// `[gait]` and 12 joints.
     Masq,
+    /// MASQ with a 4-way one-hot agent identifier instead of the scalar
+    /// `l / 3`: 38 per agent (152) for the policy, the same critic.
+    MasqOneHot,
     /// MASQ's 73-dim global observation for both policy and critic (the
     /// single-agent PPO baseline on the MASQ task).
     MasqGlobal,
@@ -44,8 +47,31 @@ impl ObsPreset {
 
     /// Whether this is one of MASQ's observations.
     pub fn is_masq(self) -> bool {
-        matches!(self, ObsPreset::Masq | ObsPreset::MasqGlobal)
+        matches!(
+            self,
+            ObsPreset::Masq | ObsPreset::MasqOneHot | ObsPreset::MasqGlobal
+        )
     }
+
+    /// How a MASQ agent observation identifies its leg, for the per-agent
+    /// presets.
+    pub fn agent_id(self) -> Option<AgentId> {
+        match self {
+            ObsPreset::Masq => Some(AgentId::Scalar),
+            ObsPreset::MasqOneHot => Some(AgentId::OneHot),
+            _ => None,
+        }
+    }
+}
+
+/// How each MASQ agent's observation says which leg it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AgentId {
+    /// One number, `l / 3` for leg `l` (the paper's "one-hot encoding in
+    /// R¹" read as a scalar).
+    Scalar,
+    /// Four numbers, 1 at leg `l` and 0 elsewhere.
+    OneHot,
 }
 
 /// Uniform observation noise, `±scale · level` per quantity, before the

@@ -8,7 +8,7 @@
 
 use burn::tensor::Tensor;
 
-use super::masq_observations::{masq_noise, AGENT_OBS, GLOBAL_OBS};
+use super::masq_observations::{agent_obs_width, masq_noise, GLOBAL_OBS};
 use super::state_view::{cross, quat_rotate_inverse};
 use super::{Commands, StateView};
 use super::{ObsNoise, ObsPreset};
@@ -61,7 +61,9 @@ pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
     match preset {
         ObsPreset::LeggedGym => 12 + 3 * nj,
         ObsPreset::Margolis => 6 + 3 * nj,
-        ObsPreset::Masq => 4 * AGENT_OBS,
+        ObsPreset::Masq | ObsPreset::MasqOneHot => {
+            4 * agent_obs_width(preset.agent_id().expect("a per-agent preset"))
+        }
         ObsPreset::MasqGlobal => GLOBAL_OBS,
         ObsPreset::Bellegarda => 12 + 2 * nj + 6 * (nj / 3),
         ObsPreset::Wang => 9 + nj + 7 * (nj / 3),
@@ -84,6 +86,7 @@ pub fn preset_obs(
         ObsPreset::LeggedGym => legged_gym_obs(s, c, default_pos, last_actions, k),
         ObsPreset::Margolis => margolis_obs(s, c, default_pos, last_actions, k),
         ObsPreset::Masq
+        | ObsPreset::MasqOneHot
         | ObsPreset::MasqGlobal
         | ObsPreset::Bellegarda
         | ObsPreset::Wang
@@ -98,8 +101,8 @@ pub fn preset_noise(preset: ObsPreset, nj: usize, noise: &ObsNoise, k: &ObsScale
     match preset {
         ObsPreset::LeggedGym => legged_gym_noise(nj, noise, k),
         ObsPreset::Margolis => margolis_noise(nj, noise, k),
-        ObsPreset::Masq => masq_noise(true, noise, k),
-        ObsPreset::MasqGlobal => masq_noise(false, noise, k),
+        ObsPreset::Masq | ObsPreset::MasqOneHot => masq_noise(preset.agent_id(), noise, k),
+        ObsPreset::MasqGlobal => masq_noise(None, noise, k),
         ObsPreset::Bellegarda => bellegarda_noise(nj, noise, k),
         ObsPreset::Wang => wang_noise(nj, true, noise, k),
         ObsPreset::WangPartial => wang_noise(nj, false, noise, k),

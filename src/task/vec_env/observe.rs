@@ -53,7 +53,10 @@ impl VecEnv {
         }
         let k = &self.cfg.observations;
         let (mut clean, global) = match (k.preset, self.masq_inputs(&view)) {
-            (ObsPreset::Masq, Some(i)) => (masq_agent_obs(&i), Some(masq_global_obs(&i))),
+            (ObsPreset::Masq | ObsPreset::MasqOneHot, Some(i)) => {
+                let id = k.preset.agent_id().expect("a per-agent preset");
+                (masq_agent_obs(&i, id), Some(masq_global_obs(&i)))
+            }
             (ObsPreset::MasqGlobal, Some(i)) => (masq_global_obs(&i), None),
             (ObsPreset::Bellegarda, _) => {
                 let pick = |t: Tensor<2>| t.select(1, self.foot_cols.clone());
