@@ -244,6 +244,36 @@ fn json_is_a_file_or_stdout_in_every_command() {
     std::fs::remove_file(&path).ok();
 }
 
+/// An env count whose buffers pass the adapter's storage-binding limit is
+/// refused before anything is allocated, naming the count that fits
+/// (lavapipe: 128 MiB, 356 962 A1 envs).
+#[test]
+fn env_counts_beyond_the_adapters_binding_limit_are_refused() {
+    if common::lavapipe_or_skip().is_none() {
+        return;
+    }
+    let (code, _, err) = pronk(&[
+        "sim",
+        "--device",
+        "lavapipe",
+        "--envs",
+        "400000",
+        "--seconds",
+        "0.02",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("--envs 400000")
+            && err.contains("storage-binding limit")
+            && err.contains("at most 356962"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("panicked") && !err.contains("never written"),
+        "{err}"
+    );
+}
+
 #[test]
 fn bench_measures_whole_task_steps_of_a_config() {
     let path = std::env::temp_dir().join(format!("pronk_bench_task_{}.json", std::process::id()));

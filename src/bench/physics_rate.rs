@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use burn::tensor::{Distribution, Tensor};
 
-use crate::gpu::stepper::DEFAULT_WORKGROUP;
+use crate::gpu::stepper::{check_envs_fit, DEFAULT_WORKGROUP};
 use crate::gpu::GpuLayout;
 use crate::gpu::GpuStepper;
 use crate::gpu::{select, DeviceArg, Selected};
@@ -110,13 +110,16 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
         );
     }
     let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
-    if matches!(device, Selected::Cpu) {
-        check_fits(
+    match &device {
+        Selected::Cpu => check_fits(
             "--envs",
             args.envs,
             GpuLayout::new(&robot.model).cpu_bytes_per_env(),
             available_bytes(),
-        )?;
+        )?,
+        Selected::Wgpu(dev, _) => {
+            check_envs_fit(&robot.model, args.envs, dev).map_err(|e| format!("--envs: {e}"))?
+        }
     }
     let sim = sim_params(args);
     let steps = ((args.seconds / (sim.dt * sim.decimation as f32)).round() as usize).max(1);

@@ -148,6 +148,28 @@ pub fn max_envs(workgroup: u32) -> usize {
     MAX_GROUPS * workgroup as usize
 }
 
+/// Refuse `num_envs` envs whose widest per-env buffer (state, outputs or
+/// env parameters) would pass the storage-binding limit of the adapter
+/// behind `device` (lavapipe's is 128 MiB), naming the largest count that
+/// fits, before anything is allocated.
+pub fn check_envs_fit(model: &RobotModel, num_envs: usize, device: &Device) -> Result<(), String> {
+    let l = GpuLayout::new(model);
+    let per_env = 4 * l.state_width().max(l.out_width()).max(l.env_param_rows()) as u64;
+    let limits = super::device::probe().max_binding;
+    let lavapipe = super::device::is_lavapipe(&device.clone().without_autodiff());
+    let limit = if lavapipe { limits.1 } else { limits.0 };
+    match limit {
+        Some(limit) if per_env * num_envs as u64 > limit => Err(format!(
+            "{num_envs} envs would need {:.1} MB in the WGSL stepper's widest buffer ({per_env} B per \
+             env), over this adapter's storage-binding limit of {:.1} MB; at most {} envs fit",
+            (per_env * num_envs as u64) as f64 / 1e6,
+            limit as f64 / 1e6,
+            limit / per_env
+        )),
+        _ => Ok(()),
+    }
+}
+
 impl GpuStepper {
     /// Compose the shader and upload the model, parameters and terrain, with
     /// [`DEFAULT_WORKGROUP`] envs per workgroup.
@@ -196,6 +218,7 @@ impl GpuStepper {
                 "the WGSL stepper takes 1 to {max_envs} envs at workgroup size {workgroup}, got {num_envs}"
             ));
         }
+        check_envs_fit(model, num_envs, device)?;
         let layout = GpuLayout::new(model);
         let chunks = substep_chunks(
             &layout,
