@@ -263,7 +263,7 @@ fn env_counts_beyond_the_adapters_binding_limit_are_refused() {
     ]);
     assert_ne!(code, 0);
     assert!(
-        err.contains("--envs 400000")
+        err.contains("--envs: 400000 envs")
             && err.contains("storage-binding limit")
             && err.contains("at most 356962"),
         "{err}"
