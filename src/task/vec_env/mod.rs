@@ -7,6 +7,7 @@ mod episode_log;
 mod log_sums;
 mod observe;
 mod pipeline;
+mod setup;
 mod snapshot;
 
 pub use episode_log::EpisodeLog;
