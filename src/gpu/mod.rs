@@ -4,6 +4,7 @@
 
 pub mod device;
 pub mod layout;
+pub mod row_groups;
 pub mod selection;
 pub mod shader_source;
 pub mod stepper;
