@@ -76,50 +76,33 @@ fn bench_stages(c: &mut Criterion) {
     let mut solver = ContactSolver::new(m);
     let mut forces = vec![Vec3::ZERO; m.contacts.len()];
     let mut v = free.clone();
-    c.bench_function("stage/contact/a1_standing", |b| {
-        b.iter(|| {
-            v.base_vel = free.base_vel;
-            v.qd.copy_from_slice(&free.qd);
-            solver.solve(
-                m,
-                &mut ws,
-                &Heightfield::flat(),
-                &sim.contact,
-                1.0,
-                0.0,
-                sim.dt,
-                &free.q,
-                &mut v.base_vel,
-                &mut v.qd,
-                &mut forces,
-            )
-        })
-    });
-    // The same without the Gauss–Seidel sweeps: detection, the Delassus
-    // factors and the final response alone.
+    // The contact stage, and the same without the Gauss–Seidel sweeps
+    // (detection, the Delassus factors and the final response alone).
     let no_sweeps = ContactParams {
         iterations: 0,
         ..sim.contact.clone()
     };
-    c.bench_function("stage/contact_no_sweeps/a1_standing", |b| {
-        b.iter(|| {
-            v.base_vel = free.base_vel;
-            v.qd.copy_from_slice(&free.qd);
-            solver.solve(
-                m,
-                &mut ws,
-                &Heightfield::flat(),
-                &no_sweeps,
-                1.0,
-                0.0,
-                sim.dt,
-                &free.q,
-                &mut v.base_vel,
-                &mut v.qd,
-                &mut forces,
-            )
-        })
-    });
+    for (name, params) in [("contact", &sim.contact), ("contact_no_sweeps", &no_sweeps)] {
+        c.bench_function(&format!("stage/{name}/a1_standing"), |b| {
+            b.iter(|| {
+                v.base_vel = free.base_vel;
+                v.qd.copy_from_slice(&free.qd);
+                solver.solve(
+                    m,
+                    &mut ws,
+                    &Heightfield::flat(),
+                    params,
+                    1.0,
+                    0.0,
+                    sim.dt,
+                    &free.q,
+                    &mut v.base_vel,
+                    &mut v.qd,
+                    &mut forces,
+                )
+            })
+        });
+    }
     let mut st = s.clone();
     c.bench_function("stage/integrate/a1", |b| {
         b.iter(|| integrate_position(&mut st, sim.dt))
