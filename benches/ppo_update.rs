@@ -40,13 +40,13 @@ fn batch(ppo: &Ppo, rows: usize, steps: usize, w: [usize; 3], d: &Device) -> Bat
 
 fn bench_update(c: &mut Criterion) {
     let cfg = Config::preset("a1_flat_cpu").unwrap();
-    let env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let env = VecEnv::new(&cfg.env, &Selected::Cpu).unwrap();
     let w = [env.num_obs, env.num_critic_obs, env.num_actions];
     let d = Device::flex();
     d.seed(1);
     let mut ppo = Ppo::new(&cfg.ppo, w[0], w[1], w[2], &d);
     let steps = cfg.ppo.num_steps_per_env;
-    let rows = cfg.num_envs * steps;
+    let rows = cfg.env.num_envs * steps;
     let b = batch(&ppo, rows, steps, w, &d);
     let mb = rows / cfg.ppo.num_mini_batches;
     let old_log_std = ppo.inference().log_std_row();

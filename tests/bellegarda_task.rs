@@ -12,6 +12,7 @@ use pronk::config::Config;
 use pronk::gpu::layout::env_param;
 use pronk::gpu::Selected;
 use pronk::physics::kinematics::leg_foot;
+use pronk::task::EnvConfig;
 use pronk::task::ObsPreset;
 use pronk::task::{ActionSpace, Randomization, StateView, VecEnv};
 
@@ -21,11 +22,11 @@ fn host(t: Tensor<2>) -> Vec<f32> {
 
 /// An A1 task with Cartesian actions at the paper's 100 Hz over 1 kHz, no
 /// randomisation and no noise.
-fn cartesian(n: usize) -> Config {
-    let mut cfg = Config {
+fn cartesian(n: usize) -> EnvConfig {
+    let mut cfg = EnvConfig {
         num_envs: n,
         seed: 5,
-        ..Config::default()
+        ..EnvConfig::default()
     };
     cfg.control.action_space = ActionSpace::Cartesian;
     cfg.control.clip_actions = 1.0;

@@ -134,13 +134,13 @@ fn device_draws_land_in_open_bins() {
 /// commands are drawn from the open bins.
 #[test]
 fn env_curriculum_opens_bins_on_successful_episodes() {
-    use pronk::config::Config;
     use pronk::gpu::Selected;
+    use pronk::task::EnvConfig;
     use pronk::task::VecEnv;
-    let mut cfg = Config {
+    let mut cfg = EnvConfig {
         num_envs: 16,
         seed: 2,
-        ..Config::default()
+        ..EnvConfig::default()
     };
     cfg.commands.heading_command = false;
     cfg.terminations.max_episode_steps = 3;

@@ -33,7 +33,8 @@ fn every_preset_loads_round_trips_and_builds() {
         let cfg = Config::load(&f).unwrap_or_else(|e| panic!("{e}"));
         let back: Config = toml::from_str(&cfg.to_toml()).unwrap();
         assert_eq!(back, cfg, "{} round trip", f.display());
-        let small = Config { num_envs: 2, ..cfg };
+        let mut small = cfg.env;
+        small.num_envs = 2;
         pronk::task::VecEnv::new(&small, &pronk::gpu::Selected::Cpu)
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
     }
@@ -46,7 +47,7 @@ fn reward_scales_merge_over_the_defaults() {
         "[rewards.scales]\ntorques = 0.0\norientation = -5.0\n",
     );
     let cfg = Config::load(&p).unwrap();
-    let s = &cfg.rewards.scales;
+    let s = &cfg.env.rewards.scales;
     assert_eq!(s[&RewardTerm::Torques], 0.0);
     assert_eq!(s[&RewardTerm::Orientation], -5.0);
     assert_eq!(s[&RewardTerm::TrackingLinVel], 1.0, "a default kept");

@@ -3,8 +3,8 @@
 //! and the scan's width adds to the observation sizes.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use pronk::config::Config;
 use pronk::gpu::Selected;
+use pronk::task::EnvConfig;
 use pronk::task::{HeightScan, HeightScanConfig, VecEnv};
 use pronk::terrain::Heightfield;
 
@@ -45,9 +45,9 @@ fn scan_matches_an_incline() {
 
 #[test]
 fn scan_widens_the_observations() {
-    let mut cfg = Config {
+    let mut cfg = EnvConfig {
         num_envs: 2,
-        ..Config::default()
+        ..EnvConfig::default()
     };
     cfg.observations.height_scan.enabled = true;
     let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();

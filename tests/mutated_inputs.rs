@@ -157,8 +157,8 @@ fn mutated_run_configs_load_build_and_step_or_are_refused() {
             continue;
         };
         // Few envs, so every config that loads is also built and stepped.
-        cfg.num_envs = 2;
-        let env = no_panic("VecEnv::new", &t, || VecEnv::new(&cfg, &Selected::Cpu));
+        cfg.env.num_envs = 2;
+        let env = no_panic("VecEnv::new", &t, || VecEnv::new(&cfg.env, &Selected::Cpu));
         let Ok(mut env) = env else {
             refused += 1;
             continue;

@@ -220,6 +220,7 @@ fn terms_match_hand_computed_values() {
         [0.0, 1.0],
         "termination",
     );
+    close(vals(RewardTerm::Alive.compute(&x)), [1.0, 0.0], "alive");
     close(
         vals(RewardTerm::FeetSlip.compute(&x)),
         [0.09 + 0.16, 0.04],

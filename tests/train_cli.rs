@@ -222,7 +222,7 @@ fn set_overrides_and_legged_gym_spellings_reach_the_run() {
     assert_eq!(code, 0, "{out}{err}");
     let cfg = pronk::config::Config::load(&run.join("config.toml")).unwrap();
     assert_eq!(
-        (cfg.num_envs, cfg.seed, cfg.ppo.num_steps_per_env),
+        (cfg.env.num_envs, cfg.env.seed, cfg.ppo.num_steps_per_env),
         (4, 5, 2)
     );
     assert_eq!(cfg.ppo.actor_hidden_dims, vec![8]);

@@ -10,6 +10,7 @@ use common::*;
 use pronk::config::Config;
 use pronk::gpu::Selected;
 use pronk::task::masq_observations::{AGENT_OBS, GLOBAL_OBS};
+use pronk::task::EnvConfig;
 use pronk::task::VecEnv;
 
 fn host2(t: &Tensor<2>) -> Vec<f32> {
@@ -36,11 +37,11 @@ fn ints(t: &Tensor<1, Int>) -> Vec<i64> {
     t.clone().into_data().convert::<i64>().try_to_vec().unwrap()
 }
 
-fn small(n: usize) -> Config {
-    Config {
+fn small(n: usize) -> EnvConfig {
+    EnvConfig {
         num_envs: n,
         seed: 3,
-        ..Config::default()
+        ..EnvConfig::default()
     }
 }
 
@@ -50,7 +51,7 @@ fn zeros(env: &VecEnv) -> Tensor<2> {
 
 /// `k` steps of zero actions from a fresh env; `tip` rolls env 2 over
 /// before the last one.
-fn run(cfg: &Config, k: usize, tip: bool) -> (VecEnv, pronk::task::StepResult) {
+fn run(cfg: &EnvConfig, k: usize, tip: bool) -> (VecEnv, pronk::task::StepResult) {
     let mut env = VecEnv::new(cfg, &Selected::Cpu).unwrap();
     for _ in 1..k {
         env.step(zeros(&env));
@@ -152,7 +153,7 @@ fn observation_widths_follow_the_config() {
 
 /// A config whose every draw is a constant, so the two devices' different
 /// random generators cannot make the runs differ.
-fn deterministic(n: usize) -> Config {
+fn deterministic(n: usize) -> EnvConfig {
     let mut cfg = small(n);
     cfg.observations.noise.enabled = false;
     cfg.init.joint_pos_scale = [1.0, 1.0];
@@ -484,11 +485,12 @@ fn joint_calibration_offsets_shift_what_the_policy_sees_and_commands() {
 }
 
 /// The shipped MASQ preset, small and without noise.
-fn masq(n: usize) -> Config {
+fn masq(n: usize) -> EnvConfig {
     let mut cfg = Config::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/masq_go2_flat.toml"),
     )
-    .unwrap();
+    .unwrap()
+    .env;
     cfg.num_envs = n;
     cfg.observations.noise.enabled = false;
     cfg.randomization.push_interval_s = 0.0;
@@ -579,7 +581,7 @@ fn masq_env_unlocks_gaits_on_episode_scores() {
 }
 
 /// Bellegarda's observation with every draw constant.
-fn bellegarda(n: usize) -> Config {
+fn bellegarda(n: usize) -> EnvConfig {
     let mut cfg = deterministic(n);
     cfg.observations.preset = pronk::task::ObsPreset::Bellegarda;
     cfg

@@ -20,12 +20,10 @@ pub fn task_rate(
     device: DeviceArg,
     seconds: f32,
 ) -> Result<(String, f64), String> {
-    let cfg = Config {
-        num_envs: n,
-        ..cfg.clone()
-    };
+    let mut cfg = cfg.clone();
+    cfg.env.num_envs = n;
     let sel = select(device)?;
-    let mut env = VecEnv::new(&cfg, &sel)?;
+    let mut env = VecEnv::new(&cfg.env, &sel)?;
     let steps = ((seconds / cfg.policy_dt()).round() as usize).max(1);
     let step = |env: &mut VecEnv| {
         let a = Tensor::<2>::random(

@@ -162,7 +162,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     };
     let robot_name = task
         .as_ref()
-        .map_or(args.robot.clone(), |c| c.robot.clone());
+        .map_or(args.robot.clone(), |c| c.env.robot.clone());
     let robot = Robot::load(&robot_name).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     let rapier: Vec<Option<(f64, &str)>> = match args.vs {
@@ -181,7 +181,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     device,
                     envs: n,
                     env_steps_per_s: rate,
-                    physics_steps_per_s: rate * cfg.sim.decimation as f64,
+                    physics_steps_per_s: rate * cfg.env.sim.decimation as f64,
                     workgroup_size: d.runs_wgsl().then_some(DEFAULT_WORKGROUP),
                     pgs_sweeps: None,
                     contacts: true,

@@ -136,33 +136,33 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
     }
     let mut cfg = Config::load(&run.join("config.toml"))?;
     let ckpt = checkpoint::newest(run)?;
-    cfg.num_envs = commands.len();
-    cfg.observations.noise.enabled = false;
-    cfg.randomization.push_interval_s = 0.0;
+    cfg.env.num_envs = commands.len();
+    cfg.env.observations.noise.enabled = false;
+    cfg.env.randomization.push_interval_s = 0.0;
     if !randomize {
         let mid = |[lo, hi]: [f32; 2]| [0.5 * (lo + hi); 2];
-        let r = &mut cfg.randomization;
+        let r = &mut cfg.env.randomization;
         r.friction = mid(r.friction);
         r.restitution = mid(r.restitution);
         r.motor_strength = [1.0, 1.0];
         r.mass_scale = [1.0, 1.0];
         r.payload_mass = [0.0, 0.0];
     }
-    cfg.init.joint_pos_scale = [1.0, 1.0];
-    cfg.init.base_vel = 0.0;
+    cfg.env.init.joint_pos_scale = [1.0, 1.0];
+    cfg.env.init.base_vel = 0.0;
     let lo = commands.iter().copied().fold(f32::INFINITY, f32::min);
     let hi = commands.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    cfg.commands.lin_vel_x = [lo, hi];
-    cfg.commands.lin_vel_y = [0.0, 0.0];
-    cfg.commands.heading = [0.0, 0.0];
-    cfg.commands.heading_command = true;
-    cfg.commands.min_speed = 0.0;
-    cfg.commands.resampling_time = 1.0e9;
+    cfg.env.commands.lin_vel_x = [lo, hi];
+    cfg.env.commands.lin_vel_y = [0.0, 0.0];
+    cfg.env.commands.heading = [0.0, 0.0];
+    cfg.env.commands.heading_command = true;
+    cfg.env.commands.min_speed = 0.0;
+    cfg.env.commands.resampling_time = 1.0e9;
     // Fixed commands: no command curriculum (it would draw its own).
-    cfg.command_curriculum.enabled = false;
+    cfg.env.command_curriculum.enabled = false;
     let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
-    cfg.terminations.max_episode_steps = steps as i64 + 10;
-    let mut env = VecEnv::new(&cfg, &select(device)?)?;
+    cfg.env.terminations.max_episode_steps = steps as i64 + 10;
+    let mut env = VecEnv::new(&cfg.env, &select(device)?)?;
     if let Some(g) = gait {
         env.hold_gait(g)?;
         env.reset();

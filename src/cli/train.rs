@@ -81,7 +81,7 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
                     let secs = std::time::SystemTime::now()
                         .duration_since(std::time::UNIX_EPOCH)
                         .map_or(0, |d| d.as_secs());
-                    let seed = args.seed.unwrap_or(cfg.seed);
+                    let seed = args.seed.unwrap_or(cfg.env.seed);
                     PathBuf::from("runs").join(format!("{stem}_{seed}_{secs}"))
                 }
             };
@@ -97,10 +97,10 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
     };
     if args.resume.is_none() {
         if let Some(s) = args.seed {
-            cfg.seed = s;
+            cfg.env.seed = s;
         }
         if let Some(n) = args.envs {
-            cfg.num_envs = n;
+            cfg.env.num_envs = n;
         }
     } else if args.seed.is_some() || args.envs.is_some() {
         return Err("--seed and --envs cannot change a run being resumed".into());
@@ -304,9 +304,9 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     }
     let device = select(args.device)?;
     let (cfg, dir) = resolve(args, matches!(device, Selected::Cpu))?;
-    let env = VecEnv::new(&cfg, &device)?;
+    let env = VecEnv::new(&cfg.env, &device)?;
     check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
-    let mut trainer = Trainer::new(env, &cfg.ppo, cfg.seed);
+    let mut trainer = Trainer::new(env, &cfg.ppo, cfg.env.seed);
     trainer.env.randomize_episode_starts();
     let metrics = dir.join("metrics.csv");
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
@@ -335,8 +335,8 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     if !args.quiet {
         println!(
             "training {} × {} envs on {} into {}",
-            cfg.robot,
-            cfg.num_envs,
+            cfg.env.robot,
+            cfg.env.num_envs,
             device.label(),
             dir.display()
         );
@@ -345,7 +345,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let started = std::time::Instant::now();
     let total = cfg.runner.max_iterations;
     let first = trainer.iteration;
-    let steps_per_iteration = (cfg.num_envs * cfg.ppo.num_steps_per_env) as u64;
+    let steps_per_iteration = (cfg.env.num_envs * cfg.ppo.num_steps_per_env) as u64;
     let mut last = checkpoint::newest(&dir).ok();
     while trainer.iteration < total {
         let s = trainer.iterate();

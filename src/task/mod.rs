@@ -7,6 +7,7 @@
 pub mod action_space;
 pub mod command_curriculum;
 pub mod commands;
+pub mod env_config;
 pub mod gait;
 pub mod gait_curriculum;
 pub mod gait_schedule;
@@ -26,6 +27,7 @@ pub mod vec_env;
 pub use action_space::{ActionSpace, CartesianConfig};
 pub use command_curriculum::{CommandCurriculum, CurriculumRule};
 pub use commands::{CommandRanges, Commands};
+pub use env_config::{ControlConfig, EnvConfig, RewardConfig};
 pub use gait::{gait_director, Gait};
 pub use gait_schedule::{GaitConfig, GaitState};
 pub use height_scan::{HeightScan, HeightScanConfig};

@@ -45,6 +45,11 @@ pub enum RewardTerm {
     DofPosLimits,
     /// 1 on an episode's last step when it ended by termination (not time-out).
     Termination,
+    /// `1 − terminated`: 1 on every step an env lives through (Isaac Lab's
+    /// `is_alive`, Gym's healthy reward). Bellegarda's configs use it to
+    /// keep a standing robot's step reward above a fall's (see
+    /// configs/a1_bellegarda.toml).
+    Alive,
     /// `Σ_feet contact · |v_xy|²` of the foot sphere centres (world frame):
     /// feet sliding on the ground (MASQ's and walk-these-ways' feet slip).
     FeetSlip,
@@ -122,6 +127,7 @@ impl RewardTerm {
             RewardTerm::FeetAirTime => "feet_air_time",
             RewardTerm::DofPosLimits => "dof_pos_limits",
             RewardTerm::Termination => "termination",
+            RewardTerm::Alive => "alive",
             RewardTerm::FeetSlip => "feet_slip",
             RewardTerm::Energy => "energy",
             RewardTerm::ForwardVelocity => "forward_velocity",
@@ -274,6 +280,7 @@ impl RewardTerm {
                 (below + above).sum_dim(1).squeeze_dim::<1>(1)
             }
             RewardTerm::Termination => x.terminated.clone(),
+            RewardTerm::Alive => x.terminated.clone().neg().add_scalar(1.0),
             RewardTerm::FeetSlip => {
                 let [n, w] = x.foot_velocities.dims();
                 let v = x.foot_velocities.clone().reshape([n, w / 3, 3]);

@@ -11,13 +11,13 @@
 use burn::tensor::{Bool, Device, Int, Tensor};
 
 use super::log_sums::LogSums;
-use crate::config::Config;
 use crate::task::command_curriculum::CommandCurriculum;
 use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::gait_schedule::desired_contact;
 use crate::task::rewards::GaitInputs;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
+use crate::task::EnvConfig;
 use crate::task::{
     episode_ends, Commands, GaitState, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
 };
@@ -44,7 +44,7 @@ pub struct StepResult {
 /// The batched locomotion environment.
 pub struct VecEnv {
     /// The resolved configuration.
-    pub cfg: Config,
+    pub cfg: EnvConfig,
     /// The physics.
     pub sim: Simulator,
     /// Envs.

@@ -6,7 +6,6 @@ use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
 
 use super::log_sums::LogSums;
 use super::pipeline::VecEnv;
-use crate::config::Config;
 use crate::gpu::{GpuLayout, Selected};
 use crate::host_memory::{available_bytes, check_fits};
 use crate::model::{ContactKind, Robot};
@@ -15,6 +14,7 @@ use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::masq_observations::GLOBAL_OBS;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
+use crate::task::EnvConfig;
 use crate::task::ObsPreset;
 use crate::task::{
     observations::{obs_width, preset_noise},
@@ -67,7 +67,7 @@ fn noise_scales(k: &crate::task::ObsConfig, nj: usize) -> Vec<f32> {
 impl VecEnv {
     /// Build the terrain, robot and physics of `cfg` on `device` and reset
     /// every env.
-    pub fn new(cfg: &Config, device: &Selected) -> Result<Self, String> {
+    pub fn new(cfg: &EnvConfig, device: &Selected) -> Result<Self, String> {
         cfg.validate()?;
         let robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
         let n = cfg.num_envs;
