@@ -21,7 +21,7 @@ use burn::tensor::{Device, Int, Tensor};
 use super::actor_critic::ActorCritic;
 use super::gaussian::{entropy_terms, kl, log_prob};
 use super::mlp::LayerGrad;
-use super::ppo::PpoConfig;
+use super::ppo_config::PpoConfig;
 use super::rollout_storage::Batch;
 
 /// Row shards a mini-batch is split into for [`ppo_loss_gradients`] on a

@@ -1,0 +1,215 @@
+//! PPO's and MAPPO's settings (`[ppo]` of a run config): the algorithm,
+//! rollout length, epochs and mini-batches, losses' coefficients, the
+//! learning-rate schedule, the networks' sizes and memory.
+
+use burn::tensor::Device;
+use serde::{Deserialize, Serialize};
+
+use super::actor_critic::{ActorCritic, MemoryShape};
+use super::memory::RnnType;
+
+/// Learning-rate schedules.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Schedule {
+    /// Keep the learning rate.
+    Fixed,
+    /// Divide by 1.5 when the KL exceeds twice the target, multiply by 1.5
+    /// when it is under half of it (within 1e-5 … 1e-2).
+    Adaptive,
+}
+
+/// Which learner trains the policy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// One agent: rsl_rl's PPO.
+    #[default]
+    Ppo,
+    /// `num_agents` agents sharing one actor with a centralised critic of
+    /// one value per agent (MASQ's MAPPO: [`ActorCritic::mappo`]).
+    Mappo,
+}
+
+/// PPO hyper-parameters; rsl_rl's / legged_gym's defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Env steps per env per iteration.
+    pub num_steps_per_env: usize,
+    /// Passes over each rollout.
+    pub num_learning_epochs: usize,
+    /// Mini-batches per pass.
+    pub num_mini_batches: usize,
+    /// Ratio clip ε.
+    pub clip_param: f32,
+    /// Discount γ.
+    pub gamma: f32,
+    /// GAE λ.
+    pub lam: f32,
+    /// Weight of the value loss.
+    pub value_loss_coef: f32,
+    /// Weight of the entropy bonus.
+    pub entropy_coef: f32,
+    /// Initial learning rate.
+    pub learning_rate: f64,
+    /// Learning-rate schedule.
+    pub schedule: Schedule,
+    /// KL target of the adaptive schedule.
+    pub desired_kl: f32,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f32,
+    /// Clip the value update around the old values.
+    pub use_clipped_value_loss: bool,
+    /// Initial action noise std.
+    pub init_noise_std: f32,
+    /// Actor hidden widths.
+    pub actor_hidden_dims: Vec<usize>,
+    /// Critic hidden widths.
+    pub critic_hidden_dims: Vec<usize>,
+    /// Normalise both observations by running statistics (rsl_rl's
+    /// `empirical_normalization`), updated on every rollout step.
+    pub empirical_normalization: bool,
+    /// Recurrent layers before the actor and the critic MLPs (rsl_rl's
+    /// `ActorCriticRecurrent`): `none`, `gru` or `lstm`.
+    pub rnn_type: RnnType,
+    /// Width of each recurrent layer.
+    pub rnn_hidden_dim: usize,
+    /// Recurrent layers.
+    pub rnn_num_layers: usize,
+    /// `ppo` or `mappo`.
+    pub algorithm: Algorithm,
+    /// MAPPO's agents (4: one per leg).
+    pub num_agents: usize,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            num_steps_per_env: 24,
+            num_learning_epochs: 5,
+            num_mini_batches: 4,
+            clip_param: 0.2,
+            gamma: 0.99,
+            lam: 0.95,
+            value_loss_coef: 1.0,
+            entropy_coef: 0.01,
+            learning_rate: 1e-3,
+            schedule: Schedule::Adaptive,
+            desired_kl: 0.01,
+            max_grad_norm: 1.0,
+            use_clipped_value_loss: true,
+            init_noise_std: 1.0,
+            actor_hidden_dims: vec![512, 256, 128],
+            critic_hidden_dims: vec![512, 256, 128],
+            empirical_normalization: false,
+            rnn_type: RnnType::None,
+            rnn_hidden_dim: 256,
+            rnn_num_layers: 1,
+            algorithm: Algorithm::Ppo,
+            num_agents: 4,
+        }
+    }
+}
+
+impl PpoConfig {
+    /// Reject values PPO cannot run with, naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let counts = [
+            ("num_steps_per_env", self.num_steps_per_env),
+            ("num_learning_epochs", self.num_learning_epochs),
+            ("num_mini_batches", self.num_mini_batches),
+            ("rnn_hidden_dim", self.rnn_hidden_dim),
+            ("rnn_num_layers", self.rnn_num_layers),
+            ("num_agents", self.num_agents),
+        ];
+        for (k, v) in counts {
+            if v == 0 {
+                return Err(format!("key `ppo.{k}` must be at least 1"));
+            }
+        }
+        let unit = [("gamma", self.gamma), ("lam", self.lam)];
+        for (k, v) in unit {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("key `ppo.{k}` must be in [0, 1], got {v}"));
+            }
+        }
+        let pos = [
+            ("clip_param", self.clip_param),
+            ("learning_rate", self.learning_rate as f32),
+            ("desired_kl", self.desired_kl),
+            ("max_grad_norm", self.max_grad_norm),
+            ("init_noise_std", self.init_noise_std),
+        ];
+        for (k, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("key `ppo.{k}` must be positive, got {v}"));
+            }
+        }
+        let nonneg = [
+            ("value_loss_coef", self.value_loss_coef),
+            ("entropy_coef", self.entropy_coef),
+        ];
+        for (k, v) in nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("key `ppo.{k}` must be >= 0, got {v}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Agents sharing the actor: 1 for PPO.
+    pub fn agents(&self) -> usize {
+        match self.algorithm {
+            Algorithm::Ppo => 1,
+            Algorithm::Mappo => self.num_agents,
+        }
+    }
+
+    /// The networks these settings ask for, for envs of these widths
+    /// (checked first with [`check_agent_split`] for MAPPO).
+    pub fn networks(
+        &self,
+        num_obs: usize,
+        num_critic_obs: usize,
+        num_actions: usize,
+        device: &Device,
+    ) -> ActorCritic {
+        let (a, c) = (&self.actor_hidden_dims, &self.critic_hidden_dims);
+        match self.algorithm {
+            Algorithm::Ppo => ActorCritic::new(
+                num_obs,
+                num_critic_obs,
+                num_actions,
+                a,
+                c,
+                self.init_noise_std,
+                self.memory(),
+                device,
+            ),
+            Algorithm::Mappo => ActorCritic::mappo(
+                num_obs,
+                num_critic_obs,
+                num_actions,
+                self.num_agents,
+                a,
+                c,
+                self.init_noise_std,
+                self.memory(),
+                device,
+            ),
+        }
+    }
+
+    /// The recurrent layers these settings ask for.
+    pub fn memory(&self) -> MemoryShape {
+        match self.rnn_type {
+            RnnType::None => MemoryShape::NONE,
+            kind => MemoryShape {
+                kind,
+                hidden: self.rnn_hidden_dim,
+                layers: self.rnn_num_layers,
+            },
+        }
+    }
+}
