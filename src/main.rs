@@ -23,7 +23,11 @@ enum Command {
     /// Print a robot's body tree, masses, joints and contact spheres.
     Info {
         /// A robot name in robots/ (a1, go1, go2, mini_cheetah) or a URDF path.
-        robot: String,
+        #[arg(required_unless_present = "robot_flag", conflicts_with = "robot_flag")]
+        robot: Option<String>,
+        /// The same, spelled as in `sim`, `bench` and `train`.
+        #[arg(long = "robot", id = "robot_flag", value_name = "ROBOT")]
+        robot_flag: Option<String>,
         /// Write one JSON object to this file (refuses to overwrite), or
         /// print it instead of the text with `-` (or `--json` alone).
         #[arg(long, num_args = 0..=1, default_missing_value = json_file::STDOUT)]
@@ -63,10 +67,17 @@ fn main() -> ExitCode {
     quiet_display_probe();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Info { robot, json } => json
+        Command::Info {
+            robot,
+            robot_flag,
+            json,
+        } => json
             .as_deref()
             .map_or(Ok(()), json_file::check_target)
-            .and_then(|()| Robot::load(&robot).map_err(|e| e.to_string()))
+            .and_then(|()| {
+                let spec = robot.or(robot_flag).expect("clap requires one");
+                Robot::load(&spec).map_err(|e| e.to_string())
+            })
             .and_then(|r| {
                 if let Some(p) = &json {
                     json_file::write(p, &info::info_json(&r))?;

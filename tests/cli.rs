@@ -39,6 +39,21 @@ fn info_text_prints_the_tree() {
     assert!(out.contains("foot"));
 }
 
+/// `info` takes the robot as `sim`, `bench` and `train` do (`--robot R`)
+/// as well as positionally, the same output either way; not both at once.
+#[test]
+fn info_takes_the_robot_as_a_flag_too() {
+    let (code, positional, _) = pronk(&["info", "go2"]);
+    assert_eq!(code, 0);
+    let (code, flag, err) = pronk(&["info", "--robot", "go2"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(flag, positional);
+    let (code, _, err) = pronk(&["info", "a1", "--robot", "go2"]);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = pronk(&["info"]);
+    assert_eq!(code, 2, "{err}");
+}
+
 #[test]
 fn bad_robot_exits_nonzero_with_one_line_error() {
     let (code, out, err) = pronk(&["info", "/nonexistent/x.urdf"]);

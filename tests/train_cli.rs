@@ -192,8 +192,8 @@ fn bad_resume_and_config_input_are_clear_errors() {
 }
 
 /// legged_gym's spellings (`--task` with a preset's name, `--num_envs`,
-/// `--max_iterations`) and `--set` overrides reach the run's resolved
-/// config; bad overrides are refused by name before a run directory exists.
+/// `--max_iterations`), `--robot` and `--set` overrides reach the run's
+/// resolved config; bad overrides are refused by name before a run directory exists.
 #[test]
 fn set_overrides_and_legged_gym_spellings_reach_the_run() {
     let run = scratch("overrides");
@@ -215,6 +215,8 @@ fn set_overrides_and_legged_gym_spellings_reach_the_run() {
         "ppo.critic_hidden_dims=[8]",
         "--set",
         "seed=5",
+        "--robot",
+        "go2",
         "--run-dir",
         run.to_str().unwrap(),
         "--quiet",
@@ -225,6 +227,7 @@ fn set_overrides_and_legged_gym_spellings_reach_the_run() {
         (cfg.env.num_envs, cfg.env.seed, cfg.ppo.num_steps_per_env),
         (4, 5, 2)
     );
+    assert_eq!(cfg.env.robot, "go2");
     assert_eq!(cfg.ppo.actor_hidden_dims, vec![8]);
     let _ = std::fs::remove_dir_all(&run);
     for (set, says) in [

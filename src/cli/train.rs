@@ -31,6 +31,10 @@ pub struct TrainArgs {
     /// Where simulation and learning run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
+    /// Robot (overrides the config's `robot`): a name in robots/ or a URDF
+    /// path, as in `info`, `sim` and `bench`.
+    #[arg(long, conflicts_with = "resume")]
+    pub robot: Option<String>,
     /// Seed (overrides the config's).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -96,6 +100,9 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
         }
     };
     if args.resume.is_none() {
+        if let Some(r) = &args.robot {
+            cfg.env.robot = r.clone();
+        }
         if let Some(s) = args.seed {
             cfg.env.seed = s;
         }
