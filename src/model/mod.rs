@@ -1,6 +1,7 @@
 //! Robot models: URDF loading, fixed-joint lumping, contact spheres and
 //! per-robot defaults.
 
+mod inertia_lumping;
 pub mod robot;
 pub mod robot_defaults;
 pub mod robot_model;

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{DMat3, DVec3, Mat3, Vec3};
 
+use super::inertia_lumping::{finish_body, positive_semidefinite, InertiaSum};
 use super::robot_model::{Body, ContactKind, ContactSphere, Joint, RobotModel};
 use crate::spatial::{ArticulatedInertia, Pose};
 
@@ -83,40 +84,6 @@ pub fn load_urdf_str(
 
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-/// Mass, first moment and second moment about the body origin, accumulated
-/// in f64 so lumping is exact to rounding.
-#[derive(Clone, Copy)]
-struct InertiaSum {
-    mass: f64,
-    first: DVec3,
-    /// Σ (R I Rᵀ + m (|c|² 1 − c cᵀ)) about the body origin.
-    second: DMat3,
-}
-
-impl Default for InertiaSum {
-    // Not derived: glam's matrices default to the identity.
-    fn default() -> Self {
-        Self {
-            mass: 0.0,
-            first: DVec3::ZERO,
-            second: DMat3::ZERO,
-        }
-    }
-}
-
-impl InertiaSum {
-    fn add(&mut self, mass: f64, com: DVec3, inertia: DMat3) {
-        self.mass += mass;
-        self.first += mass * com;
-        self.second +=
-            inertia + mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
-    }
-}
-
-fn douter(a: DVec3, b: DVec3) -> DMat3 {
-    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
 /// Pose of a URDF link relative to the frame of the body that holds it.
@@ -452,54 +419,6 @@ fn add_link_inertia(
     }
     let (rot, com) = p.then(&ine.origin);
     sum.add(m, com, rot * local * rot.transpose());
-    Ok(())
-}
-
-/// Sylvester's criterion on a symmetric 3×3 matrix.
-fn positive_definite(m: &DMat3) -> bool {
-    let a = m.x_axis.x;
-    let minor2 = m.x_axis.x * m.y_axis.y - m.x_axis.y * m.y_axis.x;
-    a > 0.0 && minor2 > 0.0 && m.determinant() > 0.0 && m.is_finite()
-}
-
-/// All principal minors non-negative, to a round-off tolerance.
-fn positive_semidefinite(m: &DMat3) -> bool {
-    let (a, b, c) = (m.x_axis.x, m.y_axis.y, m.z_axis.z);
-    let (ab, ac, bc) = (m.y_axis.x, m.z_axis.x, m.z_axis.y);
-    let scale = a.abs().max(b.abs()).max(c.abs());
-    let eps = 1e-9 * scale;
-    m.is_finite()
-        && a >= -eps
-        && b >= -eps
-        && c >= -eps
-        && a * b - ab * ab >= -eps * scale
-        && a * c - ac * ac >= -eps * scale
-        && b * c - bc * bc >= -eps * scale
-        && m.determinant() >= -eps * scale * scale
-}
-
-fn finish_body(b: &mut Body, s: &InertiaSum) -> Result<(), String> {
-    if !(s.mass > 0.0) {
-        return Err(format!(
-            "body '{}' (links {}) has non-positive mass {}",
-            b.name,
-            b.links.join(", "),
-            s.mass
-        ));
-    }
-    let com = s.first / s.mass;
-    let i_com =
-        s.second - s.mass * (DMat3::from_diagonal(DVec3::splat(com.dot(com))) - douter(com, com));
-    if !positive_definite(&i_com) {
-        return Err(format!(
-            "body '{}' has an inertia that is not positive definite",
-            b.name
-        ));
-    }
-    b.mass = s.mass as f32;
-    b.com = com.as_vec3();
-    b.inertia_com = i_com.as_mat3();
-    b.spatial_inertia = ArticulatedInertia::rigid(b.mass, b.com, b.inertia_com);
     Ok(())
 }
 
