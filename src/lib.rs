@@ -14,6 +14,8 @@ pub mod json_file;
 pub mod learn;
 pub mod model;
 pub mod physics;
+#[cfg(feature = "rapier")]
+pub mod rapier;
 pub mod record;
 pub mod rng;
 pub mod spatial;

@@ -17,10 +17,10 @@ mod common;
 
 use common::*;
 use glam::{Quat, Vec3};
-use pronk::bench::rapier_world::RapierWorld;
 use pronk::model::RobotModel;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{aba, AbaWorkspace, RobotState};
+use pronk::rapier::RapierWorld;
 use pronk::rng::Rng;
 
 const DURATION: f32 = 0.2;
@@ -34,7 +34,7 @@ fn run_rapier(model: &RobotModel, s: &RobotState, tau: &[f32], dt: f32) -> (Vec3
         world.set_torques(r, model, tau);
         world.step();
     }
-    let (pos, quat) = world.base(r, model);
+    let (pos, quat) = world.base(r);
     (pos, quat, world.joints(r).0)
 }
 

@@ -1,9 +1,7 @@
-//! Throughput benchmarks (`pronk bench`, the measurement of `pronk sim`)
-//! and, with the `rapier` feature, the rapier3d reference world they
-//! compare against.
+//! Throughput benchmarks (`pronk bench`, the measurement of `pronk sim`),
+//! against the rapier3d world of [`crate::rapier`] with the `rapier`
+//! feature.
 
 pub mod physics_rate;
-#[cfg(feature = "rapier")]
-pub mod rapier_world;
 pub mod task_step;
 pub mod throughput;

@@ -317,7 +317,7 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
 /// cores, with the layout that won.
 #[cfg(feature = "rapier")]
 fn rapier_rate(robot: &Robot, n: usize, seconds: f32) -> Result<(f64, &'static str), String> {
-    use crate::bench::rapier_world::RapierWorld;
+    use crate::rapier::RapierWorld;
     use crate::rng::Rng;
     use rayon::prelude::*;
     let sim = crate::physics::SimParams::default();

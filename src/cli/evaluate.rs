@@ -13,6 +13,7 @@ use burn::tensor::{Tensor, TensorData};
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg};
 use crate::learn::{check_agent_split, checkpoint, Normalizer, Ppo};
+use crate::physics::PhysicsEngine;
 use crate::task::{Gait, VecEnv};
 
 /// Arguments of `pronk play`.
@@ -24,6 +25,11 @@ pub struct PlayArgs {
     /// Where to run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
+    /// Physics engine: pronk's own, or rapier3d (sim-to-sim; CPU only):
+    /// the same robot, actuators, observation and policy in a second
+    /// engine.
+    #[arg(long, value_enum, default_value = "pronk")]
+    pub engine: PhysicsEngine,
     /// Forward velocity commands (m/s), one env each.
     #[arg(
         long,
@@ -50,6 +56,11 @@ pub struct EvalArgs {
     /// Where to run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
+    /// Physics engine: pronk's own, or rapier3d (sim-to-sim; CPU only):
+    /// the same robot, actuators, observation and policy in a second
+    /// engine.
+    #[arg(long, value_enum, default_value = "pronk")]
+    pub engine: PhysicsEngine,
     /// Trials per commanded speed.
     #[arg(long, default_value_t = 10)]
     pub trials: usize,
@@ -103,6 +114,7 @@ pub struct Trial {
 #[derive(Clone, Copy, Debug)]
 struct TrialSetup {
     device: DeviceArg,
+    engine: PhysicsEngine,
     seconds: f32,
     randomize: bool,
     gait: Option<Gait>,
@@ -116,6 +128,7 @@ const MAX_SPEED: f32 = 10.0;
 fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Trial>, String> {
     let TrialSetup {
         device,
+        engine,
         seconds,
         randomize,
         gait,
@@ -146,8 +159,13 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
         r.restitution = mid(r.restitution);
         r.motor_strength = [1.0, 1.0];
         r.mass_scale = [1.0, 1.0];
+        r.link_mass_scale = [1.0, 1.0];
         r.payload_mass = [0.0, 0.0];
+        r.com_offset = [0.0; 3];
+        r.joint_offset = [0.0, 0.0];
+        r.gravity_offset = [0.0, 0.0];
     }
+    cfg.env.sim.engine = engine;
     cfg.env.init.joint_pos_scale = [1.0, 1.0];
     cfg.env.init.base_vel = 0.0;
     let lo = commands.iter().copied().fold(f32::INFINITY, f32::min);
@@ -270,6 +288,7 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
 pub fn play(args: &PlayArgs) -> Result<String, String> {
     let setup = TrialSetup {
         device: args.device,
+        engine: args.engine,
         seconds: args.seconds,
         randomize: false,
         gait: args.gait,
@@ -319,6 +338,8 @@ pub struct SpeedSummary {
 pub struct EvalReport {
     /// Run directory.
     pub run: PathBuf,
+    /// The engine the trials ran in (`pronk` or `rapier`).
+    pub engine: PhysicsEngine,
     /// Trials per speed.
     pub trials: usize,
     /// Seconds per trial.
@@ -346,6 +367,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         .collect();
     let setup = TrialSetup {
         device: args.device,
+        engine: args.engine,
         seconds: args.seconds,
         randomize: args.randomize,
         gait: args.gait,
@@ -357,6 +379,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
     let all: Vec<&Trial> = trials.iter().collect();
     let report = EvalReport {
         run: args.run.clone(),
+        engine: args.engine,
         trials: args.trials,
         seconds: args.seconds,
         success_rate: mean(&all, ok),

@@ -23,4 +23,4 @@ pub use crba::crba;
 pub use kinematics::Kinematics;
 pub use rnea::rnea;
 pub use robot_state::RobotState;
-pub use stepper::{CpuStepper, EnvParams, SimParams, StepReport};
+pub use stepper::{CpuStepper, EnvParams, PhysicsEngine, SimParams, StepReport};

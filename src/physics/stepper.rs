@@ -30,6 +30,30 @@ pub struct SimParams {
     pub gravity: [f32; 3],
     /// Contact model.
     pub contact: ContactParams,
+    /// Which engine steps the physics (see [`PhysicsEngine`]).
+    pub engine: PhysicsEngine,
+}
+
+/// The engine behind the task layer's simulator.
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PhysicsEngine {
+    /// pronk's own steppers (the CPU reference or the WGSL kernel).
+    #[default]
+    Pronk,
+    /// rapier3d multibodies on the CPU, with pronk's actuators (feature
+    /// `rapier`): the second engine of sim-to-sim evaluation.
+    Rapier,
 }
 
 impl Default for SimParams {
@@ -40,6 +64,7 @@ impl Default for SimParams {
             decimation: 4,
             gravity: [0.0, 0.0, -9.81],
             contact: ContactParams::default(),
+            engine: PhysicsEngine::Pronk,
         }
     }
 }
@@ -73,6 +98,11 @@ impl SimParams {
                 "key `sim.gravity` must be finite with a magnitude of at most {} m/s², got {g:?}",
                 Self::MAX_GRAVITY
             ));
+        }
+        if self.engine == PhysicsEngine::Rapier && !cfg!(feature = "rapier") {
+            return Err(
+                "key `sim.engine = \"rapier\"` needs pronk built with the `rapier` feature".into(),
+            );
         }
         self.contact.validate()
     }

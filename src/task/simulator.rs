@@ -3,14 +3,18 @@
 //! tensors in the shared field-major layout ([`crate::gpu::layout`]) on the
 //! simulation's device. On wgpu the WGSL kernel updates them in place (one
 //! dispatch per policy step, nothing leaves the device); on the CPU the Rust
-//! stepper reads and writes the `flex` tensors' host data.
+//! stepper reads and writes the `flex` tensors' host data. With
+//! `sim.engine = "rapier"` (CPU only) rapier3d steps the envs instead and
+//! the CPU stepper only computes the contact spheres' kinematics.
 
 use burn::tensor::{Bool, Device, Tensor, TensorData};
 
 use crate::gpu::Selected;
 use crate::gpu::{GpuLayout, GpuState, GpuStepper};
 use crate::model::Robot;
-use crate::physics::{Actuators, BatchState, CpuStepper, EnvParams, SimParams};
+use crate::physics::{Actuators, BatchState, CpuStepper, EnvParams, PhysicsEngine, SimParams};
+#[cfg(feature = "rapier")]
+use crate::rapier::RapierEngine;
 use crate::terrain::Heightfield;
 
 enum Engine {
@@ -19,6 +23,13 @@ enum Engine {
         batch: BatchState,
     },
     Wgpu(GpuStepper),
+    /// rapier3d steps the envs; `stepper` gives the spheres' kinematics.
+    #[cfg(feature = "rapier")]
+    Rapier {
+        rapier: Box<RapierEngine>,
+        stepper: CpuStepper,
+        batch: BatchState,
+    },
 }
 
 /// The physics of `num_envs` envs of one robot on one device.
@@ -66,6 +77,11 @@ impl Simulator {
         let params = EnvParams::uniform(num_envs, 1.0);
         let layout = GpuLayout::new(&robot.model);
         let (engine, tensors, device) = match device {
+            Selected::Wgpu(..) if sim.engine == PhysicsEngine::Rapier => {
+                return Err(
+                    "key `sim.engine = \"rapier\"` runs on the CPU: use `--device cpu`".into(),
+                )
+            }
             Selected::Cpu => {
                 let dev = Device::flex();
                 let t = GpuState {
@@ -77,9 +93,35 @@ impl Simulator {
                     ),
                     out: tensor2(layout.pack_out(&batch), layout.out_width(), &dev),
                 };
-                let stepper =
-                    CpuStepper::new(robot.model.clone(), acts, terrain.clone(), sim.clone());
-                (Engine::Cpu { stepper, batch }, t, dev)
+                let stepper = CpuStepper::new(
+                    robot.model.clone(),
+                    acts.clone(),
+                    terrain.clone(),
+                    sim.clone(),
+                );
+                let engine = match sim.engine {
+                    PhysicsEngine::Pronk => Engine::Cpu { stepper, batch },
+                    #[cfg(feature = "rapier")]
+                    PhysicsEngine::Rapier => Engine::Rapier {
+                        rapier: Box::new(RapierEngine::new(
+                            &robot.model,
+                            acts,
+                            terrain,
+                            sim,
+                            &batch,
+                            &params,
+                        )),
+                        stepper,
+                        batch,
+                    },
+                    #[cfg(not(feature = "rapier"))]
+                    PhysicsEngine::Rapier => {
+                        return Err(
+                            "key `sim.engine = \"rapier\"` needs the `rapier` feature".into()
+                        )
+                    }
+                };
+                (engine, t, dev)
             }
             Selected::Wgpu(dev, _) => {
                 let stepper = GpuStepper::new(&robot.model, &acts, terrain, sim, num_envs, dev)?;
@@ -117,6 +159,30 @@ impl Simulator {
                     &self.device,
                 );
             }
+            #[cfg(feature = "rapier")]
+            Engine::Rapier {
+                rapier,
+                stepper,
+                batch,
+            } => {
+                let params = load_batch(&self.layout, &self.tensors, batch);
+                rapier.step(batch, &params, &host(&targets));
+                let (tau, forces) = (batch.joint_torque.clone(), batch.contact_force.clone());
+                stepper.kinematics(batch, &params);
+                batch.joint_torque = tau;
+                batch.contact_force = forces;
+                let t = &mut self.tensors;
+                t.state = tensor2(
+                    self.layout.pack_state(batch),
+                    self.layout.state_width(),
+                    &self.device,
+                );
+                t.out = tensor2(
+                    self.layout.pack_out(batch),
+                    self.layout.out_width(),
+                    &self.device,
+                );
+            }
         }
     }
 
@@ -128,6 +194,17 @@ impl Simulator {
         let before = self.tensors.out.clone();
         match &mut self.engine {
             Engine::Wgpu(stepper) => stepper.kinematics(&mut self.tensors),
+            #[cfg(feature = "rapier")]
+            Engine::Rapier { stepper, batch, .. } => {
+                let params = load_batch(&self.layout, &self.tensors, batch);
+                let t = &mut self.tensors;
+                stepper.kinematics(batch, &params);
+                t.out = tensor2(
+                    self.layout.pack_out(batch),
+                    self.layout.out_width(),
+                    &self.device,
+                );
+            }
             Engine::Cpu { stepper, batch } => {
                 let params = load_batch(&self.layout, &self.tensors, batch);
                 let t = &mut self.tensors;
@@ -160,6 +237,20 @@ impl Simulator {
             .clone()
             .mask_where(rows(self.layout.env_param_rows()), env_params);
         t.out = t.out.clone().mask_fill(rows(self.layout.out_width()), 0.0);
+        #[cfg(feature = "rapier")]
+        if let Engine::Rapier { rapier, batch, .. } = &mut self.engine {
+            let params = load_batch(&self.layout, &self.tensors, batch);
+            let envs: Vec<usize> = mask
+                .into_data()
+                .convert::<bool>()
+                .try_to_vec::<bool>()
+                .expect("bool mask")
+                .iter()
+                .enumerate()
+                .filter_map(|(e, &m)| m.then_some(e))
+                .collect();
+            rapier.set_envs(&envs, batch, &params);
+        }
     }
 
     /// Envs flagged as faulted (held at their last good state), `[N]`.
