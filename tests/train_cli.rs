@@ -388,6 +388,24 @@ fn check_play_and_eval(run: &Path) {
     let (code, _, err) = pronk(&[&args[..], &["--json", json.to_str().unwrap()]].concat());
     assert_ne!(code, 0, "an existing report is not overwritten");
     assert!(err.contains("already exists"), "{err}");
+    assert_eq!(v["engine"], "pronk");
+    // The same trials in rapier3d, with a fixed load: same report, the
+    // engine and the load named.
+    #[cfg(feature = "rapier")]
+    {
+        let extra = ["--engine", "rapier", "--payload", "5", "--json", "-"];
+        let (code, out, err) = pronk(&[&args[..], &extra[..]].concat());
+        assert_eq!(code, 0, "{err}");
+        let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(
+            (r["engine"].clone(), r["payload"].clone()),
+            ("rapier".into(), 5.0.into())
+        );
+        assert_eq!(r["speeds"].as_array().unwrap().len(), 2);
+        let (code, _, err) = pronk(&[&args[..], &["--payload", "-1"]].concat());
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains("--payload"), "{err}");
+    }
     // Speeds that are no speeds are refused by name, in play and eval.
     for (cmd, bad) in [("eval", "nan,1"), ("play", "nan"), ("eval", "0.5,1e9")] {
         let (code, _, err) = pronk(&[cmd, "--run", r, "--device", "cpu", "--speeds", bad]);

@@ -79,6 +79,11 @@ pub struct EvalArgs {
     /// trials; pushes stay off.
     #[arg(long)]
     pub randomize: bool,
+    /// A load of this many kg on every trial's base, at the base frame's
+    /// origin (Bellegarda's "with a 5 kg load"; replaces the config's
+    /// payload draw, with or without `--randomize`).
+    #[arg(long, allow_negative_numbers = true)]
+    pub payload: Option<f32>,
     /// Write the JSON report here as well as printing it (must not exist;
     /// `-` or `--json` alone: print it only).
     #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
@@ -117,6 +122,7 @@ struct TrialSetup {
     engine: PhysicsEngine,
     seconds: f32,
     randomize: bool,
+    payload: Option<f32>,
     gait: Option<Gait>,
 }
 
@@ -131,6 +137,7 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
         engine,
         seconds,
         randomize,
+        payload,
         gait,
     } = setup;
     if commands.is_empty() {
@@ -164,6 +171,15 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
         r.com_offset = [0.0; 3];
         r.joint_offset = [0.0, 0.0];
         r.gravity_offset = [0.0, 0.0];
+    }
+    if let Some(kg) = payload {
+        if !(kg.is_finite() && (0.0..=100.0).contains(&kg)) {
+            return Err(format!("--payload: {kg} is not a load of 0 to 100 kg"));
+        }
+        let r = &mut cfg.env.randomization;
+        r.payload_mass = [kg, kg];
+        r.payload_offset = [0.0; 3];
+        r.payload_probability = 1.0;
     }
     cfg.env.sim.engine = engine;
     cfg.env.init.joint_pos_scale = [1.0, 1.0];
@@ -291,6 +307,7 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
         engine: args.engine,
         seconds: args.seconds,
         randomize: false,
+        payload: None,
         gait: args.gait,
     };
     let trials = run_trials(&args.run, &args.speeds, setup)?;
@@ -340,6 +357,8 @@ pub struct EvalReport {
     pub run: PathBuf,
     /// The engine the trials ran in (`pronk` or `rapier`).
     pub engine: PhysicsEngine,
+    /// The fixed load on every base (kg), if `--payload` gave one.
+    pub payload: Option<f32>,
     /// Trials per speed.
     pub trials: usize,
     /// Seconds per trial.
@@ -370,6 +389,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         engine: args.engine,
         seconds: args.seconds,
         randomize: args.randomize,
+        payload: args.payload,
         gait: args.gait,
     };
     let trials = run_trials(&args.run, &commands, setup)?;
@@ -380,6 +400,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
     let report = EvalReport {
         run: args.run.clone(),
         engine: args.engine,
+        payload: args.payload,
         trials: args.trials,
         seconds: args.seconds,
         success_rate: mean(&all, ok),

@@ -102,6 +102,9 @@ pub struct RapierWorld {
     gravity: Vector,
     /// The robots.
     pub robots: Vec<RapierRobot>,
+    /// Whether robots added from now on get the URDF's joint limits (as
+    /// pronk's steppers enforce them; off for the free-flight cross-check).
+    pub joint_limits: bool,
 }
 
 const ROBOT_GROUP: Group = Group::GROUP_1;
@@ -119,9 +122,11 @@ impl RapierWorld {
     }
 
     /// An empty world with step `dt` on `terrain`: a box where it is flat,
-    /// else its heightfield over a box at its lowest height.
+    /// else its heightfield over a box at its lowest height. Robots get the
+    /// URDF's joint limits.
     pub fn on_terrain(dt: f32, gravity: Vec3, terrain: &Heightfield) -> Self {
         let mut w = Self::empty(dt, gravity);
+        w.joint_limits = true;
         let low = terrain
             .heights
             .iter()
@@ -159,6 +164,7 @@ impl RapierWorld {
             },
             gravity: rv(gravity),
             robots: Vec::new(),
+            joint_limits: false,
         }
     }
 
@@ -269,11 +275,15 @@ impl RapierWorld {
                 rv(Vec3::from(j.placement.trans) + shift),
                 rq(Quat::from_mat3a(&j.placement.rot)),
             );
-            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(placement * Pose::from_rotation(a))
                 .local_frame2(Pose::from_rotation(a))
-                .contacts_enabled(false)
-                .build();
+                .contacts_enabled(false);
+            if self.joint_limits && j.lower.is_finite() && j.upper.is_finite() && j.lower < j.upper
+            {
+                joint = joint.limits(JointAxis::AngX, [j.lower, j.upper]);
+            }
+            let joint = joint.build();
             self.multibodies
                 .insert(handles[p], handles[i], joint, true)
                 .expect("tree joint");
