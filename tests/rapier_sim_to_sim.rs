@@ -15,7 +15,10 @@
 //!   carry its weight (mean over the last 0.5 s, within 2 %);
 //! - the same env in both engines gives the same first observation
 //!   exactly, and after 0.5 s (standing, or with the front-left leg bent)
-//!   the observations agree within 0.04 (measured 0.009 and 0.027: the
+//!   the observations agree within 0.04 for every preset without gaits
+//!   (legged_gym, Margolis, Bellegarda, Wang full and partial; Wang's
+//!   per-foot contact forces within 0.2, see `FORCE_TOLERANCE`) (measured
+//!   0.009 and 0.027: the
 //!   engines' contact models differ, pronk's soft step against rapier's
 //!   solver, and they settle the legs slightly apart); the same targets
 //!   sent to the front-right leg instead in one engine (a policy run with
@@ -243,10 +246,28 @@ fn both_after(
 /// Agreement of the engines' observations after 0.5 s (see the module doc).
 const TOLERANCE: f32 = 0.04;
 
+/// Agreement of Wang's per-foot contact forces (× 0.01 per N): how four
+/// stance feet share the weight is statically indeterminate, so two
+/// solvers may split it differently (measured 0.109: 11 N on one foot);
+/// their sum is checked to 2 % in `standing_a1_carries_its_weight_in_rapier`.
+const FORCE_TOLERANCE: f32 = 0.2;
+
+/// The contact-force slots of one env's observation (Wang's presets: after
+/// the body velocity, joint rates, angles, their rates and the contacts).
+fn force_slots(preset: ObsPreset) -> Option<std::ops::Range<usize>> {
+    matches!(preset, ObsPreset::Wang | ObsPreset::WangPartial).then_some(25..37)
+}
+
 #[test]
 fn both_engines_observe_the_same_robot() {
     let _rng = rng_lock();
-    for preset in [ObsPreset::LeggedGym, ObsPreset::Bellegarda] {
+    for preset in [
+        ObsPreset::LeggedGym,
+        ObsPreset::Margolis,
+        ObsPreset::Bellegarda,
+        ObsPreset::Wang,
+        ObsPreset::WangPartial,
+    ] {
         let cfg = |e| standing(e, preset);
         let mut a = VecEnv::new(&cfg(PhysicsEngine::Pronk), &Selected::Cpu).unwrap();
         let mut b = VecEnv::new(&cfg(PhysicsEngine::Rapier), &Selected::Cpu).unwrap();
@@ -259,10 +280,24 @@ fn both_engines_observe_the_same_robot() {
         assert_eq!(first, 0.0, "{preset:?}: first observation");
         for actions in [zero.clone(), bend_front_left(n, false)] {
             let (x, y) = both_after(preset, &actions, &actions);
-            let apart = largest_difference(&x, &y);
+            let w = x.len() / n;
+            let forces = force_slots(preset);
+            let (mut apart, mut forces_apart) = (0.0f32, 0.0f32);
+            for (i, (a, b)) in x.iter().zip(&y).enumerate() {
+                let d = (a - b).abs();
+                if forces.as_ref().is_some_and(|r| r.contains(&(i % w))) {
+                    forces_apart = forces_apart.max(d);
+                } else {
+                    apart = apart.max(d);
+                }
+            }
             assert!(
                 apart < TOLERANCE,
                 "{preset:?}: observations {apart} apart after 0.5 s"
+            );
+            assert!(
+                forces_apart < FORCE_TOLERANCE,
+                "{preset:?}: contact forces {forces_apart} apart after 0.5 s"
             );
         }
     }
