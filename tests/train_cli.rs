@@ -356,6 +356,36 @@ fn check_play_and_eval(run: &Path) {
         legs[0].starts_with("  FL ") && legs[3].starts_with("  RR "),
         "{out}"
     );
+    // An MCAP recording of one of the envs: one joint-state message per
+    // policy step (0.5 s at 50 Hz), that env only; a missing env and an
+    // existing file are refused.
+    let mcap_path = run.join("play.mcap");
+    let m = mcap_path.to_str().unwrap();
+    let play = ["play", "--run", r, "--device", "cpu", "--seconds", "0.5"];
+    let (code, _, err) = pronk(&[&play[..], &["--record", m, "--record-envs", "1"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+    let joints: Vec<serde_json::Value> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|msg| msg.unwrap())
+        .filter(|msg| msg.channel.topic == "/joint_states")
+        .map(|msg| serde_json::from_slice(&msg.data).unwrap())
+        .collect();
+    assert_eq!(joints.len(), 25);
+    assert!(joints
+        .iter()
+        .all(|j| j["envs"].as_array().unwrap().len() == 1 && j["envs"][0]["env"] == 1));
+    let other = run.join("other.mcap");
+    for (file, env, says) in [
+        (other.to_str().unwrap(), "7", "--record-envs"),
+        (m, "0", "already exists"),
+    ] {
+        let (code, _, err) =
+            pronk(&[&play[..], &["--record", file, "--record-envs", env]].concat());
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+    assert!(!other.exists(), "nothing written for a refused recording");
     // Holding a gait needs a run trained with gaits.
     let (code, _, err) = pronk(&["play", "--run", r, "--device", "cpu", "--gait", "trot"]);
     assert_ne!(code, 0);

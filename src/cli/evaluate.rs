@@ -13,8 +13,25 @@ use burn::tensor::{Tensor, TensorData};
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg};
 use crate::learn::{check_agent_split, checkpoint, Normalizer, Ppo};
-use crate::physics::PhysicsEngine;
-use crate::task::{Gait, VecEnv};
+use crate::model::Robot;
+use crate::physics::{BatchState, PhysicsEngine, RobotState};
+use crate::record::Recording;
+use crate::task::{Gait, StepResult, VecEnv};
+
+/// `--record FILE [--record-envs 0,3]` of `play` and `eval`.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct RecordArgs {
+    /// Write an MCAP recording of the trials here (must not exist), for
+    /// Foxglove: body transforms, the robots as spheres and links, the
+    /// terrain, joint states, commands, actions and reward terms, stamped
+    /// with simulation time; the config and the URDF attached.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Which envs (one per trial, in the order of the speeds) to record;
+    /// default all.
+    #[arg(long, value_delimiter = ',', requires = "record")]
+    pub record_envs: Vec<usize>,
+}
 
 /// Arguments of `pronk play`.
 #[derive(Clone, Debug, clap::Args)]
@@ -45,6 +62,9 @@ pub struct PlayArgs {
     /// curriculum's first).
     #[arg(long, value_enum)]
     pub gait: Option<Gait>,
+    /// An MCAP recording of the run.
+    #[command(flatten)]
+    pub recording: RecordArgs,
 }
 
 /// Arguments of `pronk eval`.
@@ -91,6 +111,9 @@ pub struct EvalArgs {
     /// Hold this gait (runs trained with `[gait]`).
     #[arg(long, value_enum)]
     pub gait: Option<Gait>,
+    /// An MCAP recording of the trials.
+    #[command(flatten)]
+    pub recording: RecordArgs,
 }
 
 /// What one env did.
@@ -131,7 +154,12 @@ struct TrialSetup {
 /// quadruped of the papers runs (Bellegarda's A1: 4 m/s).
 const MAX_SPEED: f32 = 10.0;
 
-fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Trial>, String> {
+fn run_trials(
+    run: &Path,
+    commands: &[f32],
+    setup: TrialSetup,
+    record: &RecordArgs,
+) -> Result<Vec<Trial>, String> {
     let TrialSetup {
         device,
         engine,
@@ -142,6 +170,9 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
     } = setup;
     if commands.is_empty() {
         return Err("give at least one speed".into());
+    }
+    if let Some(p) = &record.record {
+        crate::json_file::check_target(p)?;
     }
     if let Some(v) = commands
         .iter()
@@ -229,6 +260,10 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
         };
         policy.act_inference(obs, &mut hidden)
     };
+    let mut recorder = match &record.record {
+        Some(path) => Some(EnvRecorder::start(path, &record.record_envs, &cfg, &env)?),
+        None => None,
+    };
     let (mut obs, _) = env.observations();
     let host = |t: Tensor<2>| {
         t.into_data()
@@ -248,7 +283,12 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
     let warmup = (1.0 / cfg.policy_dt()).round() as usize;
     let lin = env.sim.layout.state_offsets()[3].1 as usize;
     for k in 0..steps {
-        let r = env.step(act(obs));
+        let actions = act(obs);
+        let r = env.step(actions.clone());
+        if let Some(rec) = &mut recorder {
+            let ns = ((k + 1) as f64 * cfg.policy_dt() as f64 * 1e9).round() as u64;
+            rec.step(ns, &env, &actions, &r)?;
+        }
         obs = r.obs;
         // Fallen envs are not followed further, so their recurrent state
         // need not be reset.
@@ -278,6 +318,9 @@ fn run_trials(run: &Path, commands: &[f32], setup: TrialSetup) -> Result<Vec<Tri
         if k + warmup >= steps {
             recent.push(contacts);
         }
+    }
+    if let Some(rec) = recorder {
+        rec.recording.finish()?;
     }
     Ok((0..n)
         .map(|e| {
@@ -310,7 +353,7 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
         payload: None,
         gait: args.gait,
     };
-    let trials = run_trials(&args.run, &args.speeds, setup)?;
+    let trials = run_trials(&args.run, &args.speeds, setup, &args.recording)?;
     let mut s = format!(
         "{:>10} {:>10} {:>10} {:>10} {:>8}\n",
         "cmd m/s", "mean m/s", "|err| m/s", "dist m", "fell at"
@@ -392,7 +435,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         payload: args.payload,
         gait: args.gait,
     };
-    let trials = run_trials(&args.run, &commands, setup)?;
+    let trials = run_trials(&args.run, &commands, setup, &args.recording)?;
     let mean =
         |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
     let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };
@@ -422,4 +465,105 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         }
     }
     Ok(report)
+}
+
+/// An MCAP recording of some of the trials' envs.
+struct EnvRecorder {
+    recording: Recording,
+    envs: Vec<usize>,
+    batch: BatchState,
+}
+
+fn host1(t: Tensor<1>) -> Vec<f32> {
+    t.into_data()
+        .convert::<f32>()
+        .try_to_vec::<f32>()
+        .expect("f32")
+}
+
+impl EnvRecorder {
+    /// Start recording `envs` (all where empty) of `env` into `path`.
+    fn start(path: &Path, envs: &[usize], cfg: &Config, env: &VecEnv) -> Result<Self, String> {
+        let n = env.num_envs;
+        if let Some(e) = envs.iter().find(|e| **e >= n) {
+            return Err(format!(
+                "--record-envs: there is no env {e} (the trials are envs 0 to {})",
+                n - 1
+            ));
+        }
+        let envs = if envs.is_empty() {
+            (0..n).collect()
+        } else {
+            envs.to_vec()
+        };
+        let robot = Robot::load(&cfg.env.robot).map_err(|e| e.to_string())?;
+        let (terrain, _) = cfg.env.terrain.build(cfg.env.seed);
+        let urdf = std::fs::read(&robot.model.source)
+            .map_err(|e| format!("{}: cannot read: {e}", robot.model.source.display()))?;
+        let attachments = [
+            (
+                "config.toml",
+                "application/toml",
+                cfg.to_toml().into_bytes(),
+            ),
+            ("robot.urdf", "application/xml", urdf),
+        ];
+        let recording =
+            Recording::create(path, &robot.model, &terrain, envs.clone(), &attachments)?;
+        let batch = BatchState::new(&robot.model, n, &RobotState::zeros(&robot.model));
+        Ok(Self {
+            recording,
+            envs,
+            batch,
+        })
+    }
+
+    /// Record the step that `actions` (`[N, nj]`) made, at `ns`.
+    fn step(
+        &mut self,
+        ns: u64,
+        env: &VecEnv,
+        actions: &Tensor<2>,
+        r: &StepResult,
+    ) -> Result<(), String> {
+        let host2 = |t: Tensor<2>| host1(t.flatten(0, 1));
+        let sim = &env.sim;
+        sim.layout.unpack(
+            &host2(sim.tensors.state.clone()),
+            &host2(sim.tensors.out.clone()),
+            &mut self.batch,
+        );
+        let c = &env.commands;
+        let (vx, vy, wz) = (
+            host1(c.lin_vel_x.clone()),
+            host1(c.lin_vel_y.clone()),
+            host1(c.ang_vel_yaw.clone()),
+        );
+        let a = host2(actions.clone());
+        let na = env.num_actions;
+        let terms: Vec<(&str, Vec<f32>)> = r
+            .reward_terms
+            .iter()
+            .map(|(t, v)| (t.name(), host1(v.clone())))
+            .collect();
+        let rewards = host1(r.rewards.clone());
+        let task = self
+            .envs
+            .iter()
+            .map(|&e| {
+                let per_term: serde_json::Map<String, serde_json::Value> = terms
+                    .iter()
+                    .map(|(k, v)| (k.to_string(), v[e].into()))
+                    .collect();
+                serde_json::json!({
+                    "env": e,
+                    "command": [vx[e], vy[e], wz[e]],
+                    "action": &a[e * na..(e + 1) * na],
+                    "reward": rewards[e],
+                    "reward_terms": per_term,
+                })
+            })
+            .collect();
+        self.recording.record(ns, &self.batch, task)
+    }
 }
