@@ -489,9 +489,13 @@ impl RapierWorld {
 
 /// The ground under a heightfield: a 1 km box whose top is at `top` (m).
 fn ground_box(top: f32) -> Collider {
-    ColliderBuilder::cuboid(500.0, 500.0, 0.5)
-        .translation(Vector::new(0.0, 0.0, top - 0.5))
-        .friction(1.0)
+    ground(ColliderBuilder::cuboid(500.0, 500.0, 0.5).translation(Vector::new(0.0, 0.0, top - 0.5)))
+}
+
+/// A ground collider: friction and restitution 1 (the robot's own
+/// coefficients multiply them), colliding with robots only.
+fn ground(c: ColliderBuilder) -> Collider {
+    c.friction(1.0)
         .restitution(1.0)
         .collision_groups(InteractionGroups::new(
             GROUND_GROUP,
@@ -519,17 +523,12 @@ fn heightfield(t: &Heightfield) -> Collider {
         (ny - 1) as f32 * t.spacing,
     );
     let centre = Vector::new(t.origin[0] + 0.5 * size.x, t.origin[1] + 0.5 * size.z, 0.0);
-    ColliderBuilder::heightfield(Array2::new(ny, nx, data), rv(size))
-        .position(Pose::from_parts(
-            centre,
-            Rotation::from_axis_angle(Vector::X, std::f32::consts::FRAC_PI_2),
-        ))
-        .friction(1.0)
-        .restitution(1.0)
-        .collision_groups(InteractionGroups::new(
-            GROUND_GROUP,
-            ROBOT_GROUP,
-            InteractionTestMode::And,
-        ))
-        .build()
+    ground(
+        ColliderBuilder::heightfield(Array2::new(ny, nx, data), rv(size)).position(
+            Pose::from_parts(
+                centre,
+                Rotation::from_axis_angle(Vector::X, std::f32::consts::FRAC_PI_2),
+            ),
+        ),
+    )
 }

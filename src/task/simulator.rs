@@ -61,6 +61,21 @@ fn load_batch(layout: &GpuLayout, t: &GpuState, batch: &mut BatchState) -> EnvPa
     layout.unpack_env_params(&host(&t.env_params), batch.num_envs)
 }
 
+/// `batch`'s outputs (and, with `state`, its state) into the `flex`
+/// tensors.
+fn store_batch(
+    layout: &GpuLayout,
+    batch: &BatchState,
+    dev: &Device,
+    t: &mut GpuState,
+    state: bool,
+) {
+    if state {
+        t.state = tensor2(layout.pack_state(batch), layout.state_width(), dev);
+    }
+    t.out = tensor2(layout.pack_out(batch), layout.out_width(), dev);
+}
+
 impl Simulator {
     /// All envs standing at the origin with nominal parameters, driven by
     /// `acts`; the caller resets them to where they start.
@@ -146,18 +161,8 @@ impl Simulator {
             Engine::Wgpu(stepper) => stepper.step(&mut self.tensors, &targets.transpose()),
             Engine::Cpu { stepper, batch } => {
                 let params = load_batch(&self.layout, &self.tensors, batch);
-                let t = &mut self.tensors;
                 stepper.step(batch, &params, &host(&targets));
-                t.state = tensor2(
-                    self.layout.pack_state(batch),
-                    self.layout.state_width(),
-                    &self.device,
-                );
-                t.out = tensor2(
-                    self.layout.pack_out(batch),
-                    self.layout.out_width(),
-                    &self.device,
-                );
+                store_batch(&self.layout, batch, &self.device, &mut self.tensors, true);
             }
             #[cfg(feature = "rapier")]
             Engine::Rapier {
@@ -171,17 +176,7 @@ impl Simulator {
                 stepper.kinematics(batch, &params);
                 batch.joint_torque = tau;
                 batch.contact_force = forces;
-                let t = &mut self.tensors;
-                t.state = tensor2(
-                    self.layout.pack_state(batch),
-                    self.layout.state_width(),
-                    &self.device,
-                );
-                t.out = tensor2(
-                    self.layout.pack_out(batch),
-                    self.layout.out_width(),
-                    &self.device,
-                );
+                store_batch(&self.layout, batch, &self.device, &mut self.tensors, true);
             }
         }
     }
@@ -197,23 +192,13 @@ impl Simulator {
             #[cfg(feature = "rapier")]
             Engine::Rapier { stepper, batch, .. } => {
                 let params = load_batch(&self.layout, &self.tensors, batch);
-                let t = &mut self.tensors;
                 stepper.kinematics(batch, &params);
-                t.out = tensor2(
-                    self.layout.pack_out(batch),
-                    self.layout.out_width(),
-                    &self.device,
-                );
+                store_batch(&self.layout, batch, &self.device, &mut self.tensors, false);
             }
             Engine::Cpu { stepper, batch } => {
                 let params = load_batch(&self.layout, &self.tensors, batch);
-                let t = &mut self.tensors;
                 stepper.kinematics(batch, &params);
-                t.out = tensor2(
-                    self.layout.pack_out(batch),
-                    self.layout.out_width(),
-                    &self.device,
-                );
+                store_batch(&self.layout, batch, &self.device, &mut self.tensors, false);
             }
         }
         let (w, n) = (self.layout.out_width() as usize, self.num_envs);
