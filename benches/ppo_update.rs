@@ -44,7 +44,7 @@ fn bench_update(c: &mut Criterion) {
     let w = [env.num_obs, env.num_critic_obs, env.num_actions];
     let d = Device::flex();
     d.seed(1);
-    let mut ppo = Ppo::new(&cfg.ppo, w[0], w[1], w[2], &d);
+    let mut ppo = Ppo::new(&cfg.ppo, env.layout, w[1], w[2], &d);
     let steps = cfg.ppo.num_steps_per_env;
     let rows = cfg.env.num_envs * steps;
     let b = batch(&ppo, rows, steps, w, &d);

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
-use pronk::cli::{compare, evaluate, info, sim, train};
+use pronk::cli::{command_grid, compare, evaluate, info, sim, train};
 use pronk::config::Config;
 use pronk::json_file;
 use pronk::model::Robot;
@@ -115,6 +115,8 @@ fn main() -> ExitCode {
                 print!("{}", compare::report_table(&r))
             }
         }),
+        Command::Eval(args) if args.command_grid => command_grid::run(&args)
+            .and_then(|r| json_file::write(Path::new(json_file::STDOUT), &r)),
         Command::Eval(args) => evaluate::eval(&args).and_then(|r| {
             // The report is the text form: printed once, `--json -` or not.
             json_file::write(Path::new(json_file::STDOUT), &r)

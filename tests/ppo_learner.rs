@@ -13,11 +13,12 @@ use pronk::learn::actor_critic::Sequences;
 use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
 use pronk::learn::ppo::{mappo_surrogate_loss, surrogate_loss, value_loss};
+use pronk::learn::PolicyKind;
 use pronk::learn::{
     checkpoint, gae, ActorCritic, Algorithm, Environment, Hidden, MemoryShape, PpoConfig, RnnType,
     Trainer,
 };
-use pronk::task::{EpisodeLog, StepResult};
+use pronk::task::{EpisodeLog, PolicyLayout, StepResult};
 
 fn t1(v: &[f32], d: &Device) -> Tensor<1> {
     Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), d)
@@ -314,14 +315,11 @@ fn round_trip(cfg: PpoConfig, tag: &str) {
     }
     let dir = std::env::temp_dir().join(format!("pronk_ckpt_{tag}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let state = checkpoint::CheckpointState {
-        iteration: a.iteration,
-        learning_rate: a.ppo.learning_rate,
-        num_obs: 2,
-        num_critic_obs: 2,
-        num_actions: 1,
-        normalizers: None,
-    };
+    let state = a.checkpoint_state();
+    assert_eq!(
+        [state.num_obs, state.num_critic_obs, state.num_actions],
+        [2, 2, 1]
+    );
     let ck = checkpoint::save(&dir, &a.ppo, &state, &a.snapshot()).unwrap();
     assert_eq!(checkpoint::newest(&dir).unwrap(), ck);
     let mut b = mk(2);
@@ -874,8 +872,10 @@ impl burn::module::ModuleVisitor for GradPairs<'_> {
 /// autodiff of the same loss (the path every update took before it), for
 /// every parameter, whole or split into row shards, on a batch whose ratios
 /// and values fall on both sides of their clip ranges; so do the losses and
-/// the KL. Tolerance: 1e-4 of each parameter's largest gradient entry (f32
-/// sums over 512 rows in another order).
+/// the KL; for a plain policy and for a teacher (Margolis et al.), whose
+/// encoder's gradient comes through the actor's input. Tolerance: 1e-4 of
+/// each parameter's largest gradient entry (f32 sums over 512 rows in
+/// another order).
 #[test]
 fn written_out_ppo_gradient_matches_autodiff() {
     use burn::module::Module;
@@ -883,15 +883,31 @@ fn written_out_ppo_gradient_matches_autodiff() {
     let _rng = rng_lock();
     let d = Device::flex();
     d.seed(11);
-    for clipped_value in [true, false] {
+    for (clipped_value, teacher) in [(true, false), (false, false), (true, true)] {
         let cfg = PpoConfig {
             actor_hidden_dims: vec![32, 16],
             critic_hidden_dims: vec![24, 16],
             use_clipped_value_loss: clipped_value,
             init_noise_std: 0.7,
+            policy: if teacher {
+                PolicyKind::Teacher
+            } else {
+                PolicyKind::Plain
+            },
+            encoder_hidden_dims: vec![8],
+            latent_dim: 5,
             ..PpoConfig::default()
         };
-        let ppo = pronk::learn::Ppo::new(&cfg, 10, 14, 4, &d);
+        // A teacher reads x_t (7 columns) and d_t (the last 3).
+        let layout = match teacher {
+            true => PolicyLayout {
+                history: 0,
+                frame: 7,
+                privileged: 3,
+            },
+            false => PolicyLayout::plain(10),
+        };
+        let ppo = pronk::learn::Ppo::new(&cfg, layout, 14, 4, &d);
         let b = 512;
         let normal = |shape: [usize; 2], s: f64| {
             Tensor::<2>::random(shape, Distribution::Normal(0.0, s), &d)
@@ -935,7 +951,12 @@ fn written_out_ppo_gradient_matches_autodiff() {
                 pairs: vec![],
             };
             ppo.model.visit(&mut v);
-            assert_eq!(v.pairs.len(), 3 * 2 + 3 * 2 + 1, "weights, biases, log std");
+            let encoder = if teacher { 2 * 2 } else { 0 };
+            assert_eq!(
+                v.pairs.len(),
+                3 * 2 + 3 * 2 + 1 + encoder,
+                "weights, biases, log std, encoder"
+            );
             for (i, (a, w)) in v.pairs.iter().enumerate() {
                 assert!(!a.is_empty() && a.len() == w.len(), "parameter {i}");
                 let scale = a.iter().fold(0.0f32, |m, x| m.max(x.abs()));

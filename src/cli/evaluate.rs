@@ -111,6 +111,16 @@ pub struct EvalArgs {
     /// Hold this gait (runs trained with `[gait]`).
     #[arg(long, value_enum)]
     pub gait: Option<Gait>,
+    /// Margolis et al.'s evaluation instead of `--speeds`: `--trials`
+    /// trials at the centre of every cell of the run's
+    /// `[command_curriculum]` (v_x, ω_z) grid, per-cell tracking errors and
+    /// the command area over thresholds (JSON).
+    #[arg(long, conflicts_with_all = ["speeds", "record"])]
+    pub command_grid: bool,
+    /// With `--command-grid`: a heatmap of the cells' errors, as SVG (must
+    /// not exist).
+    #[arg(long, requires = "command_grid")]
+    pub heatmap: Option<PathBuf>,
     /// An MCAP recording of the trials.
     #[command(flatten)]
     pub recording: RecordArgs,
@@ -125,6 +135,12 @@ pub struct Trial {
     pub mean_speed: f32,
     /// Mean |command − forward velocity| after the first second (m/s).
     pub tracking_error: f32,
+    /// Commanded yaw rate (rad/s; 0 with a held heading).
+    pub yaw_command: f32,
+    /// Mean base yaw rate after the first second (rad/s).
+    pub yaw_rate: f32,
+    /// Mean |yaw command − yaw rate| after the first second (rad/s).
+    pub yaw_error: f32,
     /// Horizontal distance from the start when the trial ended (m).
     pub distance: f32,
     /// Seconds until a fall, or `None` if it never fell.
@@ -140,23 +156,29 @@ pub struct Trial {
 
 /// How the trials run.
 #[derive(Clone, Copy, Debug)]
-struct TrialSetup {
-    device: DeviceArg,
-    engine: PhysicsEngine,
-    seconds: f32,
-    randomize: bool,
-    payload: Option<f32>,
-    gait: Option<Gait>,
+pub(crate) struct TrialSetup {
+    pub device: DeviceArg,
+    pub engine: PhysicsEngine,
+    pub seconds: f32,
+    pub randomize: bool,
+    pub payload: Option<f32>,
+    pub gait: Option<Gait>,
 }
 
-/// One env per entry of `commands`, run for `seconds`.
 /// Largest commanded speed `play` and `eval` accept (m/s): faster than any
 /// quadruped of the papers runs (Bellegarda's A1: 4 m/s).
 const MAX_SPEED: f32 = 10.0;
 
-fn run_trials(
+/// Largest commanded yaw rate (rad/s; Margolis' Mini Cheetah spun at 5.7).
+const MAX_YAW_RATE: f32 = 10.0;
+
+/// One env per entry of `commands` (forward velocity, m/s), run for
+/// `seconds`: with `yaw` (one yaw rate per env, rad/s) under those yaw
+/// rate commands, else holding the start heading.
+pub(crate) fn run_trials(
     run: &Path,
     commands: &[f32],
+    yaw: Option<&[f32]>,
     setup: TrialSetup,
     record: &RecordArgs,
 ) -> Result<Vec<Trial>, String> {
@@ -181,6 +203,12 @@ fn run_trials(
         return Err(format!(
             "--speeds: {v} is not a forward speed within ±{MAX_SPEED} m/s"
         ));
+    }
+    if let Some(w) = yaw.and_then(|w| {
+        w.iter()
+            .find(|w| !(w.is_finite() && w.abs() <= MAX_YAW_RATE))
+    }) {
+        return Err(format!("yaw rate {w} is not within ±{MAX_YAW_RATE} rad/s"));
     }
     if !(seconds.is_finite() && seconds > 0.0) {
         return Err(format!("--seconds must be positive, got {seconds}"));
@@ -223,6 +251,12 @@ fn run_trials(
     cfg.env.commands.heading_command = true;
     cfg.env.commands.min_speed = 0.0;
     cfg.env.commands.resampling_time = 1.0e9;
+    if let Some(w) = yaw {
+        let lo = w.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        cfg.env.commands.heading_command = false;
+        cfg.env.commands.ang_vel_yaw = [lo, hi];
+    }
     // Fixed commands: no command curriculum (it would draw its own).
     cfg.env.command_curriculum.enabled = false;
     let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
@@ -233,12 +267,17 @@ fn run_trials(
         env.reset();
     }
     check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
+    cfg.ppo.policy.check_layout(&env.layout)?;
     let n = commands.len();
-    env.commands.lin_vel_x =
-        Tensor::<1>::from_data(TensorData::new(commands.to_vec(), [n]), &env.device);
+    let per_env = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [n]), &env.device);
+    env.commands.lin_vel_x = per_env(commands);
+    let yaw_commands = yaw.map_or(vec![0.0; n], |w| w.to_vec());
+    if yaw.is_some() {
+        env.commands.ang_vel_yaw = per_env(&yaw_commands);
+    }
     let mut ppo = Ppo::new(
         &cfg.ppo,
-        env.num_obs,
+        env.layout,
         env.num_critic_obs,
         env.num_actions,
         &env.device,
@@ -277,11 +316,13 @@ fn run_trials(
     let mut fell_at = vec![None; n];
     let (mut speed_sum, mut err_sum, mut count) =
         (vec![0.0f32; n], vec![0.0f32; n], vec![0usize; n]);
+    let (mut yaw_sum, mut yaw_err_sum) = (vec![0.0f32; n], vec![0.0f32; n]);
     let feet = env.foot_contacts().dims()[1];
     let mut contact_sum = vec![0.0f32; n * feet];
     let mut recent: Vec<Vec<f32>> = Vec::new();
     let warmup = (1.0 / cfg.policy_dt()).round() as usize;
     let lin = env.sim.layout.state_offsets()[3].1 as usize;
+    let yaw_row = env.sim.layout.state_offsets()[2].1 as usize + 2;
     for k in 0..steps {
         let actions = act(obs);
         let r = env.step(actions.clone());
@@ -294,6 +335,7 @@ fn run_trials(
         // need not be reset.
         let done = host(r.terminated.float().reshape([1, n]));
         let vx = host(env.sim.tensors.state.clone().narrow(0, lin, 1));
+        let wz = host(env.sim.tensors.state.clone().narrow(0, yaw_row, 1));
         let contacts = host(env.foot_contacts());
         let now = xy(&env);
         for e in 0..n {
@@ -309,6 +351,8 @@ fn run_trials(
             if k >= warmup {
                 speed_sum[e] += vx[e];
                 err_sum[e] += (commands[e] - vx[e]).abs();
+                yaw_sum[e] += wz[e];
+                yaw_err_sum[e] += (yaw_commands[e] - wz[e]).abs();
                 count[e] += 1;
                 for f in 0..feet {
                     contact_sum[e * feet + f] += contacts[e * feet + f];
@@ -329,6 +373,9 @@ fn run_trials(
                 command: commands[e],
                 mean_speed: speed_sum[e] / c,
                 tracking_error: err_sum[e] / c,
+                yaw_command: yaw_commands[e],
+                yaw_rate: yaw_sum[e] / c,
+                yaw_error: yaw_err_sum[e] / c,
                 distance: (last[e] - start[e]).hypot(last[n + e] - start[n + e]),
                 fell_at: fell_at[e],
                 duty_factor: (0..feet).map(|f| contact_sum[e * feet + f] / c).collect(),
@@ -353,7 +400,7 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
         payload: None,
         gait: args.gait,
     };
-    let trials = run_trials(&args.run, &args.speeds, setup, &args.recording)?;
+    let trials = run_trials(&args.run, &args.speeds, None, setup, &args.recording)?;
     let mut s = format!(
         "{:>10} {:>10} {:>10} {:>10} {:>8}\n",
         "cmd m/s", "mean m/s", "|err| m/s", "dist m", "fell at"
@@ -435,7 +482,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         payload: args.payload,
         gait: args.gait,
     };
-    let trials = run_trials(&args.run, &commands, setup, &args.recording)?;
+    let trials = run_trials(&args.run, &commands, None, setup, &args.recording)?;
     let mean =
         |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
     let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };

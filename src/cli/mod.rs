@@ -1,5 +1,6 @@
 //! The `pronk` command line: one module per subcommand.
 
+pub mod command_grid;
 pub mod compare;
 pub mod evaluate;
 pub mod info;

@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg, Selected};
-use crate::learn::checkpoint::{self, CheckpointState};
-use crate::learn::{check_agent_split, IterationStats, Normalizer, Trainer};
+use crate::learn::checkpoint;
+use crate::learn::teacher_student::teach;
+use crate::learn::{check_agent_split, IterationStats, Normalizer, PolicyKind, Ppo, Trainer};
 use crate::record::{write_learning_curve, EventWriter};
-use crate::task::{EpisodeLog, VecEnv};
+use crate::task::{EpisodeLog, PolicyLayout, VecEnv};
 
 /// Arguments of `pronk train`.
 #[derive(Clone, Debug, clap::Args)]
@@ -52,6 +53,15 @@ pub struct TrainArgs {
     /// (legged_gym's `--load_run`, given as the run's directory).
     #[arg(long, visible_alias = "load_run", conflicts_with_all = ["config", "run_dir", "set"])]
     pub resume: Option<PathBuf>,
+    /// Train a student of this teacher run (Margolis et al.'s adaptation
+    /// module, regressed to the teacher's latent on the student's own
+    /// rollouts; body and encoder from the teacher's newest checkpoint,
+    /// frozen): the teacher's config with `ppo.policy = "student"` and a
+    /// history of `ppo.adaptation_history` frames; `--set`, `--seed`,
+    /// `--envs`, `--iterations` (default: the teacher's) and `--run-dir`
+    /// apply. Default run directory `<teacher dir>_student_<seed>_<time>`.
+    #[arg(long, conflicts_with_all = ["config", "resume", "robot"])]
+    pub student_of: Option<PathBuf>,
     /// Stop after the iteration that passes this many minutes of wall time
     /// (a checkpoint is written there).
     #[arg(long)]
@@ -68,20 +78,27 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
     let (mut cfg, dir) = match &args.resume {
         Some(dir) => (Config::load(&dir.join("config.toml"))?, dir.clone()),
         None => {
-            let cfg = match &args.config {
-                Some(p) => Config::load_or_preset(p)?,
-                None => Config::preset(default)?,
-            }
-            .with_overrides(&args.set)?;
+            let cfg = match (&args.student_of, &args.config) {
+                (Some(t), _) => student_config(t, &args.set)?,
+                (None, Some(p)) => Config::load_or_preset(p)?.with_overrides(&args.set)?,
+                (None, None) => Config::preset(default)?.with_overrides(&args.set)?,
+            };
             let dir = match &args.run_dir {
                 Some(d) => d.clone(),
                 None => {
-                    let stem = args
-                        .config
-                        .as_ref()
-                        .and_then(|p| p.file_stem())
-                        .and_then(|s| s.to_str())
-                        .unwrap_or(default);
+                    let stem = match &args.student_of {
+                        Some(t) => format!(
+                            "{}_student",
+                            t.file_name().and_then(|s| s.to_str()).unwrap_or("teacher")
+                        ),
+                        None => args
+                            .config
+                            .as_ref()
+                            .and_then(|p| p.file_stem())
+                            .and_then(|s| s.to_str())
+                            .unwrap_or(default)
+                            .to_string(),
+                    };
                     let secs = std::time::SystemTime::now()
                         .duration_since(std::time::UNIX_EPOCH)
                         .map_or(0, |d| d.as_secs());
@@ -119,11 +136,66 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
     Ok((cfg, dir))
 }
 
+/// A student's config from the teacher run `teacher`'s: `ppo.policy =
+/// "student"`, `observations.history_length = ppo.adaptation_history + 1`
+/// (the adaptation module's frames, then `x_t`), then `overrides`, which
+/// may not change the networks the student takes from its teacher.
+fn student_config(teacher: &Path, overrides: &[String]) -> Result<Config, String> {
+    let t = Config::load(&teacher.join("config.toml"))?;
+    if t.ppo.policy != PolicyKind::Teacher {
+        return Err(format!(
+            "{}: --student-of needs a teacher run (`ppo.policy = \"teacher\"`), but this is a {} run",
+            teacher.display(),
+            t.ppo.policy.name()
+        ));
+    }
+    if t.ppo.empirical_normalization {
+        return Err(format!(
+            "{}: --student-of does not support a teacher trained with `ppo.empirical_normalization`",
+            teacher.display()
+        ));
+    }
+    let mut s = t.clone();
+    s.ppo.policy = PolicyKind::Student;
+    let mut s = s.with_overrides(overrides)?;
+    s.env.observations.history_length = s.ppo.adaptation_history + 1;
+    let same = [
+        (
+            "ppo.actor_hidden_dims",
+            s.ppo.actor_hidden_dims == t.ppo.actor_hidden_dims,
+        ),
+        (
+            "ppo.critic_hidden_dims",
+            s.ppo.critic_hidden_dims == t.ppo.critic_hidden_dims,
+        ),
+        (
+            "ppo.encoder_hidden_dims",
+            s.ppo.encoder_hidden_dims == t.ppo.encoder_hidden_dims,
+        ),
+        ("ppo.latent_dim", s.ppo.latent_dim == t.ppo.latent_dim),
+        ("ppo.policy", s.ppo.policy == PolicyKind::Student),
+        ("observations", {
+            let mut o = s.env.observations.clone();
+            o.history_length = t.env.observations.history_length;
+            o == t.env.observations
+        }),
+    ];
+    for (key, ok) in same {
+        if !ok {
+            return Err(format!(
+                "--set: key `{key}` of a student must be its teacher's ({})",
+                teacher.display()
+            ));
+        }
+    }
+    Ok(s)
+}
+
 /// The CSV header for a run whose episode logs look like `e` (its reward
 /// terms, and with gaits the curriculum's columns).
 fn csv_header(e: &EpisodeLog) -> String {
     let mut h = String::from(
-        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level,total_env_steps",
+        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level,total_env_steps,adaptation_loss",
     );
     for (t, _) in &e.terms {
         h.push_str(&format!(",rew_{t}"));
@@ -144,7 +216,7 @@ fn csv_row(s: &IterationStats) -> String {
     let e = &s.episodes;
     let u = &s.update;
     let mut r = format!(
-        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         s.iteration,
         s.env_steps,
         s.sim_seconds,
@@ -162,7 +234,8 @@ fn csv_row(s: &IterationStats) -> String {
         u.learning_rate,
         u.noise_std,
         e.terrain_level,
-        s.iteration * s.env_steps
+        s.iteration * s.env_steps,
+        u.adaptation_loss
     );
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
@@ -207,6 +280,9 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
     );
     if let Some(a) = e.command_area {
         v.push(("Curriculum/command_area".into(), a));
+    }
+    if u.adaptation_loss.is_finite() {
+        v.push(("Loss/adaptation".into(), u.adaptation_loss));
     }
     if !e.gait_scores.is_empty() {
         v.push(("Curriculum/gaits_unlocked".into(), e.gaits_unlocked as f32));
@@ -270,8 +346,13 @@ pub fn progress_line(s: &IterationStats, p: &Progress) -> String {
             "-".into()
         }
     };
+    let losses = if s.update.adaptation_loss.is_finite() {
+        format!("adaptation loss {:.5}", s.update.adaptation_loss)
+    } else {
+        format!("vloss {:.4} | kl {:.4}", s.update.value_loss, s.update.kl)
+    };
     format!(
-        "it {:>5}/{} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | {:.2} M steps | {} elapsed, ETA {} | return {:>7} | len {:>6} | vloss {:.4} | kl {:.4} | lr {:.1e} | std {:.3}",
+        "it {:>5}/{} | {:>7.0} steps/s (sim {:.2} s, learn {:.2} s) | {:.2} M steps | {} elapsed, ETA {} | return {:>7} | len {:>6} | {losses} | lr {:.1e} | std {:.3}",
         s.iteration,
         p.total,
         s.steps_per_s(),
@@ -282,8 +363,6 @@ pub fn progress_line(s: &IterationStats, p: &Progress) -> String {
         clock(p.eta),
         or_dash(s.episodes.mean_return, 3),
         or_dash(s.episodes.mean_length, 1),
-        s.update.value_loss,
-        s.update.kl,
         s.update.learning_rate,
         s.update.noise_std
     )
@@ -302,6 +381,32 @@ pub struct TrainReport {
     pub seconds: f64,
 }
 
+/// Put the teacher run's newest checkpoint (body, critic, noise, encoder)
+/// into a fresh student; returns the checkpoint.
+fn adopt_teacher(trainer: &mut Trainer<VecEnv>, teacher: &Path) -> Result<PathBuf, String> {
+    let t = Config::load(&teacher.join("config.toml"))?;
+    let ckpt = checkpoint::newest(teacher)?;
+    let env = &trainer.env;
+    let layout = PolicyLayout {
+        history: 0,
+        ..env.layout
+    };
+    let mut ppo = Ppo::new(
+        &t.ppo,
+        layout,
+        env.num_critic_obs,
+        env.num_actions,
+        &env.device,
+    );
+    checkpoint::load(
+        &ckpt,
+        &mut ppo,
+        [layout.width(), env.num_critic_obs, env.num_actions],
+    )?;
+    trainer.ppo.model = teach(trainer.ppo.model.clone(), ppo.model)?;
+    Ok(ckpt)
+}
+
 /// Train.
 pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     if let Some(m) = args.minutes {
@@ -313,7 +418,12 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let (cfg, dir) = resolve(args, matches!(device, Selected::Cpu))?;
     let env = VecEnv::new(&cfg.env, &device)?;
     check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
+    cfg.ppo.policy.check_layout(&env.layout)?;
     let mut trainer = Trainer::new(env, &cfg.ppo, cfg.env.seed);
+    let taught = match &args.student_of {
+        Some(teacher) => Some(adopt_teacher(&mut trainer, teacher)?),
+        None => None,
+    };
     trainer.env.randomize_episode_starts();
     let metrics = dir.join("metrics.csv");
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
@@ -338,6 +448,13 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
         let c = dir.join("config.toml");
         std::fs::write(&c, cfg.to_toml()).map_err(|e| io(&c, e))?;
+        if let Some(t) = &taught {
+            let p = dir.join("teacher.txt");
+            std::fs::write(&p, format!("{}\n", t.display())).map_err(|e| io(&p, e))?;
+            if !args.quiet {
+                println!("student of {}", t.display());
+            }
+        }
     }
     if !args.quiet {
         println!(
@@ -388,18 +505,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
             || trainer.iteration == total
             || out_of_time
         {
-            let sizes = trainer.sizes();
-            let state = CheckpointState {
-                iteration: trainer.iteration,
-                learning_rate: trainer.ppo.learning_rate,
-                num_obs: sizes[0],
-                num_critic_obs: sizes[1],
-                num_actions: sizes[2],
-                normalizers: trainer
-                    .normalizers
-                    .as_ref()
-                    .map(|n| n.clone().map(|x| x.state())),
-            };
+            let state = trainer.checkpoint_state();
             last = Some(checkpoint::save(
                 &dir,
                 &trainer.ppo,

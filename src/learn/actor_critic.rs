@@ -17,6 +17,7 @@ use burn::tensor::{Device, Distribution, Int, Tensor};
 use super::gaussian::{agent_sums, entropy_terms, log_density};
 use super::memory::{keep_mask, Memory, RnnType};
 use super::mlp::{elu, Mlp};
+use super::teacher_student::{LatentInput, PolicyKind};
 
 /// The recurrent layers of an [`ActorCritic`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +59,9 @@ pub struct ActorCritic {
     pub mappo: Option<MappoLayers>,
     /// Agents sharing the actor.
     pub agents: usize,
+    /// A teacher's encoder or a student's adaptation module, whose latent
+    /// the actor reads beside `x_t` (PPO, feed-forward only).
+    pub latent: Option<LatentInput>,
 }
 
 /// The layers MAPPO's networks add around the MLPs (its reference
@@ -216,6 +220,7 @@ impl ActorCritic {
             memory_c,
             mappo: None,
             agents: 1,
+            latent: None,
         }
     }
 
@@ -258,6 +263,7 @@ impl ActorCritic {
                 critic_in: LayerNormConfig::new(num_critic_obs).init(device),
             }),
             agents,
+            latent: None,
         }
     }
 
@@ -332,8 +338,22 @@ impl ActorCritic {
                 let f = memory(elu(self.actor.forward(l.actor_in.forward(x))));
                 l.head.forward(l.actor_out.forward(f))
             }
-            None => self.actor.forward(memory(x)),
+            None => self.actor.forward(memory(self.body_input(x))),
         }
+    }
+
+    /// What the PPO actor's MLP reads of observations `[B, num_obs]`: the
+    /// observation itself, or `[x_t, latent]` for a teacher or a student.
+    pub fn body_input(&self, obs: Tensor<2>) -> Tensor<2> {
+        match &self.latent {
+            Some(l) => l.body_input(obs),
+            None => obs,
+        }
+    }
+
+    /// Plain, teacher or student.
+    pub fn policy_kind(&self) -> PolicyKind {
+        self.latent.as_ref().map_or(PolicyKind::Plain, |l| l.kind())
     }
 
     /// `[B, A · D]` → `[B · A, D]`: each agent's observation a row.

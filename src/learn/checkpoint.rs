@@ -1,7 +1,8 @@
 //! Checkpoints in a run directory: `checkpoints/model_NNNNNN/` holding the
 //! networks (`model.bpk`), the Adam state (`optim.bpk`), the envs' state
 //! (`env.bin`: every evolving tensor, so a resumed run continues exactly)
-//! and `state.json` (iteration, learning rate, observation sizes). Each is written into a
+//! and `state.json` (iteration, learning rate, observation sizes, policy
+//! kind). Each is written into a
 //! `.tmp` directory first and renamed into place, so a killed run never
 //! leaves a half-written checkpoint where `--resume` would find it.
 
@@ -14,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::normalizer::NormalizerState;
 use super::ppo::Ppo;
+use super::teacher_student::PolicyKind;
 
 /// The scalars of a checkpoint.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +34,10 @@ pub struct CheckpointState {
     /// normalisation on.
     #[serde(default)]
     pub normalizers: Option<[NormalizerState; 2]>,
+    /// Plain, teacher or student (checkpoints before teachers existed:
+    /// plain).
+    #[serde(default)]
+    pub policy: PolicyKind,
 }
 
 /// `run_dir/checkpoints`.
@@ -98,10 +104,19 @@ pub fn read_state(ckpt: &Path) -> Result<CheckpointState, String> {
         .map_err(|e| format!("{}: corrupt checkpoint state: {e}", p.display()))
 }
 
-/// Load a checkpoint into `ppo` (built with the same sizes), checking the
-/// sizes against the ones it was saved with.
+/// Load a checkpoint into `ppo` (built with the same sizes and policy
+/// kind), checking both against the ones it was saved with.
 pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointState, String> {
     let state = read_state(ckpt)?;
+    let kind = ppo.model.policy_kind();
+    if state.policy != kind {
+        return Err(format!(
+            "{}: checkpoint holds a {} policy but the config asks for a {} one (`ppo.policy`)",
+            ckpt.display(),
+            state.policy.name(),
+            kind.name()
+        ));
+    }
     let saved = [state.num_obs, state.num_critic_obs, state.num_actions];
     if saved != sizes {
         return Err(format!(

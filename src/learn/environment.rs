@@ -3,7 +3,7 @@
 
 use burn::tensor::{Device, Tensor};
 
-use crate::task::{EpisodeLog, StepResult, VecEnv};
+use crate::task::{EpisodeLog, PolicyLayout, StepResult, VecEnv};
 
 /// A batch of `num_envs` environments stepping together on one device.
 pub trait Environment {
@@ -15,6 +15,11 @@ pub trait Environment {
     fn num_critic_obs(&self) -> usize;
     /// Action width.
     fn num_actions(&self) -> usize;
+    /// How the policy observation is laid out (history, current frame,
+    /// privileged `d_t`); default: one frame.
+    fn policy_layout(&self) -> PolicyLayout {
+        PolicyLayout::plain(self.num_obs())
+    }
     /// Device of the returned tensors.
     fn device(&self) -> Device;
     /// Reset every env: `(obs [N, num_obs], critic_obs [N, num_critic_obs])`.
@@ -41,6 +46,9 @@ impl Environment for VecEnv {
     }
     fn num_actions(&self) -> usize {
         self.num_actions
+    }
+    fn policy_layout(&self) -> PolicyLayout {
+        self.layout
     }
     fn device(&self) -> Device {
         self.device.clone()

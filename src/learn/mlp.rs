@@ -80,6 +80,26 @@ impl Mlp {
     /// `[B, output]` with respect to the output of the pass that made
     /// `tape`. The input's gradient is not formed.
     pub fn backward(&self, tape: MlpTape, d_out: Tensor<2>) -> Vec<LayerGrad> {
+        self.backward_layers(tape, d_out, false).0
+    }
+
+    /// [`Self::backward`] and the gradient with respect to the input
+    /// `[B, input]` (for a module in front of this one).
+    pub fn backward_to_input(
+        &self,
+        tape: MlpTape,
+        d_out: Tensor<2>,
+    ) -> (Vec<LayerGrad>, Tensor<2>) {
+        let (grads, d_in) = self.backward_layers(tape, d_out, true);
+        (grads, d_in.expect("formed on request"))
+    }
+
+    fn backward_layers(
+        &self,
+        tape: MlpTape,
+        d_out: Tensor<2>,
+        to_input: bool,
+    ) -> (Vec<LayerGrad>, Option<Tensor<2>>) {
         let mut dz = d_out;
         let mut elu_grads = tape.elu_grads;
         let mut out = Vec::with_capacity(self.layers.len());
@@ -91,12 +111,13 @@ impl Mlp {
                     .as_ref()
                     .map(|_| dz.clone().sum_dim(0).squeeze_dim::<1>(0)),
             });
+            let w_t = layer.weight.val().transpose();
             match elu_grads.pop() {
-                Some(e) => dz = dz.matmul(layer.weight.val().transpose()) * e,
-                None => break,
+                Some(e) => dz = dz.matmul(w_t) * e,
+                None => return (out, to_input.then(|| dz.matmul(w_t))),
             }
         }
-        out
+        (out, None)
     }
 
     /// Register [`Self::backward`]'s gradients under the parameters' ids.

@@ -1,6 +1,6 @@
 //! Learners over Burn on the simulation's device: rsl_rl-style PPO with
 //! separate actor and critic MLPs, rollout storage, GAE, checkpoints and
-//! the training loop.
+//! the training loop; Margolis et al.'s teacher–student policy.
 
 pub mod actor_critic;
 pub mod checkpoint;
@@ -17,6 +17,7 @@ pub mod ppo_config;
 pub mod ppo_gradient;
 pub mod rollout_storage;
 pub mod runner;
+pub mod teacher_student;
 
 pub use actor_critic::{check_agent_split, ActorCritic, Hidden, MemoryShape};
 pub use environment::Environment;
@@ -27,3 +28,4 @@ pub use ppo::{Ppo, UpdateStats};
 pub use ppo_config::{Algorithm, PpoConfig, Schedule};
 pub use rollout_storage::{Batch, RolloutStorage, Transition};
 pub use runner::{IterationStats, RunnerConfig, Trainer};
+pub use teacher_student::{LatentInput, PolicyKind};

@@ -15,6 +15,7 @@ use super::ppo_config::{PpoConfig, Schedule};
 use super::ppo_gradient::{ppo_loss_gradients, shards_for, LossStats, MiniBatch};
 use super::rollout_storage::Batch;
 use crate::rng::Rng;
+use crate::task::PolicyLayout;
 
 /// The per-sample clipped objective as a loss, `max(−A·r, −A·clip(r, 1±ε))`.
 fn clipped_terms<const D: usize>(ratio: Tensor<D>, advantages: Tensor<D>, clip: f32) -> Tensor<D> {
@@ -75,6 +76,8 @@ pub struct UpdateStats {
     pub learning_rate: f64,
     /// Mean action noise std.
     pub noise_std: f32,
+    /// A student's adaptation loss `mean((ẑ − z)²)` (NaN for PPO).
+    pub adaptation_loss: f32,
 }
 
 /// The learner: networks (on the autodiff device), optimiser, schedule.
@@ -97,16 +100,17 @@ fn scalar(t: Tensor<1>) -> f32 {
 }
 
 impl Ppo {
-    /// Fresh networks for these sizes on `device` (made autodiff here).
+    /// Fresh networks for a policy observation laid out as `layout` and
+    /// these sizes on `device` (made autodiff here).
     pub fn new(
         cfg: &PpoConfig,
-        num_obs: usize,
+        layout: PolicyLayout,
         num_critic_obs: usize,
         num_actions: usize,
         device: &Device,
     ) -> Self {
         let ad = device.clone().autodiff();
-        let model = cfg.networks(num_obs, num_critic_obs, num_actions, &ad);
+        let model = cfg.networks(layout, num_critic_obs, num_actions, &ad);
         Self {
             cfg: cfg.clone(),
             model,
@@ -200,6 +204,45 @@ impl Ppo {
             kl: sums[3] / n,
             learning_rate: self.learning_rate,
             noise_std: scalar(std),
+            adaptation_loss: f32::NAN,
+        }
+    }
+
+    /// A student's update: epochs of Adam steps over mini-batches of the
+    /// rollout's policy observations `obs` `[B, width]` on the adaptation
+    /// loss ([`LatentInput::adaptation_gradients`](super::LatentInput::adaptation_gradients));
+    /// the body, encoder, critic and noise get no gradient, so they stay
+    /// the teacher's. The learning rate is fixed.
+    pub fn update_adaptation(&mut self, obs: &Tensor<2>, rng: &mut Rng) -> UpdateStats {
+        let c = self.cfg.clone();
+        let b = obs.dims()[0];
+        let mb = (b / c.num_mini_batches).max(1);
+        let device = obs.device();
+        let (mut sum, mut count) = (0.0f32, 0);
+        for _ in 0..c.num_learning_epochs {
+            let perm = permutation(b, rng);
+            for part in perm.chunks(mb) {
+                let idx = Tensor::<1, Int>::from_data(
+                    TensorData::new(part.to_vec(), [part.len()]),
+                    &device,
+                );
+                let model = self.inference();
+                let latent = model.latent.as_ref().expect("a student's modules");
+                let (mut grads, loss) = latent.adaptation_gradients(&obs.clone().select(0, idx));
+                clip_global_norm(&self.model, &mut grads, c.max_grad_norm);
+                self.model = self
+                    .optim
+                    .step(self.learning_rate, self.model.clone(), grads);
+                sum += scalar(loss);
+                count += 1;
+            }
+        }
+        let std = self.inference().log_std.val().exp().mean();
+        UpdateStats {
+            learning_rate: self.learning_rate,
+            noise_std: scalar(std),
+            adaptation_loss: sum / count.max(1) as f32,
+            ..UpdateStats::default()
         }
     }
 

@@ -7,6 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::actor_critic::{ActorCritic, MemoryShape};
 use super::memory::RnnType;
+use super::teacher_student::{LatentInput, PolicyKind};
+use crate::task::PolicyLayout;
 
 /// Learning-rate schedules.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -81,6 +83,20 @@ pub struct PpoConfig {
     pub algorithm: Algorithm,
     /// MAPPO's agents (4: one per leg).
     pub num_agents: usize,
+    /// `plain`, `teacher` (Margolis et al.'s encoder of `d_t` before the
+    /// actor; needs `observations.privileged_policy`) or `student` (set by
+    /// `pronk train --student-of`, not by hand).
+    pub policy: PolicyKind,
+    /// Hidden widths of a teacher's encoder `g_d` (ELU).
+    pub encoder_hidden_dims: Vec<usize>,
+    /// Width of the latent `z_t` that the encoder and the adaptation
+    /// module output.
+    pub latent_dim: usize,
+    /// Hidden widths of a student's adaptation module `h_a` (ELU).
+    pub adaptation_hidden_dims: Vec<usize>,
+    /// Frames before `x_t` that a student's adaptation module reads (the
+    /// paper's h = 15).
+    pub adaptation_history: usize,
 }
 
 impl Default for PpoConfig {
@@ -108,6 +124,11 @@ impl Default for PpoConfig {
             rnn_num_layers: 1,
             algorithm: Algorithm::Ppo,
             num_agents: 4,
+            policy: PolicyKind::Plain,
+            encoder_hidden_dims: vec![256, 128],
+            latent_dim: 8,
+            adaptation_hidden_dims: vec![256, 128],
+            adaptation_history: 15,
         }
     }
 }
@@ -122,6 +143,8 @@ impl PpoConfig {
             ("rnn_hidden_dim", self.rnn_hidden_dim),
             ("rnn_num_layers", self.rnn_num_layers),
             ("num_agents", self.num_agents),
+            ("latent_dim", self.latent_dim),
+            ("adaptation_history", self.adaptation_history),
         ];
         for (k, v) in counts {
             if v == 0 {
@@ -155,6 +178,14 @@ impl PpoConfig {
                 return Err(format!("key `ppo.{k}` must be >= 0, got {v}"));
             }
         }
+        if self.policy != PolicyKind::Plain
+            && (self.algorithm != Algorithm::Ppo || self.rnn_type != RnnType::None)
+        {
+            return Err(format!(
+                "key `ppo.policy = \"{}\"` needs `ppo.algorithm = \"ppo\"` and `ppo.rnn_type = \"none\"`",
+                self.policy.name()
+            ));
+        }
         Ok(())
     }
 
@@ -166,27 +197,50 @@ impl PpoConfig {
         }
     }
 
-    /// The networks these settings ask for, for envs of these widths
-    /// (checked first with [`check_agent_split`] for MAPPO).
+    /// The networks these settings ask for, for envs of these widths and
+    /// this policy observation (checked first with [`check_agent_split`]
+    /// for MAPPO and [`PolicyKind::check_layout`] for a teacher or student).
     pub fn networks(
         &self,
-        num_obs: usize,
+        layout: PolicyLayout,
         num_critic_obs: usize,
         num_actions: usize,
         device: &Device,
     ) -> ActorCritic {
         let (a, c) = (&self.actor_hidden_dims, &self.critic_hidden_dims);
-        match self.algorithm {
-            Algorithm::Ppo => ActorCritic::new(
-                num_obs,
-                num_critic_obs,
-                num_actions,
-                a,
-                c,
-                self.init_noise_std,
-                self.memory(),
+        let num_obs = layout.width();
+        let latent = match self.policy {
+            PolicyKind::Plain => None,
+            PolicyKind::Teacher => Some(None),
+            PolicyKind::Student => Some(Some(&self.adaptation_hidden_dims[..])),
+        }
+        .map(|adapt| {
+            LatentInput::new(
+                &layout,
+                &self.encoder_hidden_dims,
+                self.latent_dim,
+                adapt,
                 device,
-            ),
+            )
+        });
+        let actor_input = match &latent {
+            Some(_) => layout.frame + self.latent_dim,
+            None => num_obs,
+        };
+        match self.algorithm {
+            Algorithm::Ppo => ActorCritic {
+                latent,
+                ..ActorCritic::new(
+                    actor_input,
+                    num_critic_obs,
+                    num_actions,
+                    a,
+                    c,
+                    self.init_noise_std,
+                    self.memory(),
+                    device,
+                )
+            },
             Algorithm::Mappo => ActorCritic::mappo(
                 num_obs,
                 num_critic_obs,

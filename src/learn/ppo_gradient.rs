@@ -13,7 +13,9 @@
 //! - the entropy bonus adds `−c_H` to each `∂L/∂s` once.
 //!
 //! On the CPU a mini-batch is computed in row shards at once ([`shards_for`])
-//! and the shards' gradients summed.
+//! and the shards' gradients summed. A teacher's encoder
+//! ([`LatentInput`](super::teacher_student::LatentInput)) gets its gradient
+//! through the actor's input.
 
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Int, Tensor};
@@ -108,6 +110,7 @@ pub type LossStats = Tensor<1>;
 /// rows, and sums over its rows of the value loss, surrogate and KL.
 struct Shard {
     actor: Vec<LayerGrad>,
+    encoder: Vec<LayerGrad>,
     critic: Vec<LayerGrad>,
     log_std: Tensor<1>,
     sums: Tensor<1>,
@@ -120,6 +123,7 @@ impl Shard {
         };
         Shard {
             actor: zip(self.actor, o.actor),
+            encoder: zip(self.encoder, o.encoder),
             critic: zip(self.critic, o.critic),
             log_std: self.log_std + o.log_std,
             sums: self.sums + o.sums,
@@ -147,6 +151,9 @@ pub fn ppo_loss_gradients(
     let log_std = model.log_std_row();
     let mut grads = GradientsParams::new();
     model.actor.register(total.actor, &mut grads);
+    if let Some(l) = &model.latent {
+        l.encoder.register(total.encoder, &mut grads);
+    }
     model.critic.register(total.critic, &mut grads);
     grads.register(model.log_std.id, total.log_std.sub_scalar(c.entropy_coef));
     let means = total.sums.div_scalar(b as f32);
@@ -187,7 +194,11 @@ fn shard(
     b: f32,
     c: &PpoConfig,
 ) -> Shard {
-    let (mean, tape_a) = model.actor.forward_taped(mb.obs.clone());
+    let (input, tape_e) = match &model.latent {
+        Some(l) => l.body_input_taped(mb.obs.clone()),
+        None => (mb.obs.clone(), None),
+    };
+    let (mean, tape_a) = model.actor.forward_taped(input);
     let (value, tape_c) = model.critic.forward_taped(mb.critic_obs.clone());
     let log_std = model.log_std_row();
     let eps = c.clip_param;
@@ -225,8 +236,16 @@ fn shard(
     };
     let d_value = d_value.mul_scalar(2.0 * c.value_loss_coef / b);
     let kl_sum = kl(mb.means.clone(), old_log_std.clone(), mean, log_std).sum();
+    let (actor, encoder) = match (tape_e, &model.latent) {
+        (Some(tape_e), Some(l)) => {
+            let (actor, d_input) = model.actor.backward_to_input(tape_a, d_mean);
+            (actor, l.encoder_backward(tape_e, d_input))
+        }
+        _ => (model.actor.backward(tape_a, d_mean), Vec::new()),
+    };
     Shard {
-        actor: model.actor.backward(tape_a, d_mean),
+        actor,
+        encoder,
         critic: model.critic.backward(tape_c, d_value),
         log_std: d_log_std,
         sums: Tensor::cat(vec![vloss, surrogate, kl_sum], 0),

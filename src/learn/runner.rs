@@ -1,6 +1,7 @@
 //! The on-policy training loop (rsl_rl's `OnPolicyRunner`): collect a
 //! rollout with the inference copy of the networks, bootstrap time-outs,
-//! compute advantages, update, log.
+//! compute advantages, update, log; for a student, its rollouts and the
+//! adaptation module's regression.
 
 use std::time::Instant;
 
@@ -8,11 +9,13 @@ use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
 use super::actor_critic::Hidden;
+use super::checkpoint::CheckpointState;
 use super::environment::Environment;
 use super::normalizer::Normalizer;
 use super::ppo::{Ppo, UpdateStats};
 use super::ppo_config::PpoConfig;
 use super::rollout_storage::{RolloutStorage, Transition};
+use super::teacher_student::PolicyKind;
 use crate::rng::Rng;
 use crate::task::EpisodeLog;
 
@@ -85,7 +88,7 @@ impl<E: Environment> Trainer<E> {
         device.seed(seed);
         let ppo = Ppo::new(
             cfg,
-            env.num_obs(),
+            env.policy_layout(),
             env.num_critic_obs(),
             env.num_actions(),
             &device,
@@ -172,7 +175,25 @@ impl<E: Environment> Trainer<E> {
         Ok(())
     }
 
-    /// Collect one rollout and update once.
+    /// What a checkpoint after the current iteration records.
+    pub fn checkpoint_state(&self) -> CheckpointState {
+        let [num_obs, num_critic_obs, num_actions] = self.sizes();
+        CheckpointState {
+            iteration: self.iteration,
+            learning_rate: self.ppo.learning_rate,
+            num_obs,
+            num_critic_obs,
+            num_actions,
+            normalizers: self
+                .normalizers
+                .as_ref()
+                .map(|n| n.clone().map(|x| x.state())),
+            policy: self.ppo.model.policy_kind(),
+        }
+    }
+
+    /// Collect one rollout and update once: PPO, or for a student the
+    /// adaptation module's regression ([`Self::iterate_student`]).
     pub fn iterate(&mut self) -> IterationStats {
         let device: Device = self.env.device();
         // Every draw of an iteration follows from (seed, iteration).
@@ -182,6 +203,9 @@ impl<E: Environment> Trainer<E> {
             .wrapping_add(self.iteration as u64);
         device.seed(iter_seed);
         let mut rng = Rng::new(iter_seed);
+        if self.ppo.model.policy_kind() == PolicyKind::Student {
+            return self.iterate_student(&mut rng);
+        }
         let c = self.ppo.cfg.clone();
         let t0 = Instant::now();
         let policy = self.ppo.inference();
@@ -218,11 +242,45 @@ impl<E: Environment> Trainer<E> {
         let sim_seconds = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let update = self.ppo.update(&batch, &mut rng);
-        let learn_seconds = t1.elapsed().as_secs_f64();
+        self.finish_iteration(sim_seconds, t1, update)
+    }
+
+    /// A student's iteration (RMA's phase 2, on-policy): run the student's
+    /// deterministic action (the body's mean on `[x_t, ẑ_t]`, as it is
+    /// deployed) for `num_steps_per_env` steps, then regress the adaptation
+    /// module to the encoder's `z_t` on the observations it met
+    /// ([`Ppo::update_adaptation`]).
+    fn iterate_student(&mut self, rng: &mut Rng) -> IterationStats {
+        let t0 = Instant::now();
+        let policy = self.ppo.inference();
+        let mut seen = Vec::with_capacity(self.ppo.cfg.num_steps_per_env);
+        for _ in 0..self.ppo.cfg.num_steps_per_env {
+            let (obs, _) = self.normalized(true);
+            let actions = policy.act_inference(obs.clone(), &mut self.hidden);
+            let r = self.env.step(actions);
+            self.obs = r.obs;
+            self.critic_obs = r.critic_obs;
+            seen.push(obs);
+        }
+        let batch = Tensor::cat(seen, 0);
+        let _ = self.env.device().sync();
+        let sim_seconds = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let update = self.ppo.update_adaptation(&batch, rng);
+        self.finish_iteration(sim_seconds, t1, update)
+    }
+
+    fn finish_iteration(
+        &mut self,
+        sim_seconds: f64,
+        learn_start: Instant,
+        update: UpdateStats,
+    ) -> IterationStats {
+        let learn_seconds = learn_start.elapsed().as_secs_f64();
         self.iteration += 1;
         IterationStats {
             iteration: self.iteration,
-            env_steps: self.env.num_envs() * c.num_steps_per_env,
+            env_steps: self.env.num_envs() * self.ppo.cfg.num_steps_per_env,
             sim_seconds,
             learn_seconds,
             update,

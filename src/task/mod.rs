@@ -31,7 +31,7 @@ pub use env_config::{ControlConfig, EnvConfig, RewardConfig};
 pub use gait::{gait_director, Gait};
 pub use gait_schedule::{GaitConfig, GaitState};
 pub use height_scan::{HeightScan, HeightScanConfig};
-pub use observation_config::{AgentId, ObsConfig, ObsNoise, ObsPreset};
+pub use observation_config::{AgentId, ObsConfig, ObsNoise, ObsPreset, PolicyLayout};
 pub use observations::{legged_gym_obs, ObsScales};
 pub use randomization::Randomization;
 pub use resets::InitNoise;

@@ -128,6 +128,13 @@ pub struct ObsConfig {
     /// strength, mass scale, payload mass and offset: 8 values) to the
     /// critic's noise-free observation.
     pub privileged: bool,
+    /// Append the privileged `d_t` (see
+    /// [`Randomization::privileged_policy_fields`](super::randomization::Randomization::privileged_policy_fields):
+    /// 11 values, each scaled to `[−1, 1]` over its randomisation range,
+    /// noise-free) to the policy's observation, after its history: what a
+    /// teacher's encoder (`ppo.policy = "teacher"`) reads, and a student's
+    /// regression target.
+    pub privileged_policy: bool,
     /// Terrain heights around the base, appended to both observations.
     pub height_scan: HeightScanConfig,
     /// The policy sees its last this many observations side by side,
@@ -144,8 +151,38 @@ impl Default for ObsConfig {
             scales: ObsScales::default(),
             noise: ObsNoise::default(),
             privileged: false,
+            privileged_policy: false,
             height_scan: HeightScanConfig::default(),
             history_length: 0,
         }
+    }
+}
+
+/// How a policy observation `[N, history + frame + privileged]` is laid
+/// out: the previous frames (oldest first), the current frame `x_t`, then
+/// the privileged `d_t` when `privileged_policy` is on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct PolicyLayout {
+    /// Columns of the frames before the current one (`(h − 1) · frame`).
+    pub history: usize,
+    /// Columns of the current frame.
+    pub frame: usize,
+    /// Columns of `d_t` at the end (0 without `privileged_policy`).
+    pub privileged: usize,
+}
+
+impl PolicyLayout {
+    /// A policy observation of one frame and nothing else.
+    pub fn plain(width: usize) -> Self {
+        Self {
+            history: 0,
+            frame: width,
+            privileged: 0,
+        }
+    }
+
+    /// The whole width.
+    pub fn width(&self) -> usize {
+        self.history + self.frame + self.privileged
     }
 }

@@ -143,6 +143,37 @@ impl Randomization {
         Ok(())
     }
 
+    /// The env-parameter rows a teacher policy observes as its privileged
+    /// `d_t` (Margolis et al. Section III-B: friction, restitution, motor
+    /// strength, body mass as the mass scale and the payload's mass, centre
+    /// of mass as the payload's position and the base's CoM shift; 11
+    /// rows), each with the `(centre, 1 / half-width)` of its randomisation
+    /// range, so that `(p − centre) / half-width` is in `[−1, 1]` (a range
+    /// of zero width gives 0). Gravity offsets and per-link scales are not
+    /// part of it.
+    pub fn privileged_policy_fields(&self) -> Vec<(usize, f32, f32)> {
+        let p = env_param::PAYLOAD as usize;
+        let c = env_param::COM as usize;
+        let sym = |h: f32| [-h, h];
+        let mut fields = vec![
+            (env_param::FRICTION as usize, self.friction),
+            (env_param::RESTITUTION as usize, self.restitution),
+            (env_param::STRENGTH as usize, self.motor_strength),
+            (env_param::MASS_SCALE as usize, self.mass_scale),
+            (p, self.payload_mass),
+        ];
+        fields.extend((0..3).map(|k| (p + 1 + k, sym(self.payload_offset[k]))));
+        fields.extend((0..3).map(|k| (c + k, sym(self.com_offset[k]))));
+        fields
+            .into_iter()
+            .map(|(row, [lo, hi])| {
+                let half = 0.5 * (hi - lo);
+                let inv = if half > 0.0 { 1.0 / half } else { 0.0 };
+                (row, 0.5 * (lo + hi), inv)
+            })
+            .collect()
+    }
+
     /// Fresh per-env parameters for a robot of `nb` bodies, field-major
     /// `[env_param::COUNT + nb, n]`.
     pub fn sample_env_params(&self, n: usize, nb: usize, device: &Device) -> Tensor<2> {

@@ -18,19 +18,31 @@ impl VecEnv {
     /// observation of this state.
     pub fn observations(&self) -> (Tensor<2>, Tensor<2>) {
         let (frame, critic) = self.frame_observations();
-        match &self.history {
-            Some(h) => (h.clone(), critic),
-            None => (frame, critic),
+        let frames = self.history.clone().unwrap_or(frame);
+        (self.with_privileged(frames), critic)
+    }
+
+    /// The policy observation of `frames` `[N, h · frame]`: with
+    /// `privileged_policy`, followed by the scaled `d_t` `[N, P]`.
+    fn with_privileged(&self, frames: Tensor<2>) -> Tensor<2> {
+        match &self.privileged_policy {
+            Some((rows, centre, inv)) => {
+                let p = self.sim.tensors.env_params.clone().select(0, rows.clone());
+                let d = (p.transpose() - centre.clone()) * inv.clone();
+                Tensor::cat(vec![frames, d], 1)
+            }
+            None => frames,
         }
     }
 
     /// Append the policy `frame` `[N, k]` to the history and return the
     /// policy observation; envs in `fresh` (`[N]`) start theirs over, every
-    /// slot holding the frame. Without a history, the frame itself.
+    /// slot holding the frame. Without a history, the frame itself (either
+    /// followed by `d_t` with `privileged_policy`).
     pub(super) fn record(&mut self, frame: Tensor<2>, fresh: Tensor<1, Bool>) -> Tensor<2> {
         let h = self.cfg.observations.history_length;
         if h <= 1 {
-            return frame;
+            return self.with_privileged(frame);
         }
         let [n, k] = frame.dims();
         let full = Tensor::cat(vec![frame.clone(); h], 1);
@@ -42,7 +54,7 @@ impl VecEnv {
             None => full,
         };
         self.history = Some(next.clone());
-        next
+        self.with_privileged(next)
     }
 
     /// This state's policy frame (noisy) and critic observation.

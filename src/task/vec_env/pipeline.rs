@@ -19,7 +19,8 @@ use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
 use crate::task::EnvConfig;
 use crate::task::{
-    episode_ends, Commands, GaitState, HeightScan, RewardInputs, RewardSet, RewardTerm, StateView,
+    episode_ends, Commands, GaitState, HeightScan, PolicyLayout, RewardInputs, RewardSet,
+    RewardTerm, StateView,
 };
 
 /// What one step returns; `N = num_envs`.
@@ -76,6 +77,11 @@ pub struct VecEnv {
     /// The last `history_length` policy frames, `[N, h · frame]` (with a
     /// history of 2 or more).
     pub(super) history: Option<Tensor<2>>,
+    /// With `privileged_policy`: the env-parameter rows of `d_t` `[P]` and
+    /// their range centres and inverse half-widths `[1, P]`.
+    pub(super) privileged_policy: Option<(Tensor<1, Int>, Tensor<2>, Tensor<2>)>,
+    /// The policy observation's layout.
+    pub layout: PolicyLayout,
     pub(super) actions: Tensor<2>,
     /// The actions before `actions`, `[N, nj]`.
     pub(super) prev_actions: Tensor<2>,

@@ -18,7 +18,7 @@ use crate::task::EnvConfig;
 use crate::task::ObsPreset;
 use crate::task::{
     observations::{obs_width, preset_noise},
-    Commands, GaitState, HeightScan, RewardSet, RewardTerm,
+    Commands, GaitState, HeightScan, PolicyLayout, RewardSet, RewardTerm,
 };
 use crate::terrain::TerrainCurriculum;
 
@@ -163,7 +163,22 @@ impl VecEnv {
             .unwrap_or_else(|| HeightScan::new(&terrain, &obs_k.height_scan, &d));
         let points = obs_k.height_scan.num_points();
         let frame = obs_width(obs_k.preset, nj) + points;
-        let num_obs = frame * obs_k.history_length.max(1);
+        let privileged_policy = obs_k.privileged_policy.then(|| {
+            let f = cfg.randomization.privileged_policy_fields();
+            let idx: Vec<usize> = f.iter().map(|x| x.0).collect();
+            let centre = row(f.iter().map(|x| x.1).collect(), &d);
+            (
+                cols(&idx, &d),
+                centre,
+                row(f.iter().map(|x| x.2).collect(), &d),
+            )
+        });
+        let layout = PolicyLayout {
+            history: frame * (obs_k.history_length.max(1) - 1),
+            frame,
+            privileged: privileged_policy.as_ref().map_or(0, |p| p.0.dims()[0]),
+        };
+        let num_obs = layout.width();
         let critic_frame = if obs_k.preset.is_masq() {
             GLOBAL_OBS
         } else {
@@ -215,6 +230,8 @@ impl VecEnv {
             scan,
             ground,
             history: None,
+            privileged_policy,
+            layout,
             actions: zeros2(nj),
             prev_actions: zeros2(nj),
             gait: cfg.gait.enabled.then(|| GaitState::new(&cfg.gait, n, &d)),
