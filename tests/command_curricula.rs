@@ -168,3 +168,45 @@ fn env_curriculum_opens_bins_on_successful_episodes() {
     let e = cfg.validate().unwrap_err();
     assert!(e.contains("heading_command"), "{e}");
 }
+
+/// A student starts from its teacher's curriculum: weights set on an env
+/// (another env's) redraw every env's command from them, and a weight
+/// vector of another grid is refused.
+#[test]
+fn env_curriculum_weights_carry_over_and_redraw_the_commands() {
+    use pronk::gpu::Selected;
+    use pronk::task::{EnvConfig, VecEnv};
+    let mut cfg = EnvConfig {
+        num_envs: 64,
+        seed: 4,
+        ..EnvConfig::default()
+    };
+    cfg.commands.heading_command = false;
+    cfg.commands.resampling_time = 20.0;
+    cfg.command_curriculum.enabled = true;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let mut w = env.command_curriculum_weights().unwrap();
+    // Only the last bin (the fastest v_x, the largest ω_z) open.
+    let last = w.len() - 1;
+    w.iter_mut().for_each(|x| *x = 0.0);
+    w[last] = 1.0;
+    env.set_command_curriculum_weights(w.clone()).unwrap();
+    assert_eq!(env.command_curriculum_weights().unwrap(), w);
+    let c = &cfg.command_curriculum;
+    let (vx, wz) = (
+        host(env.commands.lin_vel_x.clone()),
+        host(env.commands.ang_vel_yaw.clone()),
+    );
+    assert!(
+        vx.iter().all(|v| *v >= c.vx_range[1] - c.resolution),
+        "{vx:?}"
+    );
+    assert!(
+        wz.iter().all(|v| *v >= c.wz_range[1] - c.resolution),
+        "{wz:?}"
+    );
+    let e = env
+        .set_command_curriculum_weights(vec![1.0; 3])
+        .unwrap_err();
+    assert!(e.contains("3 weights"), "{e}");
+}

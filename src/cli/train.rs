@@ -382,10 +382,26 @@ pub struct TrainReport {
 }
 
 /// Put the teacher run's newest checkpoint (body, critic, noise, encoder)
-/// into a fresh student; returns the checkpoint.
-fn adopt_teacher(trainer: &mut Trainer<VecEnv>, teacher: &Path) -> Result<PathBuf, String> {
+/// into a fresh student, and start the student's command curriculum where
+/// the teacher's stood (so the student learns on the teacher's final
+/// command distribution); returns the checkpoint.
+fn adopt_teacher(
+    trainer: &mut Trainer<VecEnv>,
+    teacher: &Path,
+    device: &Selected,
+) -> Result<PathBuf, String> {
     let t = Config::load(&teacher.join("config.toml"))?;
     let ckpt = checkpoint::newest(teacher)?;
+    if trainer.env.command_curriculum_weights().is_some() {
+        let mut taught = Trainer::new(VecEnv::new(&t.env, device)?, &t.ppo, t.env.seed);
+        taught
+            .restore(checkpoint::load_env(&ckpt, &taught.env.device)?)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+        let w = taught.env.command_curriculum_weights();
+        trainer
+            .env
+            .set_command_curriculum_weights(w.unwrap_or_default())?;
+    }
     let env = &trainer.env;
     let layout = PolicyLayout {
         history: 0,
@@ -421,7 +437,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     cfg.ppo.policy.check_layout(&env.layout)?;
     let mut trainer = Trainer::new(env, &cfg.ppo, cfg.env.seed);
     let taught = match &args.student_of {
-        Some(teacher) => Some(adopt_teacher(&mut trainer, teacher)?),
+        Some(teacher) => Some(adopt_teacher(&mut trainer, teacher, &device)?),
         None => None,
     };
     trainer.env.randomize_episode_starts();

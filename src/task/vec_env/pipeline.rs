@@ -132,6 +132,38 @@ impl VecEnv {
         .int();
     }
 
+    /// The command curriculum's sampling weight per bin (with one on).
+    pub fn command_curriculum_weights(&self) -> Option<Vec<f32>> {
+        self.command_curriculum
+            .as_ref()
+            .map(|(c, _)| c.weights.clone())
+    }
+
+    /// Set the command curriculum's weights (another env's, of the same
+    /// grid) and redraw every env's (v_x, ω_z) command from them; an error
+    /// without a curriculum or for another bin count.
+    pub fn set_command_curriculum_weights(&mut self, weights: Vec<f32>) -> Result<(), String> {
+        let Some((c, w)) = &mut self.command_curriculum else {
+            return Err("this env has no command curriculum".into());
+        };
+        if weights.len() != c.weights.len() {
+            return Err(format!(
+                "a command curriculum of {} bins cannot take {} weights",
+                c.weights.len(),
+                weights.len()
+            ));
+        }
+        *w = Tensor::<1>::from_data(
+            burn::tensor::TensorData::new(weights.clone(), [weights.len()]),
+            &self.device,
+        );
+        c.weights = weights;
+        let (vx, wz) = c.draw(w, self.num_envs);
+        self.commands.lin_vel_x = vx;
+        self.commands.ang_vel_yaw = wz;
+        Ok(())
+    }
+
     /// Terrain level per env `[N]`, with the terrain curriculum on.
     pub fn terrain_levels(&self) -> Option<Tensor<1, Int>> {
         self.levels.as_ref().map(|l| l.levels.clone())
