@@ -128,6 +128,45 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
     assert_eq!(outputs(&a), outputs(&b), "resumed weights differ");
 }
 
+/// A run stopped after its newest checkpoint has metrics rows that the
+/// checkpoint does not hold; resuming drops them instead of repeating them,
+/// so the metrics equal an uninterrupted run's.
+#[test]
+fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
+    let cfg = scratch("cfg_rows.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let (a, b) = (scratch("rows_a"), scratch("rows_b"));
+    let c = cfg.to_str().unwrap();
+    for dir in [&a, &b] {
+        let (code, _, err) = pronk(&[
+            "train",
+            "--config",
+            c,
+            "--device",
+            "cpu",
+            "--run-dir",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    // b as if killed after iteration 4's row but with only 2 checkpointed.
+    for k in [3, 4] {
+        std::fs::remove_dir_all(b.join(format!("checkpoints/model_00000{k}"))).unwrap();
+    }
+    let (code, _, err) = pronk(&[
+        "train",
+        "--resume",
+        b.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(metrics(&b).len(), 5, "header and four iterations");
+    assert_eq!(metrics(&a), metrics(&b));
+}
+
 #[test]
 fn a_wall_time_budget_stops_the_run_with_a_checkpoint() {
     let cfg = scratch("budget.toml");

@@ -381,6 +381,34 @@ pub struct TrainReport {
     pub seconds: f64,
 }
 
+/// Drop the rows of `metrics.csv` after `iteration` (written by a run that
+/// was stopped after its newest checkpoint), so that a resumed run does not
+/// repeat them. The file is replaced whole (written beside, then renamed).
+fn keep_metrics_until(metrics: &Path, iteration: usize) -> Result<(), String> {
+    let Ok(text) = std::fs::read_to_string(metrics) else {
+        return Ok(());
+    };
+    let kept: Vec<&str> = text
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| {
+            *i == 0
+                || l.split(',')
+                    .next()
+                    .and_then(|f| f.parse::<usize>().ok())
+                    .is_some_and(|k| k <= iteration)
+        })
+        .map(|(_, l)| l)
+        .collect();
+    if kept.len() == text.lines().count() {
+        return Ok(());
+    }
+    let tmp = metrics.with_extension("csv.tmp");
+    let err = |e: std::io::Error| format!("{}: {e}", metrics.display());
+    std::fs::write(&tmp, kept.join("\n") + "\n").map_err(err)?;
+    std::fs::rename(&tmp, metrics).map_err(err)
+}
+
 /// Put the teacher run's newest checkpoint (body, critic, noise, encoder)
 /// into a fresh student, and start the student's command curriculum where
 /// the teacher's stood (so the student learns on the teacher's final
@@ -452,6 +480,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
             .restore(env)
             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
         trainer.iteration = st.iteration;
+        keep_metrics_until(&metrics, st.iteration)?;
         if let Some([o, c]) = &st.normalizers {
             let d = trainer.env.device.clone();
             trainer.normalizers =
