@@ -381,6 +381,22 @@ fn check_play_and_eval(run: &Path) {
     assert_eq!(code, 0, "{err}");
     let table: Vec<&str> = out.lines().take_while(|l| !l.is_empty()).collect();
     assert_eq!(table.len(), 4, "header + three speeds: {out}");
+    // A list that starts with a backward speed is a value, not a flag.
+    let (code, out, err) = pronk(&[
+        "play",
+        "--run",
+        r,
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.2",
+        "--speeds",
+        "-0.5,0.5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("-0.50"), "{out}");
+    let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.5"]);
+    assert_eq!(code, 0, "{err}");
     // Then per speed a line and the four legs' contact diagrams.
     let legs: Vec<&str> = out
         .lines()

@@ -51,7 +51,7 @@ pub struct PlayArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
         default_value = "0.0,0.5,1.0"
     )]
     pub speeds: Vec<f32>,
@@ -91,7 +91,7 @@ pub struct EvalArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
         default_value = "0.5,0.75,1.0"
     )]
     pub speeds: Vec<f32>,
