@@ -746,3 +746,32 @@ fn base_height_is_measured_above_the_terrain() {
         );
     }
 }
+
+/// `control.effort_limit` replaces every joint's URDF limit: under targets
+/// far from the pose, joint torques reach it and never pass it (a1.urdf
+/// has no joint damping, so the clipped PD torque is the torque), while the
+/// URDF's own limits (33.5 N·m) let them go higher; a negative limit is
+/// refused by name.
+#[test]
+fn a_configured_effort_limit_caps_every_joint() {
+    let peak = |limit: f32| {
+        let mut cfg = small(4);
+        cfg.control.effort_limit = limit;
+        let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+        let far = Tensor::<2>::full([4, 12], 40.0, &env.device);
+        env.step(far);
+        host2(&env.sim.torques())
+            .iter()
+            .fold(0.0f32, |m, t| m.max(t.abs()))
+    };
+    let capped = peak(3.0);
+    assert!(
+        (capped - 3.0).abs() < 1e-4,
+        "peak torque {capped} N·m under a 3 N·m limit"
+    );
+    assert!(peak(0.0) > 10.0, "the URDF's limits");
+    let mut cfg = small(4);
+    cfg.control.effort_limit = -1.0;
+    let e = VecEnv::new(&cfg, &Selected::Cpu).err().unwrap();
+    assert!(e.contains("control.effort_limit"), "{e}");
+}

@@ -87,6 +87,12 @@ impl EnvConfig {
         self.sim.validate()?;
         positive("control.action_scale", self.control.action_scale)?;
         positive("control.clip_actions", self.control.clip_actions)?;
+        let e = self.control.effort_limit;
+        if !(e.is_finite() && e >= 0.0) {
+            return Err(format!(
+                "key `control.effort_limit` must be a torque >= 0 N·m (0: the URDF's), got {e}"
+            ));
+        }
         self.control.cartesian.validate()?;
         if self.control.action_space == ActionSpace::Cartesian
             && self.randomization.joint_offset != [0.0, 0.0]
@@ -236,6 +242,9 @@ pub struct ControlConfig {
     pub action_delay_steps: usize,
     /// Foot ranges and gains of the Cartesian action space.
     pub cartesian: CartesianConfig,
+    /// Every joint's effort limit (N·m) in place of the URDF's, e.g. a
+    /// paper's motor limit; 0 keeps the URDF's.
+    pub effort_limit: f32,
 }
 
 impl Default for ControlConfig {
@@ -246,6 +255,7 @@ impl Default for ControlConfig {
             clip_actions: 100.0,
             action_delay_steps: 0,
             cartesian: CartesianConfig::default(),
+            effort_limit: 0.0,
         }
     }
 }

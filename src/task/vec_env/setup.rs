@@ -77,6 +77,9 @@ impl VecEnv {
         }
         let (terrain, spawn) = cfg.terrain.build(cfg.seed);
         let mut acts = robot.actuators();
+        if cfg.control.effort_limit > 0.0 {
+            acts.effort_limit.fill(cfg.control.effort_limit);
+        }
         let cartesian = cfg.control.action_space == ActionSpace::Cartesian;
         if cartesian {
             acts.cartesian = Some(cfg.control.cartesian.pd(&robot.model)?);
