@@ -3,19 +3,9 @@
 
 mod common;
 
-use std::process::Command;
+use common::pronk;
 
-fn pronk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
-        .args(args)
-        .output()
-        .expect("run pronk");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use std::process::Command;
 
 #[test]
 fn info_json_reports_mass_joints_bodies_and_feet() {

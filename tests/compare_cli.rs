@@ -2,20 +2,11 @@
 //! the env steps to reach the baseline's final return, the PNG, and clear
 //! errors for bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn pronk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use common::pronk;
+
+use std::path::{Path, PathBuf};
 
 /// A run whose 20 iterations of 100 env steps return `top · i / 19`
 /// (iteration 3 ended no episode: NaN).

@@ -14,10 +14,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use burn::tensor::{Bool, Device, Distribution, Tensor};
-use common::rng_lock;
+use common::{metrics, pronk, rng_lock};
 use pronk::cli::command_grid::{command_area, GridCell};
 use pronk::learn::{checkpoint, Environment, Hidden, PolicyKind, PpoConfig, Trainer};
 use pronk::task::{EpisodeLog, PolicyLayout, StepResult};
@@ -257,29 +256,6 @@ fn teacher_and_student_checkpoints_round_trip_and_refuse_each_other() {
     for (_, _, dir) in saved {
         let _ = std::fs::remove_dir_all(dir);
     }
-}
-
-fn pronk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
-        .args(args)
-        .output()
-        .expect("run pronk");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
-/// The metrics without the wall-clock columns.
-fn metrics(run: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
-    text.lines()
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            [&f[..2], &f[5..]].concat().join(",")
-        })
-        .collect()
 }
 
 const TINY_TEACHER: &str = r#"

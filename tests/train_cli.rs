@@ -3,8 +3,11 @@
 //! overwrite one, `--resume` from a checkpoint gives exactly the run that
 //! was not interrupted, and `play`/`eval` run the result.
 
+mod common;
+
+use common::{metrics, pronk};
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -28,33 +31,10 @@ max_iterations = 4
 save_interval = 1
 "#;
 
-fn pronk(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pronk"))
-        .args(args)
-        .output()
-        .expect("run pronk");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
 fn scratch(name: &str) -> PathBuf {
     let p = std::env::temp_dir().join(format!("pronk_train_{}_{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&p);
     p
-}
-
-/// The metrics without the wall-clock columns.
-fn metrics(run: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
-    text.lines()
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            [&f[..2], &f[5..]].concat().join(",")
-        })
-        .collect()
 }
 
 #[test]

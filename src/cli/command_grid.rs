@@ -136,14 +136,7 @@ pub fn run(args: &EvalArgs) -> Result<CommandGridReport, String> {
         .iter()
         .flat_map(|c| std::iter::repeat_n(c.1, k))
         .collect();
-    let setup = TrialSetup {
-        device: args.device,
-        engine: args.engine,
-        seconds: args.seconds,
-        randomize: args.randomize,
-        payload: args.payload,
-        gait: args.gait,
-    };
+    let setup = TrialSetup::of_eval(args);
     let trials = run_trials(&args.run, &vx, Some(&wz), setup, &RecordArgs::default())?;
     let grid: Vec<GridCell> = trials
         .chunks(k)

@@ -165,6 +165,20 @@ pub(crate) struct TrialSetup {
     pub gait: Option<Gait>,
 }
 
+impl TrialSetup {
+    /// The trials `eval` (and `eval --command-grid`) asks for.
+    pub fn of_eval(args: &EvalArgs) -> Self {
+        Self {
+            device: args.device,
+            engine: args.engine,
+            seconds: args.seconds,
+            randomize: args.randomize,
+            payload: args.payload,
+            gait: args.gait,
+        }
+    }
+}
+
 /// Largest commanded speed `play` and `eval` accept (m/s): faster than any
 /// quadruped of the papers runs (Bellegarda's A1: 4 m/s).
 const MAX_SPEED: f32 = 10.0;
@@ -474,15 +488,13 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         .iter()
         .flat_map(|v| std::iter::repeat_n(*v, args.trials))
         .collect();
-    let setup = TrialSetup {
-        device: args.device,
-        engine: args.engine,
-        seconds: args.seconds,
-        randomize: args.randomize,
-        payload: args.payload,
-        gait: args.gait,
-    };
-    let trials = run_trials(&args.run, &commands, None, setup, &args.recording)?;
+    let trials = run_trials(
+        &args.run,
+        &commands,
+        None,
+        TrialSetup::of_eval(args),
+        &args.recording,
+    )?;
     let mean =
         |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
     let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };

@@ -97,3 +97,28 @@ pub fn rng_lock() -> std::sync::MutexGuard<'static, ()> {
     static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
     LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }
+
+/// Run the `pronk` binary with `args`: (exit code, stdout, stderr).
+pub fn pronk(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pronk"))
+        .args(args)
+        .output()
+        .expect("run pronk");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// A run's `metrics.csv` lines without the wall-clock columns (3–5), for
+/// comparing runs that should be identical.
+pub fn metrics(run: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    text.lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [&f[..2], &f[5..]].concat().join(",")
+        })
+        .collect()
+}
