@@ -13,6 +13,7 @@ use crate::learn::{PpoConfig, RunnerConfig};
 use crate::physics::SimParams;
 use crate::task::command_curriculum::CommandCurriculumConfig;
 use crate::task::env_config::{ControlConfig, EnvConfig, RewardConfig};
+use crate::task::reference_gait::ReferenceConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
     CommandRanges, GaitConfig, InitNoise, ObsConfig, Randomization, TerminationLimits,
@@ -49,6 +50,7 @@ struct ConfigFile {
     commands: CommandRanges,
     command_curriculum: CommandCurriculumConfig,
     gait: GaitConfig,
+    reference: ReferenceConfig,
     observations: ObsConfig,
     rewards: RewardConfig,
     terminations: TerminationLimits,
@@ -77,6 +79,7 @@ impl From<ConfigFile> for Config {
             commands: f.commands,
             command_curriculum: f.command_curriculum,
             gait: f.gait,
+            reference: f.reference,
             observations: f.observations,
             rewards: f.rewards,
             terminations: f.terminations,
@@ -105,6 +108,7 @@ impl From<Config> for ConfigFile {
             commands: e.commands,
             command_curriculum: e.command_curriculum,
             gait: e.gait,
+            reference: e.reference,
             observations: e.observations,
             rewards: e.rewards,
             terminations: e.terminations,

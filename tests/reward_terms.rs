@@ -60,7 +60,7 @@ fn terms_match_hand_computed_values() {
     };
     let mut torques = vec![0.0f32; 2 * nj];
     torques[0] = 3.0;
-    torques[1] = 4.0;
+    torques[1] = -4.0;
     let mut actions = vec![0.0f32; 2 * nj];
     actions[nj] = 0.5;
     // Collision spheres: two per env; env 1's first presses with 5 N.
@@ -226,7 +226,7 @@ fn terms_match_hand_computed_values() {
         [0.09 + 0.16, 0.04],
         "feet_slip",
     );
-    // |τ · q̇|: env 0 has τ = 3, 4 on joints 0, 1, all joints at 0.5 rad/s.
+    // |τ · q̇|: env 0 has τ = 3, −4 on joints 0, 1, all joints at 0.5 rad/s.
     close(
         vals(RewardTerm::Energy.compute(&x)),
         [1.5 + 2.0, 0.0],
@@ -297,12 +297,13 @@ fn terms_match_hand_computed_values() {
     );
     close(
         vals(RewardTerm::WangEnergy.compute(&x)),
+        // |3 · 0.5| + |−4 · 0.5|: braking costs too.
         [ck * 3.5, 0.0],
         "wang_energy",
     );
     close(
         vals(RewardTerm::WangBaseMotion.compute(&x)),
-        [ck * (4.0f32 * 0.05).tanh(), 0.0],
+        [ck * (1.0 - (4.0f32 * 0.05).tanh()), 1.0],
         "wang_base_motion",
     );
     // Feet on the ground: env 0's foot 0 at |v| = √1.25 (foot 1 is in the

@@ -123,3 +123,34 @@ impl Kinematics {
         }
     }
 }
+
+/// The joint angles of `leg` that put its foot at `target` (m, relative to
+/// the hip, base axes, as [`leg_foot`]), by damped least squares
+/// (Levenberg–Marquardt, λ = 1e-3 m) from `q` (`[num_joints]`, only the
+/// leg's three entries are read); returns the three angles and the distance
+/// left to the target (m), 0 to rounding where the target is reachable and
+/// the closest point the iteration found where it is not.
+pub fn leg_inverse_kinematics(
+    model: &RobotModel,
+    leg: &Leg,
+    target: Vec3,
+    q: &[f32],
+) -> ([f32; 3], f32) {
+    const DAMPING2: f32 = 1e-6;
+    let mut qv = q.to_vec();
+    for _ in 0..100 {
+        let (foot, cols) = leg_foot(model, leg, &qv);
+        let e = target - foot;
+        if e.length() < 1e-6 {
+            break;
+        }
+        let j = glam::Mat3::from_cols(cols[0], cols[1], cols[2]);
+        let jjt = j * j.transpose() + glam::Mat3::from_diagonal(Vec3::splat(DAMPING2));
+        let dq = j.transpose() * (jjt.inverse() * e);
+        for (k, &i) in leg.joints.iter().enumerate() {
+            qv[i] += dq[k].clamp(-0.5, 0.5);
+        }
+    }
+    let residual = (target - leg_foot(model, leg, &qv).0).length();
+    (std::array::from_fn(|k| qv[leg.joints[k]]), residual)
+}

@@ -11,6 +11,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::physics::SimParams;
 use crate::task::command_curriculum::CommandCurriculumConfig;
+use crate::task::reference_gait::ReferenceConfig;
 use crate::task::terrain_levels::TerrainLevelsConfig;
 use crate::task::{
     ActionSpace, CartesianConfig, CommandRanges, GaitConfig, InitNoise, ObsConfig, Randomization,
@@ -44,6 +45,8 @@ pub struct EnvConfig {
     pub command_curriculum: CommandCurriculumConfig,
     /// Gait commands (MASQ's director) and their curriculum.
     pub gait: GaitConfig,
+    /// Wang et al.'s CPG + RBFN reference the joint actions are residuals on.
+    pub reference: ReferenceConfig,
     /// Observation preset, scales and noise.
     pub observations: ObsConfig,
     /// Reward terms and their constants.
@@ -68,6 +71,7 @@ impl Default for EnvConfig {
             commands: CommandRanges::default(),
             command_curriculum: CommandCurriculumConfig::default(),
             gait: GaitConfig::default(),
+            reference: ReferenceConfig::default(),
             observations: ObsConfig::default(),
             rewards: RewardConfig::default(),
             terminations: TerminationLimits::default(),
@@ -141,9 +145,38 @@ impl EnvConfig {
         }
         self.commands.validate()?;
         self.validate_gait()?;
+        self.validate_reference()?;
         self.validate_command_curriculum()?;
         self.init.validate()?;
         self.randomization.validate()
+    }
+
+    /// The reference generator and what it needs: joint actions, and a
+    /// `[gait]` (whose desired contacts the touch-down terms read) in step
+    /// with it.
+    fn validate_reference(&self) -> Result<(), String> {
+        let r = &self.reference;
+        r.validate()?;
+        if !r.enabled {
+            return Ok(());
+        }
+        if self.control.action_space != ActionSpace::Joint {
+            return Err("key `reference.enabled` needs `control.action_space = \"joint\"`".into());
+        }
+        let g = &self.gait;
+        let f = 1.0 / r.period;
+        let agrees = g.curriculum == [r.gait]
+            && g.frequency.iter().all(|k| (k - f).abs() <= 1e-4 * f)
+            && (g.duration - r.duty).abs() <= 1e-6;
+        if g.enabled && !agrees {
+            return Err(format!(
+                "keys `[gait]` and `[reference]` disagree: with both on, `gait.curriculum` must be [\"{}\"], \
+                 `gait.frequency` [{f}, {f}] (1 / reference.period) and `gait.duration` {} (reference.duty)",
+                format!("{:?}", r.gait).to_lowercase(),
+                r.duty
+            ));
+        }
+        Ok(())
     }
 
     /// The command curriculum and what it needs.
@@ -245,6 +278,16 @@ pub struct ControlConfig {
     /// Every joint's effort limit (N·m) in place of the URDF's, e.g. a
     /// paper's motor limit; 0 keeps the URDF's.
     pub effort_limit: f32,
+    /// Joint PD position gains (N·m/rad) by joint-name fragment, as
+    /// legged_gym's `control.stiffness`: a joint takes the value of the
+    /// longest key its URDF name contains; others keep the robot's `kp`.
+    pub stiffness: BTreeMap<String, f32>,
+    /// Joint PD velocity gains (N·m·s/rad) by joint-name fragment, as
+    /// `stiffness`; others keep the robot's `kd`.
+    pub damping: BTreeMap<String, f32>,
+    /// Keep the robot's DC-motor torque–speed curve (its TOML's `[motor]`);
+    /// false leaves only the effort limit (a paper's ideal motor).
+    pub dc_motor: bool,
 }
 
 impl Default for ControlConfig {
@@ -256,6 +299,9 @@ impl Default for ControlConfig {
             action_delay_steps: 0,
             cartesian: CartesianConfig::default(),
             effort_limit: 0.0,
+            stiffness: BTreeMap::new(),
+            damping: BTreeMap::new(),
+            dc_motor: true,
         }
     }
 }

@@ -3,6 +3,8 @@
 //! upright, with small random velocities; joints at the standing pose
 //! scaled by a random factor, at rest.
 
+use std::collections::BTreeMap;
+
 use burn::tensor::{Distribution, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +20,13 @@ pub struct InitNoise {
     pub base_vel: f32,
     /// Half-width of the uniform horizontal offset from the env's origin (m).
     pub base_xy: f32,
+    /// Standing joint angles (rad) by joint-name fragment, as legged_gym's
+    /// `init_state.default_joint_angles`, over the robot's: the pose the
+    /// envs start in and the joint actions are offsets from.
+    pub joint_angles: BTreeMap<String, f32>,
+    /// Standing base height above the terrain (m) in place of the robot's;
+    /// 0 keeps the robot's.
+    pub base_height: f32,
 }
 
 impl Default for InitNoise {
@@ -26,6 +35,8 @@ impl Default for InitNoise {
             joint_pos_scale: [0.5, 1.5],
             base_vel: 0.5,
             base_xy: 0.0,
+            joint_angles: BTreeMap::new(),
+            base_height: 0.0,
         }
     }
 }
@@ -39,7 +50,12 @@ impl InitNoise {
                 "key `init.joint_pos_scale` must be [low, high] with 0 <= low <= high, got [{lo}, {hi}]"
             ));
         }
-        for (key, v) in [("base_vel", self.base_vel), ("base_xy", self.base_xy)] {
+        let h = [
+            ("base_vel", self.base_vel),
+            ("base_xy", self.base_xy),
+            ("base_height", self.base_height),
+        ];
+        for (key, v) in h {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("key `init.{key}` must be finite and >= 0, got {v}"));
             }

@@ -91,13 +91,17 @@ pub enum RewardTerm {
     TrackingContactsShapedVel,
     /// `min(v*_x, v_x)` (Wang et al.'s R_v).
     WangVelocity,
-    /// `c_k Σ τ · q̇`, with Wang's curriculum factor
+    /// `c_k Σ_j |τ_j q̇_j|`, with Wang's curriculum factor
     /// `c_k = 1 − tanh(4.5 min(v_x − v*_x, 0)²)` (their R_e with a
-    /// negative scale; the policy step is the Δt).
+    /// negative scale; the policy step is the Δt). The absolute value is
+    /// their Eq. (12)'s power: braking costs energy too.
     WangEnergy,
-    /// `c_k tanh(4 |ω_xy|²)` (c_b = 4): Wang's R_b as its text describes
-    /// it, a penalty on rolling and pitching with a negative scale (the
-    /// printed `c_k (tanh(c_b |ω_xy|²) − 1)` would grow with the rotation).
+    /// `c_k (1 − tanh(4 |ω_xy|²))` (c_b = 4): Wang's R_b with a positive
+    /// scale, largest for a level, steady base. The printed
+    /// `c_k (tanh(c_b |ω_xy|²) − 1)` is the negative of this term and,
+    /// with a positive weight, would reward rotation; their text calls R_b
+    /// with R_v the largest share of the reward after convergence, which
+    /// this (positive, per step alive) reading gives.
     WangBaseMotion,
     /// `2.5 Σ_contact |v_f|` (c_f = 2.5): the speed of the feet on the
     /// ground, Wang's R_f as its text describes it (the printed formula
@@ -342,16 +346,15 @@ impl RewardTerm {
             },
             RewardTerm::WangVelocity => c.lin_vel_x.clone().min_pair(col(&s.base_lin_vel, 0)),
             RewardTerm::WangEnergy => {
-                wang_curriculum(x)
-                    * (x.torques.clone() * s.joint_vel.clone())
-                        .sum_dim(1)
-                        .squeeze_dim::<1>(1)
+wang_curriculum(x) * RewardTerm::Energy.compute(x)
             }
             RewardTerm::WangBaseMotion => {
                 wang_curriculum(x)
                     * sum_sq(s.base_ang_vel.clone().narrow(1, 0, 2))
                         .mul_scalar(4.0)
                         .tanh()
+                        .neg()
+                        .add_scalar(1.0)
             }
             RewardTerm::WangFootVelocity => {
                 let [n, w] = x.foot_velocities.dims();

@@ -17,6 +17,7 @@ use crate::task::gait_schedule::desired_contact;
 use crate::task::rewards::GaitInputs;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
+use crate::task::ReferenceGait;
 use crate::task::EnvConfig;
 use crate::task::{
     episode_ends, Commands, GaitState, HeightScan, PolicyLayout, RewardInputs, RewardSet,
@@ -94,6 +95,9 @@ pub struct VecEnv {
     /// trajectory, set each step by the component that generates it),
     /// `[N, nj]`; the standing pose without one.
     pub(super) reference: Option<Tensor<2>>,
+    /// The CPG + RBFN generator that sets `reference` every step, with
+    /// `[reference]` enabled.
+    pub reference_gait: Option<ReferenceGait>,
     /// Cartesian actions' `[centre, half_range]` (`[1, nj]` each, m).
     pub(super) cartesian_map: Option<[Tensor<2>; 2]>,
     /// Margolis' command curriculum and its weights' device copy.
@@ -130,6 +134,11 @@ impl VecEnv {
         )
         .floor()
         .int();
+        let t = self.episode_time();
+        if let Some(g) = &mut self.reference_gait {
+            let all = Tensor::<1, Bool>::full([self.num_envs], true, &self.device);
+            g.reset(all, t);
+        }
     }
 
     /// The command curriculum's sampling weight per bin (with one on).
@@ -225,6 +234,10 @@ impl VecEnv {
             }
             None => actions.clone(),
         };
+        if let Some(g) = &mut self.reference_gait {
+            self.reference = Some(g.targets());
+            g.advance(self.dt);
+        }
         self.sim.step(self.targets(applied));
         self.step_count += 1;
         self.episode_steps = self.episode_steps.clone().add_scalar(1);
@@ -453,6 +466,10 @@ impl VecEnv {
         self.stride_time = self.stride_time.clone().mask_fill(m2(feet), 0.0);
         self.last_contacts = self.last_contacts.clone().mask_fill(m2(feet), 0.0);
         self.episode_steps = self.episode_steps.clone().mask_fill(mask.clone(), 0);
+        let t = self.episode_time();
+        if let Some(g) = &mut self.reference_gait {
+            g.reset(mask.clone(), t);
+        }
         self.episode_return = self.episode_return.clone().mask_fill(mask.clone(), 0.0);
         for t in &mut self.episode_terms {
             *t = t.clone().mask_fill(mask.clone(), 0.0);

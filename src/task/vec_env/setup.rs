@@ -14,7 +14,9 @@ use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::masq_observations::GLOBAL_OBS;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
+use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::EnvConfig;
+use crate::task::ReferenceGait;
 use crate::task::ObsPreset;
 use crate::task::{
     observations::{obs_width, preset_noise},
@@ -69,7 +71,8 @@ impl VecEnv {
     /// every env.
     pub fn new(cfg: &EnvConfig, device: &Selected) -> Result<Self, String> {
         cfg.validate()?;
-        let robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
+        let mut robot = Robot::load(&cfg.robot).map_err(|e| e.to_string())?;
+        apply_init(&cfg.init, &mut robot)?;
         let n = cfg.num_envs;
         if matches!(device, Selected::Cpu) {
             let per_env = GpuLayout::new(&robot.model).cpu_bytes_per_env();
@@ -77,9 +80,7 @@ impl VecEnv {
         }
         let (terrain, spawn) = cfg.terrain.build(cfg.seed);
         let mut acts = robot.actuators();
-        if cfg.control.effort_limit > 0.0 {
-            acts.effort_limit.fill(cfg.control.effort_limit);
-        }
+        apply_control(&cfg.control, &robot, &mut acts)?;
         let cartesian = cfg.control.action_space == ActionSpace::Cartesian;
         if cartesian {
             acts.cartesian = Some(cfg.control.cartesian.pd(&robot.model)?);
@@ -241,6 +242,11 @@ impl VecEnv {
             gait_curriculum,
             held_gait: None,
             reference: None,
+            reference_gait: cfg
+                .reference
+                .enabled
+                .then(|| ReferenceGait::new(&cfg.reference, m, &robot.standing_joint_angles(), n, &d))
+                .transpose()?,
             cartesian_map: cartesian
                 .then(|| cfg.control.cartesian.action_map(m))
                 .transpose()?

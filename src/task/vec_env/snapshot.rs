@@ -63,6 +63,10 @@ impl VecEnv {
             v.push(w.clone().unsqueeze());
         }
         v.extend(self.episode_terms.iter().map(col));
+        if let Some(g) = &self.reference_gait {
+            v.push(g.rho.clone());
+            v.push(g.weights_flat());
+        }
         v
     }
 
@@ -74,6 +78,11 @@ impl VecEnv {
             return Err(format!(
                 "env snapshot has shapes {got:?}, this env needs {want:?}"
             ));
+        }
+        if let Some(g) = &mut self.reference_gait {
+            let weights = v.pop().expect("length checked");
+            let rho = v.pop().expect("length checked");
+            g.restore(rho, weights);
         }
         let col = |t: Tensor<2>| t.reshape([self.num_envs]);
         let mut rest = v.split_off(18);
