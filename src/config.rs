@@ -9,7 +9,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::learn::{PpoConfig, RunnerConfig};
+use crate::learn::{PpoConfig, RunnerConfig, SacConfig};
 use crate::physics::SimParams;
 use crate::task::command_curriculum::CommandCurriculumConfig;
 use crate::task::env_config::{ControlConfig, EnvConfig, RewardConfig};
@@ -30,6 +30,8 @@ pub struct Config {
     pub env: EnvConfig,
     /// PPO hyper-parameters and network sizes.
     pub ppo: PpoConfig,
+    /// SAC's hyper-parameters (with `ppo.algorithm = "sac"`).
+    pub sac: SacConfig,
     /// Run length and checkpoints.
     pub runner: RunnerConfig,
 }
@@ -56,6 +58,7 @@ struct ConfigFile {
     terminations: TerminationLimits,
     randomization: Randomization,
     ppo: PpoConfig,
+    sac: SacConfig,
     runner: RunnerConfig,
 }
 
@@ -88,6 +91,7 @@ impl From<ConfigFile> for Config {
         Config {
             env,
             ppo: f.ppo,
+            sac: f.sac,
             runner: f.runner,
         }
     }
@@ -114,6 +118,7 @@ impl From<Config> for ConfigFile {
             terminations: e.terminations,
             randomization: e.randomization,
             ppo: c.ppo,
+            sac: c.sac,
             runner: c.runner,
         }
     }
@@ -223,6 +228,7 @@ impl Config {
             );
         }
         self.ppo.validate()?;
+        self.sac.validate()?;
         let preset = self.env.observations.preset;
         if self.ppo.algorithm == crate::learn::Algorithm::Mappo && preset.agent_id().is_none() {
             return Err(format!(

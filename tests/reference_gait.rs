@@ -53,7 +53,10 @@ fn hopf_oscillator_settles_on_its_limit_cycle_at_its_period() {
         on = hopf.advance(on, 0.02);
     }
     let quarter = host2(on);
-    assert!(quarter[0].abs() < 2e-3 && (quarter[1] - 1.0).abs() < 2e-3, "{quarter:?}");
+    assert!(
+        quarter[0].abs() < 2e-3 && (quarter[1] - 1.0).abs() < 2e-3,
+        "{quarter:?}"
+    );
 }
 
 /// The network fits a smooth periodic signal of the phase (two harmonics)
@@ -72,7 +75,10 @@ fn rbf_network_fits_a_periodic_trajectory() {
             [a.cos(), a.sin()]
         })
         .collect();
-    let targets: Vec<Vec<f32>> = states.iter().map(|s| f(s[1].atan2(s[0])).to_vec()).collect();
+    let targets: Vec<Vec<f32>> = states
+        .iter()
+        .map(|s| f(s[1].atan2(s[0])).to_vec())
+        .collect();
     let w = rbf.fit(&states, &targets);
     let p = rbf.kernels() + 1;
     let mut worst = 0.0f32;
@@ -141,7 +147,10 @@ fn reference_targets_trace_the_foot_paths() {
     let mut gen = ReferenceGait::new(&cfg, m, &stand, n, &dev).unwrap();
     let t: Vec<f32> = (0..n).map(|i| cfg.period * i as f32 / n as f32).collect();
     let all = Tensor::<1, burn::tensor::Bool>::full([n], true, &dev);
-    gen.reset(all, Tensor::from_data(TensorData::new(t.clone(), [n]), &dev));
+    gen.reset(
+        all,
+        Tensor::from_data(TensorData::new(t.clone(), [n]), &dev),
+    );
     let q = host2(gen.targets());
     let nj = stand.len();
     let markers = initial_markers(cfg.markers, cfg.step_length, cfg.swing_height, cfg.duty);

@@ -12,7 +12,7 @@ use burn::tensor::{Tensor, TensorData};
 
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg};
-use crate::learn::{check_agent_split, checkpoint, Normalizer, Ppo};
+use crate::learn::{check_agent_split, checkpoint, Algorithm, Normalizer, Ppo, Sac};
 use crate::model::Robot;
 use crate::physics::{BatchState, PhysicsEngine, RobotState};
 use crate::record::Recording;
@@ -186,6 +186,45 @@ const MAX_SPEED: f32 = 10.0;
 /// Largest commanded yaw rate (rad/s; Margolis' Mini Cheetah spun at 5.7).
 const MAX_YAW_RATE: f32 = 10.0;
 
+/// The deterministic policy of a checkpoint as deployed, observations
+/// `[N, num_obs]` to actions `[N, num_actions]`: PPO's mean (normalised
+/// input, recurrent state carried) or SAC's `tanh(μ)`.
+fn deployed_policy(
+    cfg: &Config,
+    ckpt: &Path,
+    env: &VecEnv,
+) -> Result<Box<dyn FnMut(Tensor<2>) -> Tensor<2>>, String> {
+    let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
+    if cfg.ppo.algorithm == Algorithm::Sac {
+        let mut sac = Sac::new(&cfg.sac, env.num_obs, env.num_actions, &env.device);
+        checkpoint::load_sac(ckpt, &mut sac, sizes)?;
+        let actor = sac.inference();
+        return Ok(Box::new(move |obs| actor.deterministic(obs)));
+    }
+    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
+    cfg.ppo.policy.check_layout(&env.layout)?;
+    let mut ppo = Ppo::new(
+        &cfg.ppo,
+        env.layout,
+        env.num_critic_obs,
+        env.num_actions,
+        &env.device,
+    );
+    let state = checkpoint::load(ckpt, &mut ppo, sizes)?;
+    let norm = state
+        .normalizers
+        .map(|[o, _]| Normalizer::from_state(&o, &env.device));
+    let policy = ppo.inference();
+    let mut hidden = policy.initial_hidden(env.num_envs, &env.device);
+    Ok(Box::new(move |obs: Tensor<2>| {
+        let obs = match &norm {
+            Some(n) => n.normalize(obs),
+            None => obs,
+        };
+        policy.act_inference(obs, &mut hidden)
+    }))
+}
+
 /// One env per entry of `commands` (forward velocity, m/s), run for
 /// `seconds`: with `yaw` (one yaw rate per env, rad/s) under those yaw
 /// rate commands, else holding the start heading.
@@ -280,8 +319,6 @@ pub(crate) fn run_trials(
         env.hold_gait(g)?;
         env.reset();
     }
-    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
-    cfg.ppo.policy.check_layout(&env.layout)?;
     let n = commands.len();
     let per_env = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [n]), &env.device);
     env.commands.lin_vel_x = per_env(commands);
@@ -289,30 +326,7 @@ pub(crate) fn run_trials(
     if yaw.is_some() {
         env.commands.ang_vel_yaw = per_env(&yaw_commands);
     }
-    let mut ppo = Ppo::new(
-        &cfg.ppo,
-        env.layout,
-        env.num_critic_obs,
-        env.num_actions,
-        &env.device,
-    );
-    let state = checkpoint::load(
-        &ckpt,
-        &mut ppo,
-        [env.num_obs, env.num_critic_obs, env.num_actions],
-    )?;
-    let norm = state
-        .normalizers
-        .map(|[o, _]| Normalizer::from_state(&o, &env.device));
-    let policy = ppo.inference();
-    let mut hidden = policy.initial_hidden(n, &env.device);
-    let mut act = |obs: Tensor<2>| {
-        let obs = match &norm {
-            Some(n) => n.normalize(obs),
-            None => obs,
-        };
-        policy.act_inference(obs, &mut hidden)
-    };
+    let mut act = deployed_policy(&cfg, &ckpt, &env)?;
     let mut recorder = match &record.record {
         Some(path) => Some(EnvRecorder::start(path, &record.record_envs, &cfg, &env)?),
         None => None,

@@ -1,4 +1,4 @@
-//! `pronk train`: PPO on the configured task, with a run directory of the
+//! `pronk train`: PPO, MAPPO or SAC on the configured task, with a run directory of the
 //! resolved config, per-iteration metrics (`metrics.csv` and TensorBoard
 //! event files in `tensorboard/`), checkpoints and `learning_curve.png`;
 //! `--resume DIR` continues a run from its newest checkpoint.
@@ -10,7 +10,9 @@ use crate::config::Config;
 use crate::gpu::{select, DeviceArg, Selected};
 use crate::learn::checkpoint;
 use crate::learn::teacher_student::teach;
-use crate::learn::{check_agent_split, IterationStats, Normalizer, PolicyKind, Ppo, Trainer};
+use crate::learn::{
+    check_agent_split, Algorithm, IterationStats, Normalizer, PolicyKind, Ppo, SacTrainer, Trainer,
+};
 use crate::record::{write_learning_curve, EventWriter};
 use crate::task::{EpisodeLog, PolicyLayout, VecEnv};
 
@@ -451,6 +453,127 @@ fn adopt_teacher(
     Ok(ckpt)
 }
 
+/// What the training loop needs of a learner: PPO's [`Trainer`] or
+/// [`SacTrainer`].
+trait Learner {
+    /// One iteration.
+    fn iterate(&mut self) -> IterationStats;
+    /// Iterations completed.
+    fn iteration(&self) -> usize;
+    /// Write a checkpoint into `run_dir`; returns its directory.
+    fn save(&self, run_dir: &Path) -> Result<PathBuf, String>;
+}
+
+impl Learner for Trainer<VecEnv> {
+    fn iterate(&mut self) -> IterationStats {
+        Trainer::iterate(self)
+    }
+    fn iteration(&self) -> usize {
+        self.iteration
+    }
+    fn save(&self, run_dir: &Path) -> Result<PathBuf, String> {
+        checkpoint::save(
+            run_dir,
+            &self.ppo,
+            &self.checkpoint_state(),
+            &self.snapshot(),
+        )
+    }
+}
+
+impl Learner for SacTrainer<VecEnv> {
+    fn iterate(&mut self) -> IterationStats {
+        SacTrainer::iterate(self)
+    }
+    fn iteration(&self) -> usize {
+        self.iteration
+    }
+    fn save(&self, run_dir: &Path) -> Result<PathBuf, String> {
+        checkpoint::save_sac(
+            run_dir,
+            &self.sac,
+            &self.checkpoint_state(),
+            &self.snapshot(),
+        )
+    }
+}
+
+/// A learner set up for the run: fresh, a student of a teacher run, or
+/// resumed; with the checkpoint it resumed from or its teacher's.
+struct Prepared {
+    learner: Box<dyn Learner>,
+    resumed: Option<(PathBuf, usize)>,
+    taught: Option<PathBuf>,
+}
+
+/// PPO or MAPPO (a student too), fresh or resumed.
+fn prepare_ppo(
+    args: &TrainArgs,
+    cfg: &Config,
+    env: VecEnv,
+    device: &Selected,
+) -> Result<Prepared, String> {
+    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
+    cfg.ppo.policy.check_layout(&env.layout)?;
+    let mut trainer = Trainer::new(env, &cfg.ppo, cfg.env.seed);
+    let taught = match &args.student_of {
+        Some(teacher) => Some(adopt_teacher(&mut trainer, teacher, device)?),
+        None => None,
+    };
+    trainer.env.randomize_episode_starts();
+    let mut resumed = None;
+    if let Some(run) = &args.resume {
+        let ckpt = checkpoint::newest(run)?;
+        let sizes = trainer.sizes();
+        let st = checkpoint::load(&ckpt, &mut trainer.ppo, sizes)?;
+        let env = checkpoint::load_env(&ckpt, &trainer.env.device)?;
+        trainer
+            .restore(env)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+        trainer.iteration = st.iteration;
+        if let Some([o, c]) = &st.normalizers {
+            let d = trainer.env.device.clone();
+            trainer.normalizers =
+                Some([Normalizer::from_state(o, &d), Normalizer::from_state(c, &d)]);
+        }
+        resumed = Some((ckpt, st.iteration));
+    }
+    Ok(Prepared {
+        learner: Box::new(trainer),
+        resumed,
+        taught,
+    })
+}
+
+/// SAC, fresh or resumed (networks, targets and optimisers restored; the
+/// replay buffer refilled by the restored policy).
+fn prepare_sac(args: &TrainArgs, cfg: &Config, env: VecEnv) -> Result<Prepared, String> {
+    if args.student_of.is_some() {
+        return Err("--student-of needs a PPO teacher run, not `ppo.algorithm = \"sac\"`".into());
+    }
+    let mut trainer = SacTrainer::new(env, &cfg.sac, cfg.env.seed);
+    trainer.env.randomize_episode_starts();
+    let mut resumed = None;
+    if let Some(run) = &args.resume {
+        let ckpt = checkpoint::newest(run)?;
+        let e = &trainer.env;
+        let sizes = [e.num_obs, e.num_critic_obs, e.num_actions];
+        let st = checkpoint::load_sac(&ckpt, &mut trainer.sac, sizes)?;
+        let env = checkpoint::load_env(&ckpt, &trainer.env.device)?;
+        trainer
+            .restore(env)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+        trainer.iteration = st.iteration;
+        trainer.random_steps = 0;
+        resumed = Some((ckpt, st.iteration));
+    }
+    Ok(Prepared {
+        learner: Box::new(trainer),
+        resumed,
+        taught: None,
+    })
+}
+
 /// Train.
 pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     if let Some(m) = args.minutes {
@@ -461,33 +584,20 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let device = select(args.device)?;
     let (cfg, dir) = resolve(args, matches!(device, Selected::Cpu))?;
     let env = VecEnv::new(&cfg.env, &device)?;
-    check_agent_split(env.num_obs, env.num_actions, cfg.ppo.agents())?;
-    cfg.ppo.policy.check_layout(&env.layout)?;
-    let mut trainer = Trainer::new(env, &cfg.ppo, cfg.env.seed);
-    let taught = match &args.student_of {
-        Some(teacher) => Some(adopt_teacher(&mut trainer, teacher, &device)?),
-        None => None,
+    let Prepared {
+        mut learner,
+        resumed,
+        taught,
+    } = match cfg.ppo.algorithm {
+        Algorithm::Sac => prepare_sac(args, &cfg, env)?,
+        Algorithm::Ppo | Algorithm::Mappo => prepare_ppo(args, &cfg, env, &device)?,
     };
-    trainer.env.randomize_episode_starts();
     let metrics = dir.join("metrics.csv");
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    if let Some(run) = &args.resume {
-        let ckpt = checkpoint::newest(run)?;
-        let sizes = trainer.sizes();
-        let st = checkpoint::load(&ckpt, &mut trainer.ppo, sizes)?;
-        let env = checkpoint::load_env(&ckpt, &trainer.env.device)?;
-        trainer
-            .restore(env)
-            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
-        trainer.iteration = st.iteration;
-        keep_metrics_until(&metrics, st.iteration)?;
-        if let Some([o, c]) = &st.normalizers {
-            let d = trainer.env.device.clone();
-            trainer.normalizers =
-                Some([Normalizer::from_state(o, &d), Normalizer::from_state(c, &d)]);
-        }
+    if let Some((ckpt, iteration)) = &resumed {
+        keep_metrics_until(&metrics, *iteration)?;
         if !args.quiet {
-            println!("resuming {} at iteration {}", ckpt.display(), st.iteration);
+            println!("resuming {} at iteration {iteration}", ckpt.display());
         }
     } else {
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
@@ -513,11 +623,15 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let mut events = EventWriter::create(&dir.join("tensorboard"))?;
     let started = std::time::Instant::now();
     let total = cfg.runner.max_iterations;
-    let first = trainer.iteration;
-    let steps_per_iteration = (cfg.env.num_envs * cfg.ppo.num_steps_per_env) as u64;
+    let first = learner.iteration();
+    let steps_per_env = match cfg.ppo.algorithm {
+        Algorithm::Sac => cfg.sac.num_steps_per_env,
+        _ => cfg.ppo.num_steps_per_env,
+    };
+    let steps_per_iteration = (cfg.env.num_envs * steps_per_env) as u64;
     let mut last = checkpoint::newest(&dir).ok();
-    while trainer.iteration < total {
-        let s = trainer.iterate();
+    while learner.iteration() < total {
+        let s = learner.iterate();
         if !metrics.exists() {
             std::fs::write(&metrics, csv_header(&s.episodes) + "\n")
                 .map_err(|e| io(&metrics, e))?;
@@ -530,14 +644,15 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         events.scalars(s.iteration as i64, &scalars(&s))?;
         if !args.quiet {
             let elapsed = started.elapsed().as_secs_f64();
-            let per_iteration = elapsed / (trainer.iteration - first) as f64;
-            let mut eta = per_iteration * (total - trainer.iteration) as f64;
+            let done = learner.iteration();
+            let per_iteration = elapsed / (done - first) as f64;
+            let mut eta = per_iteration * (total - done) as f64;
             if let Some(m) = args.minutes {
                 eta = eta.min((60.0 * m - elapsed).max(0.0));
             }
             let p = Progress {
                 total,
-                env_steps: trainer.iteration as u64 * steps_per_iteration,
+                env_steps: done as u64 * steps_per_iteration,
                 elapsed,
                 eta,
             };
@@ -546,17 +661,9 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         let out_of_time = args
             .minutes
             .is_some_and(|m| started.elapsed().as_secs_f64() >= 60.0 * m);
-        if trainer.iteration % cfg.runner.save_interval == 0
-            || trainer.iteration == total
-            || out_of_time
-        {
-            let state = trainer.checkpoint_state();
-            last = Some(checkpoint::save(
-                &dir,
-                &trainer.ppo,
-                &state,
-                &trainer.snapshot(),
-            )?);
+        let done = learner.iteration();
+        if done % cfg.runner.save_interval == 0 || done == total || out_of_time {
+            last = Some(learner.save(&dir)?);
         }
         if out_of_time {
             break;
@@ -583,7 +690,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     }
     Ok(TrainReport {
         run_dir: dir,
-        iterations: trainer.iteration,
+        iterations: learner.iteration(),
         checkpoint: last.ok_or("no iterations were run")?,
         seconds: started.elapsed().as_secs_f64(),
     })

@@ -15,6 +15,8 @@ use serde::{Deserialize, Serialize};
 
 use super::normalizer::NormalizerState;
 use super::ppo::Ppo;
+use super::ppo_config::Algorithm;
+use super::sac::Sac;
 use super::teacher_student::PolicyKind;
 
 /// The scalars of a checkpoint.
@@ -38,6 +40,10 @@ pub struct CheckpointState {
     /// plain).
     #[serde(default)]
     pub policy: PolicyKind,
+    /// The learner that wrote it (checkpoints from before this field read
+    /// as `ppo`, whether PPO or MAPPO wrote them).
+    #[serde(default)]
+    pub algorithm: Algorithm,
 }
 
 /// `run_dir/checkpoints`.
@@ -52,6 +58,56 @@ pub fn save(
     state: &CheckpointState,
     env: &[Tensor<2>],
 ) -> Result<PathBuf, String> {
+    save_with(run_dir, state, env, |tmp| {
+        ppo.model
+            .clone()
+            .save_file(tmp.join("model.bpk"))
+            .map_err(|e| ("model", format!("{e:?}")))?;
+        ppo.optim
+            .save(tmp.join("optim.bpk"))
+            .map_err(|e| ("optimiser", format!("{e:?}")))
+    })
+}
+
+/// Write a SAC learner (its networks in `model.bpk`, the target critics in
+/// `target.bpk`, the actor's, critics' and α's Adam states in
+/// `optim_actor.bpk`, `optim_critic.bpk`, `optim_alpha.bpk`) after
+/// `state.iteration` iterations. The replay buffer is not written (a
+/// resumed run refills it: see `SacTrainer::random_steps`).
+pub fn save_sac(
+    run_dir: &Path,
+    sac: &Sac,
+    state: &CheckpointState,
+    env: &[Tensor<2>],
+) -> Result<PathBuf, String> {
+    save_with(run_dir, state, env, |tmp| {
+        sac.nets
+            .clone()
+            .save_file(tmp.join("model.bpk"))
+            .map_err(|e| ("model", format!("{e:?}")))?;
+        sac.target
+            .clone()
+            .save_file(tmp.join("target.bpk"))
+            .map_err(|e| ("target critics", format!("{e:?}")))?;
+        for (o, name) in sac.optims.iter().zip(SAC_OPTIMS) {
+            o.save(tmp.join(name))
+                .map_err(|e| ("optimiser", format!("{e:?}")))?;
+        }
+        Ok(())
+    })
+}
+
+/// File names of SAC's optimiser states, in `Sac::optims` order.
+const SAC_OPTIMS: [&str; 3] = ["optim_actor.bpk", "optim_critic.bpk", "optim_alpha.bpk"];
+
+/// Write a checkpoint whose learner files `write` puts into the given
+/// temporary directory (an error names what failed).
+fn save_with(
+    run_dir: &Path,
+    state: &CheckpointState,
+    env: &[Tensor<2>],
+    write: impl FnOnce(&Path) -> Result<(), (&'static str, String)>,
+) -> Result<PathBuf, String> {
     let dir = checkpoint_dir(run_dir);
     let name = format!("model_{:06}", state.iteration);
     let tmp = dir.join(format!("{name}.tmp"));
@@ -63,13 +119,7 @@ pub fn save(
         std::fs::remove_dir_all(&tmp).map_err(|e| err("clearing the temp dir", &e))?;
     }
     std::fs::create_dir_all(&tmp).map_err(|e| err("creating the temp dir", &e))?;
-    ppo.model
-        .clone()
-        .save_file(tmp.join("model.bpk"))
-        .map_err(|e| err("model", &format!("{e:?}")))?;
-    ppo.optim
-        .save(tmp.join("optim.bpk"))
-        .map_err(|e| err("optimiser", &format!("{e:?}")))?;
+    write(&tmp).map_err(|(what, e)| err(what, &e))?;
     std::fs::write(tmp.join("env.bin"), tensors_to_bytes(env)).map_err(|e| err("env.bin", &e))?;
     let json = serde_json::to_string_pretty(state).expect("state serialises");
     std::fs::write(tmp.join("state.json"), json).map_err(|e| err("state.json", &e))?;
@@ -108,6 +158,7 @@ pub fn read_state(ckpt: &Path) -> Result<CheckpointState, String> {
 /// kind), checking both against the ones it was saved with.
 pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointState, String> {
     let state = read_state(ckpt)?;
+    check_learner(ckpt, &state, false)?;
     let kind = ppo.model.policy_kind();
     if state.policy != kind {
         return Err(format!(
@@ -117,13 +168,7 @@ pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointS
             kind.name()
         ));
     }
-    let saved = [state.num_obs, state.num_critic_obs, state.num_actions];
-    if saved != sizes {
-        return Err(format!(
-            "{}: checkpoint has (obs, critic obs, actions) = {saved:?} but the config gives {sizes:?}",
-            ckpt.display()
-        ));
-    }
+    check_sizes(ckpt, &state, sizes)?;
     let model_path = ckpt.join("model.bpk");
     ppo.model = ppo.model.clone().try_load_file(&model_path).map_err(|e| {
         format!(
@@ -139,6 +184,66 @@ pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointS
         .map_err(|e| format!("{}: corrupt optimiser state: {e:?}", optim_path.display()))?;
     ppo.learning_rate = state.learning_rate;
     Ok(state)
+}
+
+/// Load a SAC checkpoint into `sac` (built with the same sizes), checking
+/// that a SAC learner wrote it and the sizes match.
+pub fn load_sac(ckpt: &Path, sac: &mut Sac, sizes: [usize; 3]) -> Result<CheckpointState, String> {
+    let state = read_state(ckpt)?;
+    check_learner(ckpt, &state, true)?;
+    check_sizes(ckpt, &state, sizes)?;
+    let bad = |p: &Path, e: &dyn std::fmt::Debug| {
+        format!("{}: corrupt or mismatched: {e:?}", p.display())
+    };
+    let p = ckpt.join("model.bpk");
+    sac.nets = sac
+        .nets
+        .clone()
+        .try_load_file(&p)
+        .map_err(|e| bad(&p, &e))?;
+    let p = ckpt.join("target.bpk");
+    sac.target = sac
+        .target
+        .clone()
+        .try_load_file(&p)
+        .map_err(|e| bad(&p, &e))?;
+    for (o, name) in sac.optims.iter_mut().zip(SAC_OPTIMS) {
+        let p = ckpt.join(name);
+        *o = AdamConfig::new()
+            .with_epsilon(1e-8)
+            .init()
+            .load(&p)
+            .map_err(|e| bad(&p, &e))?;
+    }
+    Ok(state)
+}
+
+/// An error unless the checkpoint's learner is SAC exactly when `sac`.
+fn check_learner(ckpt: &Path, state: &CheckpointState, sac: bool) -> Result<(), String> {
+    let is_sac = state.algorithm == Algorithm::Sac;
+    if is_sac == sac {
+        return Ok(());
+    }
+    let name = |s: bool| if s { "sac" } else { "ppo or mappo" };
+    Err(format!(
+        "{}: checkpoint was written by {} but the config asks for {} (`ppo.algorithm`)",
+        ckpt.display(),
+        name(is_sac),
+        name(sac)
+    ))
+}
+
+/// An error unless the checkpoint's (obs, critic obs, actions) widths are
+/// `sizes`.
+fn check_sizes(ckpt: &Path, state: &CheckpointState, sizes: [usize; 3]) -> Result<(), String> {
+    let saved = [state.num_obs, state.num_critic_obs, state.num_actions];
+    if saved != sizes {
+        return Err(format!(
+            "{}: checkpoint has (obs, critic obs, actions) = {saved:?} but the config gives {sizes:?}",
+            ckpt.display()
+        ));
+    }
+    Ok(())
 }
 
 /// `[u32 count]`, then per tensor `[u64 rows, u64 cols, f32 × rows·cols]`,

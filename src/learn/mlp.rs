@@ -1,6 +1,7 @@
-//! A multilayer perceptron with ELU between layers (rsl_rl's default), with
-//! a hand-written backward pass ([`Mlp::forward_taped`], [`Mlp::backward`])
-//! for the feed-forward PPO update, which needs no autodiff graph.
+//! A multilayer perceptron with ELU between layers (rsl_rl's default; tanh
+//! for SAC as Wang et al.'s Table 4), with a hand-written backward pass
+//! ([`Mlp::forward_taped`], [`Mlp::backward`]) for the feed-forward PPO
+//! update, which needs no autodiff graph.
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
@@ -10,22 +11,46 @@ use burn::tensor::{DType, Device, Tensor, TensorData};
 
 use super::elu_kernel::{elu_in_place, elu_values_in_place};
 
-/// `input → hidden… → output`, ELU after every layer but the last.
+/// The nonlinearity between an [`Mlp`]'s layers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Activation {
+    /// ELU with α = 1 (rsl_rl).
+    #[default]
+    Elu,
+    /// tanh.
+    Tanh,
+}
+
+/// `input → hidden… → output`, the activation after every layer but the
+/// last.
 #[derive(Module, Debug)]
 pub struct Mlp {
     layers: Vec<Linear>,
+    #[module(skip)]
+    activation: Activation,
 }
 
 /// What [`Mlp::forward_taped`] keeps for [`Mlp::backward`]: each layer's
-/// input `[B, in_l]` and each hidden layer's ELU derivative `[B, out_l]`.
+/// input `[B, in_l]` and each hidden layer's activation derivative `[B, out_l]`.
 pub struct MlpTape {
     inputs: Vec<Tensor<2>>,
-    elu_grads: Vec<Tensor<2>>,
+    act_grads: Vec<Tensor<2>>,
 }
 
 impl Mlp {
     /// Layers of widths `input, hidden…, output` on `device`.
     pub fn new(input: usize, hidden: &[usize], output: usize, device: &Device) -> Self {
+        Self::with_activation(input, hidden, output, Activation::Elu, device)
+    }
+
+    /// [`Self::new`] with `activation` between the layers.
+    pub fn with_activation(
+        input: usize,
+        hidden: &[usize],
+        output: usize,
+        activation: Activation,
+        device: &Device,
+    ) -> Self {
         let mut widths = vec![input];
         widths.extend_from_slice(hidden);
         widths.push(output);
@@ -34,7 +59,13 @@ impl Mlp {
                 .windows(2)
                 .map(|w| LinearConfig::new(w[0], w[1]).init(device))
                 .collect(),
+            activation,
         }
+    }
+
+    /// Output width.
+    pub fn output_width(&self) -> usize {
+        self.layers.last().map_or(0, |l| l.weight.dims()[1])
     }
 
     /// `[B, input] → [B, output]`. Without autodiff on the CPU (rollouts,
@@ -45,9 +76,10 @@ impl Mlp {
         for (i, layer) in self.layers.iter().enumerate() {
             x = layer.forward(x);
             if i < last {
-                x = match on_host(&x) {
-                    true => in_host_memory(x, elu_values_in_place),
-                    false => elu(x),
+                x = match (self.activation, on_host(&x)) {
+                    (Activation::Tanh, _) => x.tanh(),
+                    (Activation::Elu, true) => in_host_memory(x, elu_values_in_place),
+                    (Activation::Elu, false) => elu(x),
                 };
             }
         }
@@ -61,14 +93,20 @@ impl Mlp {
         let last = self.layers.len() - 1;
         let mut tape = MlpTape {
             inputs: Vec::with_capacity(last + 1),
-            elu_grads: Vec::with_capacity(last),
+            act_grads: Vec::with_capacity(last),
         };
         for (i, layer) in self.layers.iter().enumerate() {
             tape.inputs.push(x.clone());
             x = layer.forward(x);
             if i < last {
-                let (y, dy) = elu_with_derivative(x);
-                tape.elu_grads.push(dy);
+                let (y, dy) = match self.activation {
+                    Activation::Elu => elu_with_derivative(x),
+                    Activation::Tanh => {
+                        let y = x.tanh();
+                        (y.clone(), y.square().neg().add_scalar(1.0))
+                    }
+                };
+                tape.act_grads.push(dy);
                 x = y;
             }
         }
@@ -101,7 +139,7 @@ impl Mlp {
         to_input: bool,
     ) -> (Vec<LayerGrad>, Option<Tensor<2>>) {
         let mut dz = d_out;
-        let mut elu_grads = tape.elu_grads;
+        let mut act_grads = tape.act_grads;
         let mut out = Vec::with_capacity(self.layers.len());
         for (layer, x) in self.layers.iter().zip(tape.inputs).rev() {
             out.push(LayerGrad {
@@ -112,7 +150,7 @@ impl Mlp {
                     .map(|_| dz.clone().sum_dim(0).squeeze_dim::<1>(0)),
             });
             let w_t = layer.weight.val().transpose();
-            match elu_grads.pop() {
+            match act_grads.pop() {
                 Some(e) => dz = dz.matmul(w_t) * e,
                 None => return (out, to_input.then(|| dz.matmul(w_t))),
             }

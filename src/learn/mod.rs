@@ -1,6 +1,7 @@
 //! Learners over Burn on the simulation's device: rsl_rl-style PPO with
 //! separate actor and critic MLPs, rollout storage, GAE, checkpoints and
-//! the training loop; Margolis et al.'s teacher–student policy.
+//! the training loop; Margolis et al.'s teacher–student policy; SAC with a
+//! replay buffer on the device.
 
 pub mod actor_critic;
 pub mod checkpoint;
@@ -15,8 +16,12 @@ pub mod normalizer;
 pub mod ppo;
 pub mod ppo_config;
 pub mod ppo_gradient;
+pub mod replay_buffer;
 pub mod rollout_storage;
 pub mod runner;
+pub mod sac;
+pub mod sac_config;
+pub mod sac_runner;
 pub mod teacher_student;
 
 pub use actor_critic::{check_agent_split, ActorCritic, Hidden, MemoryShape};
@@ -26,6 +31,10 @@ pub use memory::{Memory, RnnType};
 pub use normalizer::{Normalizer, NormalizerState};
 pub use ppo::{Ppo, UpdateStats};
 pub use ppo_config::{Algorithm, PpoConfig, Schedule};
+pub use replay_buffer::{ReplayBuffer, Transitions};
 pub use rollout_storage::{Batch, RolloutStorage, Transition};
 pub use runner::{IterationStats, RunnerConfig, Trainer};
+pub use sac::{Sac, SacActor, SacStats};
+pub use sac_config::SacConfig;
+pub use sac_runner::SacTrainer;
 pub use teacher_student::{LatentInput, PolicyKind};

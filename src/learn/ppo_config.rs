@@ -31,6 +31,9 @@ pub enum Algorithm {
     /// `num_agents` agents sharing one actor with a centralised critic of
     /// one value per agent (MASQ's MAPPO: [`ActorCritic::mappo`]).
     Mappo,
+    /// Soft actor-critic with a replay buffer (Wang et al.'s learner; its
+    /// settings are `[sac]`, and `[ppo]`'s other keys are unused).
+    Sac,
 }
 
 /// PPO hyper-parameters; rsl_rl's / legged_gym's defaults.
@@ -192,7 +195,7 @@ impl PpoConfig {
     /// Agents sharing the actor: 1 for PPO.
     pub fn agents(&self) -> usize {
         match self.algorithm {
-            Algorithm::Ppo => 1,
+            Algorithm::Ppo | Algorithm::Sac => 1,
             Algorithm::Mappo => self.num_agents,
         }
     }
@@ -228,7 +231,9 @@ impl PpoConfig {
             None => num_obs,
         };
         match self.algorithm {
-            Algorithm::Ppo => ActorCritic {
+            // SAC builds its own networks (`Sac::new`); an actor-critic of
+            // these widths only stands in where one is asked for.
+            Algorithm::Ppo | Algorithm::Sac => ActorCritic {
                 latent,
                 ..ActorCritic::new(
                     actor_input,

@@ -189,6 +189,7 @@ impl<E: Environment> Trainer<E> {
                 .as_ref()
                 .map(|n| n.clone().map(|x| x.state())),
             policy: self.ppo.model.policy_kind(),
+            algorithm: self.ppo.cfg.algorithm,
         }
     }
 

@@ -6,9 +6,9 @@
 
 pub mod action_space;
 pub mod command_curriculum;
-pub mod foot_trajectory;
 pub mod commands;
 pub mod env_config;
+pub mod foot_trajectory;
 pub mod gait;
 pub mod gait_curriculum;
 pub mod gait_schedule;

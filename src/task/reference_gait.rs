@@ -74,19 +74,33 @@ impl ReferenceConfig {
                 return Err(format!("key `reference.{k}` must be positive, got {v}"));
             }
         }
-        for (k, v) in [("step_length", self.step_length), ("swing_height", self.swing_height)] {
+        for (k, v) in [
+            ("step_length", self.step_length),
+            ("swing_height", self.swing_height),
+        ] {
             if !(v.is_finite() && (0.0..=0.5).contains(&v)) {
-                return Err(format!("key `reference.{k}` must be in [0, 0.5] m, got {v}"));
+                return Err(format!(
+                    "key `reference.{k}` must be in [0, 0.5] m, got {v}"
+                ));
             }
         }
         if !(self.duty > 0.0 && self.duty < 1.0) {
-            return Err(format!("key `reference.duty` must be in (0, 1), got {}", self.duty));
+            return Err(format!(
+                "key `reference.duty` must be in (0, 1), got {}",
+                self.duty
+            ));
         }
         if self.kernels < 2 {
-            return Err(format!("key `reference.kernels` must be at least 2, got {}", self.kernels));
+            return Err(format!(
+                "key `reference.kernels` must be at least 2, got {}",
+                self.kernels
+            ));
         }
         if self.markers < 3 {
-            return Err(format!("key `reference.markers` must be at least 3, got {}", self.markers));
+            return Err(format!(
+                "key `reference.markers` must be at least 3, got {}",
+                self.markers
+            ));
         }
         Ok(())
     }

@@ -345,9 +345,7 @@ impl RewardTerm {
                 None => Tensor::zeros([c.lin_vel_x.dims()[0]], &c.lin_vel_x.device()),
             },
             RewardTerm::WangVelocity => c.lin_vel_x.clone().min_pair(col(&s.base_lin_vel, 0)),
-            RewardTerm::WangEnergy => {
-wang_curriculum(x) * RewardTerm::Energy.compute(x)
-            }
+            RewardTerm::WangEnergy => wang_curriculum(x) * RewardTerm::Energy.compute(x),
             RewardTerm::WangBaseMotion => {
                 wang_curriculum(x)
                     * sum_sq(s.base_ang_vel.clone().narrow(1, 0, 2))

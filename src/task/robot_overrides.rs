@@ -29,14 +29,21 @@ fn check_map(
     min: f32,
 ) -> Result<(), String> {
     for (k, v) in map {
-        if !robot.model.joints.iter().any(|j| j.name.contains(k.as_str())) {
+        if !robot
+            .model
+            .joints
+            .iter()
+            .any(|j| j.name.contains(k.as_str()))
+        {
             return Err(format!(
                 "key `{key}.{k}`: no joint of robot `{}` has `{k}` in its name",
                 robot.model.name
             ));
         }
         if !(v.is_finite() && *v >= min) {
-            return Err(format!("key `{key}.{k}` must be finite and >= {min}, got {v}"));
+            return Err(format!(
+                "key `{key}.{k}` must be finite and >= {min}, got {v}"
+            ));
         }
     }
     Ok(())

@@ -17,8 +17,8 @@ use crate::task::gait_schedule::desired_contact;
 use crate::task::rewards::GaitInputs;
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
-use crate::task::ReferenceGait;
 use crate::task::EnvConfig;
+use crate::task::ReferenceGait;
 use crate::task::{
     episode_ends, Commands, GaitState, HeightScan, PolicyLayout, RewardInputs, RewardSet,
     RewardTerm, StateView,

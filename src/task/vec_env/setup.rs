@@ -12,12 +12,12 @@ use crate::model::{ContactKind, Robot};
 use crate::task::action_space::ActionSpace;
 use crate::task::gait_curriculum::GaitCurriculum;
 use crate::task::masq_observations::GLOBAL_OBS;
+use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::simulator::Simulator;
 use crate::task::terrain_levels::TerrainLevels;
-use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::EnvConfig;
-use crate::task::ReferenceGait;
 use crate::task::ObsPreset;
+use crate::task::ReferenceGait;
 use crate::task::{
     observations::{obs_width, preset_noise},
     Commands, GaitState, HeightScan, PolicyLayout, RewardSet, RewardTerm,
@@ -245,7 +245,9 @@ impl VecEnv {
             reference_gait: cfg
                 .reference
                 .enabled
-                .then(|| ReferenceGait::new(&cfg.reference, m, &robot.standing_joint_angles(), n, &d))
+                .then(|| {
+                    ReferenceGait::new(&cfg.reference, m, &robot.standing_joint_angles(), n, &d)
+                })
                 .transpose()?,
             cartesian_map: cartesian
                 .then(|| cfg.control.cartesian.action_map(m))
