@@ -613,3 +613,97 @@ enabled = true
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("success_rate"), "{out}");
 }
+
+/// A SAC run of the Wang group-1 task (CPG + RBFN reference) trains from
+/// the CLI, resumes from its checkpoint (networks, targets, optimisers;
+/// the replay buffer refilled), plays and evaluates with its
+/// deterministic actor, and refuses a PPO checkpoint's pairing.
+#[test]
+fn sac_runs_train_resume_play_and_eval() {
+    let cfg = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/go1_wang_group1.toml");
+    let run = scratch("sac");
+    let r = run.to_str().unwrap();
+    let train = |iterations: &str, extra: &[&str]| {
+        let mut a = vec![
+            "train",
+            "--device",
+            "cpu",
+            "--iterations",
+            iterations,
+            "--quiet",
+        ];
+        a.extend_from_slice(extra);
+        pronk(&a)
+    };
+    let sets = [
+        "--config",
+        cfg,
+        "--envs",
+        "8",
+        "--run-dir",
+        r,
+        "--set",
+        "ppo.algorithm=\"sac\"",
+        "--set",
+        "sac.num_steps_per_env=4",
+        "--set",
+        "sac.learning_starts=16",
+        "--set",
+        "sac.batch_size=16",
+        "--set",
+        "sac.buffer_size=1000",
+        "--set",
+        "sac.hidden_dims=[16, 16]",
+    ];
+    let (code, out, err) = train("2", &sets);
+    assert_eq!(code, 0, "{out}{err}");
+    let rows = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 3, "{rows}");
+    let state = std::fs::read_to_string(run.join("checkpoints/model_000002/state.json")).unwrap();
+    assert!(state.contains("\"algorithm\": \"sac\""), "{state}");
+    for f in [
+        "model.bpk",
+        "target.bpk",
+        "optim_actor.bpk",
+        "optim_critic.bpk",
+        "optim_alpha.bpk",
+    ] {
+        assert!(
+            run.join("checkpoints/model_000002").join(f).is_file(),
+            "{f}"
+        );
+    }
+    let (code, out, err) = train("3", &["--resume", r]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(run.join("checkpoints/model_000003").is_dir());
+    let rows = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 4, "{rows}");
+    let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = pronk(&[
+        "eval",
+        "--run",
+        r,
+        "--device",
+        "cpu",
+        "--seconds",
+        "0.2",
+        "--trials",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    // The run's config asks for SAC; a PPO config over its checkpoint is refused.
+    let cfg_path = run.join("config.toml");
+    let text = std::fs::read_to_string(&cfg_path).unwrap();
+    std::fs::write(
+        &cfg_path,
+        text.replace("algorithm = \"sac\"", "algorithm = \"ppo\""),
+    )
+    .unwrap();
+    let (code, _, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("written by sac") && err.contains("ppo.algorithm"),
+        "{err}"
+    );
+}

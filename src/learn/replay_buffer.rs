@@ -65,7 +65,11 @@ impl ReplayBuffer {
             for (d, p) in self.data.iter_mut().zip(parts) {
                 let w = d.dims()[1];
                 let rows = p.clone().narrow(0, done, k);
-                *d = d.clone().slice_assign([self.pos..self.pos + k, 0..w], rows);
+                // Taken out of its slot so that the buffer is the tensor's
+                // only owner and the write happens in place (a shared
+                // tensor is copied whole: 200 MB a step at 10⁶ rows).
+                let held = std::mem::replace(d, Tensor::zeros([1, 1], &rows.device()));
+                *d = held.slice_assign([self.pos..self.pos + k, 0..w], rows);
             }
             done += k;
             self.pos = (self.pos + k) % self.capacity;
