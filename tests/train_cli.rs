@@ -707,3 +707,98 @@ fn sac_runs_train_resume_play_and_eval() {
         "{err}"
     );
 }
+
+/// A group-2 run (SAC with the genetic reference search) searches on its
+/// schedule (training env steps 32, 96, then 160 after a resume), logs each
+/// search to `reference_search.csv`, records the genome in its checkpoint,
+/// and keeps the schedule and genome across `--resume`.
+#[test]
+fn reference_search_runs_on_schedule_and_resumes() {
+    let cfg = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/go1_wang_group2.toml");
+    let run = scratch("ga");
+    let r = run.to_str().unwrap();
+    let sets = [
+        "--config",
+        cfg,
+        "--envs",
+        "8",
+        "--run-dir",
+        r,
+        "--set",
+        "sac.num_steps_per_env=4",
+        "--set",
+        "sac.learning_starts=16",
+        "--set",
+        "sac.batch_size=16",
+        "--set",
+        "sac.buffer_size=2000",
+        "--set",
+        "sac.hidden_dims=[16, 16]",
+        "--set",
+        "reference.first_update=32",
+        "--set",
+        "reference.update_interval=64",
+        "--set",
+        "reference.population=4",
+        "--set",
+        "reference.generations=2",
+        "--set",
+        "reference.eval_steps=5",
+        "--set",
+        "reference.envs_per_candidate=1",
+    ];
+    let (code, out, err) = pronk(
+        &[
+            &["train", "--device", "cpu", "--iterations", "4", "--quiet"],
+            &sets[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    let log = std::fs::read_to_string(run.join("reference_search.csv")).unwrap();
+    let rows: Vec<&str> = log.lines().collect();
+    assert_eq!(rows.len(), 3, "{log}");
+    assert!(rows[0].starts_with("env_steps,best_fitness"), "{log}");
+    assert!(
+        rows[1].starts_with("32,") && rows[2].starts_with("96,"),
+        "{log}"
+    );
+    let genome = |row: &str| -> Vec<f32> {
+        row.rsplit(',')
+            .next()
+            .unwrap()
+            .split(' ')
+            .map(|g| g.parse().unwrap())
+            .collect()
+    };
+    let g = genome(rows[2]);
+    assert_eq!(g.len(), 24, "{log}");
+    let state: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run.join("checkpoints/model_000004/state.json")).unwrap(),
+    )
+    .unwrap();
+    let saved: Vec<f32> = state["reference_genome"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
+    for (a, b) in saved.iter().zip(&g) {
+        assert!((a - b).abs() < 1e-5, "{saved:?} vs {g:?}");
+    }
+    let (code, out, err) = pronk(&[
+        "train",
+        "--resume",
+        r,
+        "--device",
+        "cpu",
+        "--iterations",
+        "6",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let log = std::fs::read_to_string(run.join("reference_search.csv")).unwrap();
+    let rows: Vec<&str> = log.lines().collect();
+    assert_eq!(rows.len(), 4, "{log}");
+    assert!(rows[3].starts_with("160,"), "{log}");
+}

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg, Selected};
 use crate::learn::checkpoint;
+use crate::learn::reference_evaluation::ReferenceSearch;
+use crate::learn::reference_search::SearchMethod;
 use crate::learn::teacher_student::teach;
 use crate::learn::{
     check_agent_split, Algorithm, IterationStats, Normalizer, PolicyKind, Ppo, SacTrainer, Trainer,
@@ -462,7 +464,19 @@ trait Learner {
     fn iteration(&self) -> usize;
     /// Write a checkpoint into `run_dir`; returns its directory.
     fn save(&self, run_dir: &Path) -> Result<PathBuf, String>;
+    /// Rows for `reference_search.csv` since the last call (SAC runs with
+    /// a reference search).
+    fn take_search_rows(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
+
+/// Header of a run's `reference_search.csv`: one row per search (training
+/// env steps when it ran, the best and the previous path's fitness, the
+/// candidates and env steps it evaluated, the best genome's `2k` offsets in
+/// m separated by spaces).
+const SEARCH_HEADER: &str =
+    "env_steps,best_fitness,incumbent_fitness,evaluations,eval_env_steps,genome";
 
 impl Learner for Trainer<VecEnv> {
     fn iterate(&mut self) -> IterationStats {
@@ -495,6 +509,24 @@ impl Learner for SacTrainer<VecEnv> {
             &self.checkpoint_state(),
             &self.snapshot(),
         )
+    }
+    fn take_search_rows(&mut self) -> Vec<String> {
+        self.take_searches()
+            .into_iter()
+            .map(|r| {
+                let genome: Vec<String> =
+                    r.result.genome.iter().map(|g| format!("{g:.5}")).collect();
+                format!(
+                    "{},{},{},{},{},{}",
+                    r.env_steps,
+                    r.result.fitness,
+                    r.incumbent_fitness,
+                    r.result.evaluations,
+                    r.eval_env_steps,
+                    genome.join(" ")
+                )
+            })
+            .collect()
     }
 }
 
@@ -547,11 +579,19 @@ fn prepare_ppo(
 
 /// SAC, fresh or resumed (networks, targets and optimisers restored; the
 /// replay buffer refilled by the restored policy).
-fn prepare_sac(args: &TrainArgs, cfg: &Config, env: VecEnv) -> Result<Prepared, String> {
+fn prepare_sac(
+    args: &TrainArgs,
+    cfg: &Config,
+    env: VecEnv,
+    device: &Selected,
+) -> Result<Prepared, String> {
     if args.student_of.is_some() {
         return Err("--student-of needs a PPO teacher run, not `ppo.algorithm = \"sac\"`".into());
     }
     let mut trainer = SacTrainer::new(env, &cfg.sac, cfg.env.seed);
+    if cfg.env.reference.search != SearchMethod::None {
+        trainer.search = Some(ReferenceSearch::new(&cfg.env, device)?);
+    }
     trainer.env.randomize_episode_starts();
     let mut resumed = None;
     if let Some(run) = &args.resume {
@@ -565,6 +605,10 @@ fn prepare_sac(args: &TrainArgs, cfg: &Config, env: VecEnv) -> Result<Prepared, 
             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
         trainer.iteration = st.iteration;
         trainer.random_steps = 0;
+        let steps = trainer.env_steps();
+        if let (Some(s), Some(g)) = (&mut trainer.search, st.reference_genome) {
+            s.resume_at(steps, g);
+        }
         resumed = Some((ckpt, st.iteration));
     }
     Ok(Prepared {
@@ -589,7 +633,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
         resumed,
         taught,
     } = match cfg.ppo.algorithm {
-        Algorithm::Sac => prepare_sac(args, &cfg, env)?,
+        Algorithm::Sac => prepare_sac(args, &cfg, env, &device)?,
         Algorithm::Ppo | Algorithm::Mappo => prepare_ppo(args, &cfg, env, &device)?,
     };
     let metrics = dir.join("metrics.csv");
@@ -641,6 +685,25 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
             .open(&metrics)
             .map_err(|e| io(&metrics, e))?;
         writeln!(f, "{}", csv_row(&s)).map_err(|e| io(&metrics, e))?;
+        let rows = learner.take_search_rows();
+        if !rows.is_empty() {
+            let p = dir.join("reference_search.csv");
+            let header = if p.exists() { "" } else { SEARCH_HEADER };
+            let mut f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(&p)
+                .map_err(|e| io(&p, e))?;
+            if !header.is_empty() {
+                writeln!(f, "{header}").map_err(|e| io(&p, e))?;
+            }
+            for r in &rows {
+                writeln!(f, "{r}").map_err(|e| io(&p, e))?;
+                if !args.quiet {
+                    println!("reference search: {r}");
+                }
+            }
+        }
         events.scalars(s.iteration as i64, &scalars(&s))?;
         if !args.quiet {
             let elapsed = started.elapsed().as_secs_f64();

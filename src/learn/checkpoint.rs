@@ -44,6 +44,10 @@ pub struct CheckpointState {
     /// as `ppo`, whether PPO or MAPPO wrote them).
     #[serde(default)]
     pub algorithm: Algorithm,
+    /// The reference path's marker offsets (m) found by the reference
+    /// search so far, with one running.
+    #[serde(default)]
+    pub reference_genome: Option<Vec<f32>>,
 }
 
 /// `run_dir/checkpoints`.

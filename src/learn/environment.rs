@@ -32,6 +32,11 @@ pub trait Environment {
     fn snapshot(&self) -> Vec<Tensor<2>>;
     /// Put a [`Environment::snapshot`] back.
     fn restore(&mut self, tensors: Vec<Tensor<2>>) -> Result<(), String>;
+    /// Move every env's reference path to the initial markers plus
+    /// `genome` (`2k` offsets, m); an error for an env without one.
+    fn set_reference_markers(&mut self, _genome: &[f32]) -> Result<(), String> {
+        Err("this environment has no reference trajectory".into())
+    }
 }
 
 impl Environment for VecEnv {
@@ -67,5 +72,15 @@ impl Environment for VecEnv {
     }
     fn restore(&mut self, tensors: Vec<Tensor<2>>) -> Result<(), String> {
         VecEnv::restore(self, tensors)
+    }
+    fn set_reference_markers(&mut self, genome: &[f32]) -> Result<(), String> {
+        let n = self.num_envs;
+        let g = self
+            .reference_gait
+            .as_mut()
+            .ok_or("this env has no `[reference]`")?;
+        let w = g.fit(&super::reference_evaluation::pairs(genome))?;
+        g.set_weights(&vec![w.as_slice(); n]);
+        Ok(())
     }
 }

@@ -16,6 +16,8 @@ pub mod normalizer;
 pub mod ppo;
 pub mod ppo_config;
 pub mod ppo_gradient;
+pub mod reference_evaluation;
+pub mod reference_search;
 pub mod replay_buffer;
 pub mod rollout_storage;
 pub mod runner;

@@ -190,6 +190,7 @@ impl<E: Environment> Trainer<E> {
                 .map(|n| n.clone().map(|x| x.state())),
             policy: self.ppo.model.policy_kind(),
             algorithm: self.ppo.cfg.algorithm,
+            reference_genome: None,
         }
     }
 

@@ -11,6 +11,7 @@ use super::checkpoint::CheckpointState;
 use super::environment::Environment;
 use super::ppo::UpdateStats;
 use super::ppo_config::Algorithm;
+use super::reference_evaluation::{ReferenceSearch, SearchReport};
 use super::replay_buffer::{ReplayBuffer, Transitions};
 use super::sac::{Sac, SacStats};
 use super::sac_config::SacConfig;
@@ -32,6 +33,10 @@ pub struct SacTrainer<E: Environment> {
     /// Act at random until this many env steps have been run (0 after a
     /// resume: the restored policy collects).
     pub random_steps: usize,
+    /// Wang et al.'s reference optimiser, with `reference.search` on.
+    pub search: Option<ReferenceSearch>,
+    /// The searches run since the last [`Self::take_searches`].
+    pub searches: Vec<SearchReport>,
     obs: Tensor<2>,
 }
 
@@ -50,6 +55,8 @@ impl<E: Environment> SacTrainer<E> {
             iteration: 0,
             seed,
             random_steps: cfg.learning_starts,
+            search: None,
+            searches: Vec::new(),
             obs,
         }
     }
@@ -132,6 +139,9 @@ impl<E: Environment> SacTrainer<E> {
         let mut rng = Rng::new(iter_seed);
         let c = self.sac.cfg.clone();
         let (mut sim, mut learn) = (0.0, 0.0);
+        let t0 = Instant::now();
+        self.search_if_due(&mut rng);
+        sim += t0.elapsed().as_secs_f64();
         let mut sum = SacStats::default();
         let mut updates = 0usize;
         for t in 0..c.num_steps_per_env {
@@ -176,6 +186,29 @@ impl<E: Environment> SacTrainer<E> {
         }
     }
 
+    /// Run the reference search if one is due: the frozen policy scores
+    /// the candidates, their rollouts go into the buffer, and every env
+    /// takes the best path.
+    fn search_if_due(&mut self, rng: &mut Rng) {
+        let steps = self.env_steps();
+        let Some(s) = self.search.as_mut().filter(|s| s.due(steps)) else {
+            return;
+        };
+        let (report, transitions) = s.run(&self.sac.inference(), steps, rng);
+        for t in &transitions {
+            self.buffer.push(t);
+        }
+        self.env
+            .set_reference_markers(&report.result.genome)
+            .expect("the search's best path was fitted in its evaluation");
+        self.searches.push(report);
+    }
+
+    /// The searches run since the last call.
+    pub fn take_searches(&mut self) -> Vec<SearchReport> {
+        std::mem::take(&mut self.searches)
+    }
+
     /// The scalars of a checkpoint of this run.
     pub fn checkpoint_state(&self) -> CheckpointState {
         CheckpointState {
@@ -187,6 +220,7 @@ impl<E: Environment> SacTrainer<E> {
             normalizers: None,
             policy: PolicyKind::Plain,
             algorithm: Algorithm::Sac,
+            reference_genome: self.search.as_ref().map(|s| s.genome.clone()),
         }
     }
 }

@@ -14,6 +14,7 @@ use super::foot_trajectory::{initial_markers, point_at};
 use super::gait::Gait;
 use super::hopf_cpg::Hopf;
 use super::rbf_network::{weights_tensor, RbfNetwork};
+use crate::learn::reference_search::SearchMethod;
 use crate::model::{Leg, RobotModel};
 use crate::physics::kinematics::{leg_foot, leg_inverse_kinematics};
 
@@ -42,6 +43,27 @@ pub struct ReferenceConfig {
     /// Markers `k` along each foot's path (the genetic algorithm's genes
     /// are their `2k` offsets; not in the paper).
     pub markers: usize,
+    /// How SAC runs update the path: `none` (fixed; groups 0/1),
+    /// `genetic` (groups 2/5), `uniform` (group 3), `normal` (group 4).
+    pub search: SearchMethod,
+    /// Training env steps before the first search (§4.3: 10,000).
+    pub first_update: usize,
+    /// Training env steps between searches (§4.3: 50,000).
+    pub update_interval: usize,
+    /// Candidates per generation (§4.3: 40).
+    pub population: usize,
+    /// Generations per search (§4.3: 10 "episodes").
+    pub generations: usize,
+    /// Policy steps of each evaluation episode (not in the paper).
+    pub eval_steps: usize,
+    /// Envs per candidate, whose returns are averaged (not in the paper).
+    pub envs_per_candidate: usize,
+    /// Mutation std / random increment scale σ (m; §4.4: 0.01).
+    pub sigma: f32,
+    /// Bound on each marker offset (m; not in the paper).
+    pub max_offset: f32,
+    /// Put the evaluation rollouts into SAC's replay buffer (§3).
+    pub share_replay: bool,
 }
 
 impl Default for ReferenceConfig {
@@ -57,6 +79,16 @@ impl Default for ReferenceConfig {
             step_length: 0.1,
             swing_height: 0.06,
             markers: 12,
+            search: SearchMethod::None,
+            first_update: 10_000,
+            update_interval: 50_000,
+            population: 40,
+            generations: 10,
+            eval_steps: 150,
+            envs_per_candidate: 2,
+            sigma: 0.01,
+            max_offset: 0.05,
+            share_replay: true,
         }
     }
 }
@@ -101,6 +133,28 @@ impl ReferenceConfig {
                 "key `reference.markers` must be at least 3, got {}",
                 self.markers
             ));
+        }
+        let counts = [
+            ("update_interval", self.update_interval),
+            ("population", self.population),
+            ("generations", self.generations),
+            ("eval_steps", self.eval_steps),
+            ("envs_per_candidate", self.envs_per_candidate),
+        ];
+        for (k, v) in counts {
+            if v == 0 {
+                return Err(format!("key `reference.{k}` must be at least 1"));
+            }
+        }
+        for (k, v) in [("sigma", self.sigma), ("max_offset", self.max_offset)] {
+            if !(v.is_finite() && v > 0.0 && v <= 0.5) {
+                return Err(format!(
+                    "key `reference.{k}` must be in (0, 0.5] m, got {v}"
+                ));
+            }
+        }
+        if self.search != SearchMethod::None && !self.enabled {
+            return Err("key `reference.search` needs `reference.enabled = true`".into());
         }
         Ok(())
     }
