@@ -128,6 +128,41 @@ fn bad_files_name_the_file_and_key() {
             "[gait]\ncurriculum = [\"gallop\"]\n",
             "gallop",
         ),
+        (
+            "search_with_ppo",
+            "[reference]\nenabled = true\nsearch = \"genetic\"\n",
+            "ppo.algorithm",
+        ),
+        (
+            "search_without_reference",
+            "[ppo]\nalgorithm = \"sac\"\n[reference]\nsearch = \"genetic\"\n",
+            "reference.enabled",
+        ),
+        (
+            "reference_out_of_step_with_gait",
+            "[reference]\nenabled = true\nperiod = 1.0\n[gait]\nenabled = true\nfrequency = [0.5, 0.5]\ncurriculum = [\"trot\"]\n",
+            "1 / reference.period",
+        ),
+        (
+            "nan_sigma2",
+            "[reference]\nsigma2 = nan\n",
+            "reference.sigma2",
+        ),
+        (
+            "zero_sac_batch",
+            "[sac]\nbatch_size = 0\n",
+            "sac.batch_size",
+        ),
+        (
+            "tau_above_one",
+            "[sac]\ntau = 2.0\n",
+            "sac.tau",
+        ),
+        (
+            "negative_init_height",
+            "[init]\nbase_height = -0.3\n",
+            "init.base_height",
+        ),
     ] {
         let p = temp(name, text);
         let e = Config::load(&p).expect_err(name);

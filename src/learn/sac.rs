@@ -183,9 +183,11 @@ impl Sac {
         self.nets.actor.valid()
     }
 
-    /// α now.
+    /// α now (read off the parameter without autodiff: an op on the
+    /// trainable leaf would add a node to its graph that no backward pass
+    /// frees, and SAC's updates slowed by half over 1,200 of them).
     pub fn alpha(&self) -> f32 {
-        scalar(self.nets.log_alpha.val().exp().detach())
+        scalar(self.nets.log_alpha.valid().val().exp())
     }
 
     /// The critics' regression target `r + γ (1 − d) (min Q̄(s', a') − α log π(a'|s'))`,
