@@ -229,10 +229,12 @@ impl Config {
         }
         self.ppo.validate()?;
         self.sac.validate()?;
-        let searched = self.env.reference.search != crate::learn::reference_search::SearchMethod::None;
+        let searched =
+            self.env.reference.search != crate::learn::reference_search::SearchMethod::None;
         if searched && self.ppo.algorithm != crate::learn::Algorithm::Sac {
             return Err(
-                "key `reference.search` runs with SAC only: it needs `ppo.algorithm = \"sac\"`".into(),
+                "key `reference.search` runs with SAC only: it needs `ppo.algorithm = \"sac\"`"
+                    .into(),
             );
         }
         let preset = self.env.observations.preset;

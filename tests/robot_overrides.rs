@@ -58,9 +58,9 @@ fn wang_table_2_gains_and_pose_reach_every_go1_joint() {
 
 #[test]
 fn the_longest_fragment_wins_and_unknown_fragments_are_errors() {
-    let m = map(&[("joint", 20.0), ("FL_calf", 50.0), ("calf", 30.0)]);
-    assert_eq!(by_fragment(&m, "FL_calf_joint"), Some(50.0));
-    assert_eq!(by_fragment(&m, "FR_calf_joint"), Some(30.0));
+    let m = map(&[("joint", 20.0), ("FL_calf", 50.0), ("calf_joint", 30.0)]);
+    assert_eq!(by_fragment(&m, "FL_calf_joint"), Some(30.0));
+    assert_eq!(by_fragment(&m, "FL_calf_rotor"), Some(50.0));
     assert_eq!(by_fragment(&m, "FR_hip_joint"), Some(20.0));
     assert_eq!(by_fragment(&m, "base"), None);
     let robot = shipped("go1");

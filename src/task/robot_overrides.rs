@@ -21,12 +21,13 @@ pub fn by_fragment(map: &BTreeMap<String, f32>, name: &str) -> Option<f32> {
 }
 
 /// Check that every key of `map` (config key `key`) names part of some
-/// joint of `robot` and every value is finite and at least `min`.
+/// joint of `robot` and every value is finite (and at least `min`, if
+/// given).
 fn check_map(
     key: &str,
     map: &BTreeMap<String, f32>,
     robot: &Robot,
-    min: f32,
+    min: Option<f32>,
 ) -> Result<(), String> {
     for (k, v) in map {
         if !robot
@@ -40,10 +41,16 @@ fn check_map(
                 robot.model.name
             ));
         }
-        if !(v.is_finite() && *v >= min) {
-            return Err(format!(
-                "key `{key}.{k}` must be finite and >= {min}, got {v}"
-            ));
+        match min {
+            Some(m) if !(v.is_finite() && *v >= m) => {
+                return Err(format!(
+                    "key `{key}.{k}` must be finite and >= {m}, got {v}"
+                ));
+            }
+            None if !v.is_finite() => {
+                return Err(format!("key `{key}.{k}` must be finite, got {v}"));
+            }
+            _ => {}
         }
     }
     Ok(())
@@ -56,8 +63,8 @@ pub fn apply_control(
     robot: &Robot,
     acts: &mut Actuators,
 ) -> Result<(), String> {
-    check_map("control.stiffness", &control.stiffness, robot, 0.0)?;
-    check_map("control.damping", &control.damping, robot, 0.0)?;
+    check_map("control.stiffness", &control.stiffness, robot, Some(0.0))?;
+    check_map("control.damping", &control.damping, robot, Some(0.0))?;
     for (j, joint) in robot.model.joints.iter().enumerate() {
         if let Some(kp) = by_fragment(&control.stiffness, &joint.name) {
             acts.kp[j] = kp;
@@ -78,7 +85,7 @@ pub fn apply_control(
 /// Apply `init`'s standing pose and height overrides to `robot`'s
 /// defaults (the pose the actions are offsets from and the envs start in).
 pub fn apply_init(init: &InitNoise, robot: &mut Robot) -> Result<(), String> {
-    check_map("init.joint_angles", &init.joint_angles, robot, f32::MIN)?;
+    check_map("init.joint_angles", &init.joint_angles, robot, None)?;
     for joint in &robot.model.joints {
         if let Some(q) = by_fragment(&init.joint_angles, &joint.name) {
             robot
