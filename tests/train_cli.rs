@@ -801,4 +801,7 @@ fn reference_search_runs_on_schedule_and_resumes() {
     let rows: Vec<&str> = log.lines().collect();
     assert_eq!(rows.len(), 4, "{log}");
     assert!(rows[3].starts_with("160,"), "{log}");
+    // play runs on the path the search found (from the checkpoint).
+    let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
+    assert_eq!(code, 0, "{out}{err}");
 }

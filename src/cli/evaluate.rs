@@ -327,6 +327,11 @@ pub(crate) fn run_trials(
         env.commands.ang_vel_yaw = per_env(&yaw_commands);
     }
     let mut act = deployed_policy(&cfg, &ckpt, &env)?;
+    // A run with a reference search plays on the path it found.
+    if let Some(genome) = checkpoint::read_state(&ckpt)?.reference_genome {
+        crate::learn::Environment::set_reference_markers(&mut env, &genome)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+    }
     let mut recorder = match &record.record {
         Some(path) => Some(EnvRecorder::start(path, &record.record_envs, &cfg, &env)?),
         None => None,
