@@ -229,6 +229,17 @@ impl Config {
         }
         self.ppo.validate()?;
         self.sac.validate()?;
+        let sac = self.ppo.algorithm == crate::learn::Algorithm::Sac;
+        if sac
+            && (self.ppo.rnn_type != crate::learn::RnnType::None
+                || self.ppo.empirical_normalization)
+        {
+            return Err(
+                "keys `ppo.rnn_type` and `ppo.empirical_normalization` are PPO's: SAC (`ppo.algorithm = \"sac\"`) \
+                 has an MLP actor on raw observations; set them to \"none\" and false"
+                    .into(),
+            );
+        }
         let searched =
             self.env.reference.search != crate::learn::reference_search::SearchMethod::None;
         if searched && self.ppo.algorithm != crate::learn::Algorithm::Sac {

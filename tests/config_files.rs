@@ -159,6 +159,21 @@ fn bad_files_name_the_file_and_key() {
             "sac.tau",
         ),
         (
+            "sac_with_memory",
+            "[ppo]\nalgorithm = \"sac\"\nrnn_type = \"gru\"\n",
+            "ppo.rnn_type",
+        ),
+        (
+            "no_sac_updates",
+            "[sac]\nupdates_per_step = 0\n",
+            "sac.updates_per_step",
+        ),
+        (
+            "stiff_oscillator",
+            "[reference]\nenabled = true\nconvergence = 1000.0\n",
+            "reference.convergence",
+        ),
+        (
             "negative_init_height",
             "[init]\nbase_height = -0.3\n",
             "init.base_height",

@@ -786,6 +786,13 @@ fn reference_search_runs_on_schedule_and_resumes() {
     for (a, b) in saved.iter().zip(&g) {
         assert!((a - b).abs() < 1e-5, "{saved:?} vs {g:?}");
     }
+    assert_eq!(state["reference_next_update"], 160, "{state}");
+    // A search logged after the newest checkpoint (the run was killed
+    // before its next one) is dropped on resume and runs again.
+    let csv = run.join("reference_search.csv");
+    let mut text = std::fs::read_to_string(&csv).unwrap();
+    text.push_str("160,1,0,4,20,stale\n");
+    std::fs::write(&csv, text).unwrap();
     let (code, out, err) = pronk(&[
         "train",
         "--resume",
@@ -800,7 +807,7 @@ fn reference_search_runs_on_schedule_and_resumes() {
     let log = std::fs::read_to_string(run.join("reference_search.csv")).unwrap();
     let rows: Vec<&str> = log.lines().collect();
     assert_eq!(rows.len(), 4, "{log}");
-    assert!(rows[3].starts_with("160,"), "{log}");
+    assert!(rows[3].starts_with("160,") && !log.contains("stale"), "{log}");
     // play runs on the path the search found (from the checkpoint).
     let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
     assert_eq!(code, 0, "{out}{err}");

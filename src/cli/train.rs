@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::config::Config;
 use crate::gpu::{select, DeviceArg, Selected};
+use crate::host_memory::{available_bytes, check_fits};
 use crate::learn::checkpoint;
 use crate::learn::reference_evaluation::ReferenceSearch;
 use crate::learn::reference_search::SearchMethod;
@@ -413,6 +414,29 @@ fn keep_metrics_until(metrics: &Path, iteration: usize) -> Result<(), String> {
     std::fs::rename(&tmp, metrics).map_err(err)
 }
 
+/// Drop the rows of a run's `reference_search.csv` from searches at or
+/// after `env_steps` (run after the checkpoint a resume starts from: they
+/// run again).
+fn keep_search_rows_before(path: &Path, env_steps: usize) -> Result<(), String> {
+    let err = |e: std::io::Error| format!("{}: {e}", path.display());
+    let text = std::fs::read_to_string(path).map_err(err)?;
+    let kept: Vec<&str> = text
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| {
+            *i == 0
+                || l.split(',')
+                    .next()
+                    .and_then(|s| s.parse::<usize>().ok())
+                    .is_some_and(|s| s < env_steps)
+        })
+        .map(|(_, l)| l)
+        .collect();
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, kept.join("\n") + "\n").map_err(err)?;
+    std::fs::rename(&tmp, path).map_err(err)
+}
+
 /// Put the teacher run's newest checkpoint (body, critic, noise, encoder)
 /// into a fresh student, and start the student's command curriculum where
 /// the teacher's stood (so the student learns on the teacher's final
@@ -588,6 +612,16 @@ fn prepare_sac(
     if args.student_of.is_some() {
         return Err("--student-of needs a PPO teacher run, not `ppo.algorithm = \"sac\"`".into());
     }
+    if matches!(device, Selected::Cpu) {
+        // s, a, r, s', terminated per row, f32.
+        let row = 4 * (2 * env.num_obs + env.num_actions + 2) as u64;
+        check_fits(
+            "sac.buffer_size",
+            cfg.sac.buffer_size,
+            row,
+            available_bytes(),
+        )?;
+    }
     let mut trainer = SacTrainer::new(env, &cfg.sac, cfg.env.seed);
     if cfg.env.reference.search != SearchMethod::None {
         trainer.search = Some(ReferenceSearch::new(&cfg.env, device)?);
@@ -604,10 +638,13 @@ fn prepare_sac(
             .restore(env)
             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
         trainer.iteration = st.iteration;
-        trainer.random_steps = 0;
-        let steps = trainer.env_steps();
-        if let (Some(s), Some(g)) = (&mut trainer.search, st.reference_genome) {
-            s.resume_at(steps, g);
+        if let (Some(s), Some(g), Some(next)) = (
+            &mut trainer.search,
+            st.reference_genome,
+            st.reference_next_update,
+        ) {
+            s.resume(g, next)
+                .map_err(|e| format!("{}: {e}", ckpt.display()))?;
         }
         resumed = Some((ckpt, st.iteration));
     }
@@ -640,6 +677,11 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     if let Some((ckpt, iteration)) = &resumed {
         keep_metrics_until(&metrics, *iteration)?;
+        let searches = dir.join("reference_search.csv");
+        if searches.exists() {
+            let steps = iteration * cfg.env.num_envs * cfg.sac.num_steps_per_env;
+            keep_search_rows_before(&searches, steps)?;
+        }
         if !args.quiet {
             println!("resuming {} at iteration {iteration}", ckpt.display());
         }

@@ -48,6 +48,9 @@ pub struct CheckpointState {
     /// search so far, with one running.
     #[serde(default)]
     pub reference_genome: Option<Vec<f32>>,
+    /// Training env steps of the next reference search.
+    #[serde(default)]
+    pub reference_next_update: Option<usize>,
 }
 
 /// `run_dir/checkpoints`.

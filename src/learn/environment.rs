@@ -79,6 +79,14 @@ impl Environment for VecEnv {
             .reference_gait
             .as_mut()
             .ok_or("this env has no `[reference]`")?;
+        if genome.len() != 2 * g.num_markers() {
+            return Err(format!(
+                "a reference genome of {} offsets for {} markers (needs {})",
+                genome.len(),
+                g.num_markers(),
+                2 * g.num_markers()
+            ));
+        }
         let w = g.fit(&super::reference_evaluation::pairs(genome))?;
         g.set_weights(&vec![w.as_slice(); n]);
         Ok(())

@@ -7,7 +7,7 @@
 //! transition of the rollout can go into SAC's replay buffer (the paper's
 //! shared buffer).
 
-use burn::tensor::Tensor;
+use burn::tensor::{Bool, Tensor};
 
 use super::reference_search::{search, SearchResult, SearchSize};
 use super::replay_buffer::Transitions;
@@ -55,14 +55,24 @@ impl ReferenceSearch {
         })
     }
 
-    /// Set the schedule for a run `env_steps` in: the first update time
-    /// past it.
-    pub fn resume_at(&mut self, env_steps: usize, genome: Vec<f32>) {
-        self.genome = genome;
-        self.next_update = self.cfg.first_update;
-        while self.next_update <= env_steps {
-            self.next_update += self.cfg.update_interval.max(1);
+    /// Continue a run from its checkpoint: the genome in use and the time
+    /// of the next search. An error if the genome does not fit this config
+    /// (another marker count, or a path out of a leg's reach).
+    pub fn resume(&mut self, genome: Vec<f32>, next_update: usize) -> Result<(), String> {
+        if genome.len() != 2 * self.cfg.markers {
+            return Err(format!(
+                "the checkpoint's reference genome has {} offsets but `reference.markers = {}` needs {}",
+                genome.len(),
+                self.cfg.markers,
+                2 * self.cfg.markers
+            ));
         }
+        let gen = self.env.reference_gait.as_ref().expect("a reference env");
+        gen.fit(&pairs(&genome))
+            .map_err(|e| format!("the checkpoint's reference genome: {e}"))?;
+        self.genome = genome;
+        self.next_update = next_update;
+        Ok(())
     }
 
     /// Whether a search is due at `env_steps`.
@@ -137,13 +147,17 @@ impl ReferenceSearch {
         let device = self.env.device.clone();
         let (mut obs, _) = self.env.reset();
         let mut ret = Tensor::<1>::zeros([n], &device);
-        let mut alive = Tensor::<1>::ones([n], &device);
+        let mut ended = Tensor::<1, Bool>::full([n], false, &device);
         for _ in 0..self.cfg.eval_steps {
             let actions = actor.sample(obs.clone()).0;
             let r = self.env.step(actions.clone());
-            ret = ret + r.rewards.clone() * alive.clone();
+            // Only until an env's first episode end (masked, not
+            // multiplied, so a later non-finite reward cannot leak in).
+            ret = ret
+                .clone()
+                .mask_where(ended.clone().bool_not(), ret + r.rewards.clone());
             let done = r.terminated.clone().bool_or(r.timed_out.clone());
-            alive = alive.clone() * done.bool_not().float();
+            ended = ended.bool_or(done);
             if self.cfg.share_replay {
                 let w = self.env.num_obs;
                 let timed_out = r.timed_out.clone().reshape([n, 1]).expand([n, w]);
@@ -167,6 +181,7 @@ impl ReferenceSearch {
                 Some(_) => ret[c * m..(c + 1) * m].iter().sum::<f32>() / m as f32,
                 None => f32::NEG_INFINITY,
             })
+            .map(|f| if f.is_finite() { f } else { f32::NEG_INFINITY })
             .collect()
     }
 }

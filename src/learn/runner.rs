@@ -191,6 +191,7 @@ impl<E: Environment> Trainer<E> {
             policy: self.ppo.model.policy_kind(),
             algorithm: self.ppo.cfg.algorithm,
             reference_genome: None,
+            reference_next_update: None,
         }
     }
 

@@ -60,6 +60,7 @@ impl SacConfig {
             ("batch_size", self.batch_size),
             ("buffer_size", self.buffer_size),
             ("num_steps_per_env", self.num_steps_per_env),
+            ("updates_per_step", self.updates_per_step),
         ];
         for (k, v) in counts {
             if v == 0 {

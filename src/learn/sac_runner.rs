@@ -198,6 +198,9 @@ impl<E: Environment> SacTrainer<E> {
         for t in &transitions {
             self.buffer.push(t);
         }
+        // The best genome scored a finite fitness, so its path was fitted
+        // (an unreachable one scores −∞, and the incumbent was checked at
+        // start or resume).
         self.env
             .set_reference_markers(&report.result.genome)
             .expect("the search's best path was fitted in its evaluation");
@@ -221,6 +224,7 @@ impl<E: Environment> SacTrainer<E> {
             policy: PolicyKind::Plain,
             algorithm: Algorithm::Sac,
             reference_genome: self.search.as_ref().map(|s| s.genome.clone()),
+            reference_next_update: self.search.as_ref().map(|s| s.next_update),
         }
     }
 }

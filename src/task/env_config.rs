@@ -160,6 +160,23 @@ impl EnvConfig {
         if !r.enabled {
             return Ok(());
         }
+        let dt = self.policy_dt();
+        if r.period < 4.0 * dt {
+            return Err(format!(
+                "key `reference.period` ({} s) must be at least 4 policy steps ({} s)",
+                r.period,
+                4.0 * dt
+            ));
+        }
+        // Explicit Euler on the oscillator's radius is stable for α h < 1
+        // (h = dt / 10); half of it keeps the approach monotone.
+        if r.convergence * dt / 10.0 > 0.5 {
+            return Err(format!(
+                "key `reference.convergence` ({} 1/s) is too fast for the policy step: at most {} 1/s",
+                r.convergence,
+                5.0 / dt
+            ));
+        }
         if self.control.action_space != ActionSpace::Joint {
             return Err("key `reference.enabled` needs `control.action_space = \"joint\"`".into());
         }
