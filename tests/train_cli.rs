@@ -807,7 +807,10 @@ fn reference_search_runs_on_schedule_and_resumes() {
     let log = std::fs::read_to_string(run.join("reference_search.csv")).unwrap();
     let rows: Vec<&str> = log.lines().collect();
     assert_eq!(rows.len(), 4, "{log}");
-    assert!(rows[3].starts_with("160,") && !log.contains("stale"), "{log}");
+    assert!(
+        rows[3].starts_with("160,") && !log.contains("stale"),
+        "{log}"
+    );
     // play runs on the path the search found (from the checkpoint).
     let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
     assert_eq!(code, 0, "{out}{err}");
