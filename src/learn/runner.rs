@@ -62,6 +62,17 @@ impl IterationStats {
     }
 }
 
+/// Seed `device` for iteration `iteration` of a run of seed `seed` and
+/// return the host generator of that iteration: every draw of an iteration
+/// follows from (seed, iteration).
+pub fn seed_iteration(device: &Device, seed: u64, iteration: usize) -> Rng {
+    let s = seed
+        .wrapping_mul(0x9E37_79B9)
+        .wrapping_add(iteration as u64);
+    device.seed(s);
+    Rng::new(s)
+}
+
 /// The learner and its environment.
 pub struct Trainer<E: Environment> {
     /// The environment.
@@ -199,13 +210,7 @@ impl<E: Environment> Trainer<E> {
     /// adaptation module's regression ([`Self::iterate_student`]).
     pub fn iterate(&mut self) -> IterationStats {
         let device: Device = self.env.device();
-        // Every draw of an iteration follows from (seed, iteration).
-        let iter_seed = self
-            .seed
-            .wrapping_mul(0x9E37_79B9)
-            .wrapping_add(self.iteration as u64);
-        device.seed(iter_seed);
-        let mut rng = Rng::new(iter_seed);
+        let mut rng = seed_iteration(&device, self.seed, self.iteration);
         if self.ppo.model.policy_kind() == PolicyKind::Student {
             return self.iterate_student(&mut rng);
         }

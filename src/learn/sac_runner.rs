@@ -131,12 +131,7 @@ impl<E: Environment> SacTrainer<E> {
     /// buffer is ready) by `updates_per_step` gradient steps.
     pub fn iterate(&mut self) -> super::runner::IterationStats {
         let device: Device = self.env.device();
-        let iter_seed = self
-            .seed
-            .wrapping_mul(0x9E37_79B9)
-            .wrapping_add(self.iteration as u64);
-        device.seed(iter_seed);
-        let mut rng = Rng::new(iter_seed);
+        let mut rng = super::runner::seed_iteration(&device, self.seed, self.iteration);
         let c = self.sac.cfg.clone();
         let (mut sim, mut learn) = (0.0, 0.0);
         let t0 = Instant::now();
