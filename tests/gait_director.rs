@@ -47,8 +47,16 @@ fn director_values_and_gait_phases() {
 
 #[test]
 fn gait_curriculum_unlocks_in_order_on_the_newest_gaits_scores() {
-    use pronk::task::gait_curriculum::GaitCurriculum;
-    let mut c = GaitCurriculum::new(Gait::ALL.to_vec(), 0.8).unwrap();
+    use pronk::task::gait_curriculum::{CurriculumMode, GaitCurriculum};
+    let mut c = GaitCurriculum::new(
+        Gait::ALL.to_vec(),
+        CurriculumMode::Sequential,
+        0.8,
+        [0.5, 1.0],
+        0.1,
+    )
+    .unwrap();
+    assert_eq!(c.scales(), &[1.0; 4], "sequential never scales commands");
     assert_eq!(c.available(), &[Gait::Pace]);
     assert!(!c.update(&[]), "no episodes, no change");
     assert!(
@@ -74,7 +82,55 @@ fn gait_curriculum_unlocks_in_order_on_the_newest_gaits_scores() {
         c.assign(&[0.0, 0.3, 0.6, 0.99]),
         vec![Gait::Pace, Gait::Trot, Gait::Bound, Gait::Pronk]
     );
-    assert!(GaitCurriculum::new(vec![], 0.5).is_err());
+    let seq = CurriculumMode::Sequential;
+    assert!(GaitCurriculum::new(vec![], seq, 0.5, [0.5, 1.0], 0.1).is_err());
+    assert!(GaitCurriculum::new(Gait::ALL.to_vec(), seq, 0.5, [0.0, 1.0], 0.1).is_err());
+    assert!(GaitCurriculum::new(Gait::ALL.to_vec(), seq, 0.5, [0.5, 1.0], 0.0).is_err());
+}
+
+/// The simultaneous reading: every gait is open from the start, and each
+/// gait's command scale rises on its own episodes' scores only, by the step
+/// and up to the end of the range; a snapshot's state goes back in.
+#[test]
+fn simultaneous_curriculum_advances_each_gait_on_its_own_scores() {
+    use pronk::task::gait_curriculum::{CurriculumMode, GaitCurriculum};
+    let mut c = GaitCurriculum::new(
+        Gait::ALL.to_vec(),
+        CurriculumMode::Simultaneous,
+        0.8,
+        [0.5, 0.75],
+        0.1,
+    )
+    .unwrap();
+    assert_eq!(c.available(), &Gait::ALL, "all gaits from the start");
+    assert_eq!(c.scales(), &[0.5; 4]);
+    assert!(!c.update(&[]));
+    // Pace passes, trot does not, bound and pronk had no episodes.
+    assert!(c.update(&[(Gait::Pace, 0.85), (Gait::Trot, 0.7)]));
+    assert_eq!(c.scales(), &[0.6, 0.5, 0.5, 0.5]);
+    // Two gaits pass at once; a mean over several entries of one gait.
+    assert!(c.update(&[(Gait::Trot, 0.9), (Gait::Trot, 0.75), (Gait::Pronk, 0.8)]));
+    let s = c.scales();
+    assert!((s[0] - 0.6).abs() < 1e-6 && (s[1] - 0.6).abs() < 1e-6);
+    assert!((s[2] - 0.5).abs() < 1e-6 && (s[3] - 0.6).abs() < 1e-6);
+    // Capped at the end of the range; no change once there.
+    assert!(c.update(&[(Gait::Pace, 1.0)]));
+    assert!(c.update(&[(Gait::Pace, 1.0)]));
+    assert!((c.scales()[0] - 0.75).abs() < 1e-6);
+    assert!(!c.update(&[(Gait::Pace, 1.0)]));
+    // A checkpoint's state restores; a wrong one is refused.
+    let mut d = GaitCurriculum::new(
+        Gait::ALL.to_vec(),
+        CurriculumMode::Simultaneous,
+        0.8,
+        [0.5, 0.75],
+        0.1,
+    )
+    .unwrap();
+    d.set_state(4, c.scales()).unwrap();
+    assert_eq!(d, c);
+    assert!(d.set_state(4, &[0.5; 3]).is_err());
+    assert!(d.set_state(4, &[0.5, 0.5, f32::NAN, 0.5]).is_err());
 }
 
 fn host(t: Tensor<2>) -> Vec<f32> {

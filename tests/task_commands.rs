@@ -61,9 +61,9 @@ fn resampling_touches_only_masked_or_due_envs() {
         (after[0], after[2], after[3])
     );
     assert_ne!(before[1], after[1]);
-    let c = c.tick(&r, 0.6, &dev);
+    let c = c.tick(&r, 0.6, &dev).0;
     assert_eq!(v(c.heading.clone()), after, "not due yet");
-    let c = c.tick(&r, 0.6, &dev);
+    let c = c.tick(&r, 0.6, &dev).0;
     assert!(
         v(c.heading.clone()).iter().zip(&after).all(|(a, b)| a != b),
         "all due after 1.2 s"

@@ -240,6 +240,7 @@ fn masq_env_step_agrees_between_cpu_and_lavapipe() {
     let _g = gpu_lock();
     let mut cfg = masq(8);
     // Constant draws only (see `deterministic`); one gait unlocked.
+    cfg.gait.curriculum_mode = pronk::task::gait_curriculum::CurriculumMode::Sequential;
     let d = deterministic(8);
     cfg.init = d.init.clone();
     cfg.commands = d.commands.clone();
@@ -563,6 +564,7 @@ fn masq_env_observes_actions_directors_and_gait_commands() {
 fn masq_env_unlocks_gaits_on_episode_scores() {
     let _rng = rng_lock();
     let mut cfg = masq(4);
+    cfg.gait.curriculum_mode = pronk::task::gait_curriculum::CurriculumMode::Sequential;
     cfg.terminations.max_episode_steps = 3;
     for (threshold, unlocked) in [(-1.0, 2), (2.0, 1)] {
         cfg.gait.curriculum_threshold = threshold;
@@ -774,4 +776,109 @@ fn a_configured_effort_limit_caps_every_joint() {
     cfg.control.effort_limit = -1.0;
     let e = VecEnv::new(&cfg, &Selected::Cpu).err().unwrap();
     assert!(e.contains("control.effort_limit"), "{e}");
+}
+
+/// The simultaneous gait curriculum inside the env: every gait is drawn
+/// from the start, each env's velocity commands are its gait's scale times
+/// the draw, a gait whose episodes pass the threshold is commanded more
+/// after the next resets, and the scales survive a snapshot.
+#[test]
+fn masq_env_scales_commands_per_gait_in_the_simultaneous_curriculum() {
+    use pronk::task::gait_curriculum::CurriculumMode;
+    let _rng = rng_lock();
+    let n = 16;
+    let mut cfg = masq(n);
+    cfg.commands = deterministic(n).commands;
+    cfg.commands.lin_vel_x = [0.8, 0.8];
+    cfg.commands.ang_vel_yaw = [0.6, 0.6];
+    cfg.gait.curriculum_mode = CurriculumMode::Simultaneous;
+    cfg.gait.curriculum_scales = [0.5, 1.0];
+    cfg.gait.curriculum_step = 0.25;
+    cfg.gait.curriculum_threshold = -1.0;
+    cfg.terminations.max_episode_steps = 3;
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let check = |env: &VecEnv, scale: f32| {
+        for (x, w) in host1(&env.commands.lin_vel_x)
+            .iter()
+            .zip(host1(&env.commands.ang_vel_yaw))
+        {
+            assert!((x - 0.8 * scale).abs() < 1e-6, "v_x {x} at scale {scale}");
+            assert!((w - 0.6 * scale).abs() < 1e-6, "ω_z {w} at scale {scale}");
+        }
+    };
+    check(&env, 0.5);
+    for _ in 0..4 {
+        env.step(zeros(&env));
+    }
+    let log = env.take_episode_log();
+    assert_eq!(log.gaits_unlocked, 4, "every gait open");
+    let drawn = log
+        .gait_scores
+        .iter()
+        .filter(|(_, s)| s.is_finite())
+        .count();
+    assert!(
+        drawn >= 2,
+        "16 envs end on several gaits: {:?}",
+        log.gait_scores
+    );
+    // Every gait that had episodes passed the (negative) threshold.
+    for ((g, s), scale) in log.gait_scores.iter().zip(&log.gait_scales) {
+        let want = if s.is_finite() { 0.75 } else { 0.5 };
+        assert!((scale - want).abs() < 1e-6, "{g}: scale {scale}");
+    }
+    // Each env's next episode carries its gait's new scale.
+    let snap = env.snapshot();
+    for _ in 0..3 {
+        env.step(zeros(&env));
+    }
+    let scales = log.gait_scales.clone();
+    let x = host1(&env.commands.lin_vel_x);
+    assert!(
+        x.iter()
+            .all(|v| scales.iter().any(|s| (v - 0.8 * s).abs() < 1e-6)),
+        "commands {x:?} from scales {scales:?}"
+    );
+    // A fresh env restored from the snapshot has the raised scales (a
+    // threshold nothing passes keeps them where they were restored).
+    cfg.gait.curriculum_threshold = 2.0;
+    let mut back = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    back.restore(snap).unwrap();
+    for _ in 0..3 {
+        back.step(zeros(&back));
+    }
+    assert_eq!(back.take_episode_log().gait_scales, scales);
+}
+
+/// Mid-episode redraws of the dynamics parameters (walk-these-ways'
+/// `rand_interval_s`): at each interval every env's friction, strength and
+/// masses are drawn again, gravity's own rows stay as they were, and
+/// between intervals nothing changes.
+#[test]
+fn dynamics_parameters_are_redrawn_at_the_interval_with_gravity_kept() {
+    let _rng = rng_lock();
+    let n = 6;
+    let mut cfg = deterministic(n);
+    cfg.randomization.friction = [0.2, 2.0];
+    cfg.randomization.motor_strength = [0.8, 1.2];
+    cfg.randomization.gravity_offset = [-1.0, 1.0];
+    cfg.randomization.redraw_interval_s = 3.0 * cfg.policy_dt();
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let params = |env: &VecEnv| host2(&env.sim.tensors.env_params);
+    let rows = env.sim.tensors.env_params.dims()[0];
+    let before = params(&env);
+    let g = pronk::gpu::layout::env_param::GRAVITY as usize;
+    let f = pronk::gpu::layout::env_param::FRICTION as usize;
+    let row = |p: &[f32], r: usize| p[r * n..(r + 1) * n].to_vec();
+    env.step(zeros(&env));
+    env.step(zeros(&env));
+    assert_eq!(params(&env), before, "no redraw before the interval");
+    env.step(zeros(&env));
+    let after = params(&env);
+    assert_eq!(after.len(), rows * n);
+    assert_ne!(row(&after, f), row(&before, f), "friction redrawn");
+    for k in 0..3 {
+        assert_eq!(row(&after, g + k), row(&before, g + k), "gravity kept");
+    }
+    assert!(row(&after, f).iter().all(|x| (0.2..=2.0).contains(x)));
 }

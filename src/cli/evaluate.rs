@@ -310,8 +310,10 @@ pub(crate) fn run_trials(
         cfg.env.commands.heading_command = false;
         cfg.env.commands.ang_vel_yaw = [lo, hi];
     }
-    // Fixed commands: no command curriculum (it would draw its own).
+    // Fixed commands: no command curriculum (it would draw its own), no
+    // gait curriculum scaling them.
     cfg.env.command_curriculum.enabled = false;
+    cfg.env.gait.curriculum_mode = crate::task::gait_curriculum::CurriculumMode::Sequential;
     let steps = (seconds / cfg.policy_dt()).round().max(1.0) as usize;
     cfg.env.terminations.max_episode_steps = steps as i64 + 10;
     let mut env = VecEnv::new(&cfg.env, &select(device)?)?;

@@ -213,6 +213,9 @@ fn csv_header(e: &EpisodeLog) -> String {
         for (g, _) in &e.gait_scores {
             h.push_str(&format!(",gait_score_{g}"));
         }
+        for (g, _) in &e.gait_scores {
+            h.push_str(&format!(",gait_scale_{g}"));
+        }
     }
     h
 }
@@ -251,6 +254,9 @@ fn csv_row(s: &IterationStats) -> String {
     if !e.gait_scores.is_empty() {
         r.push_str(&format!(",{}", e.gaits_unlocked));
         for (_, v) in &e.gait_scores {
+            r.push_str(&format!(",{v}"));
+        }
+        for v in &e.gait_scales {
             r.push_str(&format!(",{v}"));
         }
     }
@@ -295,6 +301,12 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
             e.gait_scores
                 .iter()
                 .map(|(g, x)| (format!("Curriculum/gait_score_{g}"), *x)),
+        );
+        v.extend(
+            e.gait_scores
+                .iter()
+                .zip(&e.gait_scales)
+                .map(|((g, _), x)| (format!("Curriculum/gait_scale_{g}"), *x)),
         );
     }
     v

@@ -127,11 +127,12 @@ impl Commands {
         }
     }
 
-    /// Advance the timers by `dt` (s) and resample the envs whose period ran out.
-    pub fn tick(mut self, r: &CommandRanges, dt: f32, device: &Device) -> Self {
+    /// Advance the timers by `dt` (s) and resample the envs whose period
+    /// ran out; also returns which those were, `[N]`.
+    pub fn tick(mut self, r: &CommandRanges, dt: f32, device: &Device) -> (Self, Tensor<1, Bool>) {
         self.time_left = self.time_left.sub_scalar(dt);
         let due = self.time_left.clone().lower_equal_elem(0.0);
-        self.resample(r, due, device)
+        (self.resample(r, due.clone(), device), due)
     }
 
     /// In heading mode, set the yaw-rate command from the heading error:

@@ -10,6 +10,7 @@ use burn::tensor::{Bool, Device, Distribution, Int, Tensor};
 use serde::{Deserialize, Serialize};
 
 use super::gait::{gait_director, offsets_tensor, Gait};
+use super::gait_curriculum::CurriculumMode;
 use super::randomization::uniform;
 
 /// `[gait]`: the gait commands and their curriculum.
@@ -37,8 +38,17 @@ pub struct GaitConfig {
     /// Gaits in unlocking order (MASQ: pace, trot, bound, pronk).
     pub curriculum: Vec<Gait>,
     /// Mean tracking score (the `tracking_lin_vel` term over an episode as
-    /// a fraction of its maximum) at which the next gait unlocks.
+    /// a fraction of its maximum) at which the next gait unlocks
+    /// (sequential) or a gait's command scale rises (simultaneous).
     pub curriculum_threshold: f32,
+    /// `sequential` (unlock in order) or `simultaneous` (all gaits at once,
+    /// each with its own command-range progress): [`CurriculumMode`].
+    pub curriculum_mode: CurriculumMode,
+    /// Simultaneous mode: `[start, end]` fraction of the `[commands]`
+    /// velocity ranges each gait's envs are commanded.
+    pub curriculum_scales: [f32; 2],
+    /// Simultaneous mode: rise of a gait's scale per passing update.
+    pub curriculum_step: f32,
 }
 
 impl Default for GaitConfig {
@@ -53,6 +63,9 @@ impl Default for GaitConfig {
             stance_length: 0.45,
             curriculum: Gait::ALL.to_vec(),
             curriculum_threshold: 0.8,
+            curriculum_mode: CurriculumMode::Sequential,
+            curriculum_scales: [0.5, 1.0],
+            curriculum_step: 0.1,
         }
     }
 }
@@ -90,6 +103,18 @@ impl GaitConfig {
         }
         if self.curriculum.is_empty() {
             return Err("key `gait.curriculum` needs at least one gait".into());
+        }
+        let [lo, hi] = self.curriculum_scales;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi) {
+            return Err(format!(
+                "key `gait.curriculum_scales` must be [start, end] with 0 < start <= end, got [{lo}, {hi}]"
+            ));
+        }
+        let step = self.curriculum_step;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!(
+                "key `gait.curriculum_step` must be positive, got {step}"
+            ));
         }
         Ok(())
     }

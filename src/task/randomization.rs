@@ -55,6 +55,12 @@ pub struct Randomization {
     /// With an interval: seconds each draw lasts before gravity is nominal
     /// again (MASQ's "gravity impulse duration", 0.99 s).
     pub gravity_duration_s: f32,
+    /// Seconds between redraws of every env's dynamics parameters
+    /// (friction, restitution, motor strength, masses, payload, centre of
+    /// mass; gravity keeps its own schedule) in mid-episode, for all envs
+    /// at once (walk-these-ways' `rand_interval_s`, MASQ IV-D's "overall
+    /// randomization every 4 s"); 0 = drawn at each reset only.
+    pub redraw_interval_s: f32,
 }
 
 impl Default for Randomization {
@@ -77,6 +83,7 @@ impl Default for Randomization {
             gravity_offset: [0.0, 0.0],
             gravity_interval_s: 0.0,
             gravity_duration_s: 0.0,
+            redraw_interval_s: 0.0,
         }
     }
 }
@@ -134,6 +141,10 @@ impl Randomization {
             (
                 "gravity_duration_s",
                 self.gravity_duration_s.is_finite() && self.gravity_duration_s >= 0.0,
+            ),
+            (
+                "redraw_interval_s",
+                self.redraw_interval_s.is_finite() && self.redraw_interval_s >= 0.0,
             ),
         ] {
             if !ok {
@@ -232,6 +243,26 @@ impl Randomization {
         };
         let g = env_param::GRAVITY as usize;
         Some(env_params.clone().slice_assign([g..g + 3, 0..n], rows))
+    }
+
+    /// Mid-episode redraws (with `redraw_interval_s`): at policy step
+    /// `step` (step `dt`, s), fresh env parameters `[COUNT + nb, N]` for
+    /// every env when an interval starts, with the gravity rows of
+    /// `env_params` kept; `None` at other steps.
+    pub fn redraw(&self, env_params: &Tensor<2>, step: u64, dt: f32) -> Option<Tensor<2>> {
+        if self.redraw_interval_s <= 0.0 {
+            return None;
+        }
+        let every = ((self.redraw_interval_s / dt).round() as u64).max(1);
+        if step % every != 0 {
+            return None;
+        }
+        let [rows, n] = env_params.dims();
+        let nb = rows - env_param::COUNT as usize;
+        let fresh = self.sample_env_params(n, nb, &env_params.device());
+        let g = env_param::GRAVITY as usize;
+        let gravity = env_params.clone().slice([g..g + 3, 0..n]);
+        Some(fresh.slice_assign([g..g + 3, 0..n], gravity))
     }
 
     /// Fresh joint calibration offsets `[n, nj]` (no draw when the range is

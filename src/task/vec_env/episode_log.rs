@@ -31,6 +31,9 @@ pub struct EpisodeLog {
     /// Mean tracking score of the episodes that ended on each gait of the
     /// curriculum (NaN where none did).
     pub gait_scores: Vec<(String, f32)>,
+    /// Each gait's command scale after the update (same order; all 1 with
+    /// the sequential curriculum).
+    pub gait_scales: Vec<f32>,
     /// Fraction of the command curriculum's domain open, with
     /// `[command_curriculum]`.
     pub command_area: Option<f32>,
@@ -162,6 +165,7 @@ impl VecEnv {
                 .collect(),
             gaits_unlocked: 0,
             gait_scores: Vec::new(),
+            gait_scales: Vec::new(),
             command_area: None,
         };
         let (sums, rest) = v[6 + k..].split_at(slots);
@@ -186,6 +190,7 @@ impl VecEnv {
                 .collect();
             c.update(&ended);
             log.gaits_unlocked = c.available().len();
+            log.gait_scales = c.scales().to_vec();
             log.gait_scores = order
                 .iter()
                 .zip(means)

@@ -12,7 +12,7 @@ use burn::tensor::{Bool, Device, Int, Tensor};
 
 use super::log_sums::LogSums;
 use crate::task::command_curriculum::CommandCurriculum;
-use crate::task::gait_curriculum::GaitCurriculum;
+use crate::task::gait_curriculum::{CurriculumMode, GaitCurriculum};
 use crate::task::gait_schedule::desired_contact;
 use crate::task::rewards::GaitInputs;
 use crate::task::simulator::Simulator;
@@ -242,6 +242,9 @@ impl VecEnv {
         self.step_count += 1;
         self.episode_steps = self.episode_steps.clone().add_scalar(1);
         let rand = &self.cfg.randomization;
+        if let Some(p) = rand.redraw(&self.sim.tensors.env_params, self.step_count, self.dt) {
+            self.sim.tensors.env_params = p;
+        }
         if let Some(p) =
             rand.gravity_impulse(&self.sim.tensors.env_params, self.step_count, self.dt)
         {
@@ -254,11 +257,11 @@ impl VecEnv {
         }
         let view = StateView::new(&self.sim.tensors.state, &self.sim.layout);
         let r = &self.cfg.commands;
-        self.commands = self
-            .commands
-            .clone()
-            .tick(r, self.dt, &self.device)
-            .apply_heading(r, view.yaw());
+        let (commands, due) = self.commands.clone().tick(r, self.dt, &self.device);
+        self.commands = commands;
+        self.scale_gait_commands(due);
+        let r = &self.cfg.commands;
+        self.commands = self.commands.clone().apply_heading(r, view.yaw());
         let forces = self.sim.contact_forces();
         let faulted = self.sim.faulted();
         let (terminated, timed_out) = episode_ends(
@@ -409,6 +412,23 @@ impl VecEnv {
 
     /// Put the envs in `mask` (`[N]`) at a fresh start: state, parameters,
     /// commands and per-episode buffers.
+    /// With the simultaneous gait curriculum, scale the velocity commands
+    /// of the envs in `mask` (`[N]`, just drawn) by their gait's progress.
+    fn scale_gait_commands(&mut self, mask: Tensor<1, Bool>) {
+        let (Some(g), Some(c)) = (&self.gait, &self.gait_curriculum) else {
+            return;
+        };
+        if c.mode() != CurriculumMode::Simultaneous {
+            return;
+        }
+        let table = Tensor::<1>::from_floats(c.scales(), &self.device);
+        let s = table.select(0, g.slot.clone().int());
+        let cm = &mut self.commands;
+        for v in [&mut cm.lin_vel_x, &mut cm.lin_vel_y, &mut cm.ang_vel_yaw] {
+            *v = v.clone().mask_where(mask.clone(), v.clone() * s.clone());
+        }
+    }
+
     pub(super) fn reset_envs(&mut self, mask: Tensor<1, Bool>) {
         let n = self.num_envs;
         let state = self.cfg.init.sample(
@@ -448,6 +468,7 @@ impl VecEnv {
                 None => g.resample(mask.clone(), c.available().len(), &self.cfg.gait),
             }
         }
+        self.scale_gait_commands(mask.clone());
         // Calibration offsets are redrawn per episode only when they vary
         // (a fixed offset was set at start-up).
         let [lo, hi] = self.cfg.randomization.joint_offset;

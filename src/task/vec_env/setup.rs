@@ -203,7 +203,14 @@ impl VecEnv {
             .gait
             .enabled
             .then(|| {
-                GaitCurriculum::new(cfg.gait.curriculum.clone(), cfg.gait.curriculum_threshold)
+                let g = &cfg.gait;
+                GaitCurriculum::new(
+                    g.curriculum.clone(),
+                    g.curriculum_mode,
+                    g.curriculum_threshold,
+                    g.curriculum_scales,
+                    g.curriculum_step,
+                )
             })
             .transpose()?;
         let num_feet = m.feet().count();

@@ -58,6 +58,8 @@ impl VecEnv {
                 c.available().len() as f32,
                 &self.device,
             ));
+            let scales = Tensor::<1>::from_floats(c.scales(), &self.device);
+            v.push(scales.unsqueeze::<2>().repeat_dim(0, n));
         }
         if let Some((_, w)) = &self.command_curriculum {
             v.push(w.clone().unsqueeze());
@@ -101,10 +103,17 @@ impl VecEnv {
             terms = tail;
         }
         if let (Some(g), Some(c)) = (&mut self.gait, &mut self.gait_curriculum) {
-            let tail = terms.split_off(3);
-            let [slot, freq, unlocked]: [Tensor<2>; 3] = terms.try_into().expect("length checked");
+            let tail = terms.split_off(4);
+            let [slot, freq, unlocked, scales]: [Tensor<2>; 4] =
+                terms.try_into().expect("length checked");
             g.restore(col(slot), col(freq));
-            c.set_unlocked(first_value(unlocked)? as usize)?;
+            let scales = scales
+                .narrow(0, 0, 1)
+                .into_data()
+                .convert::<f32>()
+                .try_to_vec::<f32>()
+                .map_err(|e| format!("{e:?}"))?;
+            c.set_state(first_value(unlocked)? as usize, &scales)?;
             terms = tail;
         }
         if let Some((c, w)) = &mut self.command_curriculum {
