@@ -9,7 +9,7 @@ mod common;
 use burn::optim::GradientsParams;
 use burn::tensor::{Bool, Device, Distribution, Tensor, TensorData};
 use common::rng_lock;
-use pronk::learn::actor_critic::Sequences;
+use pronk::learn::actor_critic::{ActorInput, Sequences};
 use pronk::learn::gaussian::{entropy, kl, log_prob};
 use pronk::learn::grad_clip::clip_global_norm;
 use pronk::learn::ppo::{mappo_surrogate_loss, surrogate_loss, value_loss};
@@ -164,6 +164,84 @@ fn global_norm_clipping_bounds_the_gradient_norm() {
     assert!((after - 1.0).abs() < 1e-4, "norm after clipping {after}");
 }
 
+/// MAPPO's actor and critic gradients are clipped apart: a critic gradient
+/// far over the limit is brought to the limit without shrinking the
+/// actor's, which stays as it was when under the limit.
+#[test]
+fn mappo_clips_actor_and_critic_gradients_apart() {
+    use pronk::learn::grad_clip::clip_two_groups;
+    let _rng = rng_lock();
+    let d = Device::flex().autodiff();
+    let m = ActorCritic::mappo(
+        12,
+        7,
+        8,
+        4,
+        ActorInput::Own,
+        &[16],
+        &[16],
+        0.5,
+        MemoryShape::NONE,
+        &d,
+    );
+    let obs = Tensor::<2>::random([5, 12], Distribution::Uniform(-1.0, 1.0), &d);
+    let cobs = Tensor::<2>::random([5, 7], Distribution::Uniform(-1.0, 1.0), &d);
+    let actions = Tensor::<2>::zeros([5, 8], &d);
+    // A tiny actor loss and a huge critic loss.
+    let grads = || {
+        let ev = m.evaluate(obs.clone(), cobs.clone(), actions.clone(), None);
+        let loss = ev.mean.sum().mul_scalar(1e-4) + ev.value.sum().mul_scalar(1e4);
+        GradientsParams::from_grads(loss.backward(), &m)
+    };
+    let ids = m.critic_param_ids();
+    assert!(!ids.is_empty());
+    let mut g = grads();
+    let [critic, actor] = clip_two_groups(&m, &mut g, 1.0, &ids).map(|n| host(n.unwrap())[0]);
+    assert!(
+        critic > 1.0 && actor < 1.0,
+        "critic {critic}, actor {actor}"
+    );
+    let [critic_after, actor_after] =
+        clip_two_groups(&m, &mut g, 1e9, &ids).map(|n| host(n.unwrap())[0]);
+    assert!(
+        (critic_after - 1.0).abs() < 1e-4,
+        "critic clipped to {critic_after}"
+    );
+    assert!(
+        (actor_after - actor).abs() < 1e-6 * actor.max(1e-6),
+        "actor gradient changed {actor} -> {actor_after}"
+    );
+    // Clipped together, the actor's would have shrunk by critic / 1.
+    let mut g = grads();
+    let total = host(clip_global_norm(&m, &mut g, 1.0).unwrap())[0];
+    assert!(total >= critic);
+}
+
+/// MAPPO's value normalisation: the debiased moments of what was folded
+/// in, normalise and denormalise inverse to each other, a variance floor
+/// of 1e-2.
+#[test]
+fn value_normalization_tracks_the_returns_moments() {
+    use pronk::learn::ValueNorm;
+    let d = Device::flex();
+    let mut vn = ValueNorm::default();
+    let r = t2(&[1.0, 3.0, 5.0, 7.0], 2, &d);
+    vn.update(&r);
+    let (m, s) = vn.mean_std();
+    assert!((m - 4.0).abs() < 1e-3, "mean {m}");
+    assert!((s - 5.0f32.sqrt()).abs() < 1e-3, "std {s}");
+    // A second batch: the EMA weights the two almost equally (β ≈ 1).
+    vn.update(&t2(&[14.0, 14.0], 2, &d));
+    let (m, _) = vn.mean_std();
+    assert!((m - 9.0).abs() < 1e-3, "mean {m}");
+    let x = t2(&[-2.0, 0.5, 10.0, 30.0], 2, &d);
+    let back = host(vn.denormalize(vn.normalize(x.clone())));
+    close(&back, &[-2.0, 0.5, 10.0, 30.0], 1e-4, "round trip");
+    let mut flat = ValueNorm::default();
+    flat.update(&t2(&[2.0, 2.0], 2, &d));
+    assert!((flat.mean_std().1 - 0.1).abs() < 1e-6, "variance floor");
+}
+
 /// `N` independent one-step problems: observe `x ∈ U(−1, 1)²`, act `a`,
 /// reward `1 − (a − (x₀ − ½ x₁))²`; every step ends an episode.
 struct Regression {
@@ -296,6 +374,35 @@ fn recurrent_checkpoints_round_trip_bit_exactly() {
     round_trip(gru, "gru");
 }
 
+/// Value normalisation's statistics come back with a checkpoint (the next
+/// update is the same only then), and a checkpoint trained with it does
+/// not load into a learner without it.
+#[test]
+fn value_normalization_round_trips_in_checkpoints() {
+    let _rng = rng_lock();
+    let cfg = PpoConfig {
+        value_normalization: true,
+        ..small_ppo()
+    };
+    round_trip(cfg.clone(), "valuenorm");
+    let d = Device::flex();
+    let env = || Regression {
+        n: 16,
+        obs: Tensor::zeros([1, 2], &d),
+        d: d.clone(),
+    };
+    let mut a = Trainer::new(env(), &cfg, 1);
+    a.iterate();
+    assert!(a.ppo.value_norm.as_ref().unwrap().debiasing_term > 0.0);
+    let dir = std::env::temp_dir().join(format!("pronk_ckpt_vn_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let ck = checkpoint::save(&dir, &a.ppo, &a.checkpoint_state(), &a.snapshot()).unwrap();
+    let mut plain = Trainer::new(env(), &small_ppo(), 1);
+    let e = checkpoint::load(&ck, &mut plain.ppo, [2, 2, 1]).unwrap_err();
+    assert!(e.contains("value_normalization"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Save after 3 iterations, load into a trainer built with another seed:
 /// same weights, and the same weights again after one more update each
 /// (Adam's state, the learning rate and the recurrent states came back).
@@ -339,6 +446,7 @@ fn round_trip(cfg: PpoConfig, tag: &str) {
         )
     };
     assert_eq!(out(&a), out(&b), "weights after loading");
+    assert_eq!(a.ppo.value_norm, b.ppo.value_norm, "return statistics");
     // One more iteration each: the same only if Adam's state came back too.
     a.iterate();
     b.iterate();
@@ -686,8 +794,65 @@ fn mappo_recurrent_policy_replays_its_rollout_in_the_update() {
         hidden: 8,
         layers: 1,
     };
-    let m = ActorCritic::mappo(16, 5, 8, 4, &[16, 16], &[16], 1.0, gru, &d);
-    check_replay_of(m, [16, 5, 8]);
+    for input in [ActorInput::Own, ActorInput::AllAgents] {
+        let m = ActorCritic::mappo(16, 5, 8, 4, input, &[16, 16], &[16], 1.0, gru, &d);
+        assert!(m.memory_c.is_some(), "the critic has its GRU too");
+        check_replay_of(m, [16, 5, 8]);
+    }
+}
+
+/// MASQ's concatenated actor input: agent `i`'s row is every agent's
+/// observation with its own block first and the others in agent order, so
+/// each agent's action is the shared layers applied to that row, and every
+/// agent's action moves when any agent's observation does.
+#[test]
+fn mappo_all_agents_input_rows_put_each_agent_first() {
+    let _rng = rng_lock();
+    let d = Device::flex();
+    let (w, a) = (3, 4);
+    let m = ActorCritic::mappo(
+        w * a,
+        7,
+        8,
+        a,
+        ActorInput::AllAgents,
+        &[16],
+        &[16],
+        0.5,
+        MemoryShape::NONE,
+        &d,
+    );
+    let obs = Tensor::<2>::random([5, w * a], Distribution::Uniform(-1.0, 1.0), &d);
+    let act = m.act_inference(obs.clone(), &mut Hidden::default());
+    let l = m.mappo.as_ref().unwrap();
+    let blk = |t: &Tensor<2>, i: usize| t.clone().narrow(1, i * w, w);
+    for i in 0..a {
+        let mut parts = vec![blk(&obs, i)];
+        parts.extend((0..a).filter(|j| *j != i).map(|j| blk(&obs, j)));
+        let row = Tensor::cat(parts, 1);
+        let want = l.head.forward(l.actor_out.forward(pronk::learn::mlp::elu(
+            m.actor.forward(l.actor_in.forward(row)),
+        )));
+        let got = act.clone().narrow(1, 2 * i, 2);
+        close(
+            &host(got),
+            &host(want).iter().map(|x| *x as f64).collect::<Vec<_>>(),
+            1e-5,
+            "agent row",
+        );
+    }
+    // Moving one agent's observation moves every agent's action.
+    let bumped = obs
+        .clone()
+        .slice_assign([0..5, 0..1], Tensor::<2>::full([5, 1], 3.0, &d));
+    let moved = host(m.act_inference(bumped, &mut Hidden::default()) - act);
+    for i in 0..a {
+        let change: f32 = moved
+            .chunks(8)
+            .map(|r| r[2 * i].abs() + r[2 * i + 1].abs())
+            .sum();
+        assert!(change > 1e-6, "agent {i} ignores agent 0's observation");
+    }
 }
 
 /// One actor for all agents: swapping two agents' observations swaps their
@@ -697,7 +862,18 @@ fn mappo_recurrent_policy_replays_its_rollout_in_the_update() {
 fn mappo_agents_share_one_actor() {
     let _rng = rng_lock();
     let d = Device::flex();
-    let m = ActorCritic::mappo(12, 7, 8, 4, &[16], &[16], 0.5, MemoryShape::NONE, &d);
+    let m = ActorCritic::mappo(
+        12,
+        7,
+        8,
+        4,
+        ActorInput::Own,
+        &[16],
+        &[16],
+        0.5,
+        MemoryShape::NONE,
+        &d,
+    );
     let obs = Tensor::<2>::random([5, 12], Distribution::Uniform(-1.0, 1.0), &d);
     let swap = |t: Tensor<2>, w: usize| {
         let blk = |i: usize| t.clone().narrow(1, i * w, w);

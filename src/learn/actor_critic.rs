@@ -8,16 +8,34 @@
 //! and its action `[A · k]` their actions; the actor runs on `[B · A, D]`
 //! rows (row `b · A + i` is agent `i` of env `b`), the critic outputs one
 //! value per agent, and log-probabilities and entropies are per agent,
-//! `[B, A]`.
+//! `[B, A]`. MASQ's actor reads "a concatenated observation from four
+//! agents" (`[A · D]`); with [`ActorInput::AllAgents`] agent `i`'s row is
+//! the whole concatenation with agent `i`'s block first and the others in
+//! agent order after it (each block carries its agent's identifier), with
+//! [`ActorInput::Own`] only agent `i`'s block.
 
-use burn::module::{Module, Param};
+use std::collections::HashSet;
+
+use burn::module::{Module, ModuleVisitor, Param, ParamId};
 use burn::nn::{Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig};
-use burn::tensor::{Device, Distribution, Int, Tensor};
+use burn::tensor::{Device, Distribution, Int, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
 
 use super::gaussian::{agent_sums, entropy_terms, log_density};
 use super::memory::{keep_mask, Memory, RnnType};
 use super::mlp::{elu, Mlp};
 use super::teacher_student::{LatentInput, PolicyKind};
+
+/// What each agent's row of MAPPO's shared actor reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActorInput {
+    /// Every agent's observation (MASQ's R¹⁴⁰), its own block first.
+    #[default]
+    AllAgents,
+    /// Its own observation only (R³⁵).
+    Own,
+}
 
 /// The recurrent layers of an [`ActorCritic`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,12 +71,16 @@ pub struct ActorCritic {
     pub log_std: Param<Tensor<1>>,
     /// Recurrent layers: PPO before the actor MLP, MAPPO after it.
     pub memory_a: Option<Memory>,
-    /// Recurrent layers before the critic MLP (PPO only).
+    /// Recurrent layers: PPO before the critic MLP, MAPPO after its MLP
+    /// base.
     pub memory_c: Option<Memory>,
     /// MAPPO's normalisations and output layer.
     pub mappo: Option<MappoLayers>,
     /// Agents sharing the actor.
     pub agents: usize,
+    /// MAPPO: each agent's row reads every agent's observation
+    /// ([`ActorInput::AllAgents`]) rather than its own.
+    pub all_agents_input: bool,
     /// A teacher's encoder or a student's adaptation module, whose latent
     /// the actor reads beside `x_t` (PPO, feed-forward only).
     pub latent: Option<LatentInput>,
@@ -77,6 +99,11 @@ pub struct MappoLayers {
     pub head: Linear,
     /// Layer norm of the critic's observation.
     pub critic_in: LayerNorm,
+    /// With a recurrent critic (MAPPO's `R_Critic`): the layer norm after
+    /// its memory and the output layer, features → one value per agent.
+    pub critic_out: Option<LayerNorm>,
+    /// See `critic_out`.
+    pub critic_head: Option<Linear>,
 }
 
 /// The recurrent states of a batch of envs, `[B, S]` for each memory the
@@ -220,16 +247,19 @@ impl ActorCritic {
             memory_c,
             mappo: None,
             agents: 1,
+            all_agents_input: false,
             latent: None,
         }
     }
 
     /// MASQ's networks (MAPPO with its reference implementation's layers):
-    /// one actor shared by `agents` agents, each seeing `num_obs / agents`
-    /// numbers and choosing `num_actions / agents` actions, built as layer
-    /// norm → MLP (`actor_hidden`, ELU) → optional recurrent `memory` →
-    /// layer norm → linear output, with a learned log std; a centralised
-    /// critic, layer norm → MLP (`critic_hidden`) → one value per agent.
+    /// one actor shared by `agents` agents, each row reading `num_obs`
+    /// ([`ActorInput::AllAgents`]) or `num_obs / agents` numbers and
+    /// choosing `num_actions / agents` actions, built as layer norm → MLP
+    /// (`actor_hidden`, ELU) → optional recurrent `memory` → layer norm →
+    /// linear output, with a learned log std; a centralised critic, layer
+    /// norm → MLP (`critic_hidden`, ELU) → the same kind of memory → layer
+    /// norm → one value per agent (without memory: layer norm → MLP).
     /// The widths must divide by `agents` (see [`check_agent_split`]).
     #[allow(clippy::too_many_arguments)]
     pub fn mappo(
@@ -237,33 +267,88 @@ impl ActorCritic {
         num_critic_obs: usize,
         num_actions: usize,
         agents: usize,
+        input: ActorInput,
         actor_hidden: &[usize],
         critic_hidden: &[usize],
         init_noise_std: f32,
         memory: MemoryShape,
         device: &Device,
     ) -> Self {
-        let (d, k) = (num_obs / agents, num_actions / agents);
-        let (base, last) = match actor_hidden.split_last() {
-            Some((last, base)) => (base, *last),
-            None => (&[][..], d),
+        let k = num_actions / agents;
+        let d = match input {
+            ActorInput::AllAgents => num_obs,
+            ActorInput::Own => num_obs / agents,
         };
-        let memory_a = Memory::new(memory.kind, last, memory.hidden, memory.layers, device);
+        let split = |hidden: &[usize], input: usize| match hidden.split_last() {
+            Some((last, base)) => (base.to_vec(), *last),
+            None => (Vec::new(), input),
+        };
+        let (base, last) = split(actor_hidden, d);
+        let mem = |input| Memory::new(memory.kind, input, memory.hidden, memory.layers, device);
+        let memory_a = mem(last);
         let features = memory_a.as_ref().map_or(last, |m| m.output_width());
+        let (cbase, clast) = split(critic_hidden, num_critic_obs);
+        let memory_c = mem(clast);
+        let (critic, critic_out, critic_head) = match &memory_c {
+            Some(m) => (
+                Mlp::new(num_critic_obs, &cbase, clast, device),
+                Some(LayerNormConfig::new(m.output_width()).init(device)),
+                Some(LinearConfig::new(m.output_width(), agents).init(device)),
+            ),
+            None => (
+                Mlp::new(num_critic_obs, critic_hidden, agents, device),
+                None,
+                None,
+            ),
+        };
         Self {
-            actor: Mlp::new(d, base, last, device),
-            critic: Mlp::new(num_critic_obs, critic_hidden, agents, device),
+            actor: Mlp::new(d, &base, last, device),
+            critic,
             log_std: log_std_param(k, init_noise_std, device),
             memory_a,
-            memory_c: None,
+            memory_c,
             mappo: Some(MappoLayers {
                 actor_in: LayerNormConfig::new(d).init(device),
                 actor_out: LayerNormConfig::new(features).init(device),
                 head: action_layer(features, k, device),
                 critic_in: LayerNormConfig::new(num_critic_obs).init(device),
+                critic_out,
+                critic_head,
             }),
             agents,
+            all_agents_input: input == ActorInput::AllAgents,
             latent: None,
+        }
+    }
+
+    /// The ids of the critic's parameters (its MLP, memory and MAPPO
+    /// layers), for clipping its gradient apart from the actor's.
+    pub fn critic_param_ids(&self) -> HashSet<ParamId> {
+        let mut ids = Ids(HashSet::new());
+        self.critic.visit(&mut ids);
+        self.memory_c.visit(&mut ids);
+        if let Some(l) = &self.mappo {
+            l.critic_in.visit(&mut ids);
+            l.critic_out.visit(&mut ids);
+            l.critic_head.visit(&mut ids);
+        }
+        ids.0
+    }
+
+    /// MAPPO's critic on observations `[B, num_critic_obs]` → `[B, A]`,
+    /// with `memory` its memory's step or replay.
+    fn mappo_value(
+        &self,
+        l: &MappoLayers,
+        critic_obs: Tensor<2>,
+        memory: impl FnOnce(Tensor<2>) -> Tensor<2>,
+    ) -> Tensor<2> {
+        let x = l.critic_in.forward(critic_obs);
+        match (&l.critic_out, &l.critic_head) {
+            (Some(norm), Some(head)) => {
+                head.forward(norm.forward(memory(elu(self.critic.forward(x)))))
+            }
+            _ => self.critic.forward(x),
         }
     }
 
@@ -295,10 +380,11 @@ impl ActorCritic {
     /// Values `[B, A]` of critic observations `[B, num_critic_obs]`;
     /// advances the critic's state in `h`.
     pub fn value(&self, critic_obs: Tensor<2>, h: &mut Hidden) -> Tensor<2> {
+        let mut step = |x| remember(&self.memory_c, x, &mut h.critic, 1);
         match &self.mappo {
-            Some(l) => self.critic.forward(l.critic_in.forward(critic_obs)),
+            Some(l) => self.mappo_value(l, critic_obs, step),
             None => {
-                let x = remember(&self.memory_c, critic_obs, &mut h.critic, 1);
+                let x = step(critic_obs);
                 self.critic.forward(x)
             }
         }
@@ -356,10 +442,22 @@ impl ActorCritic {
         self.latent.as_ref().map_or(PolicyKind::Plain, |l| l.kind())
     }
 
-    /// `[B, A · D]` → `[B · A, D]`: each agent's observation a row.
+    /// `[B, A · D]` → each agent's row: `[B · A, D]`, its own observation,
+    /// or with every agent's input `[B · A, A · D]`, row `b · A + i` agent
+    /// `i`'s block followed by the others' in agent order.
     fn split_agents(&self, obs: Tensor<2>) -> Tensor<2> {
         let [b, w] = obs.dims();
-        obs.reshape([b * self.agents, w / self.agents])
+        let a = self.agents;
+        if !self.all_agents_input {
+            return obs.reshape([b * a, w / a]);
+        }
+        let d = w / a;
+        let cols: Vec<i64> = (0..a)
+            .flat_map(|i| std::iter::once(i).chain((0..a).filter(move |j| *j != i)))
+            .flat_map(|blk| (blk * d..(blk + 1) * d).map(|c| c as i64))
+            .collect();
+        let idx = Tensor::<1, Int>::from_data(TensorData::new(cols, [a * w]), &obs.device());
+        obs.select(1, idx).reshape([b * a, w])
     }
 
     /// Log-probabilities, entropy and values of stored transitions; a
@@ -376,11 +474,10 @@ impl ActorCritic {
         let (b, a) = (obs.dims()[0], self.agents);
         let x = self.split_agents(obs);
         let mean = self.actor_rows(x, |x| replay(&self.memory_a, x, &h0.actor, seq, a));
+        let replay_c = |x| replay(&self.memory_c, x, &h0.critic, seq, 1);
         let value = match &self.mappo {
-            Some(l) => self.critic.forward(l.critic_in.forward(critic_obs)),
-            None => self
-                .critic
-                .forward(replay(&self.memory_c, critic_obs, &h0.critic, seq, 1)),
+            Some(l) => self.mappo_value(l, critic_obs, replay_c),
+            None => self.critic.forward(replay_c(critic_obs)),
         };
         let mean = mean.reshape([b, self.log_std.dims()[0] * a]);
         let log_std = self.log_std_row();
@@ -391,6 +488,15 @@ impl ActorCritic {
             mean,
             log_std,
         }
+    }
+}
+
+/// Collects the ids of the parameters it visits.
+struct Ids(HashSet<ParamId>);
+
+impl ModuleVisitor for Ids {
+    fn visit_float<const D: usize>(&mut self, p: &Param<Tensor<D>>) {
+        self.0.insert(p.id);
     }
 }
 

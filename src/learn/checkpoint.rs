@@ -18,6 +18,7 @@ use super::ppo::Ppo;
 use super::ppo_config::Algorithm;
 use super::sac::Sac;
 use super::teacher_student::PolicyKind;
+use super::value_norm::ValueNorm;
 
 /// The scalars of a checkpoint.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -51,6 +52,9 @@ pub struct CheckpointState {
     /// Training env steps of the next reference search.
     #[serde(default)]
     pub reference_next_update: Option<usize>,
+    /// The return statistics, with value normalisation on.
+    #[serde(default)]
+    pub value_norm: Option<ValueNorm>,
 }
 
 /// `run_dir/checkpoints`.
@@ -190,6 +194,18 @@ pub fn load(ckpt: &Path, ppo: &mut Ppo, sizes: [usize; 3]) -> Result<CheckpointS
         .load(&optim_path)
         .map_err(|e| format!("{}: corrupt optimiser state: {e:?}", optim_path.display()))?;
     ppo.learning_rate = state.learning_rate;
+    match (&mut ppo.value_norm, &state.value_norm) {
+        (Some(vn), Some(saved)) => *vn = saved.clone(),
+        (None, None) => {}
+        (want, _) => {
+            return Err(format!(
+                "{}: the checkpoint was trained {} value normalisation, the config asks for it {}                  (`ppo.value_normalization`)",
+                ckpt.display(),
+                if want.is_some() { "without" } else { "with" },
+                if want.is_some() { "on" } else { "off" },
+            ))
+        }
+    }
     Ok(state)
 }
 

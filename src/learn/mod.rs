@@ -25,6 +25,7 @@ pub mod sac;
 pub mod sac_config;
 pub mod sac_runner;
 pub mod teacher_student;
+pub mod value_norm;
 
 pub use actor_critic::{check_agent_split, ActorCritic, Hidden, MemoryShape};
 pub use environment::Environment;
@@ -40,3 +41,4 @@ pub use sac::{Sac, SacActor, SacStats};
 pub use sac_config::SacConfig;
 pub use sac_runner::SacTrainer;
 pub use teacher_student::{LatentInput, PolicyKind};
+pub use value_norm::ValueNorm;

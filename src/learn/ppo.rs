@@ -4,16 +4,20 @@
 //! agent's PPO loss (surrogate, value, entropy) summed over agents (MASQ
 //! eq. 7), from per-agent ratios, values and advantages.
 
+use std::collections::HashSet;
+
+use burn::module::ParamId;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
 use super::actor_critic::{ActorCritic, Sequences};
 use super::gaussian::kl;
-use super::grad_clip::clip_global_norm;
+use super::grad_clip::{clip_global_norm, clip_two_groups};
 use super::ppo_config::{PpoConfig, Schedule};
 use super::ppo_gradient::{ppo_loss_gradients, shards_for, LossStats, MiniBatch};
 use super::rollout_storage::Batch;
+use super::value_norm::ValueNorm;
 use crate::rng::Rng;
 use crate::task::PolicyLayout;
 
@@ -81,6 +85,12 @@ pub struct UpdateStats {
 }
 
 /// The learner: networks (on the autodiff device), optimiser, schedule.
+///
+/// MAPPO's reference implementation has one Adam for the actor and one for
+/// the critic, each clipping its own gradient norm. Adam's state is per
+/// parameter and both run at the same learning rate, so one Adam over both
+/// with the two gradients clipped apart ([`clip_two_groups`]) takes the
+/// same steps; PPO clips them together, as rsl_rl.
 pub struct Ppo {
     /// Hyper-parameters.
     pub cfg: PpoConfig,
@@ -90,6 +100,11 @@ pub struct Ppo {
     pub optim: ModuleOptimizer,
     /// Current learning rate.
     pub learning_rate: f64,
+    /// Return statistics the critic learns in units of, with
+    /// `value_normalization`.
+    pub value_norm: Option<ValueNorm>,
+    /// The critic's parameters (MAPPO clips their gradient apart).
+    critic_ids: HashSet<ParamId>,
 }
 
 fn scalar(t: Tensor<1>) -> f32 {
@@ -113,9 +128,31 @@ impl Ppo {
         let model = cfg.networks(layout, num_critic_obs, num_actions, &ad);
         Self {
             cfg: cfg.clone(),
+            critic_ids: model.critic_param_ids(),
             model,
             optim: AdamConfig::new().with_epsilon(1e-8).init(),
             learning_rate: cfg.learning_rate,
+            value_norm: cfg.value_normalization.then(ValueNorm::default),
+        }
+    }
+
+    /// Critic outputs `[B, A]` in return units (denormalised with value
+    /// normalisation on).
+    pub fn values_in_return_units(&self, values: Tensor<2>) -> Tensor<2> {
+        match &self.value_norm {
+            Some(vn) => vn.denormalize(values),
+            None => values,
+        }
+    }
+
+    /// Clip a mini-batch's gradients: MAPPO's actor and critic apart, PPO's
+    /// together.
+    fn clip(&self, grads: &mut GradientsParams) {
+        let max = self.cfg.max_grad_norm;
+        if self.model.mappo.is_some() {
+            clip_two_groups(&self.model, grads, max, &self.critic_ids);
+        } else {
+            clip_global_norm(&self.model, grads, max);
         }
     }
 
@@ -159,7 +196,20 @@ impl Ppo {
                 } else {
                     part.to_vec()
                 };
-                let pick = |rows: &[i64]| all.select(ints(rows.to_vec()));
+                // Value normalisation: fold the mini-batch's returns in,
+                // then take targets and collected values in its units.
+                if let Some(vn) = &mut self.value_norm {
+                    vn.update(&all.returns.clone().select(0, ints(rows.clone())));
+                }
+                let vn = self.value_norm.clone();
+                let pick = |rows: &[i64]| {
+                    let mut m = all.select(ints(rows.to_vec()));
+                    if let Some(vn) = &vn {
+                        m.returns = vn.normalize(m.returns);
+                        m.values = vn.normalize(m.values);
+                    }
+                    m
+                };
                 let (mut grads, stats) = if written {
                     let size = rows.len().div_ceil(shards_for(&device));
                     let shards: Vec<MiniBatch> = rows.chunks(size).map(pick).collect();
@@ -185,7 +235,7 @@ impl Ppo {
                         self.learning_rate = (self.learning_rate * 1.5).min(1e-2);
                     }
                 }
-                clip_global_norm(&self.model, &mut grads, c.max_grad_norm);
+                self.clip(&mut grads);
                 self.model = self
                     .optim
                     .step(self.learning_rate, self.model.clone(), grads);
@@ -274,6 +324,10 @@ impl Ppo {
             mb.returns.clone(),
             c.use_clipped_value_loss.then_some(c.clip_param),
         );
+        // With agents, each agent's entropy is its `k` dimensions' and the
+        // agents share one log std: the bonus's gradient on each shared
+        // entry is `A · c_e`, against a surrogate gradient that sums the
+        // agents' — per entry the same balance as PPO's one agent.
         let ent = sum_of_agent_means(ev.entropy);
         let loss = surrogate.clone() + vloss.clone().mul_scalar(c.value_loss_coef)
             - ent.clone().mul_scalar(c.entropy_coef);

@@ -5,7 +5,7 @@
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
-use super::actor_critic::{ActorCritic, MemoryShape};
+use super::actor_critic::{ActorCritic, ActorInput, MemoryShape};
 use super::memory::RnnType;
 use super::teacher_student::{LatentInput, PolicyKind};
 use crate::task::PolicyLayout;
@@ -86,6 +86,14 @@ pub struct PpoConfig {
     pub algorithm: Algorithm,
     /// MAPPO's agents (4: one per leg).
     pub num_agents: usize,
+    /// MAPPO: what each agent's row of the shared actor reads,
+    /// `all_agents` (MASQ's concatenated R¹⁴⁰, its own block first) or
+    /// `own` (its 35 numbers).
+    pub mappo_actor_input: ActorInput,
+    /// Learn values in units of running return statistics (MAPPO's
+    /// `ValueNorm`, on by default in its reference implementation; rsl_rl's
+    /// PPO has none).
+    pub value_normalization: bool,
     /// `plain`, `teacher` (Margolis et al.'s encoder of `d_t` before the
     /// actor; needs `observations.privileged_policy`) or `student` (set by
     /// `pronk train --student-of`, not by hand).
@@ -127,6 +135,8 @@ impl Default for PpoConfig {
             rnn_num_layers: 1,
             algorithm: Algorithm::Ppo,
             num_agents: 4,
+            mappo_actor_input: ActorInput::AllAgents,
+            value_normalization: false,
             policy: PolicyKind::Plain,
             encoder_hidden_dims: vec![256, 128],
             latent_dim: 8,
@@ -251,6 +261,7 @@ impl PpoConfig {
                 num_critic_obs,
                 num_actions,
                 self.num_agents,
+                self.mappo_actor_input,
                 a,
                 c,
                 self.init_noise_std,

@@ -203,6 +203,7 @@ impl<E: Environment> Trainer<E> {
             algorithm: self.ppo.cfg.algorithm,
             reference_genome: None,
             reference_next_update: None,
+            value_norm: self.ppo.value_norm.clone(),
         }
     }
 
@@ -222,7 +223,9 @@ impl<E: Environment> Trainer<E> {
         for _ in 0..c.num_steps_per_env {
             let (obs, critic_obs) = self.normalized(true);
             let (actions, log_probs, means) = policy.act(obs.clone(), &mut self.hidden);
-            let values = policy.value(critic_obs.clone(), &mut self.hidden);
+            let values = self
+                .ppo
+                .values_in_return_units(policy.value(critic_obs.clone(), &mut self.hidden));
             let r = self.env.step(actions.clone());
             let n = r.rewards.dims()[0];
             let timed_out = r.timed_out.clone().float().reshape([n, 1]);
@@ -244,6 +247,7 @@ impl<E: Environment> Trainer<E> {
             });
         }
         let last_values = policy.value(self.normalized(false).1, &mut self.hidden.clone());
+        let last_values = self.ppo.values_in_return_units(last_values);
         let mut batch = storage.finish(last_values, c.gamma, c.lam);
         batch.hidden = hidden0;
         let _ = device.sync();

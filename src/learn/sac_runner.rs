@@ -220,6 +220,7 @@ impl<E: Environment> SacTrainer<E> {
             algorithm: Algorithm::Sac,
             reference_genome: self.search.as_ref().map(|s| s.genome.clone()),
             reference_next_update: self.search.as_ref().map(|s| s.next_update),
+            value_norm: None,
         }
     }
 }
