@@ -882,3 +882,67 @@ fn dynamics_parameters_are_redrawn_at_the_interval_with_gravity_kept() {
     }
     assert!(row(&after, f).iter().all(|x| (0.2..=2.0).contains(x)));
 }
+
+/// The same on a tilted terrain: bases placed across the slope of the
+/// `slopes` pyramid (world heights over 0.4 m apart), each at the target height
+/// above the ground under it or 0.1 m higher, pay `(h − target)²` of that
+/// height above the ground (within 2.5 cm of motion in one step), not of
+/// their world z.
+#[test]
+fn base_height_is_measured_above_a_tilted_terrain() {
+    use pronk::task::RewardTerm;
+    use pronk::terrain::TerrainPreset;
+    let _rng = rng_lock();
+    let n = 6;
+    let mut cfg = small(n);
+    cfg.terrain = TerrainPreset::Slopes;
+    cfg.rewards.scales.clear();
+    cfg.rewards.scales.insert(RewardTerm::BaseHeight, -1.0);
+    cfg.rewards.only_positive_rewards = false;
+    cfg.randomization.push_interval_s = 0.0;
+    let target = cfg.rewards.base_height_target;
+    let (hf, _) = TerrainPreset::Slopes.build(cfg.seed);
+    let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
+    let xs: Vec<f32> = (0..n).map(|e| 0.4 + 0.3 * e as f32).collect();
+    let lift = |e: usize| if e % 2 == 0 { 0.0 } else { 0.1 };
+    let ground: Vec<f32> = xs.iter().map(|x| hf.height_and_normal(*x, 4.0).0).collect();
+    let spread =
+        ground.iter().fold(0.0f32, |m, g| m.max(*g)) - ground.iter().fold(1e9f32, |m, g| m.min(*g));
+    assert!(
+        spread > 0.4,
+        "the bases stand across the slope: ground {ground:?}"
+    );
+    let mut pos = Vec::new();
+    for row in 0..3 {
+        for e in 0..n {
+            pos.push(match row {
+                0 => xs[e],
+                1 => 4.0,
+                _ => ground[e] + target + lift(e),
+            });
+        }
+    }
+    let p = Tensor::<2>::from_data(TensorData::new(pos, [3, n]), &env.device);
+    let nj = env.sim.layout.nj as usize;
+    let zero = |rows: usize| Tensor::<2>::zeros([rows, n], &env.device);
+    // At rest: base velocities (rows 7..13) and joint rates zero.
+    env.sim.tensors.state = env
+        .sim
+        .tensors
+        .state
+        .clone()
+        .slice_assign([0..3, 0..n], p)
+        .slice_assign([7..13, 0..n], zero(6))
+        .slice_assign([13 + nj..13 + 2 * nj, 0..n], zero(nj));
+    let r = env.step(zeros(&env));
+    let dt = cfg.policy_dt();
+    for (e, rew) in host1(&r.rewards).iter().enumerate() {
+        let err = (-rew / dt).sqrt();
+        assert!(
+            (err - lift(e)).abs() < 0.025,
+            "env {e} at x = {}: height error {err} m, placed {} m above target",
+            xs[e],
+            lift(e)
+        );
+    }
+}
