@@ -94,3 +94,63 @@ fn compare_reports_final_returns_and_steps_to_the_baseline() {
     assert!(err.contains("ghost"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--svg` draws the comparison with what a reader needs: the title, both
+/// axis labels, round ticks over the data's range, a legend entry and a
+/// mean line and a spread band per method, the mean line's ends at the
+/// plot's left and right edges; without any plot file it is an error.
+#[test]
+fn compare_svg_has_axes_ticks_and_a_legend() {
+    use pronk::record::band_plot_svg::ticks;
+    assert_eq!(ticks(0.0, 2000.0), vec![0.0, 500.0, 1000.0, 1500.0, 2000.0]);
+    assert_eq!(ticks(0.05, 0.93), vec![0.2, 0.4, 0.6, 0.8]);
+    assert_eq!(ticks(-1.0, 1.0).len(), 5, "{:?}", ticks(-1.0, 1.0));
+    assert_eq!(ticks(2.0, 2.0), vec![2.0]);
+    let dir = std::env::temp_dir().join(format!("pronk_compare_svg_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = |p: PathBuf| p.to_str().unwrap().to_string();
+    let (a1, b1) = (s(run(&dir, "a1", 1.0)), s(run(&dir, "b1", 0.5)));
+    let svg = dir.join("cmp.svg");
+    let (ma, mb) = (format!("mappo={a1}"), format!("ppo & co={b1}"));
+    let (code, _, err) = pronk(&[
+        "compare",
+        "--method",
+        &ma,
+        "--method",
+        &mb,
+        "--window",
+        "1",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--title",
+        "Go2 uneven",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for want in [
+        "Go2 uneven",
+        "env steps",
+        "mean return (1-iteration moving average)",
+        "mappo (1 seeds)",
+        "ppo &amp; co (1 seeds)",
+        ">1000<",
+    ] {
+        assert!(text.contains(want), "no {want:?} in\n{text}");
+    }
+    assert_eq!(text.matches("<polyline").count(), 2);
+    assert_eq!(text.matches("<polygon").count(), 2);
+    // The first method's mean line spans the plot: x from 80 to 570.
+    let line = text.lines().find(|l| l.starts_with("<polyline")).unwrap();
+    let xs: Vec<f64> = line
+        .split('"')
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .map(|p| p.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!((xs[0], *xs.last().unwrap()), (80.0, 570.0));
+    let (code, _, err) = pronk(&["compare", "--method", &ma]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--png") && err.contains("--svg"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

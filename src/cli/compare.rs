@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::record::{write_band_plot, Band};
+use crate::record::{write_band_plot, write_band_plot_svg, Band, PlotText};
 
 /// Arguments of `pronk compare`.
 #[derive(Clone, Debug, clap::Args)]
@@ -24,9 +24,17 @@ pub struct CompareArgs {
     /// Iterations at the end over which the final return is averaged.
     #[arg(long, default_value_t = 10)]
     pub last: usize,
-    /// Write the plot here (must not exist).
+    /// Write the plot here as PNG (must not exist; no axis labels: a
+    /// quick look).
     #[arg(long)]
-    pub png: PathBuf,
+    pub png: Option<PathBuf>,
+    /// Write the plot here as SVG (must not exist), with a title, labelled
+    /// axes and ticks, and a legend.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// The SVG's title.
+    #[arg(long, default_value = "mean return over seeds")]
+    pub title: String,
     /// Write the table as JSON here too (must not exist), or print it
     /// instead of the table with `-` (or `--json` alone).
     #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
@@ -191,7 +199,10 @@ fn parse_method(s: &str) -> Result<(String, Vec<PathBuf>), String> {
 
 /// `pronk compare`.
 pub fn run(args: &CompareArgs) -> Result<CompareReport, String> {
-    for p in std::iter::once(&args.png).chain(&args.json) {
+    if args.png.is_none() && args.svg.is_none() {
+        return Err("give --png FILE or --svg FILE (or both) for the plot".into());
+    }
+    for p in args.png.iter().chain(&args.svg).chain(&args.json) {
         crate::json_file::check_target(p)?;
     }
     if args.window == 0 || args.last == 0 {
@@ -250,7 +261,24 @@ pub fn run(args: &CompareArgs) -> Result<CompareReport, String> {
             }
         })
         .collect();
-    let (x_range, y_range) = write_band_plot(&args.png, &bands)?;
+    let mut ranges = None;
+    if let Some(p) = &args.png {
+        ranges = Some(write_band_plot(p, &bands)?);
+    }
+    if let Some(p) = &args.svg {
+        let labels: Vec<String> = methods
+            .iter()
+            .map(|(l, r)| format!("{l} ({} seeds)", r.len()))
+            .collect();
+        let text = PlotText {
+            title: &args.title,
+            x_label: "env steps",
+            y_label: &format!("mean return ({}-iteration moving average)", args.window),
+            labels: &labels,
+        };
+        ranges = Some(write_band_plot_svg(p, &bands, &text)?);
+    }
+    let (x_range, y_range) = ranges.expect("a plot was asked for");
     let report = CompareReport {
         baseline,
         methods: summaries,

@@ -158,7 +158,7 @@ pub fn write_command_grid_svg(
 }
 
 /// `text` with XML's special characters escaped.
-fn escape(text: &str) -> String {
+pub fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -1,12 +1,15 @@
 //! Run outputs readable by other tools: TensorBoard event files and a PNG
 //! learning curve, each written with no dependency, a command-grid heatmap
-//! as SVG, and MCAP recordings of envs for Foxglove.
+//! and compared learning curves (axes, ticks, legend) as SVG, and MCAP
+//! recordings of envs for Foxglove.
 
+pub mod band_plot_svg;
 pub mod command_grid_svg;
 pub mod learning_curve_png;
 pub mod mcap_recording;
 pub mod tensorboard;
 
+pub use band_plot_svg::{write_band_plot_svg, PlotText};
 pub use command_grid_svg::{write_command_grid_svg, HeatCell};
 pub use learning_curve_png::{write_band_plot, write_learning_curve, Band};
 pub use mcap_recording::{Recording, TOPICS};
