@@ -61,6 +61,11 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
     assert!(a.join("config.toml").is_file());
     assert!(a.join("checkpoints/model_000004/model.bpk").is_file());
     assert!(a.join("learning_curve.png").is_file());
+    let svg = std::fs::read_to_string(a.join("learning_curve.svg")).unwrap();
+    assert!(
+        svg.contains("iteration") && svg.contains("mean return") && svg.contains("<polyline"),
+        "{svg}"
+    );
     // `env_steps` is per iteration; `total_env_steps` sums them (8 envs × 4 steps).
     let rows = std::fs::read_to_string(a.join("metrics.csv")).unwrap();
     let header: Vec<&str> = rows.lines().next().unwrap().split(',').collect();

@@ -1,6 +1,7 @@
 //! `pronk train`: PPO, MAPPO or SAC on the configured task, with a run directory of the
 //! resolved config, per-iteration metrics (`metrics.csv` and TensorBoard
-//! event files in `tensorboard/`), checkpoints and `learning_curve.png`;
+//! event files in `tensorboard/`), checkpoints, `learning_curve.png` and
+//! `learning_curve.svg` (labelled axes);
 //! `--resume DIR` continues a run from its newest checkpoint.
 
 use std::io::Write;
@@ -16,7 +17,7 @@ use crate::learn::teacher_student::teach;
 use crate::learn::{
     check_agent_split, Algorithm, IterationStats, Normalizer, PolicyKind, Ppo, SacTrainer, Trainer,
 };
-use crate::record::{write_learning_curve, EventWriter};
+use crate::record::{write_band_plot_svg, write_learning_curve, Band, EventWriter, PlotText};
 use crate::task::{EpisodeLog, PolicyLayout, VecEnv};
 
 /// Arguments of `pronk train`.
@@ -326,6 +327,33 @@ fn plot(metrics: &Path, png: &Path) -> Result<Vec<(f64, f64)>, String> {
         })
         .collect();
     let series = |col: usize| rows.iter().map(|r| (r[0], r[col])).collect::<Vec<_>>();
+    let svg = png.with_extension("svg");
+    let band = |col: usize| {
+        let y: Vec<f64> = rows.iter().map(|r| r[col]).collect();
+        Band {
+            x: rows.iter().map(|r| r[0]).collect(),
+            mean: y.clone(),
+            lo: y.clone(),
+            hi: y,
+        }
+    };
+    let title = format!(
+        "{}: mean return per iteration",
+        metrics
+            .parent()
+            .and_then(|d| d.file_name())
+            .map_or("run".into(), |n| n.to_string_lossy())
+    );
+    write_band_plot_svg(
+        &svg,
+        &[band(5)],
+        &PlotText {
+            title: &title,
+            x_label: "iteration",
+            y_label: "mean return of the episodes ended",
+            labels: &["mean return".to_string()],
+        },
+    )?;
     write_learning_curve(png, &[series(5), series(6)])
 }
 
