@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
-use pronk::cli::{command_grid, compare, evaluate, info, sim, train};
+use pronk::cli::{command_grid, compare, compare_command_area, evaluate, info, sim, train};
 use pronk::config::Config;
 use pronk::json_file;
 use pronk::model::Robot;
@@ -43,7 +43,8 @@ enum Command {
     Play(evaluate::PlayArgs),
     /// Trials of a trained policy: success rate, distance, tracking error (JSON).
     Eval(evaluate::EvalArgs),
-    /// Learning curves of methods over seeds (e.g. MAPPO vs PPO): a PNG and a table.
+    /// Learning curves of methods over seeds (e.g. MAPPO vs PPO), or their
+    /// command areas (`--command-area`): an SVG or PNG and a table.
     Compare(compare::CompareArgs),
     /// Print a run configuration with every default filled in, as TOML.
     Config {
@@ -110,6 +111,11 @@ fn main() -> ExitCode {
             )
         }),
         Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
+        Command::Compare(args) if args.command_area => compare_command_area::run(&args).map(|r| {
+            if !json_file::is_stdout(args.json.as_deref()) {
+                print!("{}", compare_command_area::area_table(&r))
+            }
+        }),
         Command::Compare(args) => compare::run(&args).map(|r| {
             if !json_file::is_stdout(args.json.as_deref()) {
                 print!("{}", compare::report_table(&r))

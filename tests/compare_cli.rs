@@ -154,3 +154,92 @@ fn compare_svg_has_axes_ticks_and_a_legend() {
     assert!(err.contains("--png") && err.contains("--svg"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--command-area` on crafted `eval --command-grid` reports: per method
+/// and threshold the mean and spread over seeds, the table at the usual
+/// thresholds, the SVG's axes and legend; reports with other thresholds or
+/// without the curve are refused by file name.
+#[test]
+fn compare_command_area_curves_over_seeds() {
+    let dir = std::env::temp_dir().join(format!("pronk_compare_area_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let report = |name: &str, th: &[f64], area: &[f64]| {
+        let p = dir.join(name);
+        let v = serde_json::json!({"thresholds": th, "command_area": area, "grid_area": 20.0});
+        std::fs::write(&p, v.to_string()).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let th = [0.1, 0.25, 0.5, 1.0];
+    let t1 = report("t1.json", &th, &[0.0, 2.0, 6.0, 10.0]);
+    let t2 = report("t2.json", &th, &[1.0, 4.0, 8.0, 12.0]);
+    let d1 = report("d1.json", &th, &[0.0, 1.0, 3.0, 5.0]);
+    let svg = dir.join("area.svg");
+    let json = dir.join("area.json");
+    let (ma, mb) = (format!("teacher={t1},{t2}"), format!("dr={d1}"));
+    let (code, out, err) = pronk(&[
+        "compare",
+        "--command-area",
+        "--method",
+        &ma,
+        "--method",
+        &mb,
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("| teacher | 2 | 0.50 ± 0.50 | 3.00 ± 1.00 | 7.00 ± 1.00 | 11.00 ± 1.00 |"),
+        "{out}"
+    );
+    assert!(
+        out.contains("| dr | 1 | 0.00 ± 0.00 | 1.00 ± 0.00 |"),
+        "{out}"
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for want in [
+        "error threshold",
+        "command area (m/s · rad/s)",
+        "teacher (2 seeds)",
+        "dr (1 seeds)",
+    ] {
+        assert!(text.contains(want), "no {want:?}");
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["methods"][0]["mean"][3], 11.0);
+    let other = report("o.json", &[0.1, 0.2], &[0.0, 1.0]);
+    let s2 = dir.join("b.svg");
+    let (code, _, err) = pronk(&[
+        "compare",
+        "--command-area",
+        "--method",
+        &format!("a={t1},{other}"),
+        "--svg",
+        s2.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("o.json") && err.contains("thresholds"),
+        "{err}"
+    );
+    std::fs::write(dir.join("bad.json"), "{\"thresholds\": [0.1]}").unwrap();
+    let bad = dir.join("bad.json");
+    let (code, _, err) = pronk(&[
+        "compare",
+        "--command-area",
+        "--method",
+        &format!("a={}", bad.display()),
+        "--svg",
+        s2.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("bad.json") && err.contains("command_area"),
+        "{err}"
+    );
+    assert!(!s2.exists(), "nothing written on a refusal");
+    let _ = std::fs::remove_dir_all(&dir);
+}

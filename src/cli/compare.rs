@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 
 use crate::record::{write_band_plot, write_band_plot_svg, Band, PlotText};
 
+/// The SVG's default title.
+pub const DEFAULT_TITLE: &str = "mean return over seeds";
+
 /// Arguments of `pronk compare`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct CompareArgs {
@@ -33,8 +36,13 @@ pub struct CompareArgs {
     #[arg(long)]
     pub svg: Option<PathBuf>,
     /// The SVG's title.
-    #[arg(long, default_value = "mean return over seeds")]
+    #[arg(long, default_value = DEFAULT_TITLE)]
     pub title: String,
+    /// Compare command areas instead: each method's files are
+    /// `pronk eval --command-grid --json` reports (one per seed), plotted
+    /// as command area against the error threshold (`--svg`).
+    #[arg(long)]
+    pub command_area: bool,
     /// Write the table as JSON here too (must not exist), or print it
     /// instead of the table with `-` (or `--json` alone).
     #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
@@ -127,7 +135,8 @@ fn smooth(y: &[f64], w: usize) -> Vec<f64> {
         .collect()
 }
 
-fn mean_std(v: &[f64]) -> (f64, f64) {
+/// Mean and (population) standard deviation.
+pub fn mean_std(v: &[f64]) -> (f64, f64) {
     let m = v.iter().sum::<f64>() / v.len() as f64;
     let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64;
     (m, var.sqrt())
@@ -180,7 +189,7 @@ fn method_band(runs: &[PathBuf], window: usize) -> Result<(Band, Vec<Vec<f64>>),
 }
 
 /// Parse `LABEL=RUN,RUN,…`.
-fn parse_method(s: &str) -> Result<(String, Vec<PathBuf>), String> {
+pub fn parse_method(s: &str) -> Result<(String, Vec<PathBuf>), String> {
     let (label, runs) = s
         .split_once('=')
         .ok_or_else(|| format!("--method `{s}`: expected LABEL=RUN_DIR,RUN_DIR,…"))?;

@@ -2,6 +2,7 @@
 
 pub mod command_grid;
 pub mod compare;
+pub mod compare_command_area;
 pub mod evaluate;
 pub mod info;
 pub mod sim;
