@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pronk::bench::throughput;
-use pronk::cli::{command_grid, compare, compare_command_area, evaluate, info, sim, train};
+use pronk::cli::{command_grid, compare, compare_command_area, evaluate, export, info, sim, train};
 use pronk::config::Config;
 use pronk::json_file;
 use pronk::model::Robot;
@@ -46,6 +46,9 @@ enum Command {
     /// Learning curves of methods over seeds (e.g. MAPPO vs PPO), or their
     /// command areas (`--command-area`): an SVG or PNG and a table.
     Compare(compare::CompareArgs),
+    /// Export a trained feed-forward PPO actor as ONNX, with a JSON of what
+    /// deployment needs beside it.
+    Export(export::ExportArgs),
     /// Print a run configuration with every default filled in, as TOML.
     Config {
         /// A TOML file (configs/*.toml); without one, the defaults.
@@ -111,6 +114,16 @@ fn main() -> ExitCode {
             )
         }),
         Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
+        Command::Export(args) => export::run(&args).map(|r| {
+            println!(
+                "exported {} ({} observations -> {} actions) to {} and {}",
+                r.checkpoint.display(),
+                r.num_obs,
+                r.num_actions,
+                r.onnx.display(),
+                r.json.display()
+            )
+        }),
         Command::Compare(args) if args.command_area => compare_command_area::run(&args).map(|r| {
             if !json_file::is_stdout(args.json.as_deref()) {
                 print!("{}", compare_command_area::area_table(&r))

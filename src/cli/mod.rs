@@ -4,6 +4,7 @@ pub mod command_grid;
 pub mod compare;
 pub mod compare_command_area;
 pub mod evaluate;
+pub mod export;
 pub mod info;
 pub mod sim;
 pub mod train;

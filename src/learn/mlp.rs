@@ -38,6 +38,16 @@ pub struct MlpTape {
 }
 
 impl Mlp {
+    /// The linear layers, input first (weights `[in, out]`).
+    pub fn layers(&self) -> &[Linear] {
+        &self.layers
+    }
+
+    /// The nonlinearity between the layers.
+    pub fn activation(&self) -> Activation {
+        self.activation
+    }
+
     /// Layers of widths `input, hidden…, output` on `device`.
     pub fn new(input: usize, hidden: &[usize], output: usize, device: &Device) -> Self {
         Self::with_activation(input, hidden, output, Activation::Elu, device)

@@ -1,12 +1,13 @@
 //! Run outputs readable by other tools: TensorBoard event files and a PNG
 //! learning curve, each written with no dependency, a command-grid heatmap
 //! and compared learning curves (axes, ticks, legend) as SVG, and MCAP
-//! recordings of envs for Foxglove.
+//! recordings of envs for Foxglove; policies as ONNX models.
 
 pub mod band_plot_svg;
 pub mod command_grid_svg;
 pub mod learning_curve_png;
 pub mod mcap_recording;
+pub mod onnx_model;
 pub mod tensorboard;
 
 pub use band_plot_svg::{write_band_plot_svg, PlotText};

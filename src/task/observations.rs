@@ -71,6 +71,86 @@ pub fn obs_width(preset: ObsPreset, nj: usize) -> usize {
     }
 }
 
+/// A preset's slots in order, `(name, width)`, for `nj` joints (three per
+/// foot); their widths sum to [`obs_width`]. Velocities and joint terms are
+/// scaled by `observations.scales` as the builders below do.
+pub fn obs_slots(preset: ObsPreset, nj: usize) -> Vec<(String, usize)> {
+    let feet = nj / 3;
+    let named = |v: &[(&str, usize)]| v.iter().map(|(n, w)| (n.to_string(), *w)).collect();
+    match preset {
+        ObsPreset::LeggedGym => named(&[
+            ("base_lin_vel", 3),
+            ("base_ang_vel", 3),
+            ("projected_gravity", 3),
+            ("command_vx_vy_wz", 3),
+            ("joint_pos_minus_default", nj),
+            ("joint_vel", nj),
+            ("last_actions", nj),
+        ]),
+        ObsPreset::Margolis => named(&[
+            ("joint_pos_minus_default", nj),
+            ("joint_vel", nj),
+            ("projected_gravity", 3),
+            ("last_actions", nj),
+            ("command_vx_vy_wz", 3),
+        ]),
+        ObsPreset::Bellegarda => named(&[
+            ("command_vx", 1),
+            ("base_height", 1),
+            ("base_quat_xyzw", 4),
+            ("base_lin_vel", 3),
+            ("base_ang_vel", 3),
+            ("joint_pos_minus_default", nj),
+            ("joint_vel", nj),
+            ("feet_pos_base_frame", 3 * feet),
+            ("feet_vel_base_frame", 3 * feet),
+        ]),
+        ObsPreset::Wang | ObsPreset::WangPartial => {
+            let mut v = named(&[
+                ("base_lin_vel", 3),
+                ("joint_vel", nj),
+                ("euler_rpy", 3),
+                ("euler_rates", 3),
+                ("foot_contacts", feet),
+                ("foot_forces", 3 * feet),
+            ]);
+            if preset == ObsPreset::Wang {
+                v.push(("feet_pos_base_frame".into(), 3 * feet));
+            }
+            v
+        }
+        ObsPreset::MasqGlobal => named(&[
+            ("joint_pos", 12),
+            ("joint_vel", 12),
+            ("prev_actions", 12),
+            ("actions", 12),
+            ("gait_directors", 4),
+            ("projected_gravity", 3),
+            ("command", 15),
+            ("base_lin_vel", 3),
+        ]),
+        ObsPreset::Masq | ObsPreset::MasqOneHot => {
+            let id = agent_obs_width(preset.agent_id().expect("a per-agent preset")) - 34;
+            (0..4)
+                .flat_map(|l| {
+                    [
+                        ("joint_pos", 3),
+                        ("joint_vel", 3),
+                        ("prev_actions", 3),
+                        ("actions", 3),
+                        ("gait_director", 1),
+                        ("projected_gravity", 3),
+                        ("command", 15),
+                        ("base_lin_vel", 3),
+                        ("agent_id", id),
+                    ]
+                    .map(|(n, w)| (format!("agent{l}_{n}"), w))
+                })
+                .collect()
+        }
+    }
+}
+
 /// A preset's observation (see [`legged_gym_obs`], [`margolis_obs`]); the
 /// MASQ presets need more inputs and are built from
 /// [`super::masq_observations::MasqInputs`] instead.

@@ -1,0 +1,216 @@
+//! `pronk export --run DIR [--checkpoint N] --onnx FILE`: a trained
+//! feed-forward PPO actor as an ONNX model (its observation normaliser
+//! folded into the first layer; output = the action mean, what `play`
+//! and `eval` run) and beside it `FILE.json`, what a deployment needs: the
+//! observation's slots and scales, the action scale and clip, default
+//! joint positions, joint order by URDF name, PD gains, policy and physics
+//! steps.
+
+use std::path::{Path, PathBuf};
+
+use crate::config::Config;
+use crate::gpu::Selected;
+use crate::learn::mlp::Activation;
+use crate::learn::{checkpoint, Algorithm, Normalizer, PolicyKind, Ppo};
+use crate::model::Robot;
+use crate::record::onnx_model::{fold_normalizer, mlp_model, DenseLayer, OnnxActivation};
+use crate::task::observations::{obs_slots, obs_width};
+use crate::task::robot_overrides::{apply_control, apply_init};
+use crate::task::VecEnv;
+
+/// Arguments of `pronk export`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The run directory.
+    #[arg(long)]
+    pub run: PathBuf,
+    /// Which checkpoint (its iteration); default the newest.
+    #[arg(long)]
+    pub checkpoint: Option<usize>,
+    /// Write the ONNX model here (must not exist); the deployment JSON goes
+    /// beside it as `FILE.json`.
+    #[arg(long)]
+    pub onnx: PathBuf,
+}
+
+/// What was written.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ExportReport {
+    /// The ONNX file.
+    pub onnx: PathBuf,
+    /// The deployment JSON.
+    pub json: PathBuf,
+    /// The checkpoint exported.
+    pub checkpoint: PathBuf,
+    /// Observation and action widths.
+    pub num_obs: usize,
+    /// See `num_obs`.
+    pub num_actions: usize,
+}
+
+fn host(t: burn::tensor::Tensor<2>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec().expect("f32")
+}
+
+/// The checkpoint of `args` (newest, or `model_<N>`).
+fn checkpoint_of(args: &ExportArgs) -> Result<PathBuf, String> {
+    match args.checkpoint {
+        None => checkpoint::newest(&args.run),
+        Some(n) => {
+            let p = checkpoint::checkpoint_dir(&args.run).join(format!("model_{n:06}"));
+            if p.is_dir() {
+                Ok(p)
+            } else {
+                Err(format!("--checkpoint {n}: {} does not exist", p.display()))
+            }
+        }
+    }
+}
+
+/// Refuse what the exporter cannot write yet, naming the key.
+fn check_exportable(cfg: &Config) -> Result<(), String> {
+    let p = &cfg.ppo;
+    let why = if p.algorithm != Algorithm::Ppo {
+        Some(format!("`ppo.algorithm = \"{:?}\"`", p.algorithm).to_lowercase())
+    } else if p.rnn_type != crate::learn::RnnType::None {
+        Some("a recurrent policy (`ppo.rnn_type`)".into())
+    } else if p.policy != PolicyKind::Plain {
+        Some(format!("a {} policy (`ppo.policy`)", p.policy.name()))
+    } else {
+        None
+    };
+    match why {
+        Some(w) => Err(format!(
+            "export writes feed-forward PPO actors; this run has {w}, which it cannot export yet"
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `pronk export`.
+pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
+    let json = PathBuf::from(format!("{}.json", args.onnx.display()));
+    for p in [&args.onnx, &json] {
+        crate::json_file::check_target(p)?;
+    }
+    let mut cfg = Config::load(&args.run.join("config.toml"))?;
+    check_exportable(&cfg)?;
+    let ckpt = checkpoint_of(args)?;
+    cfg.env.num_envs = 1;
+    let env = VecEnv::new(&cfg.env, &Selected::Cpu)?;
+    let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
+    let mut ppo = Ppo::new(
+        &cfg.ppo,
+        env.layout,
+        env.num_critic_obs,
+        env.num_actions,
+        &env.device,
+    );
+    let state = checkpoint::load(&ckpt, &mut ppo, sizes)?;
+    let actor = ppo.inference().actor;
+    let mut layers: Vec<DenseLayer> = actor
+        .layers()
+        .iter()
+        .map(|l| {
+            let [i, o] = l.weight.dims();
+            DenseLayer {
+                inputs: i,
+                outputs: o,
+                weight: host(l.weight.val()),
+                bias: l
+                    .bias
+                    .as_ref()
+                    .map_or(vec![0.0; o], |b| host(b.val().unsqueeze())),
+            }
+        })
+        .collect();
+    let normalized = state.normalizers.is_some();
+    if let Some([o, _]) = &state.normalizers {
+        let n = Normalizer::from_state(o, &env.device);
+        let st = n.state();
+        let std_eps: Vec<f32> = st.var.iter().map(|v| v.sqrt() + 0.01).collect();
+        fold_normalizer(&mut layers[0], &st.mean, &std_eps);
+    }
+    let activation = match actor.activation() {
+        Activation::Elu => OnnxActivation::Elu,
+        Activation::Tanh => OnnxActivation::Tanh,
+    };
+    let doc = format!("pronk policy from {}", ckpt.display());
+    let bytes = mlp_model(&layers, activation, "obs", "actions", &doc)?;
+    let deploy = deployment(&cfg, &env, &ckpt, normalized)?;
+    std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
+    crate::json_file::write(&json, &deploy)?;
+    Ok(ExportReport {
+        onnx: args.onnx.clone(),
+        json,
+        checkpoint: ckpt,
+        num_obs: env.num_obs,
+        num_actions: env.num_actions,
+    })
+}
+
+/// The deployment JSON: everything between the robot's sensors and the
+/// model, and between the model and the motors.
+fn deployment(
+    cfg: &Config,
+    env: &VecEnv,
+    ckpt: &Path,
+    normalized: bool,
+) -> Result<serde_json::Value, String> {
+    let e = &cfg.env;
+    let mut robot = Robot::load(&e.robot).map_err(|x| x.to_string())?;
+    apply_init(&e.init, &mut robot)?;
+    let mut acts = robot.actuators();
+    apply_control(&e.control, &robot, &mut acts)?;
+    let stand = robot.standing_joint_angles();
+    let nj = robot.model.num_joints();
+    let joints: Vec<serde_json::Value> = (0..nj)
+        .map(|j| {
+            serde_json::json!({
+                "name": robot.model.joints[j].name,
+                "default_position": stand[j],
+                "kp": acts.kp[j],
+                "kd": acts.kd[j],
+                "effort_limit": acts.effort_limit[j],
+            })
+        })
+        .collect();
+    let o = &e.observations;
+    let frames = o.history_length.max(1);
+    let preset_width = obs_width(o.preset, nj);
+    let frame = env.num_obs / frames;
+    let mut slots: Vec<serde_json::Value> = obs_slots(o.preset, nj)
+        .into_iter()
+        .map(|(name, width)| serde_json::json!({"name": name, "width": width}))
+        .collect();
+    if frame > preset_width {
+        slots.push(serde_json::json!({"name": "height_scan", "width": frame - preset_width}));
+    }
+    Ok(serde_json::json!({
+        "model": {"input": "obs", "output": "actions", "num_obs": env.num_obs,
+                  "num_actions": env.num_actions,
+                  "output_is": "the action mean (deterministic policy), before clipping"},
+        "checkpoint": ckpt.display().to_string(),
+        "robot": e.robot,
+        "observation": {
+            "preset": o.preset,
+            "frame": slots,
+            "frame_width": frame,
+            "history_frames": frames,
+            "history_order": "oldest frame first, the current one last",
+            "scales": o.scales,
+            "normalizer": if normalized { "folded into the model's first layer" } else { "none" },
+        },
+        "action": {
+            "space": e.control.action_space,
+            "scale": e.control.action_scale,
+            "clip": e.control.clip_actions,
+            "target": "joint target = default_position + scale * clip(action) (joint actions)",
+            "delay_policy_steps": e.control.action_delay_steps,
+        },
+        "joints": joints,
+        "policy_dt": e.policy_dt(),
+        "physics_dt": e.sim.dt,
+        "decimation": e.sim.decimation,
+    }))
+}
