@@ -139,7 +139,9 @@ fn compare_svg_has_axes_ticks_and_a_legend() {
     }
     assert_eq!(text.matches("<polyline").count(), 2);
     assert_eq!(text.matches("<polygon").count(), 2);
-    // The first method's mean line spans the plot: x from 80 to 570.
+    // The first method's mean line: the x axis runs over round ticks,
+    // 0 to 2000 env steps, on x = 80 … 570, so the first iteration (100
+    // steps) is at 104.5 and the last (2000) at the right edge.
     let line = text.lines().find(|l| l.starts_with("<polyline")).unwrap();
     let xs: Vec<f64> = line
         .split('"')
@@ -148,7 +150,7 @@ fn compare_svg_has_axes_ticks_and_a_legend() {
         .split(' ')
         .map(|p| p.split(',').next().unwrap().parse().unwrap())
         .collect();
-    assert_eq!((xs[0], *xs.last().unwrap()), (80.0, 570.0));
+    assert_eq!((xs[0], *xs.last().unwrap()), (104.5, 570.0));
     let (code, _, err) = pronk(&["compare", "--method", &ma]);
     assert_ne!(code, 0);
     assert!(err.contains("--png") && err.contains("--svg"), "{err}");

@@ -23,12 +23,29 @@ pub struct PlotText<'a> {
 
 /// Line colours in order (the PNG's: blue, red, green, purple).
 const COLOURS: [&str; 4] = ["#1f4fd8", "#d62728", "#2ca02c", "#8e44ad"];
-const W: f64 = 760.0;
+/// The plot area's size and margins (the right one grows with the legend).
+const PLOT_W: f64 = 490.0;
 const H: f64 = 440.0;
 const LEFT: f64 = 80.0;
-const RIGHT: f64 = 190.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 60.0;
+
+/// `[lo, hi]` widened to the round ticks just outside it, and the ticks.
+fn padded(lo: f64, hi: f64) -> ((f64, f64), Vec<f64>) {
+    let t = ticks(lo, hi);
+    if t.len() < 2 {
+        return ((lo, hi), t);
+    }
+    let step = t[1] - t[0];
+    let (a, b) = (t[0] - step, t[t.len() - 1] + step);
+    let lo2 = if t[0] - lo > 1e-9 * step { a } else { t[0] };
+    let hi2 = if hi - t[t.len() - 1] > 1e-9 * step {
+        b
+    } else {
+        t[t.len() - 1]
+    };
+    ((lo2, hi2), ticks(lo2, hi2))
+}
 
 /// Round tick values covering `[lo, hi]`: steps of 1, 2 or 5 × 10^k, about
 /// five of them.
@@ -95,14 +112,23 @@ pub fn write_band_plot_svg(
     };
     let xr = range(&mut bands.iter().flat_map(|b| b.x.iter().copied()));
     let yr = range(&mut bands.iter().flat_map(|b| b.lo.iter().chain(&b.hi).copied()));
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let ((xa, xt), (ya, yt)) = (padded(xr.0, xr.1), padded(yr.0, yr.1));
+    let longest = text
+        .labels
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let right = (60.0 + 7.5 * longest as f64).max(190.0);
+    let w = LEFT + PLOT_W + right;
+    let (pw, ph) = (PLOT_W, H - TOP - BOTTOM);
     let frac = |v: f64, (lo, hi): (f64, f64)| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
-    let px = |x: f64| LEFT + frac(x, xr) * pw;
-    let py = |y: f64| TOP + (1.0 - frac(y, yr)) * ph;
+    let px = |x: f64| LEFT + frac(x, xa) * pw;
+    let py = |y: f64| TOP + (1.0 - frac(y, ya)) * ph;
     let mut s = String::new();
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{H}" font-family="sans-serif" font-size="12">"#
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(
@@ -110,7 +136,7 @@ pub fn write_band_plot_svg(
         r#"<text x="{LEFT}" y="24" font-size="14">{}</text>"#,
         escape(text.title)
     );
-    for t in ticks(xr.0, xr.1) {
+    for t in xt {
         let x = px(t);
         let _ = writeln!(
             s,
@@ -120,7 +146,7 @@ pub fn write_band_plot_svg(
             tick_label(t)
         );
     }
-    for t in ticks(yr.0, yr.1) {
+    for t in yt {
         let y = py(t);
         let _ = writeln!(
             s,
