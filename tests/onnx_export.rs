@@ -44,9 +44,11 @@ fn scratch(name: &str) -> PathBuf {
     p
 }
 
-/// Random observations `[5, num_obs]` and pronk's deterministic actions
-/// for them from the run's newest checkpoint, as `play` computes them.
-fn pronk_actions(run: &Path) -> (Vec<Vec<f32>>, Vec<Vec<f32>>) {
+/// Three steps of random observations `[5, num_obs]` and pronk's
+/// deterministic actions for them from the run's newest checkpoint, as
+/// `play` computes them (a recurrent policy's state carried from step to
+/// step), as the JSON `tests/onnx_check.py` reads.
+fn pronk_actions(run: &Path) -> serde_json::Value {
     let mut cfg = Config::load(&run.join("config.toml")).unwrap();
     cfg.env.num_envs = 1;
     let env = VecEnv::new(&cfg.env, &Selected::Cpu).unwrap();
@@ -62,27 +64,37 @@ fn pronk_actions(run: &Path) -> (Vec<Vec<f32>>, Vec<Vec<f32>>) {
     let state = checkpoint::load(&ckpt, &mut ppo, sizes).unwrap();
     let [o, _] = state.normalizers.expect("the run normalises");
     let norm = Normalizer::from_state(&o, &env.device);
-    let obs = Tensor::<2>::random(
-        [5, env.num_obs],
-        Distribution::Uniform(-2.0, 2.0),
-        &env.device,
-    );
-    let act = ppo
-        .inference()
-        .act_inference(norm.normalize(obs.clone()), &mut Hidden::default());
-    let rows = |t: Tensor<2>| {
+    let policy = ppo.inference();
+    let mut hidden = policy.initial_hidden(5, &env.device);
+    let rows = |t: Tensor<2>| -> Vec<Vec<f32>> {
         let [n, w] = t.dims();
         let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec().unwrap();
         (0..n).map(|r| v[r * w..(r + 1) * w].to_vec()).collect()
     };
-    (rows(obs), rows(act))
+    let steps: Vec<serde_json::Value> = (0..3)
+        .map(|_| {
+            let obs = Tensor::<2>::random(
+                [5, env.num_obs],
+                Distribution::Uniform(-2.0, 2.0),
+                &env.device,
+            );
+            let act = policy.act_inference(norm.normalize(obs.clone()), &mut hidden);
+            serde_json::json!({"obs": rows(obs), "actions": rows(act)})
+        })
+        .collect();
+    let layers = policy.memory_a.as_ref().map_or(0, |m| m.gru_layers().len());
+    let h = cfg.ppo.rnn_hidden_dim;
+    let state: Vec<serde_json::Value> = (0..layers)
+        .map(|l| serde_json::json!([format!("h{l}_in"), format!("h{l}_out"), h]))
+        .collect();
+    serde_json::json!({"steps": steps, "state": state})
 }
 
-#[test]
-fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
-    let cfg = scratch("cfg.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let run = scratch("run");
+/// Train `config` (TOML text) into a fresh run directory.
+fn train(tag: &str, config: &str) -> PathBuf {
+    let cfg = scratch(&format!("{tag}.toml"));
+    std::fs::write(&cfg, config).unwrap();
+    let run = scratch(&format!("{tag}_run"));
     let (code, out, err) = pronk(&[
         "train",
         "--config",
@@ -93,6 +105,44 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
         run.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{out}{err}");
+    let _ = std::fs::remove_file(&cfg);
+    run
+}
+
+/// Run `tests/onnx_check.py` on `onnx` with `data`: pass, or skip with a
+/// notice where onnxruntime is absent and not required.
+fn check_in_onnxruntime(onnx: &Path, data: serde_json::Value, tag: &str) {
+    let file = scratch(&format!("{tag}_data.json"));
+    std::fs::write(&file, data.to_string()).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/onnx_check.py");
+    let py = std::process::Command::new("python3")
+        .args([script.as_os_str(), onnx.as_os_str(), file.as_os_str()])
+        .output();
+    let required = std::env::var("PRONK_REQUIRE_ONNXRUNTIME").is_ok_and(|v| v == "1");
+    match py {
+        Ok(o) if o.status.code() == Some(0) => {
+            println!("{tag}: {}", String::from_utf8_lossy(&o.stdout));
+        }
+        Ok(o) if o.status.code() == Some(3) && !required => {
+            println!(
+                "SKIPPED the onnxruntime check (pip install onnxruntime to run it): {}",
+                String::from_utf8_lossy(&o.stdout)
+            );
+        }
+        Ok(o) => panic!(
+            "{tag}: onnxruntime check failed: {}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        Err(e) if !required => println!("SKIPPED the onnxruntime check: no python3 ({e})"),
+        Err(e) => panic!("python3: {e}"),
+    }
+    let _ = std::fs::remove_file(&file);
+}
+
+#[test]
+fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
+    let run = train("mlp", TINY);
     let onnx = scratch("policy.onnx");
     let json = PathBuf::from(format!("{}.json", onnx.display()));
     let _ = std::fs::remove_file(&json);
@@ -116,38 +166,9 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
     assert_eq!(width, 48);
     assert_eq!(slots[0]["name"], "base_lin_vel");
     assert_eq!(d["action"]["scale"], 0.25);
+    assert!(d["model"]["recurrent_state"].is_null());
     assert!((d["policy_dt"].as_f64().unwrap() - 0.02).abs() < 1e-6);
-    // onnxruntime on random observations against pronk's actions.
-    let (obs, actions) = pronk_actions(&run);
-    let data = scratch("data.json");
-    std::fs::write(
-        &data,
-        serde_json::json!({"obs": obs, "actions": actions}).to_string(),
-    )
-    .unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/onnx_check.py");
-    let py = std::process::Command::new("python3")
-        .args([script.as_os_str(), onnx.as_os_str(), data.as_os_str()])
-        .output();
-    let required = std::env::var("PRONK_REQUIRE_ONNXRUNTIME").is_ok_and(|v| v == "1");
-    match py {
-        Ok(o) if o.status.code() == Some(0) => {
-            println!("{}", String::from_utf8_lossy(&o.stdout));
-        }
-        Ok(o) if o.status.code() == Some(3) && !required => {
-            println!(
-                "SKIPPED the onnxruntime check (pip install onnxruntime to run it): {}",
-                String::from_utf8_lossy(&o.stdout)
-            );
-        }
-        Ok(o) => panic!(
-            "onnxruntime check failed: {}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) if !required => println!("SKIPPED the onnxruntime check: no python3 ({e})"),
-        Err(e) => panic!("python3: {e}"),
-    }
+    check_in_onnxruntime(&onnx, pronk_actions(&run), "mlp");
     // Existing outputs are not overwritten; a missing checkpoint is named.
     let (code, _, err) = pronk(&["export", "--run", r, "--onnx", onnx.to_str().unwrap()]);
     assert_ne!(code, 0);
@@ -165,55 +186,61 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
     assert_ne!(code, 0);
     assert!(err.contains("--checkpoint 99"), "{err}");
     assert!(!other.exists());
-    for p in [&cfg, &onnx, &json, &data] {
+    for p in [&onnx, &json] {
         let _ = std::fs::remove_file(p);
     }
     let _ = std::fs::remove_dir_all(&run);
 }
 
-/// A recurrent run is refused by name, nothing written.
+/// rsl_rl's recurrent actor (two GRU layers, then the MLP): the states are
+/// explicit inputs and outputs, and three steps with them fed back give
+/// pronk's actions in onnxruntime; an LSTM run is refused by name.
 #[test]
-fn recurrent_runs_are_refused() {
-    let cfg = scratch("gru.toml");
-    std::fs::write(
-        &cfg,
-        format!("{TINY}rnn_type = \"gru\"\nrnn_hidden_dim = 8\n").replace(
-            "[runner]\nmax_iterations = 3",
-            "[runner]\nmax_iterations = 1",
-        ),
-    )
-    .unwrap();
-    let text = std::fs::read_to_string(&cfg).unwrap();
-    // `rnn_type` must sit in [ppo]: move it there.
-    let text = text
-        .replace("rnn_type = \"gru\"\nrnn_hidden_dim = 8\n", "")
-        .replace("[ppo]\n", "[ppo]\nrnn_type = \"gru\"\nrnn_hidden_dim = 8\n");
-    std::fs::write(&cfg, text).unwrap();
-    let run = scratch("gru_run");
-    let (code, out, err) = pronk(&[
-        "train",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--device",
-        "cpu",
-        "--run-dir",
-        run.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{out}{err}");
+fn exported_gru_policy_carries_its_state_in_onnxruntime() {
+    let gru = TINY.replace(
+        "[ppo]\n",
+        "[ppo]\nrnn_type = \"gru\"\nrnn_hidden_dim = 8\nrnn_num_layers = 2\n",
+    );
+    let run = train("gru", &gru);
     let onnx = scratch("gru.onnx");
-    let (code, _, err) = pronk(&[
+    let json = PathBuf::from(format!("{}.json", onnx.display()));
+    let _ = std::fs::remove_file(&json);
+    let (code, out, err) = pronk(&[
         "export",
         "--run",
         run.to_str().unwrap(),
         "--onnx",
         onnx.to_str().unwrap(),
     ]);
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("rnn_type") && err.contains("recurrent"),
-        "{err}"
+    assert_eq!(code, 0, "{out}{err}");
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(
+        d["model"]["recurrent_state"]["inputs"],
+        serde_json::json!(["h0_in", "h1_in"])
     );
-    assert!(!onnx.exists());
-    let _ = std::fs::remove_file(&cfg);
+    check_in_onnxruntime(&onnx, pronk_actions(&run), "gru");
+    for p in [&onnx, &json] {
+        let _ = std::fs::remove_file(p);
+    }
+    let _ = std::fs::remove_dir_all(&run);
+    let lstm = TINY
+        .replace(
+            "[ppo]\n",
+            "[ppo]\nrnn_type = \"lstm\"\nrnn_hidden_dim = 8\n",
+        )
+        .replace("max_iterations = 3", "max_iterations = 1");
+    let run = train("lstm", &lstm);
+    let out_file = scratch("lstm.onnx");
+    let (code, _, err) = pronk(&[
+        "export",
+        "--run",
+        run.to_str().unwrap(),
+        "--onnx",
+        out_file.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("lstm") && err.contains("rnn_type"), "{err}");
+    assert!(!out_file.exists());
     let _ = std::fs::remove_dir_all(&run);
 }

@@ -1,5 +1,6 @@
 //! `pronk export --run DIR [--checkpoint N] --onnx FILE`: a trained
-//! feed-forward PPO actor as an ONNX model (its observation normaliser
+//! PPO actor (MLP, or rsl_rl's GRU then MLP with the state as explicit
+//! inputs and outputs) as an ONNX model (its observation normaliser
 //! folded into the first layer; output = the action mean, what `play`
 //! and `eval` run) and beside it `FILE.json`, what a deployment needs: the
 //! observation's slots and scales, the action scale and clip, default
@@ -13,7 +14,9 @@ use crate::gpu::Selected;
 use crate::learn::mlp::Activation;
 use crate::learn::{checkpoint, Algorithm, Normalizer, PolicyKind, Ppo};
 use crate::model::Robot;
-use crate::record::onnx_model::{fold_normalizer, mlp_model, DenseLayer, OnnxActivation};
+use crate::record::onnx_model::{
+    fold_normalizer, gru_mlp_model, mlp_model, DenseLayer, GruLayer, OnnxActivation,
+};
 use crate::task::observations::{obs_slots, obs_width};
 use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::VecEnv;
@@ -72,8 +75,8 @@ fn check_exportable(cfg: &Config) -> Result<(), String> {
     let p = &cfg.ppo;
     let why = if p.algorithm != Algorithm::Ppo {
         Some(format!("`ppo.algorithm = \"{:?}\"`", p.algorithm).to_lowercase())
-    } else if p.rnn_type != crate::learn::RnnType::None {
-        Some("a recurrent policy (`ppo.rnn_type`)".into())
+    } else if p.rnn_type == crate::learn::RnnType::Lstm {
+        Some("an LSTM policy (`ppo.rnn_type = \"lstm\"`)".into())
     } else if p.policy != PolicyKind::Plain {
         Some(format!("a {} policy (`ppo.policy`)", p.policy.name()))
     } else {
@@ -81,7 +84,7 @@ fn check_exportable(cfg: &Config) -> Result<(), String> {
     };
     match why {
         Some(w) => Err(format!(
-            "export writes feed-forward PPO actors; this run has {w}, which it cannot export yet"
+            "export writes PPO actors (MLP, or GRU then MLP); this run has {w}, which it cannot export yet"
         )),
         None => Ok(()),
     }
@@ -107,37 +110,46 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         &env.device,
     );
     let state = checkpoint::load(&ckpt, &mut ppo, sizes)?;
-    let actor = ppo.inference().actor;
-    let mut layers: Vec<DenseLayer> = actor
-        .layers()
+    let policy = ppo.inference();
+    let mut layers: Vec<DenseLayer> = policy.actor.layers().iter().map(dense).collect();
+    let grus = policy.memory_a.as_ref().map(|m| m.gru_layers());
+    // Each GRU gate's input transform, `[3][in, H]` per layer.
+    let mut gates: Vec<[DenseLayer; 3]> = grus
+        .unwrap_or(&[])
         .iter()
-        .map(|l| {
-            let [i, o] = l.weight.dims();
-            DenseLayer {
-                inputs: i,
-                outputs: o,
-                weight: host(l.weight.val()),
-                bias: l
-                    .bias
-                    .as_ref()
-                    .map_or(vec![0.0; o], |b| host(b.val().unsqueeze())),
-            }
-        })
+        .map(|g| [&g.update_gate, &g.reset_gate, &g.new_gate].map(|c| dense(&c.input_transform)))
         .collect();
     let normalized = state.normalizers.is_some();
     if let Some([o, _]) = &state.normalizers {
-        let n = Normalizer::from_state(o, &env.device);
-        let st = n.state();
+        let st = Normalizer::from_state(o, &env.device).state();
         let std_eps: Vec<f32> = st.var.iter().map(|v| v.sqrt() + 0.01).collect();
-        fold_normalizer(&mut layers[0], &st.mean, &std_eps);
+        match gates.first_mut() {
+            Some(first) => first
+                .iter_mut()
+                .for_each(|g| fold_normalizer(g, &st.mean, &std_eps)),
+            None => fold_normalizer(&mut layers[0], &st.mean, &std_eps),
+        }
     }
-    let activation = match actor.activation() {
+    let activation = match policy.actor.activation() {
         Activation::Elu => OnnxActivation::Elu,
         Activation::Tanh => OnnxActivation::Tanh,
     };
     let doc = format!("pronk policy from {}", ckpt.display());
-    let bytes = mlp_model(&layers, activation, "obs", "actions", &doc)?;
-    let deploy = deployment(&cfg, &env, &ckpt, normalized)?;
+    let bytes = match grus {
+        None => mlp_model(&layers, activation, "obs", "actions", &doc)?,
+        Some(g) => {
+            let onnx_grus: Vec<GruLayer> =
+                g.iter().zip(&gates).map(|(g, x)| gru_layer(g, x)).collect();
+            gru_mlp_model(&onnx_grus, &layers, activation, "obs", "actions", &doc)?
+        }
+    };
+    let state_sizes = grus.map(|g| {
+        (
+            g.len(),
+            policy.memory_a.as_ref().expect("a memory").output_width(),
+        )
+    });
+    let deploy = deployment(&cfg, &env, &ckpt, normalized, state_sizes)?;
     std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
     crate::json_file::write(&json, &deploy)?;
     Ok(ExportReport {
@@ -149,6 +161,42 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     })
 }
 
+/// A Burn linear layer as a [`DenseLayer`] (weights `[in, out]`).
+fn dense(l: &burn::nn::Linear) -> DenseLayer {
+    let [i, o] = l.weight.dims();
+    DenseLayer {
+        inputs: i,
+        outputs: o,
+        weight: host(l.weight.val()),
+        bias: l
+            .bias
+            .as_ref()
+            .map_or(vec![0.0; o], |b| host(b.val().unsqueeze())),
+    }
+}
+
+/// A Burn GRU layer in ONNX's layout, with its gates' input transforms
+/// `x` (the normaliser folded into them for the first layer): per gate
+/// (update, reset, new) the transposed `[H, in]` input and `[H, H]`
+/// recurrent weights, then the input biases and the recurrent biases.
+fn gru_layer(g: &burn::nn::gru::Gru, x: &[DenseLayer; 3]) -> GruLayer {
+    let gates = [&g.update_gate, &g.reset_gate, &g.new_gate];
+    let rec: Vec<DenseLayer> = gates.iter().map(|c| dense(&c.hidden_transform)).collect();
+    let transpose = |d: &DenseLayer| -> Vec<f32> {
+        (0..d.outputs)
+            .flat_map(|j| (0..d.inputs).map(move |i| d.weight[i * d.outputs + j]))
+            .collect()
+    };
+    let (inputs, hidden) = (x[0].inputs, x[0].outputs);
+    GruLayer {
+        inputs,
+        hidden,
+        w: x.iter().flat_map(transpose).collect(),
+        r: rec.iter().flat_map(transpose).collect(),
+        b: x.iter().chain(&rec).flat_map(|d| d.bias.clone()).collect(),
+    }
+}
+
 /// The deployment JSON: everything between the robot's sensors and the
 /// model, and between the model and the motors.
 fn deployment(
@@ -156,6 +204,7 @@ fn deployment(
     env: &VecEnv,
     ckpt: &Path,
     normalized: bool,
+    state: Option<(usize, usize)>,
 ) -> Result<serde_json::Value, String> {
     let e = &cfg.env;
     let mut robot = Robot::load(&e.robot).map_err(|x| x.to_string())?;
@@ -189,7 +238,13 @@ fn deployment(
     Ok(serde_json::json!({
         "model": {"input": "obs", "output": "actions", "num_obs": env.num_obs,
                   "num_actions": env.num_actions,
-                  "output_is": "the action mean (deterministic policy), before clipping"},
+                  "output_is": "the action mean (deterministic policy), before clipping",
+                  "recurrent_state": state.map(|(layers, h)| serde_json::json!({
+                      "inputs": (0..layers).map(|l| format!("h{l}_in")).collect::<Vec<_>>(),
+                      "outputs": (0..layers).map(|l| format!("h{l}_out")).collect::<Vec<_>>(),
+                      "shape": [serde_json::json!(1), serde_json::json!("batch"), serde_json::json!(h)],
+                      "at_episode_start": "zeros; then feed each step's outputs back as the next step's inputs",
+                  }))},
         "checkpoint": ckpt.display().to_string(),
         "robot": e.robot,
         "observation": {

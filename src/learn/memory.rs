@@ -61,6 +61,16 @@ impl Memory {
         Some(Self { gru, lstm, hidden })
     }
 
+    /// The GRU layers, input first (empty for an LSTM).
+    pub fn gru_layers(&self) -> &[Gru] {
+        &self.gru
+    }
+
+    /// Whether the layers are LSTMs.
+    pub fn is_lstm(&self) -> bool {
+        !self.lstm.is_empty()
+    }
+
     /// Output width `H`.
     pub fn output_width(&self) -> usize {
         self.hidden

@@ -77,61 +77,203 @@ pub struct DenseLayer {
     pub bias: Vec<f32>,
 }
 
-/// A `TensorProto` initialiser.
-fn tensor(name: &str, dims: &[usize], data: &[f32]) -> Message {
-    let mut m = Message::default();
-    for d in dims {
-        m.int(1, *d as i64);
-    }
-    m.int(2, FLOAT).string(8, name);
-    let raw: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
-    m.bytes(9, &raw);
-    m
+/// ONNX's `TensorProto.DataType.INT64`.
+const INT64: i64 = 7;
+
+/// A GRU layer in ONNX's layout (gates in the order update `z`, reset `r`,
+/// new `h`; `linear_before_reset = 1`, as Burn's and PyTorch's GRU):
+/// `w` `[3H, inputs]`, `r` `[3H, H]` row-major, `b` `[6H]` (input then
+/// recurrent biases).
+#[derive(Clone, Debug)]
+pub struct GruLayer {
+    /// Input width.
+    pub inputs: usize,
+    /// Hidden width `H`.
+    pub hidden: usize,
+    /// Input weights `[3H · inputs]`.
+    pub w: Vec<f32>,
+    /// Recurrent weights `[3H · H]`.
+    pub r: Vec<f32>,
+    /// Biases `[6H]`.
+    pub b: Vec<f32>,
 }
 
-/// A `ValueInfoProto` of a float tensor `[batch, width]`.
-fn value_info(name: &str, width: usize) -> Message {
-    let dim = |f: &dyn Fn(&mut Message)| {
-        let mut d = Message::default();
-        f(&mut d);
-        d
-    };
-    let mut shape = Message::default();
-    shape.message(
-        1,
-        dim(&|d| {
-            d.string(2, "batch");
-        }),
-    );
-    shape.message(
-        1,
-        dim(&|d| {
-            d.int(1, width as i64);
-        }),
-    );
-    let mut tensor_type = Message::default();
-    tensor_type.int(1, FLOAT).message(2, shape);
-    let mut ty = Message::default();
-    ty.message(1, tensor_type);
-    let mut v = Message::default();
-    v.string(1, name).message(2, ty);
-    v
+/// A dimension of a graph input or output.
+#[derive(Clone, Copy)]
+enum Dim {
+    Batch,
+    Fixed(usize),
 }
 
-/// A `NodeProto`.
-fn node(op: &str, name: &str, inputs: &[&str], output: &str, alpha: Option<f32>) -> Message {
-    let mut n = Message::default();
-    for i in inputs {
-        n.string(1, i);
+/// An ONNX graph being built: nodes, initialisers, inputs and outputs.
+#[derive(Default)]
+struct Graph {
+    nodes: Vec<Message>,
+    inits: Vec<Message>,
+    inputs: Vec<Message>,
+    outputs: Vec<Message>,
+}
+
+/// An attribute value.
+enum Attr {
+    Float(f32),
+    Int(i64),
+}
+
+impl Graph {
+    fn floats(&mut self, name: &str, dims: &[usize], data: &[f32]) {
+        let raw: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.init(name, dims, FLOAT, &raw);
     }
-    n.string(2, output).string(3, name).string(4, op);
-    if let Some(a) = alpha {
-        let mut attr = Message::default();
-        // AttributeProto: name, f, type = FLOAT (1).
-        attr.string(1, "alpha").float(2, a).int(20, 1);
-        n.message(5, attr);
+
+    fn ints(&mut self, name: &str, data: &[i64]) {
+        let raw: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.init(name, &[data.len()], INT64, &raw);
     }
-    n
+
+    /// A `TensorProto` initialiser.
+    fn init(&mut self, name: &str, dims: &[usize], ty: i64, raw: &[u8]) {
+        let mut m = Message::default();
+        for d in dims {
+            m.int(1, *d as i64);
+        }
+        m.int(2, ty).string(8, name).bytes(9, raw);
+        self.inits.push(m);
+    }
+
+    /// A `NodeProto`.
+    fn node(&mut self, op: &str, inputs: &[&str], outputs: &[&str], attrs: &[(&str, Attr)]) {
+        let mut n = Message::default();
+        for i in inputs {
+            n.string(1, i);
+        }
+        for o in outputs {
+            n.string(2, o);
+        }
+        n.string(3, &format!("{op}{}", self.nodes.len()))
+            .string(4, op);
+        for (name, a) in attrs {
+            let mut attr = Message::default();
+            attr.string(1, name);
+            match a {
+                // AttributeProto: f (2) with type FLOAT (1), i (3) with INT (2).
+                Attr::Float(f) => attr.float(2, *f).int(20, 1),
+                Attr::Int(i) => attr.int(3, *i).int(20, 2),
+            };
+            n.message(5, attr);
+        }
+        self.nodes.push(n);
+    }
+
+    /// A `ValueInfoProto` of a float tensor of `dims`.
+    fn value_info(name: &str, dims: &[Dim]) -> Message {
+        let mut shape = Message::default();
+        for d in dims {
+            let mut dim = Message::default();
+            match d {
+                Dim::Batch => dim.string(2, "batch"),
+                Dim::Fixed(w) => dim.int(1, *w as i64),
+            };
+            shape.message(1, dim);
+        }
+        let mut tensor_type = Message::default();
+        tensor_type.int(1, FLOAT).message(2, shape);
+        let mut ty = Message::default();
+        ty.message(1, tensor_type);
+        let mut v = Message::default();
+        v.string(1, name).message(2, ty);
+        v
+    }
+
+    fn input(&mut self, name: &str, dims: &[Dim]) {
+        self.inputs.push(Self::value_info(name, dims));
+    }
+
+    fn output(&mut self, name: &str, dims: &[Dim]) {
+        self.outputs.push(Self::value_info(name, dims));
+    }
+
+    /// Dense layers from `x` with `activation` between them, the last one
+    /// writing `output`.
+    fn mlp(
+        &mut self,
+        layers: &[DenseLayer],
+        activation: OnnxActivation,
+        x: &str,
+        output: &str,
+    ) -> Result<(), String> {
+        let mut x = x.to_string();
+        for (l, layer) in layers.iter().enumerate() {
+            if layer.weight.len() != layer.inputs * layer.outputs
+                || layer.bias.len() != layer.outputs
+            {
+                return Err(format!("layer {l}: weight or bias of the wrong size"));
+            }
+            if l > 0 && layers[l - 1].outputs != layer.inputs {
+                return Err(format!(
+                    "layer {l}: input width does not match the previous output"
+                ));
+            }
+            let (w, b) = (format!("layer{l}.weight"), format!("layer{l}.bias"));
+            self.floats(&w, &[layer.inputs, layer.outputs], &layer.weight);
+            self.floats(&b, &[layer.outputs], &layer.bias);
+            let last = l + 1 == layers.len();
+            let y = if last {
+                output.to_string()
+            } else {
+                format!("layer{l}.linear")
+            };
+            self.node("Gemm", &[&x, &w, &b], &[&y], &[]);
+            x = y;
+            if !last {
+                let a = format!("layer{l}.act");
+                match activation {
+                    OnnxActivation::Elu => {
+                        self.node("Elu", &[&x], &[&a], &[("alpha", Attr::Float(1.0))])
+                    }
+                    OnnxActivation::Tanh => self.node("Tanh", &[&x], &[&a], &[]),
+                }
+                x = a;
+            }
+        }
+        Ok(())
+    }
+
+    /// The serialised `ModelProto` (IR 8, opset 17).
+    fn finish(self, doc: &str) -> Vec<u8> {
+        let mut graph = Message::default();
+        for n in self.nodes {
+            graph.message(1, n);
+        }
+        graph.string(2, "policy");
+        for t in self.inits {
+            graph.message(5, t);
+        }
+        graph.string(10, doc);
+        for i in self.inputs {
+            graph.message(11, i);
+        }
+        for o in self.outputs {
+            graph.message(12, o);
+        }
+        let mut opset = Message::default();
+        opset.string(1, "").int(2, 17);
+        let mut model = Message::default();
+        model
+            .int(1, 8)
+            .string(2, "pronk")
+            .string(3, env!("CARGO_PKG_VERSION"))
+            .message(7, graph)
+            .message(8, opset);
+        model.0
+    }
+}
+
+fn first_last(layers: &[DenseLayer]) -> Result<(&DenseLayer, &DenseLayer), String> {
+    match (layers.first(), layers.last()) {
+        (Some(f), Some(l)) => Ok((f, l)),
+        _ => Err("an MLP needs at least one layer".into()),
+    }
 }
 
 /// The ONNX model (serialised `ModelProto`) of an MLP: input `input`
@@ -144,70 +286,70 @@ pub fn mlp_model(
     output: &str,
     doc: &str,
 ) -> Result<Vec<u8>, String> {
-    let (Some(first), Some(last)) = (layers.first(), layers.last()) else {
-        return Err("an MLP needs at least one layer".into());
+    let (first, last) = first_last(layers)?;
+    let mut g = Graph::default();
+    g.input(input, &[Dim::Batch, Dim::Fixed(first.inputs)]);
+    g.mlp(layers, activation, input, output)?;
+    g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
+    Ok(g.finish(doc))
+}
+
+/// The ONNX model of rsl_rl's recurrent actor: stacked GRU layers on one
+/// step of `input` `[batch, D]`, then the MLP → `output`. Layer `l`'s state
+/// is an explicit input `h{l}_in` and output `h{l}_out`, both
+/// `[1, batch, H]` (zeros at an episode's start).
+pub fn gru_mlp_model(
+    grus: &[GruLayer],
+    layers: &[DenseLayer],
+    activation: OnnxActivation,
+    input: &str,
+    output: &str,
+    doc: &str,
+) -> Result<Vec<u8>, String> {
+    let (_, last) = first_last(layers)?;
+    let Some(g0) = grus.first() else {
+        return Err("a recurrent actor needs at least one GRU layer".into());
     };
-    let mut graph = Message::default();
-    let mut x = input.to_string();
-    for (l, layer) in layers.iter().enumerate() {
-        if layer.weight.len() != layer.inputs * layer.outputs || layer.bias.len() != layer.outputs {
-            return Err(format!("layer {l}: weight or bias of the wrong size"));
+    let mut g = Graph::default();
+    g.input(input, &[Dim::Batch, Dim::Fixed(g0.inputs)]);
+    g.ints("axes0", &[0]);
+    g.ints("axes1", &[1]);
+    g.node("Unsqueeze", &[input, "axes0"], &["gru0.x"], &[]);
+    let mut x = "gru0.x".to_string();
+    for (l, gru) in grus.iter().enumerate() {
+        let h = gru.hidden;
+        if gru.w.len() != 3 * h * gru.inputs || gru.r.len() != 3 * h * h || gru.b.len() != 6 * h {
+            return Err(format!("GRU layer {l}: weights of the wrong size"));
         }
-        if l > 0 && layers[l - 1].outputs != layer.inputs {
-            return Err(format!(
-                "layer {l}: input width does not match the previous output"
-            ));
-        }
-        let (w, b) = (format!("layer{l}.weight"), format!("layer{l}.bias"));
-        let last_layer = l + 1 == layers.len();
-        let y = if last_layer {
-            output.to_string()
-        } else {
-            format!("layer{l}.linear")
-        };
-        graph.message(
-            1,
-            node("Gemm", &format!("gemm{l}"), &[&x, &w, &b], &y, None),
+        let (w, r, b) = (
+            format!("gru{l}.W"),
+            format!("gru{l}.R"),
+            format!("gru{l}.B"),
         );
-        x = y;
-        if !last_layer {
-            let a = format!("layer{l}.act");
-            let n = match activation {
-                OnnxActivation::Elu => node("Elu", &format!("elu{l}"), &[&x], &a, Some(1.0)),
-                OnnxActivation::Tanh => node("Tanh", &format!("tanh{l}"), &[&x], &a, None),
-            };
-            graph.message(1, n);
-            x = a;
-        }
+        g.floats(&w, &[1, 3 * h, gru.inputs], &gru.w);
+        g.floats(&r, &[1, 3 * h, h], &gru.r);
+        g.floats(&b, &[1, 6 * h], &gru.b);
+        let (h_in, h_out, y) = (format!("h{l}_in"), format!("h{l}_out"), format!("gru{l}.y"));
+        g.input(&h_in, &[Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)]);
+        g.node(
+            "GRU",
+            &[&x, &w, &r, &b, "", &h_in],
+            &[&y, &h_out],
+            &[
+                ("hidden_size", Attr::Int(h as i64)),
+                ("linear_before_reset", Attr::Int(1)),
+            ],
+        );
+        g.output(&h_out, &[Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)]);
+        // Y [1, 1, batch, H] → the next layer's X [1, batch, H].
+        let next = format!("gru{}.x", l + 1);
+        g.node("Squeeze", &[&y, "axes1"], &[&next], &[]);
+        x = next;
     }
-    graph.string(2, "policy");
-    for (l, layer) in layers.iter().enumerate() {
-        graph.message(
-            5,
-            tensor(
-                &format!("layer{l}.weight"),
-                &[layer.inputs, layer.outputs],
-                &layer.weight,
-            ),
-        );
-        graph.message(
-            5,
-            tensor(&format!("layer{l}.bias"), &[layer.outputs], &layer.bias),
-        );
-    }
-    graph.string(10, doc);
-    graph.message(11, value_info(input, first.inputs));
-    graph.message(12, value_info(output, last.outputs));
-    let mut opset = Message::default();
-    opset.string(1, "").int(2, 17);
-    let mut model = Message::default();
-    model
-        .int(1, 8)
-        .string(2, "pronk")
-        .string(3, env!("CARGO_PKG_VERSION"))
-        .message(7, graph)
-        .message(8, opset);
-    Ok(model.0)
+    g.node("Squeeze", &[&x, "axes0"], &["features"], &[]);
+    g.mlp(layers, activation, "features", output)?;
+    g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
+    Ok(g.finish(doc))
 }
 
 /// Fold `(x − mean) / (std + eps)` into `layer` (the first of a policy):
