@@ -46,7 +46,7 @@ enum Command {
     /// Learning curves of methods over seeds (e.g. MAPPO vs PPO), or their
     /// command areas (`--command-area`): an SVG or PNG and a table.
     Compare(compare::CompareArgs),
-    /// Export a trained PPO actor (MLP, or GRU then MLP) as ONNX, with a JSON of what
+    /// Export a trained PPO actor (MLP, or GRU/LSTM then MLP) as ONNX, with a JSON of what
     /// deployment needs beside it.
     Export(export::ExportArgs),
     /// Print a run configuration with every default filled in, as TOML.

@@ -82,10 +82,17 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
             serde_json::json!({"obs": rows(obs), "actions": rows(act)})
         })
         .collect();
-    let layers = policy.memory_a.as_ref().map_or(0, |m| m.gru_layers().len());
+    let (layers, lstm) = policy.memory_a.as_ref().map_or((0, false), |m| {
+        (m.gru_layers().len() + m.lstm_layers().len(), m.is_lstm())
+    });
     let h = cfg.ppo.rnn_hidden_dim;
+    let names: &[&str] = if lstm { &["h", "c"] } else { &["h"] };
     let state: Vec<serde_json::Value> = (0..layers)
-        .map(|l| serde_json::json!([format!("h{l}_in"), format!("h{l}_out"), h]))
+        .flat_map(|l| {
+            names
+                .iter()
+                .map(move |n| serde_json::json!([format!("{n}{l}_in"), format!("{n}{l}_out"), h]))
+        })
         .collect();
     serde_json::json!({"steps": steps, "state": state})
 }
@@ -192,46 +199,65 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
     let _ = std::fs::remove_dir_all(&run);
 }
 
-/// rsl_rl's recurrent actor (two GRU layers, then the MLP): the states are
-/// explicit inputs and outputs, and three steps with them fed back give
-/// pronk's actions in onnxruntime; an LSTM run is refused by name.
+/// rsl_rl's recurrent actors (two GRU layers, or an LSTM, then the MLP):
+/// the states are explicit inputs and outputs, and three steps with them
+/// fed back give pronk's actions in onnxruntime; a MAPPO run is refused by
+/// name.
 #[test]
-fn exported_gru_policy_carries_its_state_in_onnxruntime() {
-    let gru = TINY.replace(
-        "[ppo]\n",
-        "[ppo]\nrnn_type = \"gru\"\nrnn_hidden_dim = 8\nrnn_num_layers = 2\n",
-    );
-    let run = train("gru", &gru);
-    let onnx = scratch("gru.onnx");
-    let json = PathBuf::from(format!("{}.json", onnx.display()));
-    let _ = std::fs::remove_file(&json);
-    let (code, out, err) = pronk(&[
-        "export",
-        "--run",
-        run.to_str().unwrap(),
-        "--onnx",
-        onnx.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{out}{err}");
-    let d: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(
-        d["model"]["recurrent_state"]["inputs"],
-        serde_json::json!(["h0_in", "h1_in"])
-    );
-    check_in_onnxruntime(&onnx, pronk_actions(&run), "gru");
-    for p in [&onnx, &json] {
-        let _ = std::fs::remove_file(p);
-    }
-    let _ = std::fs::remove_dir_all(&run);
-    let lstm = TINY
-        .replace(
+fn exported_recurrent_policies_carry_their_state_in_onnxruntime() {
+    let mut runs = Vec::new();
+    for (tag, cell, layers, inputs) in [
+        ("gru", "gru", 2, serde_json::json!(["h0_in", "h1_in"])),
+        ("lstm", "lstm", 1, serde_json::json!(["h0_in", "c0_in"])),
+    ] {
+        // Run directories are removed at the end: a loaded checkpoint's
+        // tensors may still be read from their files until then.
+        let cfg = TINY.replace(
             "[ppo]\n",
-            "[ppo]\nrnn_type = \"lstm\"\nrnn_hidden_dim = 8\n",
-        )
-        .replace("max_iterations = 3", "max_iterations = 1");
-    let run = train("lstm", &lstm);
-    let out_file = scratch("lstm.onnx");
+            &format!(
+                "[ppo]\nrnn_type = \"{cell}\"\nrnn_hidden_dim = 8\nrnn_num_layers = {layers}\n"
+            ),
+        );
+        let run = train(tag, &cfg);
+        let onnx = scratch(&format!("{tag}.onnx"));
+        let json = PathBuf::from(format!("{}.json", onnx.display()));
+        let _ = std::fs::remove_file(&json);
+        let (code, out, err) = pronk(&[
+            "export",
+            "--run",
+            run.to_str().unwrap(),
+            "--onnx",
+            onnx.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+        let d: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(d["model"]["recurrent_state"]["inputs"], inputs, "{tag}");
+        check_in_onnxruntime(&onnx, pronk_actions(&run), tag);
+        for p in [&onnx, &json] {
+            let _ = std::fs::remove_file(p);
+        }
+        runs.push(run);
+    }
+    let mappo = r#"
+robot = "go2"
+num_envs = 4
+[gait]
+enabled = true
+[observations]
+preset = "masq"
+[ppo]
+algorithm = "mappo"
+num_steps_per_env = 2
+num_mini_batches = 1
+num_learning_epochs = 1
+actor_hidden_dims = [8]
+critic_hidden_dims = [8]
+[runner]
+max_iterations = 1
+"#;
+    let run = train("mappo", mappo);
+    let out_file = scratch("mappo.onnx");
     let (code, _, err) = pronk(&[
         "export",
         "--run",
@@ -240,7 +266,13 @@ fn exported_gru_policy_carries_its_state_in_onnxruntime() {
         out_file.to_str().unwrap(),
     ]);
     assert_ne!(code, 0);
-    assert!(err.contains("lstm") && err.contains("rnn_type"), "{err}");
+    assert!(
+        err.contains("mappo") && err.contains("ppo.algorithm"),
+        "{err}"
+    );
     assert!(!out_file.exists());
-    let _ = std::fs::remove_dir_all(&run);
+    runs.push(run);
+    for r in runs {
+        let _ = std::fs::remove_dir_all(r);
+    }
 }

@@ -1,6 +1,6 @@
 //! `pronk export --run DIR [--checkpoint N] --onnx FILE`: a trained
-//! PPO actor (MLP, or rsl_rl's GRU then MLP with the state as explicit
-//! inputs and outputs) as an ONNX model (its observation normaliser
+//! PPO actor (MLP, or rsl_rl's GRU or LSTM then MLP with the states as
+//! explicit inputs and outputs) as an ONNX model (its observation normaliser
 //! folded into the first layer; output = the action mean, what `play`
 //! and `eval` run) and beside it `FILE.json`, what a deployment needs: the
 //! observation's slots and scales, the action scale and clip, default
@@ -15,11 +15,12 @@ use crate::learn::mlp::Activation;
 use crate::learn::{checkpoint, Algorithm, Normalizer, PolicyKind, Ppo};
 use crate::model::Robot;
 use crate::record::onnx_model::{
-    fold_normalizer, gru_mlp_model, mlp_model, DenseLayer, GruLayer, OnnxActivation,
+    fold_normalizer, mlp_model, rnn_mlp_model, DenseLayer, OnnxActivation, RnnCell, RnnLayer,
 };
 use crate::task::observations::{obs_slots, obs_width};
 use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::VecEnv;
+use burn::nn::GateController;
 
 /// Arguments of `pronk export`.
 #[derive(Clone, Debug, clap::Args)]
@@ -75,8 +76,6 @@ fn check_exportable(cfg: &Config) -> Result<(), String> {
     let p = &cfg.ppo;
     let why = if p.algorithm != Algorithm::Ppo {
         Some(format!("`ppo.algorithm = \"{:?}\"`", p.algorithm).to_lowercase())
-    } else if p.rnn_type == crate::learn::RnnType::Lstm {
-        Some("an LSTM policy (`ppo.rnn_type = \"lstm\"`)".into())
     } else if p.policy != PolicyKind::Plain {
         Some(format!("a {} policy (`ppo.policy`)", p.policy.name()))
     } else {
@@ -84,7 +83,7 @@ fn check_exportable(cfg: &Config) -> Result<(), String> {
     };
     match why {
         Some(w) => Err(format!(
-            "export writes PPO actors (MLP, or GRU then MLP); this run has {w}, which it cannot export yet"
+            "export writes PPO actors (MLP, or GRU or LSTM then MLP); this run has {w}, which it cannot export yet"
         )),
         None => Ok(()),
     }
@@ -112,18 +111,41 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     let state = checkpoint::load(&ckpt, &mut ppo, sizes)?;
     let policy = ppo.inference();
     let mut layers: Vec<DenseLayer> = policy.actor.layers().iter().map(dense).collect();
-    let grus = policy.memory_a.as_ref().map(|m| m.gru_layers());
-    // Each GRU gate's input transform, `[3][in, H]` per layer.
-    let mut gates: Vec<[DenseLayer; 3]> = grus
-        .unwrap_or(&[])
+    // Each recurrent layer's gates, in ONNX's order, as Burn gate controllers.
+    let cells: Vec<(RnnCell, Vec<&GateController>)> = match &policy.memory_a {
+        None => Vec::new(),
+        Some(m) if m.is_lstm() => m
+            .lstm_layers()
+            .iter()
+            .map(|l| {
+                let f = l.forget_gate.as_ref().expect("an uncoupled forget gate");
+                (
+                    RnnCell::Lstm,
+                    vec![&l.input_gate, &l.output_gate, f, &l.cell_gate],
+                )
+            })
+            .collect(),
+        Some(m) => m
+            .gru_layers()
+            .iter()
+            .map(|g| {
+                (
+                    RnnCell::Gru,
+                    vec![&g.update_gate, &g.reset_gate, &g.new_gate],
+                )
+            })
+            .collect(),
+    };
+    // The gates' input transforms `[in, H]`, where the normaliser folds in.
+    let mut inputs: Vec<Vec<DenseLayer>> = cells
         .iter()
-        .map(|g| [&g.update_gate, &g.reset_gate, &g.new_gate].map(|c| dense(&c.input_transform)))
+        .map(|(_, gates)| gates.iter().map(|c| dense(&c.input_transform)).collect())
         .collect();
     let normalized = state.normalizers.is_some();
     if let Some([o, _]) = &state.normalizers {
         let st = Normalizer::from_state(o, &env.device).state();
         let std_eps: Vec<f32> = st.var.iter().map(|v| v.sqrt() + 0.01).collect();
-        match gates.first_mut() {
+        match inputs.first_mut() {
             Some(first) => first
                 .iter_mut()
                 .for_each(|g| fold_normalizer(g, &st.mean, &std_eps)),
@@ -135,20 +157,20 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         Activation::Tanh => OnnxActivation::Tanh,
     };
     let doc = format!("pronk policy from {}", ckpt.display());
-    let bytes = match grus {
-        None => mlp_model(&layers, activation, "obs", "actions", &doc)?,
-        Some(g) => {
-            let onnx_grus: Vec<GruLayer> =
-                g.iter().zip(&gates).map(|(g, x)| gru_layer(g, x)).collect();
-            gru_mlp_model(&onnx_grus, &layers, activation, "obs", "actions", &doc)?
-        }
+    let bytes = if cells.is_empty() {
+        mlp_model(&layers, activation, "obs", "actions", &doc)?
+    } else {
+        let rnns: Vec<RnnLayer> = cells
+            .iter()
+            .zip(&inputs)
+            .map(|((cell, gates), x)| rnn_layer(*cell, gates, x))
+            .collect();
+        rnn_mlp_model(&rnns, &layers, activation, "obs", "actions", &doc)?
     };
-    let state_sizes = grus.map(|g| {
-        (
-            g.len(),
-            policy.memory_a.as_ref().expect("a memory").output_width(),
-        )
-    });
+    let state_sizes = policy
+        .memory_a
+        .as_ref()
+        .map(|m| (cells.len(), m.output_width(), m.is_lstm()));
     let deploy = deployment(&cfg, &env, &ckpt, normalized, state_sizes)?;
     std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
     crate::json_file::write(&json, &deploy)?;
@@ -175,22 +197,21 @@ fn dense(l: &burn::nn::Linear) -> DenseLayer {
     }
 }
 
-/// A Burn GRU layer in ONNX's layout, with its gates' input transforms
-/// `x` (the normaliser folded into them for the first layer): per gate
-/// (update, reset, new) the transposed `[H, in]` input and `[H, H]`
-/// recurrent weights, then the input biases and the recurrent biases.
-fn gru_layer(g: &burn::nn::gru::Gru, x: &[DenseLayer; 3]) -> GruLayer {
-    let gates = [&g.update_gate, &g.reset_gate, &g.new_gate];
+/// A Burn recurrent layer in ONNX's layout, from its `gates` (in ONNX's
+/// order) and their input transforms `x` (the normaliser folded into them
+/// for the first layer): per gate the transposed `[H, in]` input and
+/// `[H, H]` recurrent weights, then the input biases and the recurrent ones.
+fn rnn_layer(cell: RnnCell, gates: &[&GateController], x: &[DenseLayer]) -> RnnLayer {
     let rec: Vec<DenseLayer> = gates.iter().map(|c| dense(&c.hidden_transform)).collect();
     let transpose = |d: &DenseLayer| -> Vec<f32> {
         (0..d.outputs)
             .flat_map(|j| (0..d.inputs).map(move |i| d.weight[i * d.outputs + j]))
             .collect()
     };
-    let (inputs, hidden) = (x[0].inputs, x[0].outputs);
-    GruLayer {
-        inputs,
-        hidden,
+    RnnLayer {
+        cell,
+        inputs: x[0].inputs,
+        hidden: x[0].outputs,
         w: x.iter().flat_map(transpose).collect(),
         r: rec.iter().flat_map(transpose).collect(),
         b: x.iter().chain(&rec).flat_map(|d| d.bias.clone()).collect(),
@@ -204,7 +225,7 @@ fn deployment(
     env: &VecEnv,
     ckpt: &Path,
     normalized: bool,
-    state: Option<(usize, usize)>,
+    state: Option<(usize, usize, bool)>,
 ) -> Result<serde_json::Value, String> {
     let e = &cfg.env;
     let mut robot = Robot::load(&e.robot).map_err(|x| x.to_string())?;
@@ -239,12 +260,21 @@ fn deployment(
         "model": {"input": "obs", "output": "actions", "num_obs": env.num_obs,
                   "num_actions": env.num_actions,
                   "output_is": "the action mean (deterministic policy), before clipping",
-                  "recurrent_state": state.map(|(layers, h)| serde_json::json!({
-                      "inputs": (0..layers).map(|l| format!("h{l}_in")).collect::<Vec<_>>(),
-                      "outputs": (0..layers).map(|l| format!("h{l}_out")).collect::<Vec<_>>(),
+                  "recurrent_state": state.map(|(layers, h, lstm)| {
+                      let names = |dir: &str| -> Vec<String> {
+                          (0..layers)
+                              .flat_map(|l| {
+                                  let cell = lstm.then(|| format!("c{l}_{dir}"));
+                                  std::iter::once(format!("h{l}_{dir}")).chain(cell)
+                              })
+                              .collect()
+                      };
+                      serde_json::json!({
+                      "inputs": names("in"),
+                      "outputs": names("out"),
                       "shape": [serde_json::json!(1), serde_json::json!("batch"), serde_json::json!(h)],
                       "at_episode_start": "zeros; then feed each step's outputs back as the next step's inputs",
-                  }))},
+                  })})},
         "checkpoint": ckpt.display().to_string(),
         "robot": e.robot,
         "observation": {

@@ -66,6 +66,11 @@ impl Memory {
         &self.gru
     }
 
+    /// The LSTM layers, input first (empty for a GRU).
+    pub fn lstm_layers(&self) -> &[Lstm] {
+        &self.lstm
+    }
+
     /// Whether the layers are LSTMs.
     pub fn is_lstm(&self) -> bool {
         !self.lstm.is_empty()

@@ -1,8 +1,9 @@
 //! ONNX models written directly in protobuf's wire format from ONNX's
 //! published schema (`onnx.proto`, IR version 8, opset 17): Burn has no
 //! ONNX writer. Only what a feed-forward policy needs: float tensors as
-//! initialisers, `Gemm`, `Elu` and `Tanh` nodes, one input and one output
-//! with a symbolic batch dimension.
+//! initialisers, `Gemm`, `Elu` and `Tanh` nodes, `GRU` and `LSTM` layers
+//! with their states as explicit inputs and outputs, and a symbolic batch
+//! dimension.
 
 /// Protobuf wire types.
 const VARINT: u32 = 0;
@@ -80,21 +81,43 @@ pub struct DenseLayer {
 /// ONNX's `TensorProto.DataType.INT64`.
 const INT64: i64 = 7;
 
-/// A GRU layer in ONNX's layout (gates in the order update `z`, reset `r`,
-/// new `h`; `linear_before_reset = 1`, as Burn's and PyTorch's GRU):
-/// `w` `[3H, inputs]`, `r` `[3H, H]` row-major, `b` `[6H]` (input then
+/// Which recurrent cell a [`RnnLayer`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RnnCell {
+    /// ONNX `GRU`, gates update `z`, reset `r`, new `h`, with
+    /// `linear_before_reset = 1` (as Burn's and PyTorch's GRU).
+    Gru,
+    /// ONNX `LSTM`, gates input `i`, output `o`, forget `f`, cell `c`; no
+    /// peepholes.
+    Lstm,
+}
+
+impl RnnCell {
+    /// Gates per layer.
+    pub fn gates(self) -> usize {
+        match self {
+            RnnCell::Gru => 3,
+            RnnCell::Lstm => 4,
+        }
+    }
+}
+
+/// A recurrent layer in ONNX's layout (gates `G` in the cell's order):
+/// `w` `[G·H, inputs]`, `r` `[G·H, H]` row-major, `b` `[2·G·H]` (input then
 /// recurrent biases).
 #[derive(Clone, Debug)]
-pub struct GruLayer {
+pub struct RnnLayer {
+    /// GRU or LSTM.
+    pub cell: RnnCell,
     /// Input width.
     pub inputs: usize,
     /// Hidden width `H`.
     pub hidden: usize,
-    /// Input weights `[3H · inputs]`.
+    /// Input weights `[G·H · inputs]`.
     pub w: Vec<f32>,
-    /// Recurrent weights `[3H · H]`.
+    /// Recurrent weights `[G·H · H]`.
     pub r: Vec<f32>,
-    /// Biases `[6H]`.
+    /// Biases `[2·G·H]`.
     pub b: Vec<f32>,
 }
 
@@ -294,12 +317,13 @@ pub fn mlp_model(
     Ok(g.finish(doc))
 }
 
-/// The ONNX model of rsl_rl's recurrent actor: stacked GRU layers on one
-/// step of `input` `[batch, D]`, then the MLP → `output`. Layer `l`'s state
-/// is an explicit input `h{l}_in` and output `h{l}_out`, both
-/// `[1, batch, H]` (zeros at an episode's start).
-pub fn gru_mlp_model(
-    grus: &[GruLayer],
+/// The ONNX model of rsl_rl's recurrent actor: stacked GRU or LSTM layers
+/// on one step of `input` `[batch, D]`, then the MLP → `output`. Layer
+/// `l`'s state is explicit: `h{l}_in` → `h{l}_out` (and for an LSTM its
+/// cell, `c{l}_in` → `c{l}_out`), each `[1, batch, H]`, zeros at an
+/// episode's start.
+pub fn rnn_mlp_model(
+    rnns: &[RnnLayer],
     layers: &[DenseLayer],
     activation: OnnxActivation,
     input: &str,
@@ -307,42 +331,55 @@ pub fn gru_mlp_model(
     doc: &str,
 ) -> Result<Vec<u8>, String> {
     let (_, last) = first_last(layers)?;
-    let Some(g0) = grus.first() else {
-        return Err("a recurrent actor needs at least one GRU layer".into());
+    let Some(r0) = rnns.first() else {
+        return Err("a recurrent actor needs at least one recurrent layer".into());
     };
     let mut g = Graph::default();
-    g.input(input, &[Dim::Batch, Dim::Fixed(g0.inputs)]);
+    g.input(input, &[Dim::Batch, Dim::Fixed(r0.inputs)]);
     g.ints("axes0", &[0]);
     g.ints("axes1", &[1]);
-    g.node("Unsqueeze", &[input, "axes0"], &["gru0.x"], &[]);
-    let mut x = "gru0.x".to_string();
-    for (l, gru) in grus.iter().enumerate() {
-        let h = gru.hidden;
-        if gru.w.len() != 3 * h * gru.inputs || gru.r.len() != 3 * h * h || gru.b.len() != 6 * h {
-            return Err(format!("GRU layer {l}: weights of the wrong size"));
+    g.node("Unsqueeze", &[input, "axes0"], &["rnn0.x"], &[]);
+    let mut x = "rnn0.x".to_string();
+    for (l, rnn) in rnns.iter().enumerate() {
+        let (h, k) = (rnn.hidden, rnn.cell.gates());
+        if rnn.w.len() != k * h * rnn.inputs || rnn.r.len() != k * h * h || rnn.b.len() != 2 * k * h
+        {
+            return Err(format!("recurrent layer {l}: weights of the wrong size"));
         }
         let (w, r, b) = (
-            format!("gru{l}.W"),
-            format!("gru{l}.R"),
-            format!("gru{l}.B"),
+            format!("rnn{l}.W"),
+            format!("rnn{l}.R"),
+            format!("rnn{l}.B"),
         );
-        g.floats(&w, &[1, 3 * h, gru.inputs], &gru.w);
-        g.floats(&r, &[1, 3 * h, h], &gru.r);
-        g.floats(&b, &[1, 6 * h], &gru.b);
-        let (h_in, h_out, y) = (format!("h{l}_in"), format!("h{l}_out"), format!("gru{l}.y"));
-        g.input(&h_in, &[Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)]);
-        g.node(
-            "GRU",
-            &[&x, &w, &r, &b, "", &h_in],
-            &[&y, &h_out],
-            &[
-                ("hidden_size", Attr::Int(h as i64)),
-                ("linear_before_reset", Attr::Int(1)),
-            ],
-        );
-        g.output(&h_out, &[Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)]);
+        g.floats(&w, &[1, k * h, rnn.inputs], &rnn.w);
+        g.floats(&r, &[1, k * h, h], &rnn.r);
+        g.floats(&b, &[1, 2 * k * h], &rnn.b);
+        let state = [Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)];
+        let (h_in, h_out, y) = (format!("h{l}_in"), format!("h{l}_out"), format!("rnn{l}.y"));
+        g.input(&h_in, &state);
+        let size = ("hidden_size", Attr::Int(h as i64));
+        match rnn.cell {
+            RnnCell::Gru => g.node(
+                "GRU",
+                &[&x, &w, &r, &b, "", &h_in],
+                &[&y, &h_out],
+                &[size, ("linear_before_reset", Attr::Int(1))],
+            ),
+            RnnCell::Lstm => {
+                let (c_in, c_out) = (format!("c{l}_in"), format!("c{l}_out"));
+                g.input(&c_in, &state);
+                g.node(
+                    "LSTM",
+                    &[&x, &w, &r, &b, "", &h_in, &c_in],
+                    &[&y, &h_out, &c_out],
+                    &[size],
+                );
+                g.output(&c_out, &state);
+            }
+        }
+        g.output(&h_out, &state);
         // Y [1, 1, batch, H] → the next layer's X [1, batch, H].
-        let next = format!("gru{}.x", l + 1);
+        let next = format!("rnn{}.x", l + 1);
         g.node("Squeeze", &[&y, "axes1"], &[&next], &[]);
         x = next;
     }
