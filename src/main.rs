@@ -1,60 +1,9 @@
-//! The `pronk` command.
+//! The `pronk` command (its grammar and dispatch are [`pronk::cli::app`]).
 
-use std::path::Path;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
-use pronk::bench::throughput;
-use pronk::cli::{command_grid, compare, compare_command_area, evaluate, export, info, sim, train};
-use pronk::config::Config;
-use pronk::json_file;
-use pronk::model::Robot;
-
-/// pronk: batched quadruped simulation and learning.
-#[derive(Parser)]
-#[command(name = "pronk", version, about)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Print a robot's body tree, masses, joints and contact spheres.
-    Info {
-        /// A robot name in robots/ (a1, go1, go2, mini_cheetah) or a URDF path.
-        #[arg(required_unless_present = "robot_flag", conflicts_with = "robot_flag")]
-        robot: Option<String>,
-        /// The same, spelled as in `sim`, `bench` and `train`.
-        #[arg(long = "robot", id = "robot_flag", value_name = "ROBOT")]
-        robot_flag: Option<String>,
-        /// Write one JSON object to this file (refuses to overwrite), or
-        /// print it instead of the text with `-` (or `--json` alone).
-        #[arg(long, num_args = 0..=1, default_missing_value = json_file::STDOUT)]
-        json: Option<std::path::PathBuf>,
-    },
-    /// Step many envs under random PD targets and print env-steps/s.
-    Sim(sim::SimArgs),
-    /// Throughput table over env counts and devices, optionally against rapier3d.
-    Bench(throughput::BenchArgs),
-    /// Train a policy with PPO (default: A1 velocity tracking on flat ground).
-    Train(train::TrainArgs),
-    /// Run a trained policy under fixed forward commands and print its tracking.
-    Play(evaluate::PlayArgs),
-    /// Trials of a trained policy: success rate, distance, tracking error (JSON).
-    Eval(evaluate::EvalArgs),
-    /// Learning curves of methods over seeds (e.g. MAPPO vs PPO), or their
-    /// command areas (`--command-area`): an SVG or PNG and a table.
-    Compare(compare::CompareArgs),
-    /// Export a trained PPO actor (MLP, or GRU/LSTM then MLP) as ONNX, with a JSON of what
-    /// deployment needs beside it.
-    Export(export::ExportArgs),
-    /// Print a run configuration with every default filled in, as TOML.
-    Config {
-        /// A TOML file (configs/*.toml); without one, the defaults.
-        file: Option<std::path::PathBuf>,
-    },
-}
+use clap::Parser;
+use pronk::cli::app::{run, Cli};
 
 /// Probing Vulkan adapters loads the drivers' window-system code, which
 /// prints `error: XDG_RUNTIME_DIR is invalid or not set` on a headless
@@ -69,87 +18,7 @@ fn quiet_display_probe() {
 
 fn main() -> ExitCode {
     quiet_display_probe();
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Info {
-            robot,
-            robot_flag,
-            json,
-        } => json
-            .as_deref()
-            .map_or(Ok(()), json_file::check_target)
-            .and_then(|()| {
-                let spec = robot.or(robot_flag).expect("clap requires one");
-                Robot::load(&spec).map_err(|e| e.to_string())
-            })
-            .and_then(|r| {
-                if let Some(p) = &json {
-                    json_file::write(p, &info::info_json(&r))?;
-                }
-                if !json_file::is_stdout(json.as_deref()) {
-                    print!("{}", info::info_text(&r));
-                }
-                Ok(())
-            }),
-        Command::Sim(args) => args
-            .json
-            .as_deref()
-            .map_or(Ok(()), json_file::check_target)
-            .and_then(|()| sim::run(&args))
-            .and_then(|r| {
-                if let Some(p) = &args.json {
-                    json_file::write(p, &r)?;
-                }
-                if !json_file::is_stdout(args.json.as_deref()) {
-                    print!("{}", sim::report_text(&r));
-                }
-                Ok(())
-            }),
-        Command::Train(args) => train::run(&args).map(|r| {
-            println!(
-                "trained {} iterations in {:.1} s; newest checkpoint {}",
-                r.iterations,
-                r.seconds,
-                r.checkpoint.display()
-            )
-        }),
-        Command::Play(args) => evaluate::play(&args).map(|s| print!("{s}")),
-        Command::Export(args) => export::run(&args).map(|r| {
-            println!(
-                "exported {} ({} observations -> {} actions) to {} and {}",
-                r.checkpoint.display(),
-                r.num_obs,
-                r.num_actions,
-                r.onnx.display(),
-                r.json.display()
-            )
-        }),
-        Command::Compare(args) if args.command_area => compare_command_area::run(&args).map(|r| {
-            if !json_file::is_stdout(args.json.as_deref()) {
-                print!("{}", compare_command_area::area_table(&r))
-            }
-        }),
-        Command::Compare(args) => compare::run(&args).map(|r| {
-            if !json_file::is_stdout(args.json.as_deref()) {
-                print!("{}", compare::report_table(&r))
-            }
-        }),
-        Command::Eval(args) if args.command_grid => command_grid::run(&args)
-            .and_then(|r| json_file::write(Path::new(json_file::STDOUT), &r)),
-        Command::Eval(args) => evaluate::eval(&args).and_then(|r| {
-            // The report is the text form: printed once, `--json -` or not.
-            json_file::write(Path::new(json_file::STDOUT), &r)
-        }),
-        Command::Config { file } => file
-            .map_or(Ok(Config::default()), |f| Config::load(&f))
-            .map(|c| print!("{}", c.to_toml())),
-        Command::Bench(args) => throughput::run(&args).map(|(rows, mem)| {
-            if !json_file::is_stdout(args.json.as_deref()) {
-                print!("{}", throughput::table(&rows, &mem, args.task.as_deref()))
-            }
-        }),
-    };
-    match result {
+    match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -1,8 +1,12 @@
-//! User input never panics: hundreds of mutated copies of the shipped
-//! URDF, robot TOML and run config (numbers replaced by NaN, infinities,
-//! huge, negative or non-numeric values, lines dropped or doubled, files cut
-//! short) are either loaded or refused with an error; a run config that
-//! loads also builds its env and steps it. Seeded, so a failure reproduces.
+//! User input never panics: mutated copies of the shipped URDF, robot TOML
+//! and run config (numbers replaced by NaN, infinities, huge, negative or
+//! non-numeric values, lines dropped or doubled, files cut short) are
+//! either loaded or refused with a one-line error; a run config that loads
+//! also builds its env and steps it. Mutated command lines (values replaced
+//! by the same odd values, arguments dropped, doubled or swapped) are
+//! parsed and run in-process, and run or are refused with a one-line
+//! error. Seeded, so a failure reproduces; `PRONK_FUZZ_CASES` sets the
+//! cases per target (default [`CASES`]).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -15,6 +19,22 @@ use pronk::rng::Rng;
 use pronk::task::VecEnv;
 
 const CASES: usize = 400;
+
+/// Cases per target: `PRONK_FUZZ_CASES`, or [`CASES`].
+fn cases() -> usize {
+    std::env::var("PRONK_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(CASES)
+}
+
+/// A refusal is one line naming what is wrong.
+fn assert_one_line(what: &str, input: &str, e: &str) {
+    assert!(
+        !e.trim().is_empty() && !e.trim_end().contains('\n'),
+        "{what}: the error is not one line for this input:\n{input}\nerror: {e}"
+    );
+}
 
 const ODD_NUMBERS: [&str; 10] = [
     "NaN", "inf", "-inf", "1e30", "-1e30", "0", "-0", "1e-45", "-1", "abc",
@@ -108,7 +128,8 @@ fn mutated_urdfs_and_robot_tomls_load_or_are_refused() {
     let toml = std::fs::read_to_string(robots_dir().join("a1.toml")).unwrap();
     let mut rng = Rng::new(5);
     let (mut loaded, mut refused) = (0, 0);
-    for case in 0..CASES {
+    // Cases alternate between the two targets: `cases()` of each.
+    for case in 0..2 * cases() {
         let (u, t) = if case % 2 == 0 {
             (mutate(&urdf, &mut rng), toml.clone())
         } else {
@@ -130,7 +151,7 @@ fn mutated_urdfs_and_robot_tomls_load_or_are_refused() {
             }
             Err(e) => {
                 refused += 1;
-                assert!(!e.to_string().is_empty());
+                assert_one_line("Robot::load", input, &e.to_string());
             }
         }
     }
@@ -147,21 +168,29 @@ fn mutated_run_configs_load_build_and_step_or_are_refused() {
     let text = std::fs::read_to_string(path).unwrap();
     let mut rng = Rng::new(9);
     let (mut built, mut refused) = (0, 0);
-    for _ in 0..CASES {
+    for _ in 0..cases() {
         let t = mutate(&text, &mut rng);
         let p = scratch("run.toml");
         std::fs::write(&p, &t).unwrap();
         let cfg = no_panic("Config::load", &t, || Config::load(&p));
-        let Ok(mut cfg) = cfg else {
-            refused += 1;
-            continue;
+        let mut cfg = match cfg {
+            Ok(c) => c,
+            Err(e) => {
+                assert_one_line("Config::load", &t, &e);
+                refused += 1;
+                continue;
+            }
         };
         // Few envs, so every config that loads is also built and stepped.
         cfg.env.num_envs = 2;
         let env = no_panic("VecEnv::new", &t, || VecEnv::new(&cfg.env, &Selected::Cpu));
-        let Ok(mut env) = env else {
-            refused += 1;
-            continue;
+        let mut env = match env {
+            Ok(env) => env,
+            Err(e) => {
+                assert_one_line("VecEnv::new", &t, &e);
+                refused += 1;
+                continue;
+            }
         };
         no_panic("VecEnv::step", &t, || {
             let actions = Tensor::<2>::zeros([2, env.num_actions], &env.device.clone());
@@ -171,4 +200,93 @@ fn mutated_run_configs_load_build_and_step_or_are_refused() {
     }
     eprintln!("built {built}, refused {refused}");
     assert!(built > 0 && refused > 0, "built {built}, refused {refused}");
+}
+
+/// Command lines whose work is small whatever their values (few envs and
+/// steps; run directories and inputs that do not exist), so every mutation
+/// finishes quickly: the arguments after `pronk`.
+const COMMAND_LINES: [&str; 10] = [
+    "info a1",
+    "info --robot go2",
+    "config configs/a1_flat_cpu.toml",
+    "sim --robot a1 --envs 2 --seconds 0.04 --device cpu --terrain rough --target-noise 0.25 --seed 3",
+    "soak --envs 2 --steps 40 --device cpu --terrain flat --check-every 5 --faults 1 --seed 2",
+    "play --run /nonexistent/pronk_run --speeds 0.0,0.5 --seconds 1 --device cpu",
+    "eval --run /nonexistent/pronk_run --trials 2 --seconds 1 --speeds 0.5 --device cpu",
+    "eval --run /nonexistent/pronk_run --command-grid --trials 1",
+    "compare --method a=/nonexistent/pronk_a --method b=/nonexistent/pronk_b",
+    "export --run /nonexistent/pronk_run --checkpoint 3 --onnx /nonexistent/pronk.onnx",
+];
+
+/// One random mutation of a command line's arguments (the subcommand, the
+/// first, is kept).
+fn mutate_args(args: &[String], rng: &mut Rng) -> Vec<String> {
+    let mut v = args.to_vec();
+    let k = 1 + pick(rng, v.len() - 1).min(v.len() - 2);
+    match pick(rng, 5) {
+        0 | 1 => v[k] = ODD_NUMBERS[pick(rng, ODD_NUMBERS.len())].to_string(),
+        2 => {
+            v.remove(k);
+        }
+        3 => {
+            let a = v[k].clone();
+            v.insert(k, a);
+        }
+        _ => {
+            let j = 1 + pick(rng, v.len() - 1);
+            v.swap(k, j);
+        }
+    }
+    v
+}
+
+#[test]
+fn mutated_command_lines_run_or_are_refused() {
+    use clap::Parser;
+    use pronk::cli::app::{run, Cli};
+    // The templates name repository files relative to the crate root.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut rng = Rng::new(13);
+    let (mut ran, mut refused, mut unparsed) = (0, 0, 0);
+    for case in 0..cases() {
+        let template = COMMAND_LINES[case % COMMAND_LINES.len()];
+        let args: Vec<String> = template
+            .split(' ')
+            .map(|a| {
+                if a.starts_with("configs/") {
+                    root.join(a).display().to_string()
+                } else {
+                    a.to_string()
+                }
+            })
+            .collect();
+        let args = mutate_args(&args, &mut rng);
+        let line = format!("pronk {}", args.join(" "));
+        let parsed = no_panic("Cli::try_parse_from", &line, || {
+            Cli::try_parse_from(std::iter::once("pronk".to_string()).chain(args.clone()))
+        });
+        let cli = match parsed {
+            Ok(cli) => cli,
+            Err(e) => {
+                // clap's own refusal: its first line names the argument.
+                let text = e.to_string();
+                let first = text.lines().next().unwrap_or("");
+                assert!(!first.trim().is_empty(), "{line}: clap's error is empty");
+                unparsed += 1;
+                continue;
+            }
+        };
+        match no_panic("pronk::cli::app::run", &line, || run(cli)) {
+            Ok(()) => ran += 1,
+            Err(e) => {
+                assert_one_line("pronk::cli::app::run", &line, &e);
+                refused += 1;
+            }
+        }
+    }
+    eprintln!("ran {ran}, refused {refused}, not parsed {unparsed}");
+    assert!(
+        ran > 0 && refused > 0 && unparsed > 0,
+        "ran {ran}, refused {refused}, not parsed {unparsed}"
+    );
 }

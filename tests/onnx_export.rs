@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use burn::tensor::{Distribution, Tensor};
 use pronk::config::Config;
 use pronk::gpu::Selected;
-use pronk::learn::{checkpoint, Hidden, Normalizer, Ppo};
+use pronk::learn::{checkpoint, Normalizer, Ppo};
 use pronk::task::VecEnv;
 
 const TINY: &str = r#"

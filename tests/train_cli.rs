@@ -820,3 +820,127 @@ fn reference_search_runs_on_schedule_and_resumes() {
     let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.2"]);
     assert_eq!(code, 0, "{out}{err}");
 }
+
+#[test]
+fn a_blown_up_update_stops_the_run_and_keeps_the_last_good_checkpoint() {
+    let cfg = scratch("nan_cfg.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let a = scratch("nan");
+    let dir = a.to_str().unwrap();
+    let train = |iterations: &str, resume: bool| {
+        let mut args = vec!["train", "--device", "cpu", "--iterations", iterations];
+        if resume {
+            args.extend(["--resume", dir]);
+        } else {
+            args.extend(["--config", cfg.to_str().unwrap(), "--run-dir", dir]);
+        }
+        pronk(&args)
+    };
+    let (code, out, err) = train("2", false);
+    assert_eq!(code, 0, "{out}{err}");
+    // The run's config names the seed and device it ran with.
+    let text = std::fs::read_to_string(a.join("config.toml")).unwrap();
+    let first = text.lines().next().unwrap();
+    assert!(
+        first.starts_with("# pronk ") && first.contains("seed 11, device cpu ("),
+        "{first}"
+    );
+    // From iteration 3 on a reward overflows the value loss (f32): a
+    // config edited before resuming, as a user might.
+    let blown: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("tracking_lin_vel = ") {
+                "tracking_lin_vel = 1e38".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert_ne!(
+        blown,
+        text.trim_end(),
+        "the config has a tracking_lin_vel scale"
+    );
+    std::fs::write(a.join("config.toml"), blown).unwrap();
+    let (code, out, err) = train("4", true);
+    assert_ne!(code, 0, "{out}{err}");
+    assert!(
+        err.contains("iteration 3:") && err.contains("value loss inf"),
+        "{err}"
+    );
+    assert!(err.contains("model_000002 is the last good one"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    let ckpts = a.join("checkpoints");
+    assert!(ckpts.join("model_000002").is_dir());
+    assert!(
+        !ckpts.join("model_000003").exists(),
+        "no checkpoint of the blown-up iteration"
+    );
+    // The last good checkpoint still plays (with the original config).
+    std::fs::write(a.join("config.toml"), &text).unwrap();
+    let (code, out, err) = pronk(&["play", "--run", dir, "--seconds", "0.2", "--device", "cpu"]);
+    assert_eq!(code, 0, "{out}{err}");
+    // A learning rate that overflows the parameters in the first update.
+    let b = scratch("nan_lr");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--device",
+        "cpu",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--run-dir",
+        b.to_str().unwrap(),
+        "--set",
+        "ppo.learning_rate=1e30",
+    ]);
+    assert_ne!(code, 0, "{out}{err}");
+    assert!(
+        err.contains("iteration 1: the update left")
+            && err.contains("parameter tensors NaN or infinite"),
+        "{err}"
+    );
+    assert!(err.contains("no checkpoint was written yet"), "{err}");
+    assert!(!b.join("checkpoints/model_000001").exists());
+}
+
+/// The WGSL path on lavapipe is deterministic too: two runs of one seed
+/// give the same metrics and the same env state, bit for bit (the model
+/// records differ only in Burn's random parameter ids, as on the CPU).
+#[test]
+fn lavapipe_training_is_bit_identical_run_to_run() {
+    if common::lavapipe_or_skip().is_none() {
+        return;
+    }
+    let _g = common::gpu_lock();
+    let cfg = scratch("lava_cfg.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let runs: Vec<PathBuf> = ["lava_a", "lava_b"].iter().map(|n| scratch(n)).collect();
+    for run in &runs {
+        let (code, out, err) = pronk(&[
+            "train",
+            "--device",
+            "lavapipe",
+            "--quiet",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--run-dir",
+            run.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+    }
+    let text = std::fs::read_to_string(runs[0].join("config.toml")).unwrap();
+    assert!(
+        text.lines().next().unwrap().contains("device lavapipe"),
+        "{text}"
+    );
+    assert_eq!(metrics(&runs[0]), metrics(&runs[1]));
+    for f in ["env.bin", "state.json"] {
+        let read = |r: &PathBuf| std::fs::read(r.join("checkpoints/model_000004").join(f)).unwrap();
+        assert!(
+            read(&runs[0]) == read(&runs[1]),
+            "{f} differs between the two runs"
+        );
+    }
+}

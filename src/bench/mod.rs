@@ -3,5 +3,6 @@
 //! feature.
 
 pub mod physics_rate;
+pub mod soak;
 pub mod task_step;
 pub mod throughput;

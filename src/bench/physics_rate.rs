@@ -16,6 +16,10 @@ use crate::physics::{BatchState, CpuStepper, EnvParams, SimParams};
 use crate::rng::Rng;
 use crate::terrain::TerrainPreset;
 
+/// Most simulated seconds per env a run may ask for (a day; a longer
+/// throughput measurement tells nothing a shorter one does not).
+pub const MAX_SECONDS: f32 = 86_400.0;
+
 /// One measurement: what to simulate, where and for how long.
 #[derive(Clone, Debug)]
 pub struct PhysicsRun {
@@ -99,8 +103,11 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
     if args.envs == 0 {
         return Err("--envs must be at least 1".into());
     }
-    if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        return Err(format!("--seconds must be positive, got {}", args.seconds));
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= MAX_SECONDS) {
+        return Err(format!(
+            "--seconds must be a simulated time in (0, {MAX_SECONDS}] s per env, got {}",
+            args.seconds
+        ));
     }
     let device = select(args.device)?;
     if args.workgroup_size.is_some() && matches!(device, Selected::Cpu) {

@@ -146,6 +146,13 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     if args.envs.is_empty() || args.envs.contains(&0) {
         return Err("--envs needs positive env counts".into());
     }
+    let max = super::physics_rate::MAX_SECONDS;
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= max) {
+        return Err(format!(
+            "--seconds must be a simulated time in (0, {max}] s per measurement, got {}",
+            args.seconds
+        ));
+    }
     if !args.workgroup_size.is_empty() && !args.device.iter().any(|d| d.runs_wgsl()) {
         return Err(
             "--workgroup-size needs a WGSL device in --device (gpu, lavapipe, or auto where a GPU exists)"

@@ -1,5 +1,6 @@
 //! The `pronk` command line: one module per subcommand.
 
+pub mod app;
 pub mod command_grid;
 pub mod compare;
 pub mod compare_command_area;
@@ -7,6 +8,7 @@ pub mod evaluate;
 pub mod export;
 pub mod info;
 pub mod sim;
+pub mod soak;
 pub mod train;
 
 pub use crate::gpu::DeviceArg;

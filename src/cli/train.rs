@@ -15,7 +15,8 @@ use crate::learn::reference_evaluation::ReferenceSearch;
 use crate::learn::reference_search::SearchMethod;
 use crate::learn::teacher_student::teach;
 use crate::learn::{
-    check_agent_split, Algorithm, IterationStats, Normalizer, PolicyKind, Ppo, SacTrainer, Trainer,
+    check_agent_split, non_finite_tensors, Algorithm, IterationStats, Normalizer, PolicyKind, Ppo,
+    SacTrainer, Trainer, UpdateStats,
 };
 use crate::record::{write_band_plot_svg, write_learning_curve, Band, EventWriter, PlotText};
 use crate::task::{EpisodeLog, PolicyLayout, VecEnv};
@@ -528,11 +529,67 @@ trait Learner {
     fn iteration(&self) -> usize;
     /// Write a checkpoint into `run_dir`; returns its directory.
     fn save(&self, run_dir: &Path) -> Result<PathBuf, String>;
+    /// `(tensors with a NaN or inf, tensors)` of the trained networks.
+    fn non_finite_parameters(&self) -> (usize, usize);
+    /// The losses of an update that must be finite, by name.
+    fn losses(&self, u: &UpdateStats) -> Vec<(&'static str, f32)>;
     /// Rows for `reference_search.csv` since the last call (SAC runs with
     /// a reference search).
     fn take_search_rows(&mut self) -> Vec<String> {
         Vec::new()
     }
+}
+
+/// The comment heading a run's `config.toml`: the pronk version, seed and
+/// device it was started with (the seed is also `env.seed` below it).
+fn run_header(cfg: &Config, device: &Selected) -> String {
+    format!(
+        "# pronk {} run: seed {}, device {}{}\n",
+        env!("CARGO_PKG_VERSION"),
+        cfg.env.seed,
+        device.label(),
+        match device {
+            Selected::Cpu => format!(" ({} threads)", rayon::current_num_threads()),
+            Selected::Wgpu(..) => String::new(),
+        }
+    )
+}
+
+/// An error naming the iteration when its update's loss was not finite or
+/// it left a parameter NaN or infinite (an overflowing reward, loss or
+/// gradient); checked before the iteration's checkpoint, so `newest`, the
+/// last one written, stays the newest and good.
+fn check_finite(
+    learner: &dyn Learner,
+    s: &IterationStats,
+    newest: Option<&Path>,
+) -> Result<(), String> {
+    let (bad, tensors) = learner.non_finite_parameters();
+    let losses = learner.losses(&s.update);
+    let bad_losses: Vec<String> = losses
+        .iter()
+        .filter(|(_, v)| !v.is_finite())
+        .map(|(name, v)| format!("{name} {v}"))
+        .collect();
+    if bad == 0 && bad_losses.is_empty() {
+        return Ok(());
+    }
+    let what = if bad > 0 {
+        format!("the update left {bad} of {tensors} parameter tensors NaN or infinite")
+    } else {
+        format!("the update's {} not finite", bad_losses.join(", "))
+    };
+    let all: Vec<String> = losses.iter().map(|(n, v)| format!("{n} {v}")).collect();
+    Err(format!(
+        "iteration {}: {what} ({}); stopped without checkpointing it, {}; \
+         a lower learning rate or max_grad_norm, or smaller reward scales, may help",
+        s.iteration,
+        all.join(", "),
+        newest.map_or("no checkpoint was written yet".to_string(), |p| format!(
+            "the newest checkpoint {} is the last good one (--resume continues from it)",
+            p.display()
+        ))
+    ))
 }
 
 /// Header of a run's `reference_search.csv`: one row per search (training
@@ -557,6 +614,20 @@ impl Learner for Trainer<VecEnv> {
             &self.snapshot(),
         )
     }
+    fn non_finite_parameters(&self) -> (usize, usize) {
+        non_finite_tensors(&self.ppo.model)
+    }
+    fn losses(&self, u: &UpdateStats) -> Vec<(&'static str, f32)> {
+        if self.ppo.model.policy_kind() == PolicyKind::Student {
+            return vec![("adaptation loss", u.adaptation_loss)];
+        }
+        vec![
+            ("value loss", u.value_loss),
+            ("surrogate loss", u.surrogate_loss),
+            ("entropy", u.entropy),
+            ("kl", u.kl),
+        ]
+    }
 }
 
 impl Learner for SacTrainer<VecEnv> {
@@ -573,6 +644,19 @@ impl Learner for SacTrainer<VecEnv> {
             &self.checkpoint_state(),
             &self.snapshot(),
         )
+    }
+    fn non_finite_parameters(&self) -> (usize, usize) {
+        non_finite_tensors(&self.sac.nets)
+    }
+    fn losses(&self, u: &UpdateStats) -> Vec<(&'static str, f32)> {
+        // NaN until the buffer is ready: no update ran.
+        if !self.ready() {
+            return Vec::new();
+        }
+        vec![
+            ("critic loss", u.value_loss),
+            ("actor loss", u.surrogate_loss),
+        ]
     }
     fn take_search_rows(&mut self) -> Vec<String> {
         self.take_searches()
@@ -728,7 +812,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     } else {
         std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
         let c = dir.join("config.toml");
-        std::fs::write(&c, cfg.to_toml()).map_err(|e| io(&c, e))?;
+        std::fs::write(&c, run_header(&cfg, &device) + &cfg.to_toml()).map_err(|e| io(&c, e))?;
         if let Some(t) = &taught {
             let p = dir.join("teacher.txt");
             std::fs::write(&p, format!("{}\n", t.display())).map_err(|e| io(&p, e))?;
@@ -787,6 +871,7 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
             }
         }
         events.scalars(s.iteration as i64, &scalars(&s))?;
+        check_finite(learner.as_ref(), &s, last.as_deref())?;
         if !args.quiet {
             let elapsed = started.elapsed().as_secs_f64();
             let done = learner.iteration();

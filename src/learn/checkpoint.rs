@@ -129,11 +129,25 @@ fn save_with(
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp).map_err(|e| err("clearing the temp dir", &e))?;
     }
-    std::fs::create_dir_all(&tmp).map_err(|e| err("creating the temp dir", &e))?;
-    write(&tmp).map_err(|(what, e)| err(what, &e))?;
-    std::fs::write(tmp.join("env.bin"), tensors_to_bytes(env)).map_err(|e| err("env.bin", &e))?;
-    let json = serde_json::to_string_pretty(state).expect("state serialises");
-    std::fs::write(tmp.join("state.json"), json).map_err(|e| err("state.json", &e))?;
+    let written = std::fs::create_dir_all(&tmp)
+        .map_err(|e| err("creating the temp dir", &e))
+        .and_then(|()| write(&tmp).map_err(|(what, e)| err(what, &e)))
+        .and_then(|()| {
+            std::fs::write(tmp.join("env.bin"), tensors_to_bytes(env))
+                .map_err(|e| err("env.bin", &e))
+        })
+        .and_then(|()| {
+            let json = serde_json::to_string_pretty(state).expect("state serialises");
+            std::fs::write(tmp.join("state.json"), json).map_err(|e| err("state.json", &e))
+        });
+    if let Err(e) = written {
+        // A full disk or a write error: drop the partial copy, keep the rest.
+        let _ = std::fs::remove_dir_all(&tmp);
+        let kept = newest(run_dir).map_or("no earlier checkpoint exists".to_string(), |p| {
+            format!("the newest checkpoint {} is intact", p.display())
+        });
+        return Err(format!("{e}; {kept}"));
+    }
     if fin.exists() {
         std::fs::remove_dir_all(&fin).map_err(|e| err("replacing the old one", &e))?;
     }

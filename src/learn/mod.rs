@@ -7,6 +7,7 @@ pub mod actor_critic;
 pub mod checkpoint;
 pub mod elu_kernel;
 pub mod environment;
+pub mod finite_check;
 pub mod gae;
 pub mod gaussian;
 pub mod grad_clip;
@@ -29,6 +30,7 @@ pub mod value_norm;
 
 pub use actor_critic::{check_agent_split, ActorCritic, Hidden, MemoryShape};
 pub use environment::Environment;
+pub use finite_check::non_finite_tensors;
 pub use gae::gae;
 pub use memory::{Memory, RnnType};
 pub use normalizer::{Normalizer, NormalizerState};

@@ -4,9 +4,6 @@
 //! agent's PPO loss (surrogate, value, entropy) summed over agents (MASQ
 //! eq. 7), from per-agent ratios, values and advantages.
 
-use std::collections::HashSet;
-
-use burn::module::ParamId;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
@@ -103,8 +100,6 @@ pub struct Ppo {
     /// Return statistics the critic learns in units of, with
     /// `value_normalization`.
     pub value_norm: Option<ValueNorm>,
-    /// The critic's parameters (MAPPO clips their gradient apart).
-    critic_ids: HashSet<ParamId>,
 }
 
 fn scalar(t: Tensor<1>) -> f32 {
@@ -128,7 +123,6 @@ impl Ppo {
         let model = cfg.networks(layout, num_critic_obs, num_actions, &ad);
         Self {
             cfg: cfg.clone(),
-            critic_ids: model.critic_param_ids(),
             model,
             optim: AdamConfig::new().with_epsilon(1e-8).init(),
             learning_rate: cfg.learning_rate,
@@ -150,7 +144,9 @@ impl Ppo {
     fn clip(&self, grads: &mut GradientsParams) {
         let max = self.cfg.max_grad_norm;
         if self.model.mappo.is_some() {
-            clip_two_groups(&self.model, grads, max, &self.critic_ids);
+            // The ids of the model as it is now: loading a checkpoint
+            // replaces the parameters' ids with the saved ones.
+            clip_two_groups(&self.model, grads, max, &self.model.critic_param_ids());
         } else {
             clip_global_norm(&self.model, grads, max);
         }

@@ -87,7 +87,7 @@ impl<E: Environment> SacTrainer<E> {
 
     /// Whether the buffer holds enough to learn from:
     /// `max(learning_starts, batch_size)` transitions (or a full buffer).
-    fn ready(&self) -> bool {
+    pub fn ready(&self) -> bool {
         let c = &self.sac.cfg;
         self.buffer.len() >= c.learning_starts.max(c.batch_size).min(c.buffer_size)
     }
