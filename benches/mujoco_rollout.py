@@ -156,8 +156,13 @@ def add_sphere(body, name, radius, pos=(0.0, 0.0, 0.0)):
     geom.conaffinity = 0
 
 
-def build_model(defaults):
-    """A1 from the URDF with pronk's contact spheres, PD actuators and ground."""
+def build_model(defaults, torque_actuators=False):
+    """A1 from the URDF with pronk's contact spheres, PD actuators and ground.
+
+    With `torque_actuators` the actuators are motors (ctrl = joint torque in
+    N.m, clipped to the effort limit) and the caller computes the PD torque,
+    as benches/mujoco_policy_replay.py does with pronk's motor model.
+    """
     robot = ET.parse(URDF).getroot()
     links = {link.get("name"): link for link in robot.findall("link")}
     joints = robot.findall("joint")
@@ -239,7 +244,10 @@ def build_model(defaults):
         act.name = name
         act.target = name
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_position(kp=defaults["pd"]["kp"], kv=defaults["pd"]["kd"])
+        if torque_actuators:
+            act.set_to_motor()
+        else:
+            act.set_to_position(kp=defaults["pd"]["kp"], kv=defaults["pd"]["kd"])
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-effort, effort]
 

@@ -78,17 +78,20 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
     let whole = t0.elapsed();
     let expected = metrics(&reference);
     let mut rng = Rng::new(21);
-    let (mut resumed, mut before_first, mut mid_write) = (0, 0, 0);
+    let (mut resumed, mut before_first, mut mid_write, mut finished) = (0, 0, 0, 0);
     for trial in 0..trials {
         let run = scratch(&format!("kill_{trial}"));
         let mut child = train(&cfg, &run).spawn().unwrap();
         // Any moment of the run, start-up and checkpoint writes included.
-        let delay = whole.mul_f64((rng.next_u64() % 1000) as f64 / 1000.0);
+        // (The machine's load changes how long a run takes: one that ended
+        // before its kill is counted, not judged.)
+        let delay = whole.mul_f64(0.9 * (rng.next_u64() % 1000) as f64 / 1000.0);
         std::thread::sleep(delay);
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "trial {trial}: the run ended before its kill after {delay:?}"
-        );
+        if child.try_wait().unwrap().is_some() {
+            finished += 1;
+            let _ = std::fs::remove_dir_all(&run);
+            continue;
+        }
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
         let names = checkpoints(&run);
@@ -122,10 +125,14 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
         let _ = std::fs::remove_dir_all(&run);
     }
     eprintln!(
-        "{trials} kills: {resumed} resumed to the uninterrupted run, {before_first} before the \
-         first checkpoint, {mid_write} during a checkpoint write (a .tmp left behind)"
+        "{trials} trials: {resumed} killed and resumed to the uninterrupted run, {before_first} \
+         killed before the first checkpoint, {mid_write} killed during a checkpoint write (a .tmp \
+         left behind), {finished} finished before their kill"
     );
-    assert!(resumed > 0, "no kill landed after a checkpoint");
+    assert!(
+        resumed * 2 > trials,
+        "too few kills landed after a checkpoint: {resumed} of {trials}"
+    );
 }
 
 /// Whether this process may mount a tmpfs (root), or must

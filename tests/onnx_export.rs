@@ -5,7 +5,8 @@
 //!
 //! onnxruntime comes from PyPI (`pip install onnxruntime`; `.ci/run`
 //! installs it and sets `PRONK_REQUIRE_ONNXRUNTIME=1`, which turns its
-//! absence into a failure instead of a printed skip).
+//! absence into a failure instead of a printed skip); so does MuJoCo, in
+//! which the exported MLP policy is replayed (`PRONK_REQUIRE_MUJOCO=1`).
 
 mod common;
 
@@ -147,6 +148,42 @@ fn check_in_onnxruntime(onnx: &Path, data: serde_json::Value, tag: &str) {
     let _ = std::fs::remove_file(&file);
 }
 
+/// `benches/mujoco_policy_replay.py` runs the exported policy in MuJoCo
+/// (the same URDF, pronk's motor model): a nearly untrained policy told to
+/// stand for 2 s stands. Skipped with a notice where `mujoco` is not
+/// installed, unless `PRONK_REQUIRE_MUJOCO=1` (`.ci/run` installs it).
+fn replay_in_mujoco(onnx: &Path) {
+    let required = std::env::var("PRONK_REQUIRE_MUJOCO").is_ok_and(|v| v == "1");
+    let has = std::process::Command::new("python3")
+        .args(["-c", "import mujoco, onnxruntime"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has && !required {
+        println!("SKIPPED the MuJoCo replay (pip install mujoco onnxruntime to run it)");
+        return;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/mujoco_policy_replay.py");
+    let o = std::process::Command::new("python3")
+        .arg(&script)
+        .args([
+            "--policy",
+            onnx.to_str().unwrap(),
+            "--speeds",
+            "0.0",
+            "--seconds",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("success rate 1.00 (1 trials)"), "{out}");
+}
+
 #[test]
 fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
     let run = train("mlp", TINY);
@@ -175,7 +212,11 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
     assert_eq!(d["action"]["scale"], 0.25);
     assert!(d["model"]["recurrent_state"].is_null());
     assert!((d["policy_dt"].as_f64().unwrap() - 0.02).abs() < 1e-6);
+    assert_eq!(d["motor"]["model"], "dc_motor", "a1.toml's DC motor");
+    assert_eq!(d["motor"]["velocity_limit"], 21.0);
+    assert!(joints.iter().all(|j| j["damping"].as_f64() == Some(0.0)));
     check_in_onnxruntime(&onnx, pronk_actions(&run), "mlp");
+    replay_in_mujoco(&onnx);
     // Existing outputs are not overwritten; a missing checkpoint is named.
     let (code, _, err) = pronk(&["export", "--run", r, "--onnx", onnx.to_str().unwrap()]);
     assert_ne!(code, 0);

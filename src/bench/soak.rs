@@ -78,6 +78,22 @@ pub struct FaultCounts {
     pub poisoned_param: u64,
 }
 
+/// An env the stepper flagged with no fault injected: a physics failure
+/// under legitimate inputs (its twin failed the same way).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Unprovoked {
+    /// Env steps of the faulted batch when the check found it.
+    pub env_steps: u64,
+    /// The env.
+    pub env: usize,
+    /// Its held (last good) base position, world (m).
+    pub base_pos: [f32; 3],
+    /// Terrain height under it (m).
+    pub terrain_height: f32,
+    /// Its friction, restitution, motor strength, mass scale and payload (kg).
+    pub params: [f32; 5],
+}
+
 /// What a soak saw.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct SoakReport {
@@ -108,6 +124,8 @@ pub struct SoakReport {
     pub absorbed: u64,
     /// Envs flagged with no fault injected (the same in the twin batch).
     pub flagged_without_fault: u64,
+    /// The first ten of those, to reproduce them.
+    pub unprovoked: Vec<Unprovoked>,
     /// Envs not touched by a fault that differed from their twin.
     pub neighbours_changed: u64,
     /// Envs non-finite or absurd without the flag.
@@ -308,6 +326,27 @@ impl Soak {
                 reset = true;
             } else if flagged {
                 r.flagged_without_fault += 1;
+                if r.unprovoked.len() < 10 {
+                    let b = [
+                        live.base_pos[e * 3],
+                        live.base_pos[e * 3 + 1],
+                        live.base_pos[e * 3 + 2],
+                    ];
+                    let p = &self.live.params;
+                    r.unprovoked.push(Unprovoked {
+                        env_steps: r.env_steps,
+                        env: e,
+                        base_pos: b,
+                        terrain_height: self.world.terrain.height_and_normal(b[0], b[1]).0,
+                        params: [
+                            p.friction[e],
+                            p.restitution[e],
+                            p.motor_strength[e],
+                            p.mass_scale[e],
+                            p.payload[e * 4],
+                        ],
+                    });
+                }
                 reset = true;
             }
             if reset {
@@ -476,6 +515,7 @@ impl Soak {
                 flagged: 0,
                 absorbed: 0,
                 flagged_without_fault: 0,
+                unprovoked: Vec::new(),
                 neighbours_changed: 0,
                 unflagged_non_finite: 0,
                 bad_holds: 0,
@@ -546,7 +586,7 @@ pub fn report_text(r: &SoakReport) -> String {
          ({:.0} env-steps/s per batch), {} resets, {} pushes\n\
          faults injected {} (NaN target {}, absurd target {}, poisoned parameter {})\n\
          contained: flagged and held {}, absorbed (finite, unflagged) {}; \
-         flagged without an injected fault {}\n\
+         flagged without an injected fault {}{}\n\
          neighbours changed {}, non-finite unflagged {}, bad holds {}\n\
          uncontained faults: {}\n",
         r.robot,
@@ -566,6 +606,10 @@ pub fn report_text(r: &SoakReport) -> String {
         r.flagged,
         r.absorbed,
         r.flagged_without_fault,
+        r.unprovoked.first().map_or(String::new(), |u| format!(
+            " (the first found at {} env steps: env {}, base at ({:.2}, {:.2}, {:.3}) m over ground at {:.3} m)",
+            u.env_steps, u.env, u.base_pos[0], u.base_pos[1], u.base_pos[2], u.terrain_height
+        )),
         r.neighbours_changed,
         r.unflagged_non_finite,
         r.bad_holds,

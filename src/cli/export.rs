@@ -14,6 +14,7 @@ use crate::gpu::Selected;
 use crate::learn::mlp::Activation;
 use crate::learn::{checkpoint, Algorithm, Normalizer, PolicyKind, Ppo};
 use crate::model::Robot;
+use crate::physics::MotorModel;
 use crate::record::onnx_model::{
     fold_normalizer, mlp_model, rnn_mlp_model, DenseLayer, OnnxActivation, RnnCell, RnnLayer,
 };
@@ -242,6 +243,7 @@ fn deployment(
                 "kp": acts.kp[j],
                 "kd": acts.kd[j],
                 "effort_limit": acts.effort_limit[j],
+                "damping": acts.damping[j],
             })
         })
         .collect();
@@ -294,6 +296,19 @@ fn deployment(
             "delay_policy_steps": e.control.action_delay_steps,
         },
         "joints": joints,
+        "motor": match acts.motor {
+            MotorModel::Ideal => serde_json::json!({
+                "model": "ideal",
+                "torque": "clip(kp (target - q) - kd qd, -effort_limit, effort_limit)",
+            }),
+            MotorModel::DcMotor { saturation_effort, velocity_limit } => serde_json::json!({
+                "model": "dc_motor",
+                "saturation_effort": saturation_effort,
+                "velocity_limit": velocity_limit,
+                "torque": "kp (target - q) - kd qd clipped to [sat (-1 - qd / v_max), sat (1 - qd / v_max)] \
+                           (the upper bound >= 0, the lower <= 0), then to +-effort_limit",
+            }),
+        },
         "policy_dt": e.policy_dt(),
         "physics_dt": e.sim.dt,
         "decimation": e.sim.decimation,
