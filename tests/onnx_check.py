@@ -3,7 +3,7 @@ JSON file and compare with the actions pronk computed for them.
 
 usage: python3 onnx_check.py MODEL.onnx DATA.json
 DATA.json: {"steps": [{"obs": [[...], ...], "actions": [[...], ...]}, ...],
-            "state": [[name_in, name_out, hidden], ...]}
+            "state": [[name_in, name_out, hidden, rows_per_obs_row], ...]}
 Steps run in order; a recurrent model's state outputs (zeros at first)
 are fed back as the next step's inputs. Prints the largest absolute
 difference; exit 0 when it is under 1e-4, 1 otherwise, 3 when onnxruntime
@@ -28,7 +28,12 @@ outputs = sorted(o.name for o in sess.get_outputs())
 assert inputs == sorted(want_inputs), (inputs, want_inputs)
 assert outputs == sorted(want_outputs), (outputs, want_outputs)
 batch = len(data["steps"][0]["obs"])
-h = {s[0]: np.zeros((1, batch, s[2]), dtype=np.float32) for s in state}
+def rows(s):
+    """A state's rows: one per observation row, or per agent (MAPPO)."""
+    return batch * (s[3] if len(s) > 3 else 1)
+
+
+h = {s[0]: np.zeros((1, rows(s), s[2]), dtype=np.float32) for s in state}
 diff, count = 0.0, 0
 for step in data["steps"]:
     feed = {"obs": np.asarray(step["obs"], dtype=np.float32), **h}
@@ -41,7 +46,7 @@ for step in data["steps"]:
 print(f"max |onnxruntime - pronk| = {diff:.3g} over {count} actions in {len(data['steps'])} steps")
 if state:
     # The state matters: with it zeroed at every step, later steps differ.
-    zero = {s[0]: np.zeros((1, batch, s[2]), dtype=np.float32) for s in state}
+    zero = {s[0]: np.zeros((1, rows(s), s[2]), dtype=np.float32) for s in state}
     last = data["steps"][-1]
     out = sess.run(["actions"], {"obs": np.asarray(last["obs"], dtype=np.float32), **zero})[0]
     stateless = float(np.max(np.abs(out - np.asarray(last["actions"], dtype=np.float32))))

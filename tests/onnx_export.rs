@@ -87,12 +87,13 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
         (m.gru_layers().len() + m.lstm_layers().len(), m.is_lstm())
     });
     let h = cfg.ppo.rnn_hidden_dim;
+    let agents = policy.agents;
     let names: &[&str] = if lstm { &["h", "c"] } else { &["h"] };
     let state: Vec<serde_json::Value> = (0..layers)
         .flat_map(|l| {
-            names
-                .iter()
-                .map(move |n| serde_json::json!([format!("{n}{l}_in"), format!("{n}{l}_out"), h]))
+            names.iter().map(move |n| {
+                serde_json::json!([format!("{n}{l}_in"), format!("{n}{l}_out"), h, agents])
+            })
         })
         .collect();
     serde_json::json!({"steps": steps, "state": state})
@@ -242,8 +243,7 @@ fn exported_policy_runs_in_onnxruntime_as_in_pronk() {
 
 /// rsl_rl's recurrent actors (two GRU layers, or an LSTM, then the MLP):
 /// the states are explicit inputs and outputs, and three steps with them
-/// fed back give pronk's actions in onnxruntime; a MAPPO run is refused by
-/// name.
+/// fed back give pronk's actions in onnxruntime.
 #[test]
 fn exported_recurrent_policies_carry_their_state_in_onnxruntime() {
     let mut runs = Vec::new();
@@ -280,7 +280,28 @@ fn exported_recurrent_policies_carry_their_state_in_onnxruntime() {
         }
         runs.push(run);
     }
-    let mappo = r#"
+    for r in runs {
+        let _ = std::fs::remove_dir_all(r);
+    }
+}
+
+/// MAPPO's shared actor (MASQ): each agent's row of the observation (all
+/// four blocks, own first, or its own), layer norms, the base, a GRU
+/// between base and head, the normaliser in the model; three steps in
+/// onnxruntime give pronk's actions, the per-agent states fed back.
+#[test]
+fn exported_mappo_actors_run_in_onnxruntime_as_in_pronk() {
+    let mut runs = Vec::new();
+    for (tag, input, rnn) in [
+        (
+            "mappo_all_gru",
+            "all_agents",
+            "rnn_type = \"gru\"\nrnn_hidden_dim = 8\n",
+        ),
+        ("mappo_own_mlp", "own", ""),
+    ] {
+        let cfg = format!(
+            r#"
 robot = "go2"
 num_envs = 4
 [gait]
@@ -289,30 +310,43 @@ enabled = true
 preset = "masq"
 [ppo]
 algorithm = "mappo"
+mappo_actor_input = "{input}"
+empirical_normalization = true
 num_steps_per_env = 2
 num_mini_batches = 1
 num_learning_epochs = 1
-actor_hidden_dims = [8]
+actor_hidden_dims = [16, 8]
 critic_hidden_dims = [8]
-[runner]
-max_iterations = 1
-"#;
-    let run = train("mappo", mappo);
-    let out_file = scratch("mappo.onnx");
-    let (code, _, err) = pronk(&[
-        "export",
-        "--run",
-        run.to_str().unwrap(),
-        "--onnx",
-        out_file.to_str().unwrap(),
-    ]);
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("mappo") && err.contains("ppo.algorithm"),
-        "{err}"
-    );
-    assert!(!out_file.exists());
-    runs.push(run);
+{rnn}[runner]
+max_iterations = 2
+"#
+        );
+        let run = train(tag, &cfg);
+        let onnx = scratch(&format!("{tag}.onnx"));
+        let json = PathBuf::from(format!("{}.json", onnx.display()));
+        let _ = std::fs::remove_file(&json);
+        let (code, out, err) = pronk(&[
+            "export",
+            "--run",
+            run.to_str().unwrap(),
+            "--onnx",
+            onnx.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+        let d: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(d["model"]["agents"]["count"], 4, "{tag}");
+        assert_eq!(d["model"]["agents"]["actor_input"], input, "{tag}");
+        assert_eq!(
+            d["model"]["num_obs"], 140,
+            "{tag}: four 35-wide agent blocks"
+        );
+        check_in_onnxruntime(&onnx, pronk_actions(&run), tag);
+        for p in [&onnx, &json] {
+            let _ = std::fs::remove_file(p);
+        }
+        runs.push(run);
+    }
     for r in runs {
         let _ = std::fs::remove_dir_all(r);
     }

@@ -11,17 +11,20 @@ use std::path::{Path, PathBuf};
 
 use crate::config::Config;
 use crate::gpu::Selected;
+use crate::learn::actor_critic::MappoLayers;
+use crate::learn::checkpoint::CheckpointState;
 use crate::learn::mlp::Activation;
-use crate::learn::{checkpoint, Algorithm, Normalizer, PolicyKind, Ppo};
+use crate::learn::{checkpoint, ActorCritic, Algorithm, Normalizer, PolicyKind, Ppo};
 use crate::model::Robot;
 use crate::physics::MotorModel;
 use crate::record::onnx_model::{
-    fold_normalizer, mlp_model, rnn_mlp_model, DenseLayer, OnnxActivation, RnnCell, RnnLayer,
+    fold_normalizer, mappo_model, mlp_model, rnn_mlp_model, DenseLayer, LayerNormSpec, MappoActor,
+    OnnxActivation, RnnCell, RnnLayer,
 };
 use crate::task::observations::{obs_slots, obs_width};
 use crate::task::robot_overrides::{apply_control, apply_init};
 use crate::task::VecEnv;
-use burn::nn::GateController;
+use burn::nn::{GateController, LayerNorm};
 
 /// Arguments of `pronk export`.
 #[derive(Clone, Debug, clap::Args)]
@@ -75,7 +78,7 @@ fn checkpoint_of(args: &ExportArgs) -> Result<PathBuf, String> {
 /// Refuse what the exporter cannot write yet, naming the key.
 fn check_exportable(cfg: &Config) -> Result<(), String> {
     let p = &cfg.ppo;
-    let why = if p.algorithm != Algorithm::Ppo {
+    let why = if p.algorithm == Algorithm::Sac {
         Some(format!("`ppo.algorithm = \"{:?}\"`", p.algorithm).to_lowercase())
     } else if p.policy != PolicyKind::Plain {
         Some(format!("a {} policy (`ppo.policy`)", p.policy.name()))
@@ -84,7 +87,7 @@ fn check_exportable(cfg: &Config) -> Result<(), String> {
     };
     match why {
         Some(w) => Err(format!(
-            "export writes PPO actors (MLP, or GRU or LSTM then MLP); this run has {w}, which it cannot export yet"
+            "export writes PPO and MAPPO actors (MLP, or GRU or LSTM then MLP); this run has {w}, which it cannot export yet"
         )),
         None => Ok(()),
     }
@@ -111,32 +114,11 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     );
     let state = checkpoint::load(&ckpt, &mut ppo, sizes)?;
     let policy = ppo.inference();
+    if let Some(l) = &policy.mappo {
+        return export_mappo(args, &cfg, &env, &ckpt, &state, &policy, l, &json);
+    }
     let mut layers: Vec<DenseLayer> = policy.actor.layers().iter().map(dense).collect();
-    // Each recurrent layer's gates, in ONNX's order, as Burn gate controllers.
-    let cells: Vec<(RnnCell, Vec<&GateController>)> = match &policy.memory_a {
-        None => Vec::new(),
-        Some(m) if m.is_lstm() => m
-            .lstm_layers()
-            .iter()
-            .map(|l| {
-                let f = l.forget_gate.as_ref().expect("an uncoupled forget gate");
-                (
-                    RnnCell::Lstm,
-                    vec![&l.input_gate, &l.output_gate, f, &l.cell_gate],
-                )
-            })
-            .collect(),
-        Some(m) => m
-            .gru_layers()
-            .iter()
-            .map(|g| {
-                (
-                    RnnCell::Gru,
-                    vec![&g.update_gate, &g.reset_gate, &g.new_gate],
-                )
-            })
-            .collect(),
-    };
+    let cells = recurrent_cells(&policy);
     // The gates' input transforms `[in, H]`, where the normaliser folds in.
     let mut inputs: Vec<Vec<DenseLayer>> = cells
         .iter()
@@ -179,6 +161,143 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         onnx: args.onnx.clone(),
         json,
         checkpoint: ckpt,
+        num_obs: env.num_obs,
+        num_actions: env.num_actions,
+    })
+}
+
+/// Each recurrent layer of the actor's memory with its gates in ONNX's
+/// order, as Burn gate controllers (empty for a feed-forward actor).
+fn recurrent_cells(policy: &ActorCritic) -> Vec<(RnnCell, Vec<&GateController>)> {
+    match &policy.memory_a {
+        None => Vec::new(),
+        Some(m) if m.is_lstm() => m
+            .lstm_layers()
+            .iter()
+            .map(|l| {
+                let f = l.forget_gate.as_ref().expect("an uncoupled forget gate");
+                (
+                    RnnCell::Lstm,
+                    vec![&l.input_gate, &l.output_gate, f, &l.cell_gate],
+                )
+            })
+            .collect(),
+        Some(m) => m
+            .gru_layers()
+            .iter()
+            .map(|g| {
+                (
+                    RnnCell::Gru,
+                    vec![&g.update_gate, &g.reset_gate, &g.new_gate],
+                )
+            })
+            .collect(),
+    }
+}
+
+/// A Burn layer norm as a [`LayerNormSpec`] (pronk builds them with
+/// Burn's default epsilon, 1e-5).
+fn layer_norm(n: &LayerNorm) -> LayerNormSpec {
+    let gamma = host(n.gamma.val().unsqueeze());
+    let beta = n
+        .beta
+        .as_ref()
+        .map_or(vec![0.0; gamma.len()], |b| host(b.val().unsqueeze()));
+    LayerNormSpec {
+        gamma,
+        beta,
+        epsilon: 1e-5,
+    }
+}
+
+/// `pronk export` of a MAPPO run: the shared actor on every agent's row
+/// ([`mappo_model`]), the normaliser as a per-column scale and shift.
+#[allow(clippy::too_many_arguments)]
+fn export_mappo(
+    args: &ExportArgs,
+    cfg: &Config,
+    env: &VecEnv,
+    ckpt: &Path,
+    state: &CheckpointState,
+    policy: &ActorCritic,
+    l: &MappoLayers,
+    json: &Path,
+) -> Result<ExportReport, String> {
+    let a = policy.agents;
+    let width = env.num_obs;
+    let d = width / a;
+    let row_columns: Vec<Vec<i64>> = (0..a)
+        .map(|i| {
+            let blocks: Vec<usize> = if policy.all_agents_input {
+                std::iter::once(i)
+                    .chain((0..a).filter(|j| *j != i))
+                    .collect()
+            } else {
+                vec![i]
+            };
+            blocks
+                .iter()
+                .flat_map(|b| (b * d..(b + 1) * d).map(|c| c as i64))
+                .collect()
+        })
+        .collect();
+    let (mut scale, mut shift) = (vec![1.0f32; width], vec![0.0f32; width]);
+    if let Some([o, _]) = &state.normalizers {
+        let st = Normalizer::from_state(o, &env.device).state();
+        let k = st.mean.len();
+        for c in 0..width {
+            let std_eps = st.var[c % k].sqrt() + 0.01;
+            scale[c] = 1.0 / std_eps;
+            shift[c] = -st.mean[c % k] / std_eps;
+        }
+    }
+    let rnns: Vec<RnnLayer> = recurrent_cells(policy)
+        .iter()
+        .map(|(cell, gates)| {
+            let x: Vec<DenseLayer> = gates.iter().map(|c| dense(&c.input_transform)).collect();
+            rnn_layer(*cell, gates, &x)
+        })
+        .collect();
+    let activation = match policy.actor.activation() {
+        Activation::Elu => OnnxActivation::Elu,
+        Activation::Tanh => OnnxActivation::Tanh,
+    };
+    let actor = MappoActor {
+        agents: a,
+        row_columns,
+        scale,
+        shift,
+        norm_in: layer_norm(&l.actor_in),
+        body: policy.actor.layers().iter().map(dense).collect(),
+        activation,
+        rnns,
+        norm_out: layer_norm(&l.actor_out),
+        head: dense(&l.head),
+    };
+    let doc = format!("pronk MAPPO policy from {}", ckpt.display());
+    let bytes = mappo_model(&actor, "obs", "actions", &doc)?;
+    let sizes = policy
+        .memory_a
+        .as_ref()
+        .map(|m| (actor.rnns.len(), m.output_width(), m.is_lstm()));
+    let mut deploy = deployment(cfg, env, ckpt, state.normalizers.is_some(), sizes)?;
+    deploy["model"]["agents"] = serde_json::json!({
+        "count": a,
+        "actor_input": if policy.all_agents_input { "all_agents" } else { "own" },
+        "rows": "agent i of env b is row b * agents + i of every recurrent state, \
+                 whose shape is [1, batch * agents, H]",
+    });
+    deploy["observation"]["normalizer"] = serde_json::json!(if state.normalizers.is_some() {
+        "in the model: x * obs.scale + obs.shift before the agents' rows"
+    } else {
+        "none"
+    });
+    std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
+    crate::json_file::write(json, &deploy)?;
+    Ok(ExportReport {
+        onnx: args.onnx.clone(),
+        json: json.to_path_buf(),
+        checkpoint: ckpt.to_path_buf(),
         num_obs: env.num_obs,
         num_actions: env.num_actions,
     })

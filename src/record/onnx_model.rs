@@ -1,9 +1,10 @@
 //! ONNX models written directly in protobuf's wire format from ONNX's
 //! published schema (`onnx.proto`, IR version 8, opset 17): Burn has no
-//! ONNX writer. Only what a feed-forward policy needs: float tensors as
+//! ONNX writer. Only what pronk's actors need: float tensors as
 //! initialisers, `Gemm`, `Elu` and `Tanh` nodes, `GRU` and `LSTM` layers
-//! with their states as explicit inputs and outputs, and a symbolic batch
-//! dimension.
+//! with their states as explicit inputs and outputs, a symbolic batch
+//! dimension, and for MAPPO's shared actor `Mul`/`Add` (the normaliser),
+//! `Gather`/`Reshape` (agent rows) and `LayerNormalization`.
 
 /// Protobuf wire types.
 const VARINT: u32 = 0;
@@ -125,6 +126,8 @@ pub struct RnnLayer {
 #[derive(Clone, Copy)]
 enum Dim {
     Batch,
+    /// A multi-agent actor's rows: `batch × agents`.
+    Rows,
     Fixed(usize),
 }
 
@@ -195,6 +198,7 @@ impl Graph {
             let mut dim = Message::default();
             match d {
                 Dim::Batch => dim.string(2, "batch"),
+                Dim::Rows => dim.string(2, "batch_x_agents"),
                 Dim::Fixed(w) => dim.int(1, *w as i64),
             };
             shape.message(1, dim);
@@ -217,9 +221,10 @@ impl Graph {
     }
 
     /// Dense layers from `x` with `activation` between them, the last one
-    /// writing `output`.
+    /// writing `output`; initialisers and values named `{prefix}{l}.…`.
     fn mlp(
         &mut self,
+        prefix: &str,
         layers: &[DenseLayer],
         activation: OnnxActivation,
         x: &str,
@@ -237,19 +242,19 @@ impl Graph {
                     "layer {l}: input width does not match the previous output"
                 ));
             }
-            let (w, b) = (format!("layer{l}.weight"), format!("layer{l}.bias"));
+            let (w, b) = (format!("{prefix}{l}.weight"), format!("{prefix}{l}.bias"));
             self.floats(&w, &[layer.inputs, layer.outputs], &layer.weight);
             self.floats(&b, &[layer.outputs], &layer.bias);
             let last = l + 1 == layers.len();
             let y = if last {
                 output.to_string()
             } else {
-                format!("layer{l}.linear")
+                format!("{prefix}{l}.linear")
             };
             self.node("Gemm", &[&x, &w, &b], &[&y], &[]);
             x = y;
             if !last {
-                let a = format!("layer{l}.act");
+                let a = format!("{prefix}{l}.act");
                 match activation {
                     OnnxActivation::Elu => {
                         self.node("Elu", &[&x], &[&a], &[("alpha", Attr::Float(1.0))])
@@ -260,6 +265,79 @@ impl Graph {
             }
         }
         Ok(())
+    }
+
+    /// Stacked GRU or LSTM layers on one step of `x` `[rows, D]` → `y`
+    /// `[rows, H]`; layer `l`'s state is explicit, `h{l}_in` → `h{l}_out`
+    /// (and `c{l}_in` → `c{l}_out`), `[1, rows, H]`.
+    fn rnn_stack(&mut self, rnns: &[RnnLayer], x: &str, y: &str, rows: Dim) -> Result<(), String> {
+        self.ints("axes0", &[0]);
+        self.ints("axes1", &[1]);
+        self.node("Unsqueeze", &[x, "axes0"], &["rnn0.x"], &[]);
+        let mut x = "rnn0.x".to_string();
+        for (l, rnn) in rnns.iter().enumerate() {
+            let (h, k) = (rnn.hidden, rnn.cell.gates());
+            if rnn.w.len() != k * h * rnn.inputs
+                || rnn.r.len() != k * h * h
+                || rnn.b.len() != 2 * k * h
+            {
+                return Err(format!("recurrent layer {l}: weights of the wrong size"));
+            }
+            let (w, r, b) = (
+                format!("rnn{l}.W"),
+                format!("rnn{l}.R"),
+                format!("rnn{l}.B"),
+            );
+            self.floats(&w, &[1, k * h, rnn.inputs], &rnn.w);
+            self.floats(&r, &[1, k * h, h], &rnn.r);
+            self.floats(&b, &[1, 2 * k * h], &rnn.b);
+            let state = [Dim::Fixed(1), rows, Dim::Fixed(h)];
+            let (h_in, h_out, out) = (format!("h{l}_in"), format!("h{l}_out"), format!("rnn{l}.y"));
+            self.input(&h_in, &state);
+            let size = ("hidden_size", Attr::Int(h as i64));
+            match rnn.cell {
+                RnnCell::Gru => self.node(
+                    "GRU",
+                    &[&x, &w, &r, &b, "", &h_in],
+                    &[&out, &h_out],
+                    &[size, ("linear_before_reset", Attr::Int(1))],
+                ),
+                RnnCell::Lstm => {
+                    let (c_in, c_out) = (format!("c{l}_in"), format!("c{l}_out"));
+                    self.input(&c_in, &state);
+                    self.node(
+                        "LSTM",
+                        &[&x, &w, &r, &b, "", &h_in, &c_in],
+                        &[&out, &h_out, &c_out],
+                        &[size],
+                    );
+                    self.output(&c_out, &state);
+                }
+            }
+            self.output(&h_out, &state);
+            // Y [1, 1, rows, H] → the next layer's X [1, rows, H].
+            let next = format!("rnn{}.x", l + 1);
+            self.node("Squeeze", &[&out, "axes1"], &[&next], &[]);
+            x = next;
+        }
+        self.node("Squeeze", &[&x, "axes0"], &[y], &[]);
+        Ok(())
+    }
+
+    /// `LayerNormalization` over the last axis of `x` into `y`.
+    fn layer_norm(&mut self, name: &str, norm: &LayerNormSpec, x: &str, y: &str) {
+        let (g, b) = (format!("{name}.gamma"), format!("{name}.beta"));
+        self.floats(&g, &[norm.gamma.len()], &norm.gamma);
+        self.floats(&b, &[norm.beta.len()], &norm.beta);
+        self.node(
+            "LayerNormalization",
+            &[x, &g, &b],
+            &[y],
+            &[
+                ("axis", Attr::Int(-1)),
+                ("epsilon", Attr::Float(norm.epsilon)),
+            ],
+        );
     }
 
     /// The serialised `ModelProto` (IR 8, opset 17).
@@ -312,7 +390,7 @@ pub fn mlp_model(
     let (first, last) = first_last(layers)?;
     let mut g = Graph::default();
     g.input(input, &[Dim::Batch, Dim::Fixed(first.inputs)]);
-    g.mlp(layers, activation, input, output)?;
+    g.mlp("layer", layers, activation, input, output)?;
     g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
     Ok(g.finish(doc))
 }
@@ -336,56 +414,116 @@ pub fn rnn_mlp_model(
     };
     let mut g = Graph::default();
     g.input(input, &[Dim::Batch, Dim::Fixed(r0.inputs)]);
-    g.ints("axes0", &[0]);
-    g.ints("axes1", &[1]);
-    g.node("Unsqueeze", &[input, "axes0"], &["rnn0.x"], &[]);
-    let mut x = "rnn0.x".to_string();
-    for (l, rnn) in rnns.iter().enumerate() {
-        let (h, k) = (rnn.hidden, rnn.cell.gates());
-        if rnn.w.len() != k * h * rnn.inputs || rnn.r.len() != k * h * h || rnn.b.len() != 2 * k * h
-        {
-            return Err(format!("recurrent layer {l}: weights of the wrong size"));
-        }
-        let (w, r, b) = (
-            format!("rnn{l}.W"),
-            format!("rnn{l}.R"),
-            format!("rnn{l}.B"),
-        );
-        g.floats(&w, &[1, k * h, rnn.inputs], &rnn.w);
-        g.floats(&r, &[1, k * h, h], &rnn.r);
-        g.floats(&b, &[1, 2 * k * h], &rnn.b);
-        let state = [Dim::Fixed(1), Dim::Batch, Dim::Fixed(h)];
-        let (h_in, h_out, y) = (format!("h{l}_in"), format!("h{l}_out"), format!("rnn{l}.y"));
-        g.input(&h_in, &state);
-        let size = ("hidden_size", Attr::Int(h as i64));
-        match rnn.cell {
-            RnnCell::Gru => g.node(
-                "GRU",
-                &[&x, &w, &r, &b, "", &h_in],
-                &[&y, &h_out],
-                &[size, ("linear_before_reset", Attr::Int(1))],
-            ),
-            RnnCell::Lstm => {
-                let (c_in, c_out) = (format!("c{l}_in"), format!("c{l}_out"));
-                g.input(&c_in, &state);
-                g.node(
-                    "LSTM",
-                    &[&x, &w, &r, &b, "", &h_in, &c_in],
-                    &[&y, &h_out, &c_out],
-                    &[size],
-                );
-                g.output(&c_out, &state);
-            }
-        }
-        g.output(&h_out, &state);
-        // Y [1, 1, batch, H] → the next layer's X [1, batch, H].
-        let next = format!("rnn{}.x", l + 1);
-        g.node("Squeeze", &[&y, "axes1"], &[&next], &[]);
-        x = next;
-    }
-    g.node("Squeeze", &[&x, "axes0"], &["features"], &[]);
-    g.mlp(layers, activation, "features", output)?;
+    g.rnn_stack(rnns, input, "features", Dim::Batch)?;
+    g.mlp("layer", layers, activation, "features", output)?;
     g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
+    Ok(g.finish(doc))
+}
+
+/// A layer norm's scale, shift and epsilon (`[width]` each).
+#[derive(Clone, Debug)]
+pub struct LayerNormSpec {
+    /// γ.
+    pub gamma: Vec<f32>,
+    /// β (zeros where the norm has none).
+    pub beta: Vec<f32>,
+    /// Added to the variance.
+    pub epsilon: f32,
+}
+
+/// MAPPO's shared actor (MASQ, and MAPPO's reference `R_Actor`), for
+/// `agents` agents of `agent_width` observations each: per agent a row of
+/// the observation's columns `row_columns[i]` (its own block, or its own
+/// then the others'), layer norm, the MLP base with ELU after every layer,
+/// the optional recurrent layers, layer norm, the output layer; the rows'
+/// action means side by side.
+#[derive(Clone, Debug)]
+pub struct MappoActor {
+    /// Agents.
+    pub agents: usize,
+    /// The observation's columns each agent's row reads, `[agents][row]`.
+    pub row_columns: Vec<Vec<i64>>,
+    /// The observation normaliser as `x · scale + shift` per column
+    /// (`[agents · agent_width]`; ones and zeros for none).
+    pub scale: Vec<f32>,
+    /// See `scale`.
+    pub shift: Vec<f32>,
+    /// Layer norm of a row.
+    pub norm_in: LayerNormSpec,
+    /// The MLP base.
+    pub body: Vec<DenseLayer>,
+    /// The base's activation between its layers (ELU follows its last).
+    pub activation: OnnxActivation,
+    /// Recurrent layers after the base (empty for none).
+    pub rnns: Vec<RnnLayer>,
+    /// Layer norm before the output layer.
+    pub norm_out: LayerNormSpec,
+    /// Features → one agent's action mean.
+    pub head: DenseLayer,
+}
+
+/// The ONNX model of a [`MappoActor`]: input `input` `[batch, agents · D]`
+/// → output `output` `[batch, agents · k]` (agent `i`'s `k` means at
+/// `i · k`); recurrent states `[1, batch_x_agents, H]`, row `b · agents +
+/// i` agent `i` of env `b`.
+pub fn mappo_model(
+    a: &MappoActor,
+    input: &str,
+    output: &str,
+    doc: &str,
+) -> Result<Vec<u8>, String> {
+    let width = a.scale.len();
+    let row = a.row_columns.first().map_or(0, |r| r.len());
+    if a.shift.len() != width || a.row_columns.len() != a.agents {
+        return Err("a MAPPO actor's normaliser or rows do not match its agents".into());
+    }
+    let mut g = Graph::default();
+    g.input(input, &[Dim::Batch, Dim::Fixed(width)]);
+    g.floats("obs.scale", &[width], &a.scale);
+    g.floats("obs.shift", &[width], &a.shift);
+    g.node("Mul", &[input, "obs.scale"], &["obs.scaled"], &[]);
+    g.node(
+        "Add",
+        &["obs.scaled", "obs.shift"],
+        &["obs.normalized"],
+        &[],
+    );
+    let cols: Vec<i64> = a.row_columns.concat();
+    let raw: Vec<u8> = cols.iter().flat_map(|v| v.to_le_bytes()).collect();
+    g.init("rows.columns", &[a.agents, row], INT64, &raw);
+    g.node(
+        "Gather",
+        &["obs.normalized", "rows.columns"],
+        &["rows.3d"],
+        &[("axis", Attr::Int(1))],
+    );
+    g.ints("rows.shape", &[-1, row as i64]);
+    g.node("Reshape", &["rows.3d", "rows.shape"], &["rows"], &[]);
+    g.layer_norm("norm_in", &a.norm_in, "rows", "rows.normed");
+    g.mlp("base", &a.body, a.activation, "rows.normed", "base.linear")?;
+    g.node(
+        "Elu",
+        &["base.linear"],
+        &["base"],
+        &[("alpha", Attr::Float(1.0))],
+    );
+    let features = if a.rnns.is_empty() {
+        "base"
+    } else {
+        g.rnn_stack(&a.rnns, "base", "memory", Dim::Rows)?;
+        "memory"
+    };
+    g.layer_norm("norm_out", &a.norm_out, features, "features");
+    g.mlp(
+        "head",
+        std::slice::from_ref(&a.head),
+        OnnxActivation::Elu,
+        "features",
+        "agent_means",
+    )?;
+    g.ints("actions.shape", &[-1, (a.agents * a.head.outputs) as i64]);
+    g.node("Reshape", &["agent_means", "actions.shape"], &[output], &[]);
+    g.output(output, &[Dim::Batch, Dim::Fixed(a.agents * a.head.outputs)]);
     Ok(g.finish(doc))
 }
 
