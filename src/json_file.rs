@@ -12,12 +12,28 @@ pub fn is_stdout(path: Option<&Path>) -> bool {
     path.is_some_and(|p| p == Path::new(STDOUT))
 }
 
-/// Refuse a `--json` file that already exists.
+/// Refuse a `--json` file that already exists or whose directory does not.
 pub fn check_target(path: &Path) -> Result<(), String> {
-    if path != Path::new(STDOUT) && path.exists() {
+    if path == Path::new(STDOUT) {
+        return Ok(());
+    }
+    if path.exists() {
         return Err(format!(
             "{}: already exists; not overwriting it",
             path.display()
+        ));
+    }
+    // Checked before the work, so that a long run's report is not lost
+    // at the end to a missing directory.
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(format!(
+            "{}: the directory {} does not exist",
+            path.display(),
+            dir.display()
         ));
     }
     Ok(())

@@ -132,6 +132,25 @@ fn bad_numbers_and_existing_output_files_are_refused() {
         "nothing overwritten"
     );
     std::fs::remove_file(&path).ok();
+    // A report into a directory that does not exist is refused before the
+    // work, not lost after it (a soak of 15 minutes was, once).
+    let (code, out, err) = pronk(&[
+        "soak",
+        "--envs",
+        "2",
+        "--steps",
+        "20",
+        "--device",
+        "cpu",
+        "--json",
+        "/nonexistent_pronk_dir/soak.json",
+    ]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("/nonexistent_pronk_dir does not exist"),
+        "{err}"
+    );
+    assert!(out.is_empty(), "refused before running: {out}");
 }
 
 #[test]
