@@ -149,6 +149,24 @@ fn check_in_onnxruntime(onnx: &Path, data: serde_json::Value, tag: &str) {
     let _ = std::fs::remove_file(&file);
 }
 
+/// `pronk export` of `run` into a scratch `{tag}.onnx`: the model's and
+/// the JSON's paths and the JSON.
+fn export(run: &Path, tag: &str) -> (PathBuf, PathBuf, serde_json::Value) {
+    let onnx = scratch(&format!("{tag}.onnx"));
+    let json = PathBuf::from(format!("{}.json", onnx.display()));
+    let _ = std::fs::remove_file(&json);
+    let (code, out, err) = pronk(&[
+        "export",
+        "--run",
+        run.to_str().unwrap(),
+        "--onnx",
+        onnx.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let d = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (onnx, json, d)
+}
+
 /// `benches/mujoco_policy_replay.py` runs the exported policy in MuJoCo
 /// (the same URDF, pronk's motor model): a nearly untrained policy told to
 /// stand for 2 s stands. Skipped with a notice where `mujoco` is not
@@ -260,19 +278,7 @@ fn exported_recurrent_policies_carry_their_state_in_onnxruntime() {
             ),
         );
         let run = train(tag, &cfg);
-        let onnx = scratch(&format!("{tag}.onnx"));
-        let json = PathBuf::from(format!("{}.json", onnx.display()));
-        let _ = std::fs::remove_file(&json);
-        let (code, out, err) = pronk(&[
-            "export",
-            "--run",
-            run.to_str().unwrap(),
-            "--onnx",
-            onnx.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 0, "{out}{err}");
-        let d: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let (onnx, json, d) = export(&run, tag);
         assert_eq!(d["model"]["recurrent_state"]["inputs"], inputs, "{tag}");
         check_in_onnxruntime(&onnx, pronk_actions(&run), tag);
         for p in [&onnx, &json] {
@@ -322,19 +328,7 @@ max_iterations = 2
 "#
         );
         let run = train(tag, &cfg);
-        let onnx = scratch(&format!("{tag}.onnx"));
-        let json = PathBuf::from(format!("{}.json", onnx.display()));
-        let _ = std::fs::remove_file(&json);
-        let (code, out, err) = pronk(&[
-            "export",
-            "--run",
-            run.to_str().unwrap(),
-            "--onnx",
-            onnx.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 0, "{out}{err}");
-        let d: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let (onnx, json, d) = export(&run, tag);
         assert_eq!(d["model"]["agents"]["count"], 4, "{tag}");
         assert_eq!(d["model"]["agents"]["actor_input"], input, "{tag}");
         assert_eq!(

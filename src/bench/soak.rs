@@ -541,11 +541,12 @@ impl Soak {
         self.engine.to_device(&mut self.live);
         self.engine.to_device(&mut self.twin);
         let mut targets = vec![0.0f32; n * nj];
+        let mut faulty = targets.clone();
         for k in 0..self.check_every {
             for (i, t) in targets.iter_mut().enumerate() {
                 *t = self.world.stand[i % nj] + self.rng.range(-TARGET_NOISE, TARGET_NOISE);
             }
-            let mut faulty = targets.clone();
+            faulty.copy_from_slice(&targets);
             for &(step, e, j, v) in &self.target_faults {
                 if step == k {
                     faulty[e * nj + j] = v;

@@ -135,10 +135,7 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
             None => fold_normalizer(&mut layers[0], &st.mean, &std_eps),
         }
     }
-    let activation = match policy.actor.activation() {
-        Activation::Elu => OnnxActivation::Elu,
-        Activation::Tanh => OnnxActivation::Tanh,
-    };
+    let activation = onnx_activation(policy.actor.activation());
     let doc = format!("pronk policy from {}", ckpt.display());
     let bytes = if cells.is_empty() {
         mlp_model(&layers, activation, "obs", "actions", &doc)?
@@ -192,6 +189,14 @@ fn recurrent_cells(policy: &ActorCritic) -> Vec<(RnnCell, Vec<&GateController>)>
                 )
             })
             .collect(),
+    }
+}
+
+/// An MLP's activation in ONNX.
+fn onnx_activation(a: Activation) -> OnnxActivation {
+    match a {
+        Activation::Elu => OnnxActivation::Elu,
+        Activation::Tanh => OnnxActivation::Tanh,
     }
 }
 
@@ -258,10 +263,7 @@ fn export_mappo(
             rnn_layer(*cell, gates, &x)
         })
         .collect();
-    let activation = match policy.actor.activation() {
-        Activation::Elu => OnnxActivation::Elu,
-        Activation::Tanh => OnnxActivation::Tanh,
-    };
+    let activation = onnx_activation(policy.actor.activation());
     let actor = MappoActor {
         agents: a,
         row_columns,
