@@ -52,6 +52,15 @@ fn checkpoints(run: &Path) -> Vec<String> {
     v
 }
 
+/// The iteration of the newest complete checkpoint (0: none yet).
+fn newest(run: &Path) -> usize {
+    checkpoints(run)
+        .iter()
+        .filter_map(|n| n.strip_prefix("model_")?.parse().ok())
+        .max()
+        .unwrap_or(0)
+}
+
 fn train(cfg: &Path, run: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_pronk"));
     c.args(["train", "--device", "cpu", "--quiet", "--config"])
@@ -82,10 +91,17 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
     for trial in 0..trials {
         let run = scratch(&format!("kill_{trial}"));
         let mut child = train(&cfg, &run).spawn().unwrap();
-        // Any moment of the run, start-up and checkpoint writes included.
-        // (The machine's load changes how long a run takes: one that ended
-        // before its kill is counted, not judged.)
-        let delay = whole.mul_f64(0.9 * (rng.next_u64() % 1000) as f64 / 1000.0);
+        // A random moment of the run, start-up and checkpoint writes
+        // included, placed by the run's own progress rather than by a clock
+        // (the machine's load changes how long a run takes): wait for the
+        // checkpoint of a random iteration (0: none, the kill lands in
+        // start-up), then up to one iteration's time more.
+        let after = (rng.next_u64() % 90) as usize;
+        let iteration = whole / 100;
+        let delay = iteration.mul_f64((rng.next_u64() % 1000) as f64 / 1000.0);
+        while newest(&run) < after && child.try_wait().unwrap().is_none() {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
         std::thread::sleep(delay);
         if child.try_wait().unwrap().is_some() {
             finished += 1;
@@ -113,13 +129,13 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
         ]);
         assert_eq!(
             code, 0,
-            "trial {trial} (killed after {delay:?}): {out}{err}"
+            "trial {trial} (killed {delay:?} after checkpoint {after}): {out}{err}"
         );
         // Resumed from whatever the kill left, the run is the uninterrupted one.
         assert_eq!(
             metrics(&run),
             expected,
-            "trial {trial} (killed after {delay:?}, checkpoints {names:?})"
+            "trial {trial} (killed {delay:?} after checkpoint {after}, checkpoints {names:?})"
         );
         resumed += 1;
         let _ = std::fs::remove_dir_all(&run);
