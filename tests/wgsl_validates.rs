@@ -1,4 +1,4 @@
-//! Every WGSL file, composed with its includes and the layout constants of
+//! Every WGSL file (the video shader too), composed with its includes and the layout constants of
 //! each shipped robot, parses and validates with naga (no GPU needed), and
 //! the constants the shaders index with are exactly the Rust layout's.
 
@@ -33,6 +33,14 @@ fn every_shader_validates_for_every_robot() {
                 panic!("{file} for {name} does not validate:\n{e}");
             }
         }
+    }
+}
+
+#[test]
+fn the_video_shader_validates() {
+    let src = pronk::record::scene_render::SHADER;
+    if let Err(e) = validate(src) {
+        panic!("scene_render.wgsl does not validate:\n{e}");
     }
 }
 

@@ -200,7 +200,8 @@ impl World {
             .standing_state(h + self.terrain.height_and_normal(x, y).0);
         s.base_pos.x = x;
         s.base_pos.y = y;
-        s.base_quat = glam::Quat::from_rotation_z(rng.range(-3.14, 3.14));
+        s.base_quat =
+            glam::Quat::from_rotation_z(rng.range(-std::f32::consts::PI, std::f32::consts::PI));
         s
     }
 }

@@ -15,7 +15,7 @@ use crate::gpu::{select, DeviceArg};
 use crate::learn::{check_agent_split, checkpoint, Algorithm, Normalizer, Ppo, Sac};
 use crate::model::Robot;
 use crate::physics::{BatchState, PhysicsEngine, RobotState};
-use crate::record::Recording;
+use crate::record::{Recording, VideoRecording};
 use crate::task::{Gait, StepResult, VecEnv};
 
 /// `--record FILE [--record-envs 0,3]` of `play` and `eval`.
@@ -27,10 +27,26 @@ pub struct RecordArgs {
     /// with simulation time; the config and the URDF attached.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Which envs (one per trial, in the order of the speeds) to record;
-    /// default all.
-    #[arg(long, value_delimiter = ',', requires = "record")]
+    /// A video of the trials, rendered off screen on a GPU or lavapipe:
+    /// one tile per recorded env, a camera following each robot.
+    /// `FILE.gif`; `FILE.mp4` (or .webm, .mkv) through ffmpeg on PATH; or
+    /// a new directory (no extension) of PNG frames. Must not exist.
+    #[arg(long)]
+    pub video: Option<PathBuf>,
+    /// Frames per second of simulation time in `--video`.
+    #[arg(long, default_value_t = 25, requires = "video")]
+    pub video_fps: u32,
+    /// Which envs (one per trial, in the order of the speeds) to record
+    /// and film; default all (at most 16 in a video).
+    #[arg(long, value_delimiter = ',')]
     pub record_envs: Vec<usize>,
+}
+
+impl RecordArgs {
+    /// Whether anything is recorded.
+    fn any(&self) -> bool {
+        self.record.is_some() || self.video.is_some()
+    }
 }
 
 /// Arguments of `pronk play`.
@@ -115,7 +131,7 @@ pub struct EvalArgs {
     /// trials at the centre of every cell of the run's
     /// `[command_curriculum]` (v_x, ω_z) grid, per-cell tracking errors and
     /// the command area over thresholds (JSON).
-    #[arg(long, conflicts_with_all = ["speeds", "record"])]
+    #[arg(long, conflicts_with_all = ["speeds", "record", "video"])]
     pub command_grid: bool,
     /// With `--command-grid`: a heatmap of the cells' errors, as SVG (must
     /// not exist).
@@ -246,8 +262,11 @@ pub(crate) fn run_trials(
     if commands.is_empty() {
         return Err("give at least one speed".into());
     }
-    if let Some(p) = &record.record {
+    for p in record.record.iter().chain(&record.video) {
         crate::json_file::check_target(p)?;
+    }
+    if !record.record_envs.is_empty() && !record.any() {
+        return Err("--record-envs chooses the envs of --record or --video; give one".into());
     }
     if let Some(v) = commands
         .iter()
@@ -334,9 +353,9 @@ pub(crate) fn run_trials(
         crate::learn::Environment::set_reference_markers(&mut env, &genome)
             .map_err(|e| format!("{}: {e}", ckpt.display()))?;
     }
-    let mut recorder = match &record.record {
-        Some(path) => Some(EnvRecorder::start(path, &record.record_envs, &cfg, &env)?),
-        None => None,
+    let mut recorder = match record.any() {
+        true => Some(EnvRecorder::start(record, &cfg, &env)?),
+        false => None,
     };
     let (mut obs, _) = env.observations();
     let host = |t: Tensor<2>| {
@@ -399,7 +418,7 @@ pub(crate) fn run_trials(
         }
     }
     if let Some(rec) = recorder {
-        rec.recording.finish()?;
+        rec.finish()?;
     }
     Ok((0..n)
         .map(|e| {
@@ -547,9 +566,10 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
     Ok(report)
 }
 
-/// An MCAP recording of some of the trials' envs.
+/// An MCAP recording and/or a video of some of the trials' envs.
 struct EnvRecorder {
-    recording: Recording,
+    recording: Option<Recording>,
+    video: Option<(VideoRecording, PathBuf)>,
     envs: Vec<usize>,
     batch: BatchState,
 }
@@ -562,40 +582,76 @@ fn host1(t: Tensor<1>) -> Vec<f32> {
 }
 
 impl EnvRecorder {
-    /// Start recording `envs` (all where empty) of `env` into `path`.
-    fn start(path: &Path, envs: &[usize], cfg: &Config, env: &VecEnv) -> Result<Self, String> {
+    /// Start what `args` asks for of `env`'s envs.
+    fn start(args: &RecordArgs, cfg: &Config, env: &VecEnv) -> Result<Self, String> {
         let n = env.num_envs;
-        if let Some(e) = envs.iter().find(|e| **e >= n) {
+        if let Some(e) = args.record_envs.iter().find(|e| **e >= n) {
             return Err(format!(
                 "--record-envs: there is no env {e} (the trials are envs 0 to {})",
                 n - 1
             ));
         }
-        let envs = if envs.is_empty() {
+        let envs = if args.record_envs.is_empty() {
             (0..n).collect()
         } else {
-            envs.to_vec()
+            args.record_envs.clone()
         };
         let robot = Robot::load(&cfg.env.robot).map_err(|e| e.to_string())?;
         let (terrain, _) = cfg.env.terrain.build(cfg.env.seed);
-        let urdf = std::fs::read(&robot.model.source)
-            .map_err(|e| format!("{}: cannot read: {e}", robot.model.source.display()))?;
-        let attachments = [
-            (
-                "config.toml",
-                "application/toml",
-                cfg.to_toml().into_bytes(),
-            ),
-            ("robot.urdf", "application/xml", urdf),
-        ];
-        let recording =
-            Recording::create(path, &robot.model, &terrain, envs.clone(), &attachments)?;
+        let video = match &args.video {
+            Some(p) => Some((
+                VideoRecording::create(p, &robot.model, &terrain, envs.clone(), args.video_fps)?,
+                p.clone(),
+            )),
+            None => None,
+        };
+        let recording = match &args.record {
+            Some(path) => {
+                let urdf = std::fs::read(&robot.model.source)
+                    .map_err(|e| format!("{}: cannot read: {e}", robot.model.source.display()))?;
+                let attachments = [
+                    (
+                        "config.toml",
+                        "application/toml",
+                        cfg.to_toml().into_bytes(),
+                    ),
+                    ("robot.urdf", "application/xml", urdf),
+                ];
+                Some(Recording::create(
+                    path,
+                    &robot.model,
+                    &terrain,
+                    envs.clone(),
+                    &attachments,
+                )?)
+            }
+            None => None,
+        };
         let batch = BatchState::new(&robot.model, n, &RobotState::zeros(&robot.model));
         Ok(Self {
             recording,
+            video,
             envs,
             batch,
         })
+    }
+
+    /// Close the recording and the video (saying where it went and who
+    /// rendered it, on stderr).
+    fn finish(self) -> Result<(), String> {
+        if let Some(r) = self.recording {
+            r.finish()?;
+        }
+        if let Some((v, path)) = self.video {
+            let adapter = v.adapter().to_string();
+            let frames = v.finish()?;
+            eprintln!(
+                "video: {frames} frames of {} envs in {} (rendered on {adapter})",
+                self.envs.len(),
+                path.display()
+            );
+        }
+        Ok(())
     }
 
     /// Record the step that `actions` (`[N, nj]`) made, at `ns`.
@@ -613,6 +669,12 @@ impl EnvRecorder {
             &host2(sim.tensors.out.clone()),
             &mut self.batch,
         );
+        if let Some((v, _)) = &mut self.video {
+            v.record(ns, &self.batch)?;
+        }
+        let Some(recording) = &mut self.recording else {
+            return Ok(());
+        };
         let c = &env.commands;
         let (vx, vy, wz) = (
             host1(c.lin_vel_x.clone()),
@@ -644,6 +706,6 @@ impl EnvRecorder {
                 })
             })
             .collect();
-        self.recording.record(ns, &self.batch, task)
+        recording.record(ns, &self.batch, task)
     }
 }

@@ -1,17 +1,25 @@
 //! Run outputs readable by other tools: TensorBoard event files and a PNG
 //! learning curve, each written with no dependency, a command-grid heatmap
 //! and compared learning curves (axes, ticks, legend) as SVG, and MCAP
-//! recordings of envs for Foxglove; policies as ONNX models.
+//! recordings of envs for Foxglove; videos rendered off screen (GIF, PNG
+//! frames, or ffmpeg); policies as ONNX models.
 
 pub mod band_plot_svg;
 pub mod command_grid_svg;
+pub mod gif_encoder;
 pub mod learning_curve_png;
 pub mod mcap_recording;
 pub mod onnx_model;
+pub mod scene_mesh;
+pub mod scene_render;
 pub mod tensorboard;
+pub mod video_file;
+pub mod video_recording;
 
 pub use band_plot_svg::{write_band_plot_svg, PlotText};
 pub use command_grid_svg::{write_command_grid_svg, HeatCell};
 pub use learning_curve_png::{write_band_plot, write_learning_curve, Band};
 pub use mcap_recording::{Recording, TOPICS};
+pub use scene_render::{Frame, SceneRenderer};
 pub use tensorboard::EventWriter;
+pub use video_recording::VideoRecording;
