@@ -68,11 +68,16 @@ impl Heightfield {
         })
     }
 
-    /// Bilinear height at world `(x, y)` and the true surface normal of the
-    /// bilinear patch there (unit, pointing up).
+    /// Bilinear height at world `(x, y)` and the true surface normal of
+    /// that height function there (unit, pointing up): beyond an edge,
+    /// where the edge's heights extend, the surface is flat across the edge.
     pub fn height_and_normal(&self, x: f32, y: f32) -> (f32, Vec3) {
-        let fx = ((x - self.origin[0]) / self.spacing).clamp(0.0, (self.nx - 1) as f32);
-        let fy = ((y - self.origin[1]) / self.spacing).clamp(0.0, (self.ny - 1) as f32);
+        let (gx, gy) = (
+            (x - self.origin[0]) / self.spacing,
+            (y - self.origin[1]) / self.spacing,
+        );
+        let fx = gx.clamp(0.0, (self.nx - 1) as f32);
+        let fy = gy.clamp(0.0, (self.ny - 1) as f32);
         let ix = (fx as usize).min(self.nx - 2);
         let iy = (fy as usize).min(self.ny - 2);
         let u = fx - ix as f32;
@@ -81,8 +86,11 @@ impl Heightfield {
         let (h00, h10, h01, h11) = (h(ix, iy), h(ix + 1, iy), h(ix, iy + 1), h(ix + 1, iy + 1));
         let height =
             h00 * (1.0 - u) * (1.0 - v) + h10 * u * (1.0 - v) + h01 * (1.0 - u) * v + h11 * u * v;
-        let dhdx = ((h10 - h00) * (1.0 - v) + (h11 - h01) * v) / self.spacing;
-        let dhdy = ((h01 - h00) * (1.0 - u) + (h11 - h10) * u) / self.spacing;
+        // Beyond an edge the height is the edge's, so the surface is flat
+        // across it: no slope along that axis there.
+        let (inside_x, inside_y) = ((gx == fx) as u8 as f32, (gy == fy) as u8 as f32);
+        let dhdx = inside_x * ((h10 - h00) * (1.0 - v) + (h11 - h01) * v) / self.spacing;
+        let dhdy = inside_y * ((h01 - h00) * (1.0 - u) + (h11 - h10) * u) / self.spacing;
         (height, Vec3::new(-dhdx, -dhdy, 1.0).normalize())
     }
 }
