@@ -131,8 +131,8 @@ fn compare_svg_has_axes_ticks_and_a_legend() {
         "Go2 uneven",
         "env steps",
         "mean return (1-iteration moving average)",
-        "mappo (1 seeds)",
-        "ppo &amp; co (1 seeds)",
+        "mappo (1 seed)",
+        "ppo &amp; co (1 seed)",
         ">1000<",
     ] {
         assert!(text.contains(want), "no {want:?} in\n{text}");
@@ -177,6 +177,7 @@ fn compare_command_area_curves_over_seeds() {
     let t2 = report("t2.json", &th, &[1.0, 4.0, 8.0, 12.0]);
     let d1 = report("d1.json", &th, &[0.0, 1.0, 3.0, 5.0]);
     let svg = dir.join("area.svg");
+    let png = dir.join("area.png");
     let json = dir.join("area.json");
     let (ma, mb) = (format!("teacher={t1},{t2}"), format!("dr={d1}"));
     let (code, out, err) = pronk(&[
@@ -188,10 +189,13 @@ fn compare_command_area_curves_over_seeds() {
         &mb,
         "--svg",
         svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
         "--json",
         json.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     assert!(
         out.contains("| teacher | 2 | 0.50 ± 0.50 | 3.00 ± 1.00 | 7.00 ± 1.00 | 11.00 ± 1.00 |"),
         "{out}"
@@ -205,7 +209,7 @@ fn compare_command_area_curves_over_seeds() {
         "error threshold",
         "command area (m/s · rad/s)",
         "teacher (2 seeds)",
-        "dr (1 seeds)",
+        "dr (1 seed)",
     ] {
         assert!(text.contains(want), "no {want:?}");
     }

@@ -2,8 +2,11 @@
 //! (lengths, masked CRC-32C, the Event/Summary protocol buffers) and the
 //! PNG learning curve (chunk CRCs, header, the stored zlib stream).
 
-use pronk::record::learning_curve_png::{crc32, encode_png, write_learning_curve};
+use pronk::record::bitmap_font::{draw_text, glyph, text_width};
+use pronk::record::learning_curve_png::{write_band_plot, write_learning_curve, Band, COLOURS};
+use pronk::record::png_encoder::{crc32, encode_png};
 use pronk::record::tensorboard::{crc32c, masked_crc, EventWriter};
+use pronk::record::PlotText;
 
 #[test]
 fn checksums_match_their_standard_check_values() {
@@ -127,14 +130,117 @@ fn png_chunks_and_pixels_read_back() {
     assert_eq!(&raw[11..20], &px[9..]);
 }
 
+/// The RGB pixels of a PNG written by `encode_png` (one IDAT of stored
+/// blocks), and its width and height.
+fn decode_stored_png(bytes: &[u8]) -> (Vec<u8>, usize, usize) {
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap()) as usize;
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap()) as usize;
+    let idat_len = u32::from_be_bytes(bytes[33..37].try_into().unwrap()) as usize;
+    let z = &bytes[41..41 + idat_len];
+    let (mut raw, mut at) = (Vec::new(), 2);
+    loop {
+        let last = z[at] & 1;
+        let len = u16::from_le_bytes([z[at + 1], z[at + 2]]) as usize;
+        raw.extend_from_slice(&z[at + 5..at + 5 + len]);
+        at += 5 + len;
+        if last == 1 {
+            break;
+        }
+    }
+    let rgb = raw
+        .chunks(1 + 3 * w)
+        .flat_map(|row| row[1..].to_vec())
+        .collect();
+    (rgb, w, h)
+}
+
+/// Pixels of colour `c` in columns `x0..x1` of an RGB image `w` wide.
+fn count(rgb: &[u8], w: usize, (x0, x1): (usize, usize), c: [u8; 3]) -> usize {
+    rgb.chunks(3)
+        .enumerate()
+        .filter(|(i, p)| (x0..x1).contains(&(i % w)) && **p == c)
+        .count()
+}
+
 #[test]
-fn learning_curves_report_their_ranges() {
+fn glyphs_draw_their_rows_at_scale() {
+    // '7' is "### ..# .#. .#. .#.": 3 + 1 + 1 + 1 + 1 lit font pixels.
+    let g = glyph('7');
+    assert_eq!(g, [0b111, 0b001, 0b010, 0b010, 0b010]);
+    assert_eq!(glyph('a'), glyph('A'));
+    assert_eq!(glyph('~'), glyph('?'));
+    let mut lit = Vec::new();
+    draw_text("7", 10, 20, 2, false, |x, y| lit.push((x, y)));
+    assert_eq!(lit.len(), 7 * 4);
+    let (xs, ys): (Vec<i64>, Vec<i64>) = lit.iter().copied().unzip();
+    assert_eq!(
+        (*xs.iter().min().unwrap(), *xs.iter().max().unwrap()),
+        (10, 15)
+    );
+    assert_eq!(
+        (*ys.iter().min().unwrap(), *ys.iter().max().unwrap()),
+        (20, 29)
+    );
+    // Two glyphs: 3 + 1 + 3 font pixels wide.
+    assert_eq!(text_width("77", 2), 14);
+    let mut up = Vec::new();
+    draw_text("7", 0, 100, 1, true, |x, y| up.push((x, y)));
+    // Rotated a quarter turn: the top row (three lit) becomes the left column.
+    assert_eq!(up.iter().filter(|p| p.0 == 0).count(), 3);
+    assert!(up.iter().all(|p| (98..=100).contains(&p.1)));
+}
+
+#[test]
+fn learning_curves_report_their_ranges_and_letter_both_axes() {
     let p = std::env::temp_dir().join(format!("pronk_curve_{}.png", std::process::id()));
     let a: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64).sqrt())).collect();
     let b: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, 100.0 - i as f64)).collect();
-    let r = write_learning_curve(&p, &[a, b]).unwrap();
+    let r = write_learning_curve(&p, "run", "iteration", ("sqrt", &a), ("line", &b)).unwrap();
     assert_eq!(r[0], (0.0, 49f64.sqrt()));
     assert_eq!(r[1], (51.0, 100.0));
-    assert!(std::fs::metadata(&p).unwrap().len() > 800 * 480 * 3);
+    let (rgb, w, h) = decode_stored_png(&std::fs::read(&p).unwrap());
+    assert_eq!((w, h), (776, 480));
+    // Left margin: blue tick labels and axis label; right margin: red ones.
+    assert!(count(&rgb, w, (0, 80), COLOURS[0]) > 200);
+    assert_eq!(count(&rgb, w, (0, 80), COLOURS[1]), 0);
+    assert!(count(&rgb, w, (w - 80, w), COLOURS[1]) > 200);
+    assert_eq!(count(&rgb, w, (w - 80, w), COLOURS[0]), 0);
+    // Both curves inside the plot area.
+    assert!(count(&rgb, w, (88, 688), COLOURS[0]) > 600);
+    assert!(count(&rgb, w, (88, 688), COLOURS[1]) > 600);
+    let _ = std::fs::remove_file(&p);
+}
+
+#[test]
+fn band_plots_have_labelled_axes_and_a_legend_entry_per_band() {
+    let p = std::env::temp_dir().join(format!("pronk_bands_{}.png", std::process::id()));
+    let x: Vec<f64> = (0..20).map(|i| i as f64 * 1e5).collect();
+    let band = |k: f64| Band {
+        x: x.clone(),
+        mean: x.iter().map(|v| k * v / 1e5).collect(),
+        lo: x.iter().map(|v| k * v / 1e5 - 1.0).collect(),
+        hi: x.iter().map(|v| k * v / 1e5 + 1.0).collect(),
+    };
+    let labels = [
+        "a (3 seeds)".to_string(),
+        "bbbbbbbbbbbbbbbbbbbbbbbbb".to_string(),
+    ];
+    let text = PlotText {
+        title: "t",
+        x_label: "env steps",
+        y_label: "mean return",
+        labels: &labels,
+    };
+    let (xr, yr) = write_band_plot(&p, &[band(1.0), band(2.0)], &text).unwrap();
+    assert_eq!(xr, (0.0, 1.9e6));
+    assert_eq!(yr, (-1.0, 39.0));
+    let (rgb, w, _) = decode_stored_png(&std::fs::read(&p).unwrap());
+    // The margin grows to hold the longest label (25 glyphs, 8 px each).
+    assert!(w >= 88 + 600 + 16 + 30 + 25 * 8 - 2);
+    let legend = (688, w);
+    assert!(count(&rgb, w, legend, COLOURS[0]) >= 66);
+    assert!(count(&rgb, w, legend, COLOURS[1]) >= 66);
+    // Tick labels in black left of the plot area.
+    assert!(count(&rgb, w, (0, 88), [0, 0, 0]) > 300);
     let _ = std::fs::remove_file(&p);
 }

@@ -27,20 +27,20 @@ pub struct CompareArgs {
     /// Iterations at the end over which the final return is averaged.
     #[arg(long, default_value_t = 10)]
     pub last: usize,
-    /// Write the plot here as PNG (must not exist; no axis labels: a
-    /// quick look).
+    /// Write the plot here as PNG (must not exist), with the SVG's title,
+    /// labelled axes, ticks and legend in a bitmap font.
     #[arg(long)]
     pub png: Option<PathBuf>,
     /// Write the plot here as SVG (must not exist), with a title, labelled
     /// axes and ticks, and a legend.
     #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// The SVG's title.
+    /// The plot's title (SVG and PNG).
     #[arg(long, default_value = DEFAULT_TITLE)]
     pub title: String,
     /// Compare command areas instead: each method's files are
     /// `pronk eval --command-grid --json` reports (one per seed), plotted
-    /// as command area against the error threshold (`--svg`).
+    /// as command area against the error threshold (`--svg`, `--png`).
     #[arg(long)]
     pub command_area: bool,
     /// Write the table as JSON here too (must not exist), or print it
@@ -270,21 +270,22 @@ pub fn run(args: &CompareArgs) -> Result<CompareReport, String> {
             }
         })
         .collect();
+    let labels: Vec<String> = methods
+        .iter()
+        .map(|(l, r)| format!("{l} ({})", seeds_label(r.len())))
+        .collect();
+    let y_label = format!("mean return ({}-iteration moving average)", args.window);
+    let text = PlotText {
+        title: &args.title,
+        x_label: "env steps",
+        y_label: &y_label,
+        labels: &labels,
+    };
     let mut ranges = None;
     if let Some(p) = &args.png {
-        ranges = Some(write_band_plot(p, &bands)?);
+        ranges = Some(write_band_plot(p, &bands, &text)?);
     }
     if let Some(p) = &args.svg {
-        let labels: Vec<String> = methods
-            .iter()
-            .map(|(l, r)| format!("{l} ({} seeds)", r.len()))
-            .collect();
-        let text = PlotText {
-            title: &args.title,
-            x_label: "env steps",
-            y_label: &format!("mean return ({}-iteration moving average)", args.window),
-            labels: &labels,
-        };
         ranges = Some(write_band_plot_svg(p, &bands, &text)?);
     }
     let (x_range, y_range) = ranges.expect("a plot was asked for");
@@ -320,4 +321,13 @@ pub fn report_table(r: &CompareReport) -> String {
         r.x_range.0, r.x_range.1, r.y_range.0, r.y_range.1
     );
     s
+}
+
+/// "1 seed", "3 seeds": a legend's count of runs.
+pub fn seeds_label(n: usize) -> String {
+    if n == 1 {
+        "1 seed".into()
+    } else {
+        format!("{n} seeds")
+    }
 }

@@ -1,13 +1,13 @@
 //! `pronk compare --command-area`: Margolis et al.'s Fig. 3c, the command
 //! area (the area of the (v_x, ω_z) cells tracked within a threshold)
 //! against the threshold, per method over seeds, from the JSON reports of
-//! `pronk eval --command-grid` (one per seed); an SVG with the seeds'
-//! spread and a table at a few thresholds.
+//! `pronk eval --command-grid` (one per seed); an SVG or PNG with the
+//! seeds' spread and a table at a few thresholds.
 
 use std::path::{Path, PathBuf};
 
 use super::compare::{mean_std, parse_method, CompareArgs};
-use crate::record::{write_band_plot_svg, Band, PlotText};
+use crate::record::{write_band_plot, write_band_plot_svg, Band, PlotText};
 
 /// One method's curve.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -67,14 +67,10 @@ fn read_report(path: &Path) -> Result<(Vec<f64>, Vec<f64>, f64), String> {
 
 /// `pronk compare --command-area`.
 pub fn run(args: &CompareArgs) -> Result<AreaReport, String> {
-    let svg = args
-        .svg
-        .as_ref()
-        .ok_or("--command-area draws an SVG: give --svg FILE")?;
-    if args.png.is_some() {
-        return Err("--command-area draws an SVG only: drop --png".into());
+    if args.png.is_none() && args.svg.is_none() {
+        return Err("give --png FILE or --svg FILE (or both) for the plot".into());
     }
-    for p in std::iter::once(svg).chain(&args.json) {
+    for p in args.png.iter().chain(&args.svg).chain(&args.json) {
         crate::json_file::check_target(p)?;
     }
     let methods = args
@@ -124,23 +120,25 @@ pub fn run(args: &CompareArgs) -> Result<AreaReport, String> {
     let (thresholds, grid_area) = shared.expect("at least one method");
     let labels: Vec<String> = summaries
         .iter()
-        .map(|m| format!("{} ({} seeds)", m.label, m.seeds))
+        .map(|m| format!("{} ({})", m.label, super::compare::seeds_label(m.seeds)))
         .collect();
     let title = if args.title == super::compare::DEFAULT_TITLE {
         "command area over seeds"
     } else {
         &args.title
     };
-    write_band_plot_svg(
-        svg,
-        &bands,
-        &PlotText {
-            title,
-            x_label: "error threshold (max of m/s and rad/s)",
-            y_label: "command area (m/s · rad/s)",
-            labels: &labels,
-        },
-    )?;
+    let text = PlotText {
+        title,
+        x_label: "error threshold (max of m/s and rad/s)",
+        y_label: "command area (m/s · rad/s)",
+        labels: &labels,
+    };
+    if let Some(p) = &args.png {
+        write_band_plot(p, &bands, &text)?;
+    }
+    if let Some(p) = &args.svg {
+        write_band_plot_svg(p, &bands, &text)?;
+    }
     let report = AreaReport {
         thresholds,
         grid_area,

@@ -355,7 +355,14 @@ fn plot(metrics: &Path, png: &Path) -> Result<Vec<(f64, f64)>, String> {
             labels: &["mean return".to_string()],
         },
     )?;
-    write_learning_curve(png, &[series(5), series(6)])
+    let ranges = write_learning_curve(
+        png,
+        &title.replace("mean return", "mean return and episode length"),
+        "iteration",
+        ("mean return", &series(5)),
+        ("mean episode length (steps)", &series(6)),
+    )?;
+    Ok(ranges.to_vec())
 }
 
 /// `h:mm:ss` (or `m:ss` under an hour) of a number of seconds.

@@ -31,7 +31,7 @@ const TOP: f64 = 40.0;
 const BOTTOM: f64 = 60.0;
 
 /// `[lo, hi]` widened to the round ticks just outside it, and the ticks.
-fn padded(lo: f64, hi: f64) -> ((f64, f64), Vec<f64>) {
+pub(super) fn padded(lo: f64, hi: f64) -> ((f64, f64), Vec<f64>) {
     let t = ticks(lo, hi);
     if t.len() < 2 {
         return ((lo, hi), t);
@@ -77,7 +77,7 @@ pub fn ticks(lo: f64, hi: f64) -> Vec<f64> {
 }
 
 /// A tick label: scientific for large values (env steps: `1.5e6`).
-fn tick_label(v: f64) -> String {
+pub(super) fn tick_label(v: f64) -> String {
     if v != 0.0 && v.abs() >= 1e4 {
         let e = v.abs().log10().floor() as i32;
         let m = v / 10f64.powi(e);

@@ -1,97 +1,29 @@
-//! A learning-curve plot as a PNG (RGB, zlib "stored" blocks, no
-//! compression library): one polyline per series over a shared x axis,
-//! on a light grid with ten divisions per axis. Axis ranges are not drawn
-//! as text; the caller prints them.
+//! Learning curves as PNG with what a reader needs to read them: a title,
+//! labelled axes with ticks at round values (the SVG plots' ticks) and a
+//! grid, lettered in the 3 × 5 bitmap font. `compare --png` draws several
+//! methods on shared axes with a legend; `train` draws two series of one
+//! run, each on its own axis (left blue, right red).
 
 use std::path::Path;
 
-const W: usize = 800;
+use super::band_plot_svg::{padded, tick_label, PlotText};
+use super::bitmap_font::{draw_text, text_width, GLYPH};
+use super::png_encoder::encode_png;
+
+/// Image height and the plot area's width and margins, in pixels.
 const H: usize = 480;
-const MARGIN: usize = 40;
-const COLOURS: [[u8; 3]; 4] = [
-    [31, 119, 180],
-    [214, 39, 40],
-    [44, 160, 44],
-    [148, 103, 189],
-];
-
-/// CRC-32 (IEEE), as PNG chunks use it.
-pub fn crc32(data: &[u8]) -> u32 {
-    let mut c = !0u32;
-    for b in data {
-        c ^= *b as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                0xEDB8_8320 ^ (c >> 1)
-            } else {
-                c >> 1
-            };
-        }
-    }
-    !c
-}
-
-fn chunk(kind: &[u8; 4], data: &[u8], out: &mut Vec<u8>) {
-    out.extend((data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend_from_slice(data);
-    out.extend_from_slice(&body);
-    out.extend(crc32(&body).to_be_bytes());
-}
-
-/// zlib stream of stored (uncompressed) deflate blocks.
-fn zlib_stored(raw: &[u8]) -> Vec<u8> {
-    let mut z = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = raw.chunks(65_535).collect();
-    for (i, b) in blocks.iter().enumerate() {
-        z.push((i + 1 == blocks.len()) as u8);
-        z.extend((b.len() as u16).to_le_bytes());
-        z.extend((!(b.len() as u16)).to_le_bytes());
-        z.extend_from_slice(b);
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for x in raw {
-        a = (a + *x as u32) % 65_521;
-        b = (b + a) % 65_521;
-    }
-    z.extend(((b << 16) | a).to_be_bytes());
-    z
-}
-
-/// Encode an RGB image `[H][W][3]` as PNG bytes.
-pub fn encode_png(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
-    let mut out = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
-    let mut ihdr = (width as u32).to_be_bytes().to_vec();
-    ihdr.extend((height as u32).to_be_bytes());
-    ihdr.extend([8, 2, 0, 0, 0]);
-    chunk(b"IHDR", &ihdr, &mut out);
-    let mut raw = Vec::with_capacity(height * (1 + 3 * width));
-    for row in pixels.chunks(3 * width) {
-        raw.push(0);
-        raw.extend_from_slice(row);
-    }
-    chunk(b"IDAT", &zlib_stored(&raw), &mut out);
-    chunk(b"IEND", &[], &mut out);
-    out
-}
-
-fn put(px: &mut [u8], x: i64, y: i64, c: [u8; 3]) {
-    if (0..W as i64).contains(&x) && (0..H as i64).contains(&y) {
-        let i = 3 * (y as usize * W + x as usize);
-        px[i..i + 3].copy_from_slice(&c);
-    }
-}
-
-fn line(px: &mut [u8], (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3]) {
-    let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
-    for k in 0..=n {
-        let t = k as f64 / n as f64;
-        let (x, y) = (x0 + t * (x1 - x0), y0 + t * (y1 - y0));
-        for d in [0, 1] {
-            put(px, x.round() as i64, y.round() as i64 + d, c);
-        }
-    }
-}
+const PLOT_W: usize = 600;
+const LEFT: usize = 88;
+const TOP: usize = 40;
+const BOTTOM: usize = 56;
+/// Image pixels per font pixel.
+const SCALE: usize = 2;
+const TEXT_H: i64 = (GLYPH[1] * SCALE) as i64;
+const BLACK: [u8; 3] = [0, 0, 0];
+const GRID: [u8; 3] = [225, 225, 225];
+const NOTE: [u8; 3] = [90, 90, 90];
+/// Line colours in order: blue, red, green, purple.
+pub const COLOURS: [[u8; 3]; 4] = [[31, 79, 216], [214, 39, 40], [44, 160, 44], [142, 68, 173]];
 
 /// One method's curve over seeds: mean and spread at shared x values.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,110 +38,280 @@ pub struct Band {
     pub hi: Vec<f64>,
 }
 
-/// A light grid with ten divisions per axis on a white canvas.
-fn canvas() -> Vec<u8> {
-    let mut px = vec![255u8; W * H * 3];
-    let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
-    for k in 0..=10 {
-        let gx = MARGIN as f64 + pw * k as f64 / 10.0;
-        let gy = MARGIN as f64 + ph * k as f64 / 10.0;
-        let grey = if k == 0 || k == 10 {
-            [0, 0, 0]
-        } else {
-            [225, 225, 225]
-        };
-        line(&mut px, (gx, MARGIN as f64), (gx, MARGIN as f64 + ph), grey);
-        line(&mut px, (MARGIN as f64, gy), (MARGIN as f64 + pw, gy), grey);
+/// Where text is anchored horizontally.
+#[derive(Clone, Copy)]
+enum Anchor {
+    Start,
+    Middle,
+    End,
+}
+
+/// An RGB image `[h][w][3]` on a white ground.
+struct Canvas {
+    w: usize,
+    h: usize,
+    px: Vec<u8>,
+}
+
+fn set(px: &mut [u8], (w, h): (usize, usize), x: i64, y: i64, c: [u8; 3]) {
+    if (0..w as i64).contains(&x) && (0..h as i64).contains(&y) {
+        let i = 3 * (y as usize * w + x as usize);
+        px[i..i + 3].copy_from_slice(&c);
     }
-    px
+}
+
+impl Canvas {
+    fn new(w: usize, h: usize) -> Self {
+        Canvas {
+            w,
+            h,
+            px: vec![255; w * h * 3],
+        }
+    }
+
+    /// A straight line `thick` pixels deep (downwards) from `a` to `b`.
+    fn line(&mut self, a: (f64, f64), b: (f64, f64), thick: i64, c: [u8; 3]) {
+        let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+            for d in 0..thick {
+                set(
+                    &mut self.px,
+                    (self.w, self.h),
+                    x.round() as i64,
+                    y.round() as i64 + d,
+                    c,
+                );
+            }
+        }
+    }
+
+    /// `text` with its top at `y`, anchored at `x`.
+    fn text(&mut self, text: &str, x: i64, y: i64, anchor: Anchor, c: [u8; 3]) {
+        let width = text_width(text, SCALE) as i64;
+        let x0 = match anchor {
+            Anchor::Start => x,
+            Anchor::Middle => x - width / 2,
+            Anchor::End => x - width,
+        };
+        let (px, size) = (&mut self.px, (self.w, self.h));
+        draw_text(text, x0, y, SCALE, false, |x, y| set(px, size, x, y, c));
+    }
+
+    /// `text` reading bottom to top, its left edge at `x`, centred on `y`.
+    fn vertical_text(&mut self, text: &str, x: i64, y: i64, c: [u8; 3]) {
+        let y0 = y + text_width(text, SCALE) as i64 / 2;
+        let (px, size) = (&mut self.px, (self.w, self.h));
+        draw_text(text, x, y0, SCALE, true, |x, y| set(px, size, x, y, c));
+    }
+
+    fn save(&self, path: &Path) -> Result<(), String> {
+        std::fs::write(path, encode_png(&self.px, self.w, self.h))
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// One axis: the data range widened to round ticks, and the ticks.
+struct Axis {
+    range: (f64, f64),
+    ticks: Vec<f64>,
+}
+
+impl Axis {
+    /// The axis over data `(lo, hi)`; an empty or one-valued range gets a
+    /// unit-wide axis so that it still has ticks.
+    fn new((lo, hi): (f64, f64)) -> Self {
+        let (lo, hi) = if !(lo.is_finite() && hi.is_finite()) {
+            (0.0, 1.0)
+        } else if hi <= lo {
+            (lo - 0.5, lo + 0.5)
+        } else {
+            (lo, hi)
+        };
+        let (range, ticks) = padded(lo, hi);
+        Axis { range, ticks }
+    }
+
+    /// Where `v` lies along the axis, 0 at its low end and 1 at its high one.
+    fn frac(&self, v: f64) -> f64 {
+        let (lo, hi) = self.range;
+        if hi > lo {
+            (v - lo) / (hi - lo)
+        } else {
+            0.5
+        }
+    }
+}
+
+/// The plot area inside its margins, and data-to-pixel mapping.
+struct Frame {
+    x: Axis,
+    y: Axis,
+}
+
+impl Frame {
+    const PH: f64 = (H - TOP - BOTTOM) as f64;
+
+    fn px(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            LEFT as f64 + self.x.frac(x) * PLOT_W as f64,
+            TOP as f64 + (1.0 - self.y.frac(y)) * Self::PH,
+        )
+    }
+
+    /// Grid, box, ticks and their labels, axis labels and the title.
+    fn draw(&self, cv: &mut Canvas, title: &str, x_label: &str, y_label: &str, y_colour: [u8; 3]) {
+        let (l, t) = (LEFT as f64, TOP as f64);
+        let (r, b) = (l + PLOT_W as f64, t + Self::PH);
+        for &v in &self.x.ticks {
+            let (x, _) = self.px(v, 0.0);
+            cv.line((x, t), (x, b), 1, GRID);
+            cv.text(
+                &tick_label(v),
+                x as i64,
+                b as i64 + 8,
+                Anchor::Middle,
+                BLACK,
+            );
+        }
+        for &v in &self.y.ticks {
+            let (_, y) = self.px(0.0, v);
+            cv.line((l, y), (r, y), 1, GRID);
+            let at = (LEFT as i64 - 8, y as i64 - TEXT_H / 2);
+            cv.text(&tick_label(v), at.0, at.1, Anchor::End, y_colour);
+        }
+        for (a, z) in [
+            ((l, t), (r, t)),
+            ((l, b), (r, b)),
+            ((l, t), (l, b)),
+            ((r, t), (r, b)),
+        ] {
+            cv.line(a, z, 1, BLACK);
+        }
+        cv.text(title, LEFT as i64, 12, Anchor::Start, BLACK);
+        let x_mid = (LEFT + PLOT_W / 2) as i64;
+        cv.text(x_label, x_mid, H as i64 - 22, Anchor::Middle, BLACK);
+        cv.vertical_text(y_label, 12, (t + Self::PH / 2.0) as i64, y_colour);
+    }
+
+    /// A line through the finite points of `(x, y)`, 2 px deep.
+    fn polyline(&self, cv: &mut Canvas, pts: impl Iterator<Item = (f64, f64)>, c: [u8; 3]) {
+        let pts: Vec<(f64, f64)> = pts
+            .filter(|p| p.1.is_finite())
+            .map(|(x, y)| self.px(x, y))
+            .collect();
+        for w in pts.windows(2) {
+            cv.line(w[0], w[1], 2, c);
+        }
+    }
+
+    /// The area between `lo` and `hi` over `x`, filled pixel column by column.
+    fn fill(&self, cv: &mut Canvas, x: &[f64], lo: &[f64], hi: &[f64], c: [u8; 3]) {
+        for (xs, (lo, hi)) in x.windows(2).zip(lo.windows(2).zip(hi.windows(2))) {
+            let (x0, x1) = (self.px(xs[0], 0.0).0, self.px(xs[1], 0.0).0);
+            let mut px = x0;
+            while px <= x1 {
+                let t = if x1 > x0 { (px - x0) / (x1 - x0) } else { 0.0 };
+                let (l, h) = (lo[0] + t * (lo[1] - lo[0]), hi[0] + t * (hi[1] - hi[0]));
+                if l.is_finite() && h.is_finite() {
+                    cv.line((px, self.px(0.0, l).1), (px, self.px(0.0, h).1), 1, c);
+                }
+                px += 1.0;
+            }
+        }
+    }
+}
+
+/// (min, max) of the finite values, (∞, −∞) when there are none.
+fn finite_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    v.filter(|y| y.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        })
+}
+
+/// `c` mixed three parts white to one: a band's fill.
+fn pale(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| ((v as u16 + 3 * 255) / 4) as u8)
 }
 
 /// Plot `bands` on one shared pair of axes: each band's spread as a pale
 /// fill and its mean as a line (colours in order: blue, red, green,
-/// purple). Returns the axes' ranges `((x_lo, x_hi), (y_lo, y_hi))`.
-pub fn write_band_plot(path: &Path, bands: &[Band]) -> Result<((f64, f64), (f64, f64)), String> {
-    let mut px = canvas();
-    let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
-    let range = |v: &mut dyn Iterator<Item = f64>| {
-        v.filter(|y| y.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                (a.min(y), b.max(y))
-            })
+/// purple), with `text`'s title, axis labels and one legend entry per
+/// band. Returns the data ranges `((x_lo, x_hi), (y_lo, y_hi))`.
+pub fn write_band_plot(
+    path: &Path,
+    bands: &[Band],
+    text: &PlotText,
+) -> Result<((f64, f64), (f64, f64)), String> {
+    let xr = finite_range(bands.iter().flat_map(|b| b.x.iter().copied()));
+    let yr = finite_range(bands.iter().flat_map(|b| b.lo.iter().chain(&b.hi).copied()));
+    let frame = Frame {
+        x: Axis::new(xr),
+        y: Axis::new(yr),
     };
-    let xr = range(&mut bands.iter().flat_map(|b| b.x.iter().copied()));
-    let yr = range(&mut bands.iter().flat_map(|b| b.lo.iter().chain(&b.hi).copied()));
-    let frac = |v: f64, (lo, hi): (f64, f64)| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
-    let to_px = |x: f64, y: f64| {
-        (
-            MARGIN as f64 + frac(x, xr) * pw,
-            MARGIN as f64 + (1.0 - frac(y, yr)) * ph,
-        )
-    };
+    let note = "band: seeds' range";
+    let longest = text.labels.iter().map(|l| 30 + text_width(l, SCALE));
+    let right = longest.chain([text_width(note, SCALE)]).max().unwrap_or(0) + 40;
+    let mut cv = Canvas::new(LEFT + PLOT_W + right, H);
+    frame.draw(&mut cv, text.title, text.x_label, text.y_label, BLACK);
     for (b, c) in bands.iter().zip(COLOURS.iter().cycle()) {
-        let pale = c.map(|v| ((v as u16 + 3 * 255) / 4) as u8);
-        for w in b.x.windows(2).zip(b.lo.windows(2).zip(b.hi.windows(2))) {
-            let (xs, (lo, hi)) = w;
-            let (x0, x1) = (to_px(xs[0], 0.0).0, to_px(xs[1], 0.0).0);
-            let mut x = x0;
-            while x <= x1 {
-                let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
-                let (l, h) = (lo[0] + t * (lo[1] - lo[0]), hi[0] + t * (hi[1] - hi[0]));
-                if l.is_finite() && h.is_finite() {
-                    line(&mut px, (x, to_px(0.0, l).1), (x, to_px(0.0, h).1), pale);
-                }
-                x += 1.0;
-            }
-        }
+        frame.fill(&mut cv, &b.x, &b.lo, &b.hi, pale(*c));
     }
     for (b, c) in bands.iter().zip(COLOURS.iter().cycle()) {
-        let pts: Vec<(f64, f64)> =
-            b.x.iter()
-                .zip(&b.mean)
-                .filter(|(_, y)| y.is_finite())
-                .map(|(x, y)| to_px(*x, *y))
-                .collect();
-        for w in pts.windows(2) {
-            line(&mut px, w[0], w[1], *c);
-        }
+        frame.polyline(&mut cv, b.x.iter().copied().zip(b.mean.iter().copied()), *c);
     }
-    std::fs::write(path, encode_png(&px, W, H)).map_err(|e| format!("{}: {e}", path.display()))?;
+    let x = (LEFT + PLOT_W + 16) as f64;
+    for (i, (label, c)) in text.labels.iter().zip(COLOURS.iter().cycle()).enumerate() {
+        let y = (TOP + 12 + 22 * i) as f64;
+        cv.line((x, y - 1.0), (x + 22.0, y - 1.0), 3, *c);
+        cv.text(
+            label,
+            x as i64 + 30,
+            y as i64 - TEXT_H / 2,
+            Anchor::Start,
+            BLACK,
+        );
+    }
+    let y = (TOP + 12 + 22 * text.labels.len()) as i64 - TEXT_H / 2;
+    cv.text(note, x as i64, y, Anchor::Start, NOTE);
+    cv.save(path)?;
     Ok((xr, yr))
 }
 
-/// Plot `series` (each a list of (x, y)), each scaled to its own y range,
-/// into a PNG at `path`. Returns each series' (min, max) of y.
+/// Plot two series of `(x, y)` over a shared x axis, `left` in blue on the
+/// left axis and `right` in red on its own axis at the right, each axis
+/// lettered in its series' colour with the series' label. Returns each
+/// series' (min, max) of y.
 pub fn write_learning_curve(
     path: &Path,
-    series: &[Vec<(f64, f64)>],
-) -> Result<Vec<(f64, f64)>, String> {
-    let mut px = canvas();
-    let (pw, ph) = ((W - 2 * MARGIN) as f64, (H - 2 * MARGIN) as f64);
-    let xs = series.iter().flatten().map(|p| p.0);
-    let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
+    title: &str,
+    x_label: &str,
+    left: (&str, &[(f64, f64)]),
+    right: (&str, &[(f64, f64)]),
+) -> Result<[(f64, f64); 2], String> {
+    let xr = finite_range(left.1.iter().chain(right.1).map(|p| p.0));
+    let ranges = [left.1, right.1].map(|s| finite_range(s.iter().map(|p| p.1)));
+    let frames = ranges.map(|yr| Frame {
+        x: Axis::new(xr),
+        y: Axis::new(yr),
     });
-    let mut ranges = Vec::new();
-    for (s, c) in series.iter().zip(COLOURS.iter().cycle()) {
-        let finite: Vec<(f64, f64)> = s.iter().copied().filter(|p| p.1.is_finite()).collect();
-        let (lo, hi) = finite
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.1), b.max(p.1))
-            });
-        ranges.push((lo, hi));
-        let to_px = |(x, y): (f64, f64)| {
-            let fx = if x_hi > x_lo {
-                (x - x_lo) / (x_hi - x_lo)
-            } else {
-                0.5
-            };
-            let fy = if hi > lo { (y - lo) / (hi - lo) } else { 0.5 };
-            (MARGIN as f64 + fx * pw, MARGIN as f64 + (1.0 - fy) * ph)
-        };
-        for w in finite.windows(2) {
-            line(&mut px, to_px(w[0]), to_px(w[1]), *c);
-        }
+    let mut cv = Canvas::new(LEFT + PLOT_W + LEFT, H);
+    frames[0].draw(&mut cv, title, x_label, left.0, COLOURS[0]);
+    let edge = (LEFT + PLOT_W) as f64;
+    for &v in &frames[1].y.ticks {
+        let (_, y) = frames[1].px(0.0, v);
+        cv.line((edge, y), (edge + 5.0, y), 1, COLOURS[1]);
+        let at = (edge as i64 + 9, y as i64 - TEXT_H / 2);
+        cv.text(&tick_label(v), at.0, at.1, Anchor::Start, COLOURS[1]);
     }
-    std::fs::write(path, encode_png(&px, W, H)).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mid = (TOP as f64 + Frame::PH / 2.0) as i64;
+    let x = (cv.w - 12) as i64 - TEXT_H;
+    cv.vertical_text(right.0, x, mid, COLOURS[1]);
+    for (f, (s, c)) in frames.iter().zip([left.1, right.1].iter().zip(COLOURS)) {
+        f.polyline(&mut cv, s.iter().copied(), c);
+    }
+    cv.save(path)?;
     Ok(ranges)
 }

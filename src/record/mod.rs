@@ -1,15 +1,17 @@
-//! Run outputs readable by other tools: TensorBoard event files and a PNG
-//! learning curve, each written with no dependency, a command-grid heatmap
-//! and compared learning curves (axes, ticks, legend) as SVG, and MCAP
+//! Run outputs readable by other tools: TensorBoard event files, learning
+//! curves as PNG and SVG (axes, ticks, legend; the PNG lettered in a bitmap
+//! font), each written with no dependency, a command-grid heatmap as SVG, and MCAP
 //! recordings of envs for Foxglove; videos rendered off screen (GIF, PNG
 //! frames, or ffmpeg); policies as ONNX models.
 
 pub mod band_plot_svg;
+pub mod bitmap_font;
 pub mod command_grid_svg;
 pub mod gif_encoder;
 pub mod learning_curve_png;
 pub mod mcap_recording;
 pub mod onnx_model;
+pub mod png_encoder;
 pub mod scene_mesh;
 pub mod scene_render;
 pub mod tensorboard;

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 
 use super::gif_encoder::GifEncoder;
-use super::learning_curve_png::encode_png;
+use super::png_encoder::encode_png;
 use super::scene_render::Frame;
 
 /// A video being written.
