@@ -3,10 +3,12 @@
 //! PNG learning curve (chunk CRCs, header, the stored zlib stream).
 
 use pronk::record::bitmap_font::{draw_text, glyph, text_width};
+use pronk::record::command_grid_png::{write_command_grid_png, FALLEN};
+use pronk::record::command_grid_svg::error_colour;
 use pronk::record::learning_curve_png::{write_band_plot, write_learning_curve, Band, COLOURS};
 use pronk::record::png_encoder::{crc32, encode_png};
 use pronk::record::tensorboard::{crc32c, masked_crc, EventWriter};
-use pronk::record::PlotText;
+use pronk::record::{HeatCell, PlotText};
 
 #[test]
 fn checksums_match_their_standard_check_values() {
@@ -242,5 +244,50 @@ fn band_plots_have_labelled_axes_and_a_legend_entry_per_band() {
     assert!(count(&rgb, w, legend, COLOURS[1]) >= 66);
     // Tick labels in black left of the plot area.
     assert!(count(&rgb, w, (0, 88), [0, 0, 0]) > 300);
+    let _ = std::fs::remove_file(&p);
+}
+
+#[test]
+fn heatmap_png_colours_each_cell_by_its_error() {
+    let p = std::env::temp_dir().join(format!("pronk_heat_{}.png", std::process::id()));
+    // 3 v_x columns × 2 ω_z rows, given out of order; one cell fell.
+    let cell = |vx, wz, error| HeatCell {
+        vx,
+        wz,
+        error,
+        note: String::new(),
+    };
+    let cells = [
+        cell(1.0, 0.5, Some(0.9)),
+        cell(0.0, -0.5, Some(0.0)),
+        cell(0.5, -0.5, Some(0.25)),
+        cell(1.0, -0.5, None),
+        cell(0.0, 0.5, Some(0.5)),
+        cell(0.5, 0.5, Some(2.0)),
+    ];
+    write_command_grid_png(&p, &cells, 0.5, "grid").unwrap();
+    let (rgb, w, h) = decode_stored_png(&std::fs::read(&p).unwrap());
+    assert!(h >= 56 + 2 * 48 + 64);
+    let at = |x: usize, y: usize| -> [u8; 3] {
+        let i = 3 * (y * w + x);
+        [rgb[i], rgb[i + 1], rgb[i + 2]]
+    };
+    // Cell (col, row) spans x 96 + 48 col, y 56 + 48 (1 − row), row 0 the
+    // lowest ω_z; sample near a corner, off the fallen cell's cross.
+    let px = |col: usize, row: usize| at(96 + 48 * col + 10, 56 + 48 * (1 - row) + 4);
+    assert_eq!(px(0, 0), error_colour(0.0));
+    assert_eq!(px(1, 0), error_colour(0.25));
+    assert_eq!(px(2, 0), FALLEN);
+    assert_eq!(px(0, 1), error_colour(0.5));
+    assert_eq!(
+        px(1, 1),
+        error_colour(1.0),
+        "errors past the bar's end clamp"
+    );
+    assert_eq!(px(2, 1), error_colour(0.9));
+    // The fallen cell's cross: its centre is white.
+    assert_eq!(at(96 + 48 * 2 + 24, 56 + 48 + 24), [255, 255, 255]);
+    // Tick labels and axis titles in black in the left margin.
+    assert!(count(&rgb, w, (0, 96), [0, 0, 0]) > 200);
     let _ = std::fs::remove_file(&p);
 }

@@ -484,6 +484,19 @@ fn student_of_a_teacher_run_trains_resumes_exactly_and_evaluates() {
     ]);
     assert_eq!(code, 1, "an existing heatmap is not overwritten");
     assert!(err.contains("grid.svg"), "{err}");
+    let jpg = base.join("grid.jpg");
+    let (code, _, err) = pronk(&[
+        "eval",
+        "--run",
+        &s(&whole),
+        "--device",
+        "cpu",
+        "--command-grid",
+        "--heatmap",
+        &s(&jpg),
+    ]);
+    assert_eq!(code, 1, "a heatmap format pronk cannot write is refused");
+    assert!(err.contains("grid.jpg") && err.contains(".png"), "{err}");
     let _ = std::fs::remove_dir_all(&base);
 }
 

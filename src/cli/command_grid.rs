@@ -2,7 +2,7 @@
 //! Section IV, Fig. 3): trials at the centre of every cell of the command
 //! curriculum's (v_x, ω_z) grid, the per-cell tracking errors, and the
 //! command area (the area of the cells tracked within a threshold) as a
-//! curve over thresholds; optionally a heatmap SVG.
+//! curve over thresholds; optionally a heatmap (SVG or PNG).
 //!
 //! A cell is tracked within `τ` when none of its trials fell and both its
 //! mean |v_x − v_x*| (m/s) and its mean |ω_z − ω_z*| (rad/s) are at most
@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use super::evaluate::{run_trials, EvalArgs, RecordArgs, TrialSetup};
 use crate::config::Config;
-use crate::record::{write_command_grid_svg, HeatCell};
+use crate::record::{write_command_grid_png, write_command_grid_svg, HeatCell};
 
 /// The thresholds of the command-area curve: 0.05 to 1.0 in steps of 0.05
 /// (in m/s for v_x and rad/s for ω_z).
@@ -113,8 +113,11 @@ pub fn run(args: &EvalArgs) -> Result<CommandGridReport, String> {
         crate::json_file::check_target(p)?;
     }
     if let Some(p) = &args.heatmap {
-        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(format!("--heatmap {}: write an .svg file", p.display()));
+        if !matches!(p.extension().and_then(|e| e.to_str()), Some("svg" | "png")) {
+            return Err(format!(
+                "--heatmap {}: write an .svg or a .png file",
+                p.display()
+            ));
         }
     }
     let cfg = Config::load(&args.run.join("config.toml"))?;
@@ -167,7 +170,11 @@ pub fn run(args: &EvalArgs) -> Result<CommandGridReport, String> {
     if let Some(p) = &args.heatmap {
         let title = format!("{}: tracking error per command cell", args.run.display());
         let heat: Vec<HeatCell> = report.cells.iter().map(GridCell::heat).collect();
-        write_command_grid_svg(p, &heat, c.resolution, &title)?;
+        if p.extension().and_then(|e| e.to_str()) == Some("png") {
+            write_command_grid_png(p, &heat, c.resolution, &title)?;
+        } else {
+            write_command_grid_svg(p, &heat, c.resolution, &title)?;
+        }
     }
     if let Some(p) = &args.json {
         if !crate::json_file::is_stdout(Some(p)) {

@@ -133,8 +133,8 @@ pub struct EvalArgs {
     /// the command area over thresholds (JSON).
     #[arg(long, conflicts_with_all = ["speeds", "record", "video"])]
     pub command_grid: bool,
-    /// With `--command-grid`: a heatmap of the cells' errors, as SVG (must
-    /// not exist).
+    /// With `--command-grid`: a heatmap of the cells' errors, as SVG or
+    /// PNG by the file's extension (must not exist).
     #[arg(long, requires = "command_grid")]
     pub heatmap: Option<PathBuf>,
     /// An MCAP recording of the trials.

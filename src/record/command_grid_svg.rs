@@ -19,7 +19,7 @@ pub struct HeatCell {
 }
 
 /// Errors at or above this are drawn in the colour bar's last colour.
-const ERROR_MAX: f32 = 1.0;
+pub(super) const ERROR_MAX: f32 = 1.0;
 const CELL: f32 = 48.0;
 const LEFT: f32 = 90.0;
 const TOP: f32 = 50.0;
@@ -40,6 +40,26 @@ pub fn error_colour(e: f32) -> [u8; 3] {
     [mix(0), mix(1), mix(2)]
 }
 
+/// The grid's distinct v_x (columns) and ω_z (rows) centres, increasing.
+pub(super) fn grid_axes(cells: &[HeatCell]) -> (Vec<f32>, Vec<f32>) {
+    let axis = |f: fn(&HeatCell) -> f32| {
+        let mut v: Vec<f32> = cells.iter().map(f).collect();
+        v.sort_by(f32::total_cmp);
+        v.dedup();
+        v
+    };
+    (axis(|c| c.vx), axis(|c| c.wz))
+}
+
+/// `(column, row)` of `c` on the axes of [`grid_axes`] (row 0 at the
+/// lowest ω_z).
+pub(super) fn cell_index(c: &HeatCell, vxs: &[f32], wzs: &[f32]) -> (usize, usize) {
+    (
+        vxs.iter().position(|v| *v == c.vx).unwrap_or(0),
+        wzs.iter().position(|v| *v == c.wz).unwrap_or(0),
+    )
+}
+
 /// Write the heatmap of `cells` (`resolution` wide in both axes) to `path`.
 pub fn write_command_grid_svg(
     path: &Path,
@@ -47,13 +67,7 @@ pub fn write_command_grid_svg(
     resolution: f32,
     title: &str,
 ) -> Result<(), String> {
-    let axis = |f: fn(&HeatCell) -> f32| {
-        let mut v: Vec<f32> = cells.iter().map(f).collect();
-        v.sort_by(f32::total_cmp);
-        v.dedup();
-        v
-    };
-    let (vxs, wzs) = (axis(|c| c.vx), axis(|c| c.wz));
+    let (vxs, wzs) = grid_axes(cells);
     let (w, h) = (vxs.len() as f32 * CELL, wzs.len() as f32 * CELL);
     let bar_x = LEFT + w + 40.0;
     let mut s = String::new();
@@ -71,9 +85,8 @@ pub fn write_command_grid_svg(
         escape(title)
     );
     for c in cells {
-        let col = vxs.iter().position(|v| *v == c.vx).unwrap_or(0) as f32;
-        let row = wzs.iter().position(|v| *v == c.wz).unwrap_or(0) as f32;
-        let (x, y) = (LEFT + col * CELL, TOP + h - (row + 1.0) * CELL);
+        let (col, row) = cell_index(c, &vxs, &wzs);
+        let (x, y) = (LEFT + col as f32 * CELL, TOP + h - (row + 1) as f32 * CELL);
         let fill = match c.error {
             None => "rgb(170,170,170)".to_string(),
             Some(e) => {

@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use super::band_plot_svg::{padded, tick_label, PlotText};
-use super::bitmap_font::{draw_text, text_width, GLYPH};
-use super::png_encoder::encode_png;
+use super::bitmap_font::text_width;
+use super::raster_canvas::{Anchor, Canvas, SCALE, TEXT_H};
 
 /// Image height and the plot area's width and margins, in pixels.
 const H: usize = 480;
@@ -16,9 +16,6 @@ const PLOT_W: usize = 600;
 const LEFT: usize = 88;
 const TOP: usize = 40;
 const BOTTOM: usize = 56;
-/// Image pixels per font pixel.
-const SCALE: usize = 2;
-const TEXT_H: i64 = (GLYPH[1] * SCALE) as i64;
 const BLACK: [u8; 3] = [0, 0, 0];
 const GRID: [u8; 3] = [225, 225, 225];
 const NOTE: [u8; 3] = [90, 90, 90];
@@ -36,80 +33,6 @@ pub struct Band {
     pub lo: Vec<f64>,
     /// See `lo`.
     pub hi: Vec<f64>,
-}
-
-/// Where text is anchored horizontally.
-#[derive(Clone, Copy)]
-enum Anchor {
-    Start,
-    Middle,
-    End,
-}
-
-/// An RGB image `[h][w][3]` on a white ground.
-struct Canvas {
-    w: usize,
-    h: usize,
-    px: Vec<u8>,
-}
-
-fn set(px: &mut [u8], (w, h): (usize, usize), x: i64, y: i64, c: [u8; 3]) {
-    if (0..w as i64).contains(&x) && (0..h as i64).contains(&y) {
-        let i = 3 * (y as usize * w + x as usize);
-        px[i..i + 3].copy_from_slice(&c);
-    }
-}
-
-impl Canvas {
-    fn new(w: usize, h: usize) -> Self {
-        Canvas {
-            w,
-            h,
-            px: vec![255; w * h * 3],
-        }
-    }
-
-    /// A straight line `thick` pixels deep (downwards) from `a` to `b`.
-    fn line(&mut self, a: (f64, f64), b: (f64, f64), thick: i64, c: [u8; 3]) {
-        let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-            for d in 0..thick {
-                set(
-                    &mut self.px,
-                    (self.w, self.h),
-                    x.round() as i64,
-                    y.round() as i64 + d,
-                    c,
-                );
-            }
-        }
-    }
-
-    /// `text` with its top at `y`, anchored at `x`.
-    fn text(&mut self, text: &str, x: i64, y: i64, anchor: Anchor, c: [u8; 3]) {
-        let width = text_width(text, SCALE) as i64;
-        let x0 = match anchor {
-            Anchor::Start => x,
-            Anchor::Middle => x - width / 2,
-            Anchor::End => x - width,
-        };
-        let (px, size) = (&mut self.px, (self.w, self.h));
-        draw_text(text, x0, y, SCALE, false, |x, y| set(px, size, x, y, c));
-    }
-
-    /// `text` reading bottom to top, its left edge at `x`, centred on `y`.
-    fn vertical_text(&mut self, text: &str, x: i64, y: i64, c: [u8; 3]) {
-        let y0 = y + text_width(text, SCALE) as i64 / 2;
-        let (px, size) = (&mut self.px, (self.w, self.h));
-        draw_text(text, x, y0, SCALE, true, |x, y| set(px, size, x, y, c));
-    }
-
-    fn save(&self, path: &Path) -> Result<(), String> {
-        std::fs::write(path, encode_png(&self.px, self.w, self.h))
-            .map_err(|e| format!("{}: {e}", path.display()))
-    }
 }
 
 /// One axis: the data range widened to round ticks, and the ticks.

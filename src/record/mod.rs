@@ -1,17 +1,19 @@
 //! Run outputs readable by other tools: TensorBoard event files, learning
 //! curves as PNG and SVG (axes, ticks, legend; the PNG lettered in a bitmap
-//! font), each written with no dependency, a command-grid heatmap as SVG, and MCAP
+//! font), each written with no dependency, a command-grid heatmap as SVG or PNG, and MCAP
 //! recordings of envs for Foxglove; videos rendered off screen (GIF, PNG
 //! frames, or ffmpeg); policies as ONNX models.
 
 pub mod band_plot_svg;
 pub mod bitmap_font;
+pub mod command_grid_png;
 pub mod command_grid_svg;
 pub mod gif_encoder;
 pub mod learning_curve_png;
 pub mod mcap_recording;
 pub mod onnx_model;
 pub mod png_encoder;
+mod raster_canvas;
 pub mod scene_mesh;
 pub mod scene_render;
 pub mod tensorboard;
@@ -19,6 +21,7 @@ pub mod video_file;
 pub mod video_recording;
 
 pub use band_plot_svg::{write_band_plot_svg, PlotText};
+pub use command_grid_png::write_command_grid_png;
 pub use command_grid_svg::{write_command_grid_svg, HeatCell};
 pub use learning_curve_png::{write_band_plot, write_learning_curve, Band};
 pub use mcap_recording::{Recording, TOPICS};
