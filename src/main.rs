@@ -16,8 +16,22 @@ fn quiet_display_probe() {
     }
 }
 
+/// Burn materialises loaded optimizer state on its default device, which
+/// without `BURN_DEVICE` is a GPU runtime (wgpu: on a headless machine an
+/// EGL/GL context, brought up in a thread for nothing, ~0.2 s, and once
+/// seen crashing at exit). pronk passes its device everywhere else, and the
+/// state moves to the parameters' device on the next step, so the default
+/// is the CPU backend unless the user set one. Called first in `main`,
+/// while the process has one thread.
+fn cpu_default_device() {
+    if std::env::var_os("BURN_DEVICE").is_none() {
+        std::env::set_var("BURN_DEVICE", "flex");
+    }
+}
+
 fn main() -> ExitCode {
     quiet_display_probe();
+    cpu_default_device();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use burn::tensor::{Distribution, Tensor};
 use pronk::config::Config;
 use pronk::gpu::Selected;
-use pronk::learn::{checkpoint, Normalizer, Ppo};
+use pronk::learn::{checkpoint, Normalizer, PolicyKind, Ppo, Sac};
 use pronk::task::VecEnv;
 
 const TINY: &str = r#"
@@ -63,9 +63,11 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
     let ckpt = checkpoint::newest(run).unwrap();
     let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
     let state = checkpoint::load(&ckpt, &mut ppo, sizes).unwrap();
-    let [o, _] = state.normalizers.expect("the run normalises");
-    let norm = Normalizer::from_state(&o, &env.device);
+    let norm = state
+        .normalizers
+        .map(|[o, _]| Normalizer::from_state(&o, &env.device));
     let policy = ppo.inference();
+    let student = policy.policy_kind() == PolicyKind::Student;
     let mut hidden = policy.initial_hidden(5, &env.device);
     let rows = |t: Tensor<2>| -> Vec<Vec<f32>> {
         let [n, w] = t.dims();
@@ -79,8 +81,15 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
                 Distribution::Uniform(-2.0, 2.0),
                 &env.device,
             );
-            let act = policy.act_inference(norm.normalize(obs.clone()), &mut hidden);
-            serde_json::json!({"obs": rows(obs), "actions": rows(act)})
+            let input = match &norm {
+                Some(n) => n.normalize(obs.clone()),
+                None => obs.clone(),
+            };
+            let act = policy.act_inference(input, &mut hidden);
+            // A student's model reads no privileged columns: its input is
+            // the observation without them.
+            let keep = env.num_obs - if student { env.layout.privileged } else { 0 };
+            serde_json::json!({"obs": rows(obs.narrow(1, 0, keep)), "actions": rows(act)})
         })
         .collect();
     let (layers, lstm) = policy.memory_a.as_ref().map_or((0, false), |m| {
@@ -97,6 +106,35 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
         })
         .collect();
     serde_json::json!({"steps": steps, "state": state})
+}
+
+/// pronk's deployed SAC actions `tanh(μ(s))` for three steps of random
+/// observations `[5, num_obs]` from the run's newest checkpoint.
+fn sac_actions(run: &Path) -> serde_json::Value {
+    let mut cfg = Config::load(&run.join("config.toml")).unwrap();
+    cfg.env.num_envs = 1;
+    let env = VecEnv::new(&cfg.env, &Selected::Cpu).unwrap();
+    let mut sac = Sac::new(&cfg.sac, env.num_obs, env.num_actions, &env.device);
+    let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
+    checkpoint::load_sac(&checkpoint::newest(run).unwrap(), &mut sac, sizes).unwrap();
+    let actor = sac.inference();
+    let rows = |t: Tensor<2>| -> Vec<Vec<f32>> {
+        let [n, w] = t.dims();
+        let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec().unwrap();
+        (0..n).map(|r| v[r * w..(r + 1) * w].to_vec()).collect()
+    };
+    let steps: Vec<serde_json::Value> = (0..3)
+        .map(|_| {
+            let obs = Tensor::<2>::random(
+                [5, env.num_obs],
+                Distribution::Uniform(-2.0, 2.0),
+                &env.device,
+            );
+            let act = actor.deterministic(obs.clone());
+            serde_json::json!({"obs": rows(obs), "actions": rows(act)})
+        })
+        .collect();
+    serde_json::json!({"steps": steps})
 }
 
 /// Train `config` (TOML text) into a fresh run directory.
@@ -342,6 +380,124 @@ max_iterations = 2
         runs.push(run);
     }
     for r in runs {
+        let _ = std::fs::remove_dir_all(r);
+    }
+}
+
+#[test]
+fn exported_sac_actors_run_in_onnxruntime_as_in_pronk() {
+    // Wang's Group 1 (SAC on residuals of the CPG + RBFN reference), tiny.
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/go1_wang_group1.toml");
+    let run = scratch("sac_run");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--envs",
+        "4",
+        "--iterations",
+        "3",
+        "--set",
+        "sac.learning_starts=8",
+        "--set",
+        "sac.batch_size=8",
+        "--set",
+        "sac.num_steps_per_env=4",
+        "--set",
+        "sac.hidden_dims=[16, 16]",
+        "--run-dir",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (onnx, json, d) = export(&run, "sac");
+    assert!(
+        d["model"]["output_is"].as_str().unwrap().contains("tanh"),
+        "{d}"
+    );
+    assert_eq!(d["reference"]["config"]["enabled"], true, "{d}");
+    assert!(d["reference"]["actions_are"]
+        .as_str()
+        .unwrap()
+        .contains("residuals"));
+    check_in_onnxruntime(&onnx, sac_actions(&run), "sac");
+    for p in [&onnx, &json] {
+        let _ = std::fs::remove_file(p);
+    }
+    let _ = std::fs::remove_dir_all(run);
+}
+
+const TINY_TEACHER: &str = r#"
+robot = "mini_cheetah"
+num_envs = 4
+seed = 3
+[observations]
+preset = "margolis"
+privileged = true
+privileged_policy = true
+[randomization]
+friction = [0.5, 1.25]
+motor_strength = [0.9, 1.1]
+[ppo]
+policy = "teacher"
+empirical_normalization = EMPIRICAL
+num_steps_per_env = 4
+num_learning_epochs = 1
+num_mini_batches = 1
+actor_hidden_dims = [16]
+critic_hidden_dims = [16]
+encoder_hidden_dims = [8]
+latent_dim = 4
+adaptation_hidden_dims = [16]
+adaptation_history = 3
+[runner]
+max_iterations = 2
+"#;
+
+#[test]
+fn exported_teachers_and_students_run_in_onnxruntime_as_in_pronk() {
+    // A normalised teacher (the normaliser folds into both modules) reads
+    // d_t; a student (of an unnormalised teacher: `--student-of` refuses
+    // normalised ones) reads only the history and the frame.
+    let normalised = train("teacher_norm", &TINY_TEACHER.replace("EMPIRICAL", "true"));
+    let (onnx, json, d) = export(&normalised, "teacher");
+    assert_eq!(d["model"]["policy"]["kind"], "teacher");
+    assert!(d["model"]["policy"]["privileged_columns"].as_u64().unwrap() > 0);
+    check_in_onnxruntime(&onnx, pronk_actions(&normalised), "teacher");
+    for p in [&onnx, &json] {
+        let _ = std::fs::remove_file(p);
+    }
+    let teacher = train("teacher_plain", &TINY_TEACHER.replace("EMPIRICAL", "false"));
+    let student = scratch("student_run");
+    let (code, out, err) = pronk(&[
+        "train",
+        "--student-of",
+        teacher.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--iterations",
+        "2",
+        "--run-dir",
+        student.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (onnx, json, d) = export(&student, "student");
+    let p = &d["model"]["policy"];
+    assert_eq!(p["kind"], "student");
+    assert_eq!(p["privileged_columns"], 0);
+    assert_eq!(
+        d["model"]["num_obs"].as_u64(),
+        Some(p["history_columns"].as_u64().unwrap() + p["frame_columns"].as_u64().unwrap()),
+        "the student's model reads no d_t"
+    );
+    check_in_onnxruntime(&onnx, pronk_actions(&student), "student");
+    for p in [&onnx, &json] {
+        let _ = std::fs::remove_file(p);
+    }
+    for r in [normalised, teacher, student] {
         let _ = std::fs::remove_dir_all(r);
     }
 }

@@ -943,4 +943,24 @@ fn lavapipe_training_is_bit_identical_run_to_run() {
             "{f} differs between the two runs"
         );
     }
+    // Stopped after 2 and resumed to 4: the optimizer state, which Burn
+    // loads onto its default device (the CPU backend under `pronk`), moves
+    // to the GPU device and the run continues as the uninterrupted one.
+    let part = scratch("lava_part");
+    let lava = ["--device", "lavapipe", "--quiet"];
+    let (c, p) = (cfg.to_str().unwrap(), part.to_str().unwrap());
+    let first = ["train", "--config", c, "--iterations", "2", "--run-dir", p];
+    let (code, out, err) = pronk(&[&first[..], &lava[..]].concat());
+    assert_eq!(code, 0, "{out}{err}");
+    let resume = ["train", "--resume", p, "--iterations", "4"];
+    let (code, out, err) = pronk(&[&resume[..], &lava[..]].concat());
+    assert_eq!(code, 0, "{out}{err}");
+    assert_eq!(
+        metrics(&runs[0]),
+        metrics(&part),
+        "resumed on lavapipe = uninterrupted"
+    );
+    for r in runs.iter().chain([&part]) {
+        let _ = std::fs::remove_dir_all(r);
+    }
 }

@@ -1,8 +1,9 @@
 //! `pronk export --run DIR [--checkpoint N] --onnx FILE`: a trained
-//! PPO actor (MLP, or rsl_rl's GRU or LSTM then MLP with the states as
-//! explicit inputs and outputs) as an ONNX model (its observation normaliser
-//! folded into the first layer; output = the action mean, what `play`
-//! and `eval` run) and beside it `FILE.json`, what a deployment needs: the
+//! actor as an ONNX model — PPO's (MLP, or rsl_rl's GRU or LSTM then MLP
+//! with the states as explicit inputs and outputs), MAPPO's shared actor,
+//! SAC's `tanh(μ)`, Margolis' teacher or student (latent module, then the
+//! body) — its observation normaliser folded in; output = the
+//! deterministic action that `play` and `eval` run; and beside it `FILE.json`, what a deployment needs: the
 //! observation's slots and scales, the action scale and clip, default
 //! joint positions, joint order by URDF name, PD gains, policy and physics
 //! steps.
@@ -14,12 +15,15 @@ use crate::gpu::Selected;
 use crate::learn::actor_critic::MappoLayers;
 use crate::learn::checkpoint::CheckpointState;
 use crate::learn::mlp::Activation;
-use crate::learn::{checkpoint, ActorCritic, Algorithm, Normalizer, PolicyKind, Ppo};
+use crate::learn::teacher_student::LatentInput;
+use crate::learn::Sac;
+use crate::learn::{checkpoint, ActorCritic, Algorithm, Normalizer, Ppo};
 use crate::model::Robot;
 use crate::physics::MotorModel;
 use crate::record::onnx_model::{
-    fold_normalizer, mappo_model, mlp_model, rnn_mlp_model, DenseLayer, LayerNormSpec, MappoActor,
-    OnnxActivation, RnnCell, RnnLayer,
+    first_outputs, fold_normalizer, latent_policy_model, mappo_model, mlp_model, rnn_mlp_model,
+    squashed_mlp_model, DenseLayer, LatentPolicy, LayerNormSpec, MappoActor, OnnxActivation,
+    RnnCell, RnnLayer,
 };
 use crate::task::observations::{obs_slots, obs_width};
 use crate::task::robot_overrides::{apply_control, apply_init};
@@ -75,24 +79,6 @@ fn checkpoint_of(args: &ExportArgs) -> Result<PathBuf, String> {
     }
 }
 
-/// Refuse what the exporter cannot write yet, naming the key.
-fn check_exportable(cfg: &Config) -> Result<(), String> {
-    let p = &cfg.ppo;
-    let why = if p.algorithm == Algorithm::Sac {
-        Some(format!("`ppo.algorithm = \"{:?}\"`", p.algorithm).to_lowercase())
-    } else if p.policy != PolicyKind::Plain {
-        Some(format!("a {} policy (`ppo.policy`)", p.policy.name()))
-    } else {
-        None
-    };
-    match why {
-        Some(w) => Err(format!(
-            "export writes PPO and MAPPO actors (MLP, or GRU or LSTM then MLP); this run has {w}, which it cannot export yet"
-        )),
-        None => Ok(()),
-    }
-}
-
 /// `pronk export`.
 pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     let json = PathBuf::from(format!("{}.json", args.onnx.display()));
@@ -100,11 +86,13 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         crate::json_file::check_target(p)?;
     }
     let mut cfg = Config::load(&args.run.join("config.toml"))?;
-    check_exportable(&cfg)?;
     let ckpt = checkpoint_of(args)?;
     cfg.env.num_envs = 1;
     let env = VecEnv::new(&cfg.env, &Selected::Cpu)?;
     let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
+    if cfg.ppo.algorithm == Algorithm::Sac {
+        return export_sac(args, &cfg, &env, &ckpt, &json);
+    }
     let mut ppo = Ppo::new(
         &cfg.ppo,
         env.layout,
@@ -116,6 +104,9 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     let policy = ppo.inference();
     if let Some(l) = &policy.mappo {
         return export_mappo(args, &cfg, &env, &ckpt, &state, &policy, l, &json);
+    }
+    if let Some(l) = &policy.latent {
+        return export_latent(args, &cfg, &env, &ckpt, &state, &policy, l, &json);
     }
     let mut layers: Vec<DenseLayer> = policy.actor.layers().iter().map(dense).collect();
     let cells = recurrent_cells(&policy);
@@ -152,15 +143,157 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         .as_ref()
         .map(|m| (cells.len(), m.output_width(), m.is_lstm()));
     let deploy = deployment(&cfg, &env, &ckpt, normalized, state_sizes)?;
+    write_export(
+        args,
+        &bytes,
+        &deploy,
+        &json,
+        &ckpt,
+        env.num_obs,
+        env.num_actions,
+    )
+}
+
+/// Write the model and its deployment JSON; what was written.
+fn write_export(
+    args: &ExportArgs,
+    bytes: &[u8],
+    deploy: &serde_json::Value,
+    json: &Path,
+    ckpt: &Path,
+    num_obs: usize,
+    num_actions: usize,
+) -> Result<ExportReport, String> {
     std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
-    crate::json_file::write(&json, &deploy)?;
+    crate::json_file::write(json, deploy)?;
     Ok(ExportReport {
         onnx: args.onnx.clone(),
-        json,
-        checkpoint: ckpt,
-        num_obs: env.num_obs,
-        num_actions: env.num_actions,
+        json: json.to_path_buf(),
+        checkpoint: ckpt.to_path_buf(),
+        num_obs,
+        num_actions,
     })
+}
+
+/// `pronk export` of a SAC run: the deployed `tanh(μ(s))` (SAC has no
+/// observation normaliser). With Wang's `[reference]`, the actions are
+/// residuals on the reference's joint targets, whose parameters and
+/// searched marker offsets the JSON carries.
+fn export_sac(
+    args: &ExportArgs,
+    cfg: &Config,
+    env: &VecEnv,
+    ckpt: &Path,
+    json: &Path,
+) -> Result<ExportReport, String> {
+    let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
+    let mut sac = Sac::new(&cfg.sac, env.num_obs, env.num_actions, &env.device);
+    let state = checkpoint::load_sac(ckpt, &mut sac, sizes)?;
+    let actor = sac.inference();
+    let mut layers: Vec<DenseLayer> = actor.net().layers().iter().map(dense).collect();
+    let last = layers.pop().expect("an MLP has a layer");
+    layers.push(first_outputs(&last, env.num_actions));
+    let activation = onnx_activation(actor.net().activation());
+    let doc = format!("pronk SAC policy from {}", ckpt.display());
+    let bytes = squashed_mlp_model(&layers, activation, "obs", "actions", &doc)?;
+    let mut deploy = deployment(cfg, env, ckpt, false, None)?;
+    deploy["model"]["output_is"] =
+        "tanh of the Gaussian's mean (SAC's deterministic policy), in (-1, 1), before clipping"
+            .into();
+    if cfg.env.reference.enabled {
+        deploy["reference"] = serde_json::json!({
+            "actions_are": "residuals on the reference's joint targets q_ref(t) (Wang et al.'s CPG + RBFN foot path through leg inverse kinematics, src/task/reference_gait.rs)",
+            "config": cfg.env.reference,
+            "searched_marker_offsets_m": state.reference_genome,
+        });
+    }
+    write_export(
+        args,
+        &bytes,
+        &deploy,
+        json,
+        ckpt,
+        env.num_obs,
+        env.num_actions,
+    )
+}
+
+/// `pronk export` of a Margolis teacher or student: the latent module on
+/// its columns, then the body on `[x_t, z]`. A student's model reads only
+/// `[x_[t−h:t−1] | x_t]` (no privileged `d_t`: it is what a robot runs); a
+/// teacher's reads the whole observation, `d_t` included (the simulator's).
+/// The normaliser folds into the first layers of both modules.
+#[allow(clippy::too_many_arguments)]
+fn export_latent(
+    args: &ExportArgs,
+    cfg: &Config,
+    env: &VecEnv,
+    ckpt: &Path,
+    state: &CheckpointState,
+    policy: &ActorCritic,
+    l: &LatentInput,
+    json: &Path,
+) -> Result<ExportReport, String> {
+    let (h, f, d) = (l.history, l.frame, l.privileged);
+    let student = l.adaptation.is_some();
+    let module = l.adaptation.as_ref().unwrap_or(&l.encoder);
+    let latent_cols: Vec<usize> = if student {
+        (0..h).collect()
+    } else {
+        (h + f..h + f + d).collect()
+    };
+    let frame_cols: Vec<usize> = (h..h + f).collect();
+    let mut latent: Vec<DenseLayer> = module.layers().iter().map(dense).collect();
+    let mut body: Vec<DenseLayer> = policy.actor.layers().iter().map(dense).collect();
+    if let Some([o, _]) = &state.normalizers {
+        let st = Normalizer::from_state(o, &env.device).state();
+        let std_eps: Vec<f32> = st.var.iter().map(|v| v.sqrt() + 0.01).collect();
+        let pick = |cols: &[usize], v: &[f32]| cols.iter().map(|c| v[*c]).collect::<Vec<f32>>();
+        fold_normalizer(
+            &mut latent[0],
+            &pick(&latent_cols, &st.mean),
+            &pick(&latent_cols, &std_eps),
+        );
+        // The body's latent inputs are not normalised: mean 0, scale 1.
+        let z = body[0].inputs - f;
+        let mean: Vec<f32> = pick(&frame_cols, &st.mean)
+            .into_iter()
+            .chain(vec![0.0; z])
+            .collect();
+        let scale: Vec<f32> = pick(&frame_cols, &std_eps)
+            .into_iter()
+            .chain(vec![1.0; z])
+            .collect();
+        fold_normalizer(&mut body[0], &mean, &scale);
+    }
+    let width = if student { h + f } else { h + f + d };
+    let spec = LatentPolicy {
+        width,
+        frame: frame_cols.iter().map(|c| *c as i64).collect(),
+        latent_columns: latent_cols.iter().map(|c| *c as i64).collect(),
+        latent,
+        latent_activation: onnx_activation(module.activation()),
+        body,
+        activation: onnx_activation(policy.actor.activation()),
+    };
+    let kind = if student { "student" } else { "teacher" };
+    let doc = format!("pronk {kind} policy from {}", ckpt.display());
+    let bytes = latent_policy_model(&spec, "obs", "actions", &doc)?;
+    let mut deploy = deployment(cfg, env, ckpt, state.normalizers.is_some(), None)?;
+    deploy["model"]["num_obs"] = width.into();
+    deploy["model"]["policy"] = serde_json::json!({
+        "kind": kind,
+        "input": if student {
+            "[x_(t-h) … x_(t-1) | x_t]: the previous frames, oldest first, then the current one"
+        } else {
+            "[x_(t-h) … x_(t-1) | x_t | d_t]: d_t the simulator's privileged parameters"
+        },
+        "history_columns": h,
+        "frame_columns": f,
+        "privileged_columns": if student { 0 } else { d },
+        "latent": module.output_width(),
+    });
+    write_export(args, &bytes, &deploy, json, ckpt, width, env.num_actions)
 }
 
 /// Each recurrent layer of the actor's memory with its gates in ONNX's
@@ -294,15 +427,15 @@ fn export_mappo(
     } else {
         "none"
     });
-    std::fs::write(&args.onnx, bytes).map_err(|e| format!("{}: {e}", args.onnx.display()))?;
-    crate::json_file::write(json, &deploy)?;
-    Ok(ExportReport {
-        onnx: args.onnx.clone(),
-        json: json.to_path_buf(),
-        checkpoint: ckpt.to_path_buf(),
-        num_obs: env.num_obs,
-        num_actions: env.num_actions,
-    })
+    write_export(
+        args,
+        &bytes,
+        &deploy,
+        json,
+        ckpt,
+        env.num_obs,
+        env.num_actions,
+    )
 }
 
 /// A Burn linear layer as a [`DenseLayer`] (weights `[in, out]`).
@@ -371,7 +504,7 @@ fn deployment(
     let o = &e.observations;
     let frames = o.history_length.max(1);
     let preset_width = obs_width(o.preset, nj);
-    let frame = env.num_obs / frames;
+    let frame = (env.num_obs - env.layout.privileged) / frames;
     let mut slots: Vec<serde_json::Value> = obs_slots(o.preset, nj)
         .into_iter()
         .map(|(name, width)| serde_json::json!({"name": name, "width": width}))

@@ -55,6 +55,12 @@ impl SacActor {
         self.sample_with(obs, eps)
     }
 
+    /// The MLP `[B, obs] → [B, 2A]` (mean, then the log-std before its
+    /// bound).
+    pub fn net(&self) -> &Mlp {
+        &self.net
+    }
+
     /// Action width `A`.
     pub fn num_actions(&self) -> usize {
         self.net.output_width() / 2

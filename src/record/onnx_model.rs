@@ -420,6 +420,92 @@ pub fn rnn_mlp_model(
     Ok(g.finish(doc))
 }
 
+/// The ONNX model of SAC's deployed actor `tanh(μ(s))`: the MLP's layers
+/// (the last one cut to the mean's outputs) then `Tanh` → `output`.
+pub fn squashed_mlp_model(
+    layers: &[DenseLayer],
+    activation: OnnxActivation,
+    input: &str,
+    output: &str,
+    doc: &str,
+) -> Result<Vec<u8>, String> {
+    let (first, last) = first_last(layers)?;
+    let mut g = Graph::default();
+    g.input(input, &[Dim::Batch, Dim::Fixed(first.inputs)]);
+    g.mlp("layer", layers, activation, input, "mean")?;
+    g.node("Tanh", &["mean"], &[output], &[]);
+    g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
+    Ok(g.finish(doc))
+}
+
+/// The first `keep` outputs of `layer` (e.g. a Gaussian head's mean).
+pub fn first_outputs(layer: &DenseLayer, keep: usize) -> DenseLayer {
+    DenseLayer {
+        inputs: layer.inputs,
+        outputs: keep,
+        weight: layer
+            .weight
+            .chunks(layer.outputs)
+            .flat_map(|row| row[..keep].to_vec())
+            .collect(),
+        bias: layer.bias[..keep].to_vec(),
+    }
+}
+
+/// A policy whose body reads `[x_t, z]`: the frame `x_t` (input columns
+/// `frame`) and a latent `z` that an MLP computes from other input columns
+/// (`latent_columns`): Margolis' teacher (`z = g_d(d_t)`) and student
+/// (`ẑ = h_a(x_[t−h:t−1])`).
+#[derive(Clone, Debug)]
+pub struct LatentPolicy {
+    /// Width of the model's input.
+    pub width: usize,
+    /// The input columns of `x_t`.
+    pub frame: Vec<i64>,
+    /// The input columns the latent MLP reads.
+    pub latent_columns: Vec<i64>,
+    /// The latent MLP (linear output).
+    pub latent: Vec<DenseLayer>,
+    /// The latent MLP's activation between layers.
+    pub latent_activation: OnnxActivation,
+    /// The body, on `[x_t, z]`.
+    pub body: Vec<DenseLayer>,
+    /// The body's activation between layers.
+    pub activation: OnnxActivation,
+}
+
+/// The ONNX model of a [`LatentPolicy`]: input `input` `[batch, width]`
+/// → `Gather` of the latent's and the frame's columns → latent MLP →
+/// `Concat [x_t, z]` → body → `output`.
+pub fn latent_policy_model(
+    p: &LatentPolicy,
+    input: &str,
+    output: &str,
+    doc: &str,
+) -> Result<Vec<u8>, String> {
+    let (_, last) = first_last(&p.body)?;
+    let mut g = Graph::default();
+    g.input(input, &[Dim::Batch, Dim::Fixed(p.width)]);
+    for (name, cols) in [("frame", &p.frame), ("latent_in", &p.latent_columns)] {
+        if cols.iter().any(|c| *c < 0 || *c as usize >= p.width) {
+            return Err(format!("{name} columns outside the input's {}", p.width));
+        }
+        g.ints(&format!("{name}.columns"), cols);
+        let idx = format!("{name}.columns");
+        g.node("Gather", &[input, &idx], &[name], &[("axis", Attr::Int(1))]);
+    }
+    g.mlp("latent", &p.latent, p.latent_activation, "latent_in", "z")?;
+    g.node(
+        "Concat",
+        &["frame", "z"],
+        &["body_in"],
+        &[("axis", Attr::Int(1))],
+    );
+    g.mlp("body", &p.body, p.activation, "body_in", output)?;
+    g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
+    Ok(g.finish(doc))
+}
+
 /// A layer norm's scale, shift and epsilon (`[width]` each).
 #[derive(Clone, Debug)]
 pub struct LayerNormSpec {
