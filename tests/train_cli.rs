@@ -380,6 +380,20 @@ fn check_play_and_eval(run: &Path) {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("-0.50"), "{out}");
+    // `--checkpoint N` plays that iteration's policy (an older one moves
+    // otherwise: the table differs); an absent one is named.
+    let at = |k: &str| {
+        let base = ["play", "--run", r, "--device", "cpu", "--seconds", "0.5"];
+        pronk(&[&base[..], &["--checkpoint", k][..]].concat())
+    };
+    let newest = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.5"]);
+    let (last, first) = (at("4"), at("1"));
+    assert_eq!((last.0, first.0), (0, 0), "{}{}", last.2, first.2);
+    assert_eq!(last.1, newest.1, "iteration 4 is the newest");
+    assert_ne!(first.1, newest.1, "iteration 1's policy is another");
+    let (code, _, err) = at("99");
+    assert_eq!(code, 1);
+    assert!(err.contains("--checkpoint 99"), "{err}");
     let (code, out, err) = pronk(&["play", "--run", r, "--device", "cpu", "--seconds", "0.5"]);
     assert_eq!(code, 0, "{err}");
     // Then per speed a line and the four legs' contact diagrams.

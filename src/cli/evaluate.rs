@@ -55,6 +55,9 @@ pub struct PlayArgs {
     /// Run directory written by `pronk train`.
     #[arg(long)]
     pub run: PathBuf,
+    /// Which checkpoint (its iteration); default the newest.
+    #[arg(long)]
+    pub checkpoint: Option<usize>,
     /// Where to run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
@@ -89,6 +92,9 @@ pub struct EvalArgs {
     /// Run directory written by `pronk train`.
     #[arg(long)]
     pub run: PathBuf,
+    /// Which checkpoint (its iteration); default the newest.
+    #[arg(long)]
+    pub checkpoint: Option<usize>,
     /// Where to run.
     #[arg(long, value_enum, default_value = "auto")]
     pub device: DeviceArg,
@@ -173,6 +179,7 @@ pub struct Trial {
 /// How the trials run.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TrialSetup {
+    pub checkpoint: Option<usize>,
     pub device: DeviceArg,
     pub engine: PhysicsEngine,
     pub seconds: f32,
@@ -185,6 +192,7 @@ impl TrialSetup {
     /// The trials `eval` (and `eval --command-grid`) asks for.
     pub fn of_eval(args: &EvalArgs) -> Self {
         Self {
+            checkpoint: args.checkpoint,
             device: args.device,
             engine: args.engine,
             seconds: args.seconds,
@@ -252,6 +260,7 @@ pub(crate) fn run_trials(
     record: &RecordArgs,
 ) -> Result<Vec<Trial>, String> {
     let TrialSetup {
+        checkpoint,
         device,
         engine,
         seconds,
@@ -286,7 +295,7 @@ pub(crate) fn run_trials(
         return Err(format!("--seconds must be positive, got {seconds}"));
     }
     let mut cfg = Config::load(&run.join("config.toml"))?;
-    let ckpt = checkpoint::newest(run)?;
+    let ckpt = checkpoint::numbered_or_newest(run, checkpoint)?;
     cfg.env.num_envs = commands.len();
     cfg.env.observations.noise.enabled = false;
     cfg.env.randomization.push_interval_s = 0.0;
@@ -447,6 +456,7 @@ pub(crate) fn run_trials(
 /// `pronk play`: one line per commanded speed.
 pub fn play(args: &PlayArgs) -> Result<String, String> {
     let setup = TrialSetup {
+        checkpoint: args.checkpoint,
         device: args.device,
         engine: args.engine,
         seconds: args.seconds,

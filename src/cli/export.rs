@@ -64,21 +64,6 @@ fn host(t: burn::tensor::Tensor<2>) -> Vec<f32> {
     t.into_data().convert::<f32>().try_to_vec().expect("f32")
 }
 
-/// The checkpoint of `args` (newest, or `model_<N>`).
-fn checkpoint_of(args: &ExportArgs) -> Result<PathBuf, String> {
-    match args.checkpoint {
-        None => checkpoint::newest(&args.run),
-        Some(n) => {
-            let p = checkpoint::checkpoint_dir(&args.run).join(format!("model_{n:06}"));
-            if p.is_dir() {
-                Ok(p)
-            } else {
-                Err(format!("--checkpoint {n}: {} does not exist", p.display()))
-            }
-        }
-    }
-}
-
 /// `pronk export`.
 pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     let json = PathBuf::from(format!("{}.json", args.onnx.display()));
@@ -86,7 +71,7 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
         crate::json_file::check_target(p)?;
     }
     let mut cfg = Config::load(&args.run.join("config.toml"))?;
-    let ckpt = checkpoint_of(args)?;
+    let ckpt = checkpoint::numbered_or_newest(&args.run, args.checkpoint)?;
     cfg.env.num_envs = 1;
     let env = VecEnv::new(&cfg.env, &Selected::Cpu)?;
     let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];

@@ -155,6 +155,22 @@ fn save_with(
     Ok(fin)
 }
 
+/// The checkpoint of iteration `n` of `run` (`model_<n>`), or the newest
+/// with `None`; an absent one is named as `--checkpoint n`.
+pub fn numbered_or_newest(run: &Path, n: Option<usize>) -> Result<PathBuf, String> {
+    match n {
+        None => newest(run),
+        Some(n) => {
+            let p = checkpoint_dir(run).join(format!("model_{n:06}"));
+            if p.is_dir() {
+                Ok(p)
+            } else {
+                Err(format!("--checkpoint {n}: {} does not exist", p.display()))
+            }
+        }
+    }
+}
+
 /// The newest complete checkpoint of a run, or an error naming the run dir.
 pub fn newest(run_dir: &Path) -> Result<PathBuf, String> {
     let dir = checkpoint_dir(run_dir);
