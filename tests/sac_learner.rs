@@ -315,3 +315,30 @@ fn sac_learns_to_reach_a_goal() {
         "SAC scored {learned} per step (random {random_score})"
     );
 }
+
+/// Each iteration reports α after its last update: NaN while the buffer
+/// fills (no update), then the learner's α; with autotune it moves.
+#[test]
+fn iterations_report_alpha() {
+    let d = Device::flex();
+    let env = Reach {
+        n: 16,
+        x: Tensor::zeros([16, 2], &d),
+        step: 0,
+        d: d.clone(),
+    };
+    let cfg = SacConfig {
+        autotune: true,
+        ..small()
+    };
+    let mut trainer = SacTrainer::new(env, &cfg, 3);
+    // 16 envs × 25 steps = 400 < learning_starts (500): no update yet.
+    assert!(trainer.iterate().update.alpha.is_nan());
+    let alphas: Vec<f32> = (0..3).map(|_| trainer.iterate().update.alpha).collect();
+    assert_eq!(*alphas.last().unwrap(), trainer.sac.alpha());
+    assert!(
+        alphas.iter().all(|a| a.is_finite() && *a > 0.0),
+        "{alphas:?}"
+    );
+    assert_ne!(alphas[0], alphas[2], "learned α moves");
+}

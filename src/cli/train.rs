@@ -202,7 +202,7 @@ fn student_config(teacher: &Path, overrides: &[String]) -> Result<Config, String
 /// terms, and with gaits the curriculum's columns).
 fn csv_header(e: &EpisodeLog) -> String {
     let mut h = String::from(
-        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level,total_env_steps,adaptation_loss",
+        "iteration,env_steps,sim_seconds,learn_seconds,steps_per_s,mean_return,mean_length,episodes,terminated,faulted,value_loss,surrogate_loss,entropy,kl,learning_rate,noise_std,terrain_level,total_env_steps,adaptation_loss,alpha",
     );
     for (t, _) in &e.terms {
         h.push_str(&format!(",rew_{t}"));
@@ -226,7 +226,7 @@ fn csv_row(s: &IterationStats) -> String {
     let e = &s.episodes;
     let u = &s.update;
     let mut r = format!(
-        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{:.4},{:.4},{:.1},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         s.iteration,
         s.env_steps,
         s.sim_seconds,
@@ -245,7 +245,8 @@ fn csv_row(s: &IterationStats) -> String {
         u.noise_std,
         e.terrain_level,
         s.iteration * s.env_steps,
-        u.adaptation_loss
+        u.adaptation_loss,
+        u.alpha
     );
     for (_, v) in &e.terms {
         r.push_str(&format!(",{v}"));
@@ -296,6 +297,9 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
     }
     if u.adaptation_loss.is_finite() {
         v.push(("Loss/adaptation".into(), u.adaptation_loss));
+    }
+    if u.alpha.is_finite() {
+        v.push(("Loss/alpha".into(), u.alpha));
     }
     if !e.gait_scores.is_empty() {
         v.push(("Curriculum/gaits_unlocked".into(), e.gaits_unlocked as f32));

@@ -79,6 +79,14 @@ pub struct UpdateStats {
     pub noise_std: f32,
     /// A student's adaptation loss `mean((ẑ − z)²)` (NaN for PPO).
     pub adaptation_loss: f32,
+    /// SAC's entropy temperature α after the iteration's last update
+    /// (NaN for PPO and MAPPO; checkpoints from before it read as NaN).
+    #[serde(default = "nan")]
+    pub alpha: f32,
+}
+
+fn nan() -> f32 {
+    f32::NAN
 }
 
 /// The learner: networks (on the autodiff device), optimiser, schedule.
@@ -251,6 +259,7 @@ impl Ppo {
             learning_rate: self.learning_rate,
             noise_std: scalar(std),
             adaptation_loss: f32::NAN,
+            alpha: f32::NAN,
         }
     }
 
@@ -288,6 +297,7 @@ impl Ppo {
             learning_rate: self.learning_rate,
             noise_std: scalar(std),
             adaptation_loss: sum / count.max(1) as f32,
+            alpha: f32::NAN,
             ..UpdateStats::default()
         }
     }

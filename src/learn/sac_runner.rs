@@ -176,6 +176,7 @@ impl<E: Environment> SacTrainer<E> {
                 learning_rate: c.learning_rate,
                 noise_std: nan(sum.std),
                 adaptation_loss: f32::NAN,
+                alpha: if updates == 0 { f32::NAN } else { sum.alpha },
             },
             episodes: self.env.take_episode_log(),
         }
