@@ -123,32 +123,166 @@ fn png_chunks_and_pixels_read_back() {
         at += 12 + len;
     }
     assert_eq!(kinds, ["IHDR", "IDAT", "IEND"]);
-    // One final stored block: header, LEN, NLEN, then filter byte 0 + row.
-    let len = u16::from_le_bytes([idat[3], idat[4]]) as usize;
-    assert_eq!(idat[2], 1, "final stored block");
-    assert_eq!(len, 2 * (1 + 9));
-    let raw = &idat[7..7 + len];
-    assert_eq!(&raw[1..10], &px[..9]);
-    assert_eq!(&raw[11..20], &px[9..]);
+    // Each row: filter byte 0, then its pixels.
+    let raw = inflate_zlib(&idat);
+    assert_eq!(raw.len(), 2 * (1 + 9));
+    assert_eq!((raw[0], &raw[1..10]), (0, &px[..9]));
+    assert_eq!((raw[10], &raw[11..20]), (0, &px[9..]));
 }
 
-/// The RGB pixels of a PNG written by `encode_png` (one IDAT of stored
-/// blocks), and its width and height.
-fn decode_stored_png(bytes: &[u8]) -> (Vec<u8>, usize, usize) {
-    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap()) as usize;
-    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap()) as usize;
-    let idat_len = u32::from_be_bytes(bytes[33..37].try_into().unwrap()) as usize;
-    let z = &bytes[41..41 + idat_len];
-    let (mut raw, mut at) = (Vec::new(), 2);
+/// Bits of a deflate stream, least significant first (RFC 1951 §3.1.1).
+struct Bits<'a> {
+    data: &'a [u8],
+    at: usize,
+}
+
+impl Bits<'_> {
+    fn bit(&mut self) -> u32 {
+        let b = (self.data[self.at / 8] >> (self.at % 8)) & 1;
+        self.at += 1;
+        b as u32
+    }
+    fn bits(&mut self, n: u32) -> u32 {
+        (0..n).map(|k| self.bit() << k).sum()
+    }
+    /// A Huffman code read most significant bit first.
+    fn code(&mut self, n: u32) -> u32 {
+        (0..n).fold(0, |c, _| (c << 1) | self.bit())
+    }
+}
+
+/// A decoder written from RFC 1950/1951 for the tests, independent of
+/// pronk's encoder: stored and fixed-Huffman blocks, Adler-32 checked.
+fn inflate_zlib(z: &[u8]) -> Vec<u8> {
+    assert_eq!(z[0] & 0x0F, 8, "deflate");
+    assert_eq!(((z[0] as u16) << 8 | z[1] as u16) % 31, 0, "header check");
+    const LEN: [(u32, u32); 29] = [
+        (3, 0),
+        (4, 0),
+        (5, 0),
+        (6, 0),
+        (7, 0),
+        (8, 0),
+        (9, 0),
+        (10, 0),
+        (11, 1),
+        (13, 1),
+        (15, 1),
+        (17, 1),
+        (19, 2),
+        (23, 2),
+        (27, 2),
+        (31, 2),
+        (35, 3),
+        (43, 3),
+        (51, 3),
+        (59, 3),
+        (67, 4),
+        (83, 4),
+        (99, 4),
+        (115, 4),
+        (131, 5),
+        (163, 5),
+        (195, 5),
+        (227, 5),
+        (258, 0),
+    ];
+    let mut r = Bits {
+        data: &z[2..z.len() - 4],
+        at: 0,
+    };
+    let mut out: Vec<u8> = Vec::new();
     loop {
-        let last = z[at] & 1;
-        let len = u16::from_le_bytes([z[at + 1], z[at + 2]]) as usize;
-        raw.extend_from_slice(&z[at + 5..at + 5 + len]);
-        at += 5 + len;
+        let last = r.bit();
+        match r.bits(2) {
+            0 => {
+                r.at = r.at.div_ceil(8) * 8;
+                let len = r.bits(16) as usize;
+                assert_eq!(r.bits(16) as usize, !len & 0xFFFF, "NLEN");
+                let start = r.at / 8;
+                out.extend_from_slice(&r.data[start..start + len]);
+                r.at += 8 * len;
+            }
+            1 => loop {
+                // Fixed code: 7-bit 256–279, 8-bit 0–143 and 280–287, 9-bit 144–255.
+                let mut c = r.code(7);
+                let sym = if c <= 0x17 {
+                    c + 256
+                } else {
+                    c = (c << 1) | r.bit();
+                    if (0x30..=0xBF).contains(&c) {
+                        c - 0x30
+                    } else if (0xC0..=0xC7).contains(&c) {
+                        c - 0xC0 + 280
+                    } else {
+                        ((c << 1) | r.bit()) - 0x190 + 144
+                    }
+                };
+                match sym {
+                    0..=255 => out.push(sym as u8),
+                    256 => break,
+                    _ => {
+                        let (base, extra) = LEN[(sym - 257) as usize];
+                        let len = (base + r.bits(extra)) as usize;
+                        let d = r.code(5);
+                        let (dbase, dextra) = if d < 4 {
+                            (d + 1, 0)
+                        } else {
+                            let e = (d - 2) / 2;
+                            ((2 + (d & 1)) << e | 1, e)
+                        };
+                        let dist = (dbase + r.bits(dextra)) as usize;
+                        for _ in 0..len {
+                            out.push(out[out.len() - dist]);
+                        }
+                    }
+                }
+            },
+            t => panic!("block type {t} (dynamic Huffman) is not written by pronk"),
+        }
         if last == 1 {
             break;
         }
     }
+    let tail = &z[z.len() - 4..];
+    assert_eq!(
+        u32::from_be_bytes(tail.try_into().unwrap()),
+        pronk::record::deflate::adler32(&out),
+        "Adler-32"
+    );
+    out
+}
+
+#[test]
+fn deflate_round_trips_and_compresses_repeats() {
+    use pronk::record::deflate::{adler32, zlib_compress};
+    // Adler-32 of "Wikipedia" (RFC 1950's algorithm; the article's example).
+    assert_eq!(adler32(b"Wikipedia"), 0x11E6_0398);
+    let mut rng = pronk::rng::Rng::new(7);
+    let noise: Vec<u8> = (0..70_000).map(|_| (rng.uniform() * 256.0) as u8).collect();
+    let white = vec![255u8; 200_000];
+    let mut mixed: Vec<u8> = (0..40_000).map(|i| (i % 251) as u8).collect();
+    mixed.extend_from_slice(&noise[..5000]);
+    mixed.extend(std::iter::repeat_n(7u8, 1000));
+    for (name, data) in [("noise", &noise), ("white", &white), ("mixed", &mixed)] {
+        assert_eq!(&inflate_zlib(&zlib_compress(data)), data, "{name}");
+    }
+    assert!(
+        zlib_compress(&white).len() * 100 < white.len(),
+        "runs compress"
+    );
+    assert!(zlib_compress(&[]).len() < 12);
+    assert_eq!(inflate_zlib(&zlib_compress(&[])), Vec::<u8>::new());
+}
+
+/// The RGB pixels of a PNG written by `encode_png` (one IDAT, rows
+/// unfiltered), and its width and height.
+fn decode_png(bytes: &[u8]) -> (Vec<u8>, usize, usize) {
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap()) as usize;
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap()) as usize;
+    let idat_len = u32::from_be_bytes(bytes[33..37].try_into().unwrap()) as usize;
+    let raw = inflate_zlib(&bytes[41..41 + idat_len]);
+    assert_eq!(raw.len(), h * (1 + 3 * w));
     let rgb = raw
         .chunks(1 + 3 * w)
         .flat_map(|row| row[1..].to_vec())
@@ -200,7 +334,7 @@ fn learning_curves_report_their_ranges_and_letter_both_axes() {
     let r = write_learning_curve(&p, "run", "iteration", ("sqrt", &a), ("line", &b)).unwrap();
     assert_eq!(r[0], (0.0, 49f64.sqrt()));
     assert_eq!(r[1], (51.0, 100.0));
-    let (rgb, w, h) = decode_stored_png(&std::fs::read(&p).unwrap());
+    let (rgb, w, h) = decode_png(&std::fs::read(&p).unwrap());
     assert_eq!((w, h), (776, 480));
     // Left margin: blue tick labels and axis label; right margin: red ones.
     assert!(count(&rgb, w, (0, 80), COLOURS[0]) > 200);
@@ -236,7 +370,7 @@ fn band_plots_have_labelled_axes_and_a_legend_entry_per_band() {
     let (xr, yr) = write_band_plot(&p, &[band(1.0), band(2.0)], &text).unwrap();
     assert_eq!(xr, (0.0, 1.9e6));
     assert_eq!(yr, (-1.0, 39.0));
-    let (rgb, w, _) = decode_stored_png(&std::fs::read(&p).unwrap());
+    let (rgb, w, _) = decode_png(&std::fs::read(&p).unwrap());
     // The margin grows to hold the longest label (25 glyphs, 8 px each).
     assert!(w >= 88 + 600 + 16 + 30 + 25 * 8 - 2);
     let legend = (688, w);
@@ -266,7 +400,7 @@ fn heatmap_png_colours_each_cell_by_its_error() {
         cell(0.5, 0.5, Some(2.0)),
     ];
     write_command_grid_png(&p, &cells, 0.5, "grid").unwrap();
-    let (rgb, w, h) = decode_stored_png(&std::fs::read(&p).unwrap());
+    let (rgb, w, h) = decode_png(&std::fs::read(&p).unwrap());
     assert!(h >= 56 + 2 * 48 + 64);
     let at = |x: usize, y: usize| -> [u8; 3] {
         let i = 3 * (y * w + x);

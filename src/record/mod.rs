@@ -1,13 +1,15 @@
-//! Run outputs readable by other tools: TensorBoard event files, learning
-//! curves as PNG and SVG (axes, ticks, legend; the PNG lettered in a bitmap
-//! font), each written with no dependency, a command-grid heatmap as SVG or PNG, and MCAP
-//! recordings of envs for Foxglove; videos rendered off screen (GIF, PNG
-//! frames, or ffmpeg); policies as ONNX models.
+//! Run outputs readable by other tools, each written with no dependency:
+//! TensorBoard event files; learning curves as PNG (deflate-compressed,
+//! lettered in a bitmap font) and SVG, with axes, ticks and legends; a
+//! command-grid heatmap as SVG or PNG; MCAP recordings of envs for
+//! Foxglove; videos rendered off screen (GIF, PNG frames, or ffmpeg);
+//! policies as ONNX models.
 
 pub mod band_plot_svg;
 pub mod bitmap_font;
 pub mod command_grid_png;
 pub mod command_grid_svg;
+pub mod deflate;
 pub mod gif_encoder;
 pub mod learning_curve_png;
 pub mod mcap_recording;

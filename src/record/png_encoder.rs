@@ -1,5 +1,7 @@
 //! PNG encoding with no compression library: RGB, 8 bits per channel, one
-//! IDAT of zlib "stored" (uncompressed) deflate blocks.
+//! IDAT of [`zlib_compress`]'s stream (rows unfiltered).
+
+use super::deflate::zlib_compress;
 
 /// CRC-32 (IEEE), as PNG chunks use it.
 pub fn crc32(data: &[u8]) -> u32 {
@@ -25,25 +27,6 @@ fn chunk(kind: &[u8; 4], data: &[u8], out: &mut Vec<u8>) {
     out.extend(crc32(&body).to_be_bytes());
 }
 
-/// zlib stream of stored (uncompressed) deflate blocks.
-fn zlib_stored(raw: &[u8]) -> Vec<u8> {
-    let mut z = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = raw.chunks(65_535).collect();
-    for (i, b) in blocks.iter().enumerate() {
-        z.push((i + 1 == blocks.len()) as u8);
-        z.extend((b.len() as u16).to_le_bytes());
-        z.extend((!(b.len() as u16)).to_le_bytes());
-        z.extend_from_slice(b);
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for x in raw {
-        a = (a + *x as u32) % 65_521;
-        b = (b + a) % 65_521;
-    }
-    z.extend(((b << 16) | a).to_be_bytes());
-    z
-}
-
 /// Encode an RGB image `[H][W][3]` as PNG bytes.
 pub fn encode_png(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
     let mut out = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -56,7 +39,7 @@ pub fn encode_png(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
         raw.push(0);
         raw.extend_from_slice(row);
     }
-    chunk(b"IDAT", &zlib_stored(&raw), &mut out);
+    chunk(b"IDAT", &zlib_compress(&raw), &mut out);
     chunk(b"IEND", &[], &mut out);
     out
 }
