@@ -49,3 +49,42 @@ pub fn write(path: &Path, value: &impl serde::Serialize) -> Result<(), String> {
     check_target(path)?;
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
+
+/// An `f64` field that survives a JSON round trip bit for bit
+/// (`#[serde(with = "crate::json_file::exact_f64")]`): serde_json's
+/// default number parser may be one ulp off, so the value is written as
+/// the shortest decimal string that reads back to it and parsed by Rust's
+/// correctly rounded parser; a plain JSON number (older files) is read too.
+pub mod exact_f64 {
+    use serde::{de, Deserializer, Serializer};
+
+    /// `v` as its shortest round-trip decimal string.
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&format!("{v:?}"))
+    }
+
+    /// A string (as written above) or a number.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        struct Exact;
+        impl de::Visitor<'_> for Exact {
+            type Value = f64;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a decimal string")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<f64, E> {
+                v.parse()
+                    .map_err(|_| E::custom(format!("`{v}` is not a number")))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+                Ok(v)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+        }
+        d.deserialize_any(Exact)
+    }
+}

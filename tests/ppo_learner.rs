@@ -1202,3 +1202,45 @@ fn taped_mlp_forward_and_one_pass_elu_match_the_plain_ones() {
     let grads = GradientsParams::from_grads(mlp.forward(x).sum().backward(), &mlp);
     assert_eq!(grads.len(), 6, "weights and biases of three layers");
 }
+
+/// Checkpoint floats kept in f64 (the return statistics, the learning
+/// rate) read back bit for bit, where serde_json's default number parser
+/// can be one ulp off (the value below, seen in a run); older files with
+/// plain numbers still load.
+#[test]
+fn checkpoint_f64s_round_trip_exactly() {
+    use pronk::learn::ValueNorm;
+    let mut rng = pronk::rng::Rng::new(5);
+    let mut values = vec![
+        0.0017588108778105397,
+        1e-300,
+        5e-324,
+        f64::MAX,
+        -0.0,
+        1.0 / 3.0,
+    ];
+    values.extend((0..20_000).map(|_| {
+        let bits = rng.next_u64();
+        let v = f64::from_bits(bits);
+        if v.is_finite() {
+            v
+        } else {
+            0.5
+        }
+    }));
+    for v in values {
+        let n = ValueNorm {
+            running_mean: v,
+            running_mean_sq: v * 0.5,
+            debiasing_term: -v,
+        };
+        let back: ValueNorm = serde_json::from_str(&serde_json::to_string(&n).unwrap()).unwrap();
+        assert_eq!(back.running_mean.to_bits(), v.to_bits(), "{v:e}");
+        assert_eq!(back.running_mean_sq.to_bits(), (v * 0.5).to_bits(), "{v:e}");
+    }
+    let old: ValueNorm = serde_json::from_str(
+        r#"{"running_mean": 0.25, "running_mean_sq": 1, "debiasing_term": 0.5}"#,
+    )
+    .unwrap();
+    assert_eq!(old.running_mean_sq, 1.0);
+}

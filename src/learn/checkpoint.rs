@@ -26,6 +26,7 @@ pub struct CheckpointState {
     /// Iterations completed.
     pub iteration: usize,
     /// Learning rate after them.
+    #[serde(with = "crate::json_file::exact_f64")]
     pub learning_rate: f64,
     /// Policy observation width.
     pub num_obs: usize,

@@ -15,10 +15,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValueNorm {
     /// EMA of the returns' mean.
+    #[serde(with = "crate::json_file::exact_f64")]
     pub running_mean: f64,
     /// EMA of the returns' mean square.
+    #[serde(with = "crate::json_file::exact_f64")]
     pub running_mean_sq: f64,
     /// EMA of 1, which debiases the two above.
+    #[serde(with = "crate::json_file::exact_f64")]
     pub debiasing_term: f64,
 }
 
