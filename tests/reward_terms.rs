@@ -348,6 +348,16 @@ fn terms_match_hand_computed_values() {
         [pos0 * (neg0 / 0.02).exp(), 0.02 - 0.2],
         "exp-negative total",
     );
+    // The factor the penalties applied, termination aside; none without
+    // the combination.
+    let (_, parts) = ji22.compute(&x);
+    let factor = ji22.combination_factor(&parts).unwrap();
+    close(
+        vals(factor),
+        [(neg0 / 0.02).exp(), 1.0],
+        "combination factor",
+    );
+    assert!(clipped.combination_factor(&parts).is_none());
     // The set: zero scales dropped, scales × dt, total = Σ parts.
     let set = RewardSet::new(
         &[

@@ -599,6 +599,13 @@ enabled = true
         .collect();
     let last: usize = unlocked.last().unwrap().parse().unwrap();
     assert!(last >= 2, "short episodes unlock gaits: {unlocked:?}");
+    // With the exp combination, each row has the mean factor exp(M/σ) in
+    // (0, 1] (a penalty-free step gives 1; these penalties are not zero).
+    let col = m[0].split(',').position(|h| h == "reward_factor").unwrap();
+    for row in &m[1..] {
+        let f: f32 = row.split(',').nth(col).unwrap().parse().unwrap();
+        assert!(f > 0.0 && f < 1.0, "reward_factor {f} in {row}");
+    }
     let (code, out, err) = pronk(&[
         "play",
         "--run",

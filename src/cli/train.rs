@@ -210,6 +210,9 @@ fn csv_header(e: &EpisodeLog) -> String {
     if e.command_area.is_some() {
         h.push_str(",command_area");
     }
+    if e.reward_factor.is_some() {
+        h.push_str(",reward_factor");
+    }
     if !e.gait_scores.is_empty() {
         h.push_str(",gaits_unlocked");
         for (g, _) in &e.gait_scores {
@@ -254,6 +257,9 @@ fn csv_row(s: &IterationStats) -> String {
     if let Some(a) = e.command_area {
         r.push_str(&format!(",{a}"));
     }
+    if let Some(f) = e.reward_factor {
+        r.push_str(&format!(",{f}"));
+    }
     if !e.gait_scores.is_empty() {
         r.push_str(&format!(",{}", e.gaits_unlocked));
         for (_, v) in &e.gait_scores {
@@ -294,6 +300,9 @@ fn scalars(s: &IterationStats) -> Vec<(String, f32)> {
     );
     if let Some(a) = e.command_area {
         v.push(("Curriculum/command_area".into(), a));
+    }
+    if let Some(f) = e.reward_factor {
+        v.push(("Episode/reward_factor".into(), f));
     }
     if u.adaptation_loss.is_finite() {
         v.push(("Loss/adaptation".into(), u.adaptation_loss));

@@ -453,6 +453,20 @@ impl RewardSet {
         self
     }
 
+    /// With [`Self::exp_negative_sigma`], the factor `exp(M / σ)` `[N]` by
+    /// which this step's penalties scaled its positive terms, from the
+    /// scaled `parts` that [`Self::compute`] returned (termination aside);
+    /// `None` without the combination.
+    pub fn combination_factor(&self, parts: &[(RewardTerm, Tensor<1>)]) -> Option<Tensor<1>> {
+        let sigma = self.exp_negative_sigma?;
+        let negative = parts
+            .iter()
+            .filter(|(t, _)| *t != RewardTerm::Termination)
+            .map(|(_, v)| v.clone().clamp_max(0.0))
+            .reduce(|a, b| a + b)?;
+        Some(negative.div_scalar(sigma).exp())
+    }
+
     /// Total reward `[N]` and each term's scaled value `[N]` (for episode sums).
     pub fn compute(&self, x: &RewardInputs) -> (Tensor<1>, Vec<(RewardTerm, Tensor<1>)>) {
         let n = x.state.base_pos.dims()[0];

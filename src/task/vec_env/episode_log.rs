@@ -37,6 +37,10 @@ pub struct EpisodeLog {
     /// Fraction of the command curriculum's domain open, with
     /// `[command_curriculum]`.
     pub command_area: Option<f32>,
+    /// With walk-these-ways' reward combination, the mean over the
+    /// iteration's env-steps of `exp(M/σ)`, the factor the step's penalties
+    /// scaled its positive terms by (`None` without it).
+    pub reward_factor: Option<f32>,
 }
 
 /// Per bin, the sum of `weight` (`[N]`) over the envs whose (float) bin
@@ -142,6 +146,7 @@ impl VecEnv {
         all.push(l.gait_scores);
         all.push(l.gait_counts);
         all.push(l.bin_successes);
+        all.push(l.factor);
         let v: Vec<f32> = Tensor::cat(all, 0)
             .into_data()
             .convert::<f32>()
@@ -167,9 +172,11 @@ impl VecEnv {
             gait_scores: Vec::new(),
             gait_scales: Vec::new(),
             command_area: None,
+            reward_factor: (l.factor_steps > 0).then(|| v[v.len() - 1] / l.factor_steps as f32),
         };
         let (sums, rest) = v[6 + k..].split_at(slots);
-        let (counts, successes) = rest.split_at(slots);
+        let (counts, rest) = rest.split_at(slots);
+        let successes = &rest[..bins];
         if let Some((c, w)) = &mut self.command_curriculum {
             c.open_around(successes);
             *w = c.weights_tensor(&self.device);

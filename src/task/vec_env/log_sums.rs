@@ -18,6 +18,10 @@ pub(super) struct LogSums {
     pub(super) gait_counts: Tensor<1>,
     /// Per command-curriculum bin: successful episodes.
     pub(super) bin_successes: Tensor<1>,
+    /// Sum over env-steps of the reward combination's factor `exp(M/σ)`,
+    /// `[1]`, and the env-steps summed.
+    pub(super) factor: Tensor<1>,
+    pub(super) factor_steps: usize,
 }
 
 impl LogSums {
@@ -33,6 +37,8 @@ impl LogSums {
             gait_scores: Tensor::zeros([gaits], d),
             gait_counts: Tensor::zeros([gaits], d),
             bin_successes: Tensor::zeros([bins], d),
+            factor: z(),
+            factor_steps: 0,
         }
     }
 }

@@ -300,6 +300,10 @@ impl VecEnv {
             gait: self.gait_inputs(&view),
         };
         let (rewards, reward_terms) = self.rewards.compute(&inputs);
+        if let Some(f) = self.rewards.combination_factor(&reward_terms) {
+            self.log.factor_steps += f.dims()[0];
+            self.log.factor = self.log.factor.clone() + f.sum().reshape([1]);
+        }
         self.prev_actions = std::mem::replace(&mut self.actions, actions);
         self.last_joint_vel = view.joint_vel;
         self.episode_return = self.episode_return.clone() + rewards.clone();
