@@ -45,6 +45,18 @@ fn scratch(name: &str) -> PathBuf {
     p
 }
 
+/// A tensor's rows as JSON arrays.
+fn rows(t: Tensor<2>) -> Vec<Vec<f32>> {
+    let [n, w] = t.dims();
+    let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec().unwrap();
+    (0..n).map(|r| v[r * w..(r + 1) * w].to_vec()).collect()
+}
+
+/// Five random observations `[5, width]` in ±2.
+fn random_obs(width: usize, device: &burn::tensor::Device) -> Tensor<2> {
+    Tensor::<2>::random([5, width], Distribution::Uniform(-2.0, 2.0), device)
+}
+
 /// Three steps of random observations `[5, num_obs]` and pronk's
 /// deterministic actions for them from the run's newest checkpoint, as
 /// `play` computes them (a recurrent policy's state carried from step to
@@ -69,18 +81,9 @@ fn pronk_actions(run: &Path) -> serde_json::Value {
     let policy = ppo.inference();
     let student = policy.policy_kind() == PolicyKind::Student;
     let mut hidden = policy.initial_hidden(5, &env.device);
-    let rows = |t: Tensor<2>| -> Vec<Vec<f32>> {
-        let [n, w] = t.dims();
-        let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec().unwrap();
-        (0..n).map(|r| v[r * w..(r + 1) * w].to_vec()).collect()
-    };
     let steps: Vec<serde_json::Value> = (0..3)
         .map(|_| {
-            let obs = Tensor::<2>::random(
-                [5, env.num_obs],
-                Distribution::Uniform(-2.0, 2.0),
-                &env.device,
-            );
+            let obs = random_obs(env.num_obs, &env.device);
             let input = match &norm {
                 Some(n) => n.normalize(obs.clone()),
                 None => obs.clone(),
@@ -118,18 +121,9 @@ fn sac_actions(run: &Path) -> serde_json::Value {
     let sizes = [env.num_obs, env.num_critic_obs, env.num_actions];
     checkpoint::load_sac(&checkpoint::newest(run).unwrap(), &mut sac, sizes).unwrap();
     let actor = sac.inference();
-    let rows = |t: Tensor<2>| -> Vec<Vec<f32>> {
-        let [n, w] = t.dims();
-        let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec().unwrap();
-        (0..n).map(|r| v[r * w..(r + 1) * w].to_vec()).collect()
-    };
     let steps: Vec<serde_json::Value> = (0..3)
         .map(|_| {
-            let obs = Tensor::<2>::random(
-                [5, env.num_obs],
-                Distribution::Uniform(-2.0, 2.0),
-                &env.device,
-            );
+            let obs = random_obs(env.num_obs, &env.device);
             let act = actor.deterministic(obs.clone());
             serde_json::json!({"obs": rows(obs), "actions": rows(act)})
         })

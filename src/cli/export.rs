@@ -22,8 +22,7 @@ use crate::model::Robot;
 use crate::physics::MotorModel;
 use crate::record::onnx_model::{
     first_outputs, fold_normalizer, latent_policy_model, mappo_model, mlp_model, rnn_mlp_model,
-    squashed_mlp_model, DenseLayer, LatentPolicy, LayerNormSpec, MappoActor, OnnxActivation,
-    RnnCell, RnnLayer,
+    DenseLayer, LatentPolicy, LayerNormSpec, MappoActor, OnnxActivation, RnnCell, RnnLayer,
 };
 use crate::task::observations::{obs_slots, obs_width};
 use crate::task::robot_overrides::{apply_control, apply_init};
@@ -114,7 +113,7 @@ pub fn run(args: &ExportArgs) -> Result<ExportReport, String> {
     let activation = onnx_activation(policy.actor.activation());
     let doc = format!("pronk policy from {}", ckpt.display());
     let bytes = if cells.is_empty() {
-        mlp_model(&layers, activation, "obs", "actions", &doc)?
+        mlp_model(&layers, activation, false, "obs", "actions", &doc)?
     } else {
         let rnns: Vec<RnnLayer> = cells
             .iter()
@@ -180,7 +179,7 @@ fn export_sac(
     layers.push(first_outputs(&last, env.num_actions));
     let activation = onnx_activation(actor.net().activation());
     let doc = format!("pronk SAC policy from {}", ckpt.display());
-    let bytes = squashed_mlp_model(&layers, activation, "obs", "actions", &doc)?;
+    let bytes = mlp_model(&layers, activation, true, "obs", "actions", &doc)?;
     let mut deploy = deployment(cfg, env, ckpt, false, None)?;
     deploy["model"]["output_is"] =
         "tanh of the Gaussian's mean (SAC's deterministic policy), in (-1, 1), before clipping"

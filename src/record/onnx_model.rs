@@ -379,10 +379,13 @@ fn first_last(layers: &[DenseLayer]) -> Result<(&DenseLayer, &DenseLayer), Strin
 
 /// The ONNX model (serialised `ModelProto`) of an MLP: input `input`
 /// `[batch, layers[0].inputs]` → `Gemm` per layer, `activation` between
-/// them → output `output` `[batch, last.outputs]`.
+/// them → output `output` `[batch, last.outputs]`; with `squash` a `Tanh`
+/// on the output (SAC's deployed `tanh(μ(s))`, the last layer cut to the
+/// mean's outputs).
 pub fn mlp_model(
     layers: &[DenseLayer],
     activation: OnnxActivation,
+    squash: bool,
     input: &str,
     output: &str,
     doc: &str,
@@ -390,7 +393,12 @@ pub fn mlp_model(
     let (first, last) = first_last(layers)?;
     let mut g = Graph::default();
     g.input(input, &[Dim::Batch, Dim::Fixed(first.inputs)]);
-    g.mlp("layer", layers, activation, input, output)?;
+    if squash {
+        g.mlp("layer", layers, activation, input, "mean")?;
+        g.node("Tanh", &["mean"], &[output], &[]);
+    } else {
+        g.mlp("layer", layers, activation, input, output)?;
+    }
     g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
     Ok(g.finish(doc))
 }
@@ -416,24 +424,6 @@ pub fn rnn_mlp_model(
     g.input(input, &[Dim::Batch, Dim::Fixed(r0.inputs)]);
     g.rnn_stack(rnns, input, "features", Dim::Batch)?;
     g.mlp("layer", layers, activation, "features", output)?;
-    g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
-    Ok(g.finish(doc))
-}
-
-/// The ONNX model of SAC's deployed actor `tanh(μ(s))`: the MLP's layers
-/// (the last one cut to the mean's outputs) then `Tanh` → `output`.
-pub fn squashed_mlp_model(
-    layers: &[DenseLayer],
-    activation: OnnxActivation,
-    input: &str,
-    output: &str,
-    doc: &str,
-) -> Result<Vec<u8>, String> {
-    let (first, last) = first_last(layers)?;
-    let mut g = Graph::default();
-    g.input(input, &[Dim::Batch, Dim::Fixed(first.inputs)]);
-    g.mlp("layer", layers, activation, input, "mean")?;
-    g.node("Tanh", &["mean"], &[output], &[]);
     g.output(output, &[Dim::Batch, Dim::Fixed(last.outputs)]);
     Ok(g.finish(doc))
 }
