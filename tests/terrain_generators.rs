@@ -3,10 +3,12 @@
 //! quantisation; pyramid slopes have the asked gradient off the platform
 //! (checked through the heightfield's own normal) and a flat platform;
 //! stairs step by the asked height; the Bellegarda boxes stay under 2 cm
-//! between walls; Wang's course climbs at the asked angle; the legged_gym grid
+//! between walls; courses of flat, slope and stair segments climb, step and
+//! join as asked, and Wang's terrains have the paper's dimensions; the legged_gym grid
 //! gets steeper with the row.
 
 use pronk::rng::Rng;
+use pronk::terrain::course::{course, Segment};
 use pronk::terrain::generators::*;
 use pronk::terrain::{terrain_grid, TileKind};
 
@@ -89,13 +91,104 @@ fn bellegarda_boxes_are_low_and_walled() {
 }
 
 #[test]
-fn wang_course_climbs_at_the_asked_angle() {
-    let hf = slope_then_stairs(0.05, 2.0, 15.0, 0.5, 0.3, 0.1, 2);
-    let run = 0.5 / 15f32.to_radians().tan();
-    let (_, n) = hf.height_and_normal(0.5 * run, 0.0);
-    assert!(((n.x / n.z).abs() - 15f32.to_radians().tan()).abs() < 1e-3);
-    let top = hf.heights.iter().cloned().fold(f32::MIN, f32::max);
-    assert!((top - 0.5).abs() < 1e-5);
+fn course_segments_climb_step_and_join_up() {
+    let unit = [
+        Segment::Flat(1.0),
+        Segment::Slope {
+            run: 2.0,
+            rise: 0.5,
+        },
+        Segment::Stairs {
+            run: 1.5,
+            rise: -0.3,
+            steps: 3,
+        },
+    ];
+    let hf = course(0.05, 2.0, 1.0, &unit, 2);
+    let h = |x: f32| hf.height_and_normal(x, 0.3).0;
+    // Lead-in, first flat, the slope's gradient (through the normal).
+    assert!(h(-0.8).abs() < 1e-6 && h(0.5).abs() < 1e-6);
+    let (_, n) = hf.height_and_normal(2.0, 0.0);
+    assert!(
+        ((n.x / n.z).abs() - 0.25).abs() < 1e-3,
+        "slope {}",
+        n.x / n.z
+    );
+    assert!((h(2.0) - 0.25).abs() < 1e-4);
+    // Stairs down from 0.5: risers of 0.1 at the start of each 0.5 m tread.
+    for (x, want) in [(3.2, 0.4), (3.7, 0.3), (4.2, 0.2)] {
+        assert!((h(x) - want).abs() < 1e-5, "h({x}) = {} not {want}", h(x));
+    }
+    // The second unit starts where the first ended (0.2 m), and beyond the
+    // course the ground stays at the last height.
+    assert!((h(4.7) - 0.2).abs() < 1e-5);
+    assert!((h(9.2) - 0.4).abs() < 1e-5);
+    assert!((h(9.9) - 0.4).abs() < 1e-5);
+    assert_eq!(hf.origin, [-1.0, -1.0]);
+    assert_eq!(hf.nx, ((2.0 * 4.5 + 2.0) / 0.05f32).round() as usize + 1);
+}
+
+#[test]
+fn wang_terrains_have_the_papers_dimensions() {
+    use pronk::terrain::TerrainPreset as T;
+    let rise15 = 1.65 * 15f32.to_radians().tan();
+    let unit = 1.0 + 1.65 + 1.0 + 1.65;
+    // (preset, height on the first top, height after the first unit).
+    let cases = [
+        (T::WangSlope15, rise15, rise15),
+        (
+            T::WangSlope20,
+            1.65 * 20f32.to_radians().tan(),
+            1.65 * 20f32.to_radians().tan(),
+        ),
+        (T::WangStairs, 0.45, 0.45),
+        (T::WangUpDownSlope, rise15, 0.0),
+        (T::WangUpDownStairs, 0.45, 0.0),
+        (T::WangUpslopeDownstairs, rise15, 0.0),
+    ];
+    for (preset, top, after) in cases {
+        let (hf, starts) = preset.build(1);
+        let h = |x: f32| hf.height_and_normal(x, 0.0).0;
+        assert_eq!(starts, vec![[0.5, 0.0]], "{preset:?}");
+        let (h0, n0) = hf.height_and_normal(0.5, 0.0);
+        assert!(
+            h0.abs() < 1e-6 && (n0.z - 1.0).abs() < 1e-6,
+            "{preset:?} starts level"
+        );
+        assert!(
+            (h(1.0 + 1.65 + 0.5) - top).abs() < 1e-4,
+            "{preset:?} top {}",
+            h(3.15)
+        );
+        if matches!(
+            preset,
+            T::WangUpDownSlope | T::WangUpDownStairs | T::WangUpslopeDownstairs
+        ) {
+            assert!(
+                (h(unit + 0.5) - after).abs() < 1e-4,
+                "{preset:?} after a unit"
+            );
+            assert!(
+                h(10.0 * unit + 0.5).abs() < 1e-4,
+                "{preset:?} after ten units"
+            );
+        } else {
+            // Base terrains: ten climbs between landings, 1 m then 1 m.
+            let landing = 1.0 + 1.65 + 1.0;
+            assert!(
+                (h(landing + 0.5) - after).abs() < 1e-4,
+                "{preset:?} second landing"
+            );
+            assert!(
+                (h(10.0 * landing + 0.5) - 10.0 * top).abs() < 1e-3,
+                "{preset:?} ten climbs"
+            );
+        }
+    }
+    // A stair riser is 0.15 m: the treads either side of the first one.
+    let (hf, _) = T::WangStairs.build(1);
+    let tread = |x: f32| hf.height_and_normal(x, 0.0).0;
+    assert!((tread(1.3) - 0.15).abs() < 1e-5 && (tread(1.85) - 0.30).abs() < 1e-5);
 }
 
 #[test]

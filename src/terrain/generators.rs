@@ -1,7 +1,7 @@
 //! Terrain generators, each deterministic for a seed: flat, random uniform
 //! (rough), pyramid slopes and stairs (up or down), discrete obstacles, the
-//! Bellegarda random boxes with side walls, and Wang's combined slope/stairs
-//! course. Every generator writes heights on a regular grid of `spacing`
+//! Bellegarda random boxes with side walls (Wang's courses are in
+//! [`super::course`]). Every generator writes heights on a regular grid of `spacing`
 //! metres; `origin` is the world x, y of sample (0, 0).
 //!
 //! Parameter choices follow legged_gym's terrain module where the papers are
@@ -190,53 +190,6 @@ pub fn random_boxes(
         hf.heights[(ny - 1) * nx + ix] = wall_height;
     }
     hf
-}
-
-/// Wang et al.'s combined course along x: flat run-up, a slope up, a flat
-/// top, stairs down, repeated `repeats` times; `width` wide.
-#[allow(clippy::too_many_arguments)]
-pub fn slope_then_stairs(
-    spacing: f32,
-    width: f32,
-    slope_deg: f32,
-    rise: f32,
-    step_width: f32,
-    step_height: f32,
-    repeats: usize,
-) -> Heightfield {
-    let run = rise / slope_deg.to_radians().tan();
-    let steps = (rise / step_height).round().max(1.0);
-    let stairs = steps * step_width;
-    let (flat_in, top) = (2.0, 1.0);
-    let period = flat_in + run + top + stairs;
-    let length = period * repeats as f32 + flat_in;
-    let nx = (length / spacing).round() as usize + 1;
-    let ny = (width / spacing).round() as usize + 1;
-    let mut heights = Vec::with_capacity(nx * ny);
-    for _ in 0..ny {
-        for ix in 0..nx {
-            let x = ix as f32 * spacing;
-            let p = x % period;
-            let h = if x >= period * repeats as f32 || p < flat_in {
-                0.0
-            } else if p < flat_in + run {
-                (p - flat_in) / run * rise
-            } else if p < flat_in + run + top {
-                rise
-            } else {
-                let k = ((p - flat_in - run - top) / step_width).floor() + 1.0;
-                (rise - k * rise / steps).max(0.0)
-            };
-            heights.push(h);
-        }
-    }
-    Heightfield {
-        origin: [-flat_in, -0.5 * width],
-        spacing,
-        nx,
-        ny,
-        heights,
-    }
 }
 
 /// Set every sample where `h(x, y)` is `Some`; `x, y` are field-local

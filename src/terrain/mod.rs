@@ -1,6 +1,8 @@
-//! Terrain: heightfields the contacts collide with, their generators, the
+//! Terrain: heightfields the contacts collide with, their generators (tiles
+//! and Wang et al.'s courses), the
 //! legged_gym-style grid of tiles by type and difficulty, and its curriculum.
 
+pub mod course;
 pub mod curriculum;
 pub mod generators;
 pub mod grid;

@@ -1,6 +1,7 @@
 //! Named terrains for the command line (`--terrain`), each with the points
 //! where envs start.
 
+use super::course::{course, wang, Segment};
 use super::generators::{
     discrete_obstacles, pyramid_slope, pyramid_stairs, random_boxes, random_uniform, Tile,
 };
@@ -12,6 +13,7 @@ use crate::rng::Rng;
     Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
 )]
 #[serde(rename_all = "snake_case")]
+#[value(rename_all = "snake_case")]
 pub enum TerrainPreset {
     /// Flat ground.
     Flat,
@@ -32,6 +34,23 @@ pub enum TerrainPreset {
     /// the combination, not the numbers; these are legged_gym's "rough
     /// slope" at a middle difficulty).
     Uneven,
+    /// Wang et al.'s 15° slope: 10 climbs of 1.65 m at 15°, each between
+    /// 1 m landings.
+    WangSlope15,
+    /// The same at 20° (the paper's steeper slope).
+    WangSlope20,
+    /// Wang et al.'s stairs: 10 flights of three 0.15 m steps (0.55 m
+    /// treads) between 1 m landings.
+    WangStairs,
+    /// Wang et al.'s up-down slope: 10 units of a 15° climb, a 1 m top and a
+    /// 15° descent, 1 m apart.
+    WangUpDownSlope,
+    /// Wang et al.'s up-down stairs: as the up-down slope, with flights of
+    /// three 0.15 m steps.
+    WangUpDownStairs,
+    /// Wang et al.'s upslope-downstairs: a 15° climb, a 1 m top and a
+    /// flight of three steps down to where it started, 10 units.
+    WangUpslopeDownstairs,
 }
 
 impl TerrainPreset {
@@ -42,6 +61,27 @@ impl TerrainPreset {
             TerrainPreset::Grid => Some((10, 20, Tile::default().size)),
             _ => None,
         }
+    }
+
+    /// Wang et al.'s course unit of this preset, if it is one.
+    fn wang_unit(self) -> Option<Vec<Segment>> {
+        let base = |climb| vec![Segment::Flat(wang::L0), climb, Segment::Flat(wang::L1)];
+        Some(match self {
+            TerrainPreset::WangSlope15 => base(wang::slope(15.0)),
+            TerrainPreset::WangSlope20 => base(wang::slope(20.0)),
+            TerrainPreset::WangStairs => base(wang::stairs(true)),
+            TerrainPreset::WangUpDownSlope => {
+                wang::combined(wang::slope(15.0), wang::slope(-15.0)).to_vec()
+            }
+            TerrainPreset::WangUpDownStairs => {
+                wang::combined(wang::stairs(true), wang::stairs(false)).to_vec()
+            }
+            TerrainPreset::WangUpslopeDownstairs => {
+                let up = wang::slope(15.0);
+                wang::combined(up, wang::flight(-up.rise())).to_vec()
+            }
+            _ => return None,
+        })
     }
 
     /// The heightfield and the x, y where envs start (env `e` uses point
@@ -73,6 +113,17 @@ impl TerrainPreset {
                     *h += b;
                 }
                 (hf, centre)
+            }
+            TerrainPreset::WangSlope15
+            | TerrainPreset::WangSlope20
+            | TerrainPreset::WangStairs
+            | TerrainPreset::WangUpDownSlope
+            | TerrainPreset::WangUpDownStairs
+            | TerrainPreset::WangUpslopeDownstairs => {
+                let unit = self.wang_unit().unwrap_or_default();
+                let hf = course(wang::SPACING, wang::WIDTH, wang::L0, &unit, wang::UNITS);
+                // Envs start on the first unit's level ground, facing +x.
+                (hf, vec![[0.5 * wang::L0, 0.0]])
             }
             TerrainPreset::Grid => {
                 let (rows, cols, _) = self.grid_shape().expect("a grid");
