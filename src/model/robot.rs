@@ -156,11 +156,23 @@ fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
             return Ok((urdf, toml.is_file().then_some(toml)));
         }
     }
+    let shipped = shipped_robots();
+    let message = if shipped.is_empty() {
+        let dirs: Vec<String> = robot_dirs().iter().map(|d| d.display().to_string()).collect();
+        format!(
+            "no such file, and no robot directory with URDFs was found (looked in {}, the \
+             first relative to the current directory): run from the repository root or \
+             name a URDF or robot TOML by its path",
+            dirs.join(" and ")
+        )
+    } else {
+        format!(
+            "no such file and no robot of that name in robots/ (shipped: {})",
+            shipped.join(", ")
+        )
+    };
     Err(ModelError {
         path: PathBuf::from(spec),
-        message: format!(
-            "no such file and no robot of that name in robots/ (shipped: {})",
-            shipped_robots().join(", ")
-        ),
+        message,
     })
 }
