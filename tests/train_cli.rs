@@ -152,6 +152,100 @@ fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
     assert_eq!(metrics(&a), metrics(&b));
 }
 
+/// A run written by an older pronk (its `metrics.csv` lacks a column this
+/// binary writes) resumes into a file where every row has every column: the
+/// new column is added at the end, `nan` in the old rows, and the other
+/// columns keep their values.
+#[test]
+fn resume_of_an_older_run_adds_new_metrics_columns_to_every_row() {
+    let cfg = scratch("cfg_cols.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let (a, b) = (scratch("cols_a"), scratch("cols_b"));
+    let c = cfg.to_str().unwrap();
+    for dir in [&a, &b] {
+        let (code, _, err) = pronk(&[
+            "train",
+            "--config",
+            c,
+            "--device",
+            "cpu",
+            "--run-dir",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    for k in [3, 4] {
+        std::fs::remove_dir_all(b.join(format!("checkpoints/model_00000{k}"))).unwrap();
+    }
+    // b as an older binary wrote it: no `alpha` column, two rows.
+    let path = b.join("metrics.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let col = text
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "alpha")
+        .unwrap();
+    let old: Vec<String> = text
+        .lines()
+        .take(3)
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != col)
+                .map(|(_, f)| f)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect();
+    std::fs::write(&path, old.join("\n") + "\n").unwrap();
+    let (code, _, err) = pronk(&[
+        "train",
+        "--resume",
+        b.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let table = |run: &std::path::Path| -> Vec<std::collections::HashMap<String, String>> {
+        let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        lines
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                assert_eq!(f.len(), header.len(), "row {l} against header {header:?}");
+                header
+                    .iter()
+                    .zip(f)
+                    .map(|(h, v)| (h.to_string(), v.to_string()))
+                    .collect()
+            })
+            .collect()
+    };
+    let header = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    assert!(header.ends_with(",alpha"), "{header}");
+    let (ta, tb) = (table(&a), table(&b));
+    assert_eq!(tb.len(), 4);
+    for (i, (ra, rb)) in ta.iter().zip(&tb).enumerate() {
+        for (k, v) in rb {
+            match k.as_str() {
+                "alpha" if i < 2 => assert_eq!(v, "nan", "old row {i}"),
+                "sim_seconds" | "learn_seconds" | "steps_per_s" => {}
+                _ => assert_eq!(v, &ra[k], "row {i} column {k}"),
+            }
+        }
+    }
+}
+
 #[test]
 fn a_wall_time_budget_stops_the_run_with_a_checkpoint() {
     let cfg = scratch("budget.toml");

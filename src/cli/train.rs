@@ -475,6 +475,59 @@ fn keep_metrics_until(metrics: &Path, iteration: usize) -> Result<(), String> {
     std::fs::rename(&tmp, metrics).map_err(err)
 }
 
+/// The columns of `metrics.csv` for rows of `header`'s: a new file gets
+/// `header`; a resumed run's file keeps its columns, and when this binary
+/// writes columns the file lacks (a run from an older pronk), they are added
+/// at the end with `nan` in the old rows (the file replaced whole: written
+/// beside, then renamed), so every row has every column.
+fn metrics_columns(metrics: &Path, header: &str) -> Result<Vec<String>, String> {
+    let err = |e: std::io::Error| format!("{}: {e}", metrics.display());
+    let new: Vec<String> = header.split(',').map(String::from).collect();
+    let text = match std::fs::read_to_string(metrics) {
+        Ok(t) if !t.trim().is_empty() => t,
+        _ => {
+            std::fs::write(metrics, format!("{header}\n")).map_err(err)?;
+            return Ok(new);
+        }
+    };
+    let mut lines = text.lines();
+    let mut cols: Vec<String> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let added: Vec<String> = new.iter().filter(|c| !cols.contains(c)).cloned().collect();
+    if added.is_empty() {
+        return Ok(cols);
+    }
+    let pad = ",nan".repeat(added.len());
+    cols.extend(added);
+    let mut out = cols.join(",") + "\n";
+    for l in lines.filter(|l| !l.is_empty()) {
+        out += &format!("{l}{pad}\n");
+    }
+    let tmp = metrics.with_extension("csv.tmp");
+    std::fs::write(&tmp, out).map_err(err)?;
+    std::fs::rename(&tmp, metrics).map_err(err)?;
+    Ok(cols)
+}
+
+/// `row` (in `header`'s columns) laid out in `columns`, `nan` where
+/// `header` has no such column.
+fn row_in_columns(header: &str, row: &str, columns: &[String]) -> String {
+    if header.split(',').eq(columns.iter().map(String::as_str)) {
+        return row.to_string();
+    }
+    let values: std::collections::HashMap<&str, &str> =
+        header.split(',').zip(row.split(',')).collect();
+    columns
+        .iter()
+        .map(|c| values.get(c.as_str()).copied().unwrap_or("nan"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// Drop the rows of a run's `reference_search.csv` from searches at or
 /// after `env_steps` (run after the checkpoint a resume starts from: they
 /// run again).
@@ -860,17 +913,19 @@ pub fn run(args: &TrainArgs) -> Result<TrainReport, String> {
     };
     let steps_per_iteration = (cfg.env.num_envs * steps_per_env) as u64;
     let mut last = checkpoint::newest(&dir).ok();
+    let mut columns: Option<Vec<String>> = None;
     while learner.iteration() < total {
         let s = learner.iterate();
-        if !metrics.exists() {
-            std::fs::write(&metrics, csv_header(&s.episodes) + "\n")
-                .map_err(|e| io(&metrics, e))?;
+        let header = csv_header(&s.episodes);
+        if columns.is_none() {
+            columns = Some(metrics_columns(&metrics, &header)?);
         }
+        let row = row_in_columns(&header, &csv_row(&s), columns.as_deref().unwrap_or(&[]));
         let mut f = std::fs::OpenOptions::new()
             .append(true)
             .open(&metrics)
             .map_err(|e| io(&metrics, e))?;
-        writeln!(f, "{}", csv_row(&s)).map_err(|e| io(&metrics, e))?;
+        writeln!(f, "{row}").map_err(|e| io(&metrics, e))?;
         let rows = learner.take_search_rows();
         if !rows.is_empty() {
             let p = dir.join("reference_search.csv");

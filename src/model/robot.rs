@@ -158,7 +158,10 @@ fn resolve(spec: &str) -> Result<(PathBuf, Option<PathBuf>), ModelError> {
     }
     let shipped = shipped_robots();
     let message = if shipped.is_empty() {
-        let dirs: Vec<String> = robot_dirs().iter().map(|d| d.display().to_string()).collect();
+        let dirs: Vec<String> = robot_dirs()
+            .iter()
+            .map(|d| d.display().to_string())
+            .collect();
         format!(
             "no such file, and no robot directory with URDFs was found (looked in {}, the \
              first relative to the current directory): run from the repository root or \
