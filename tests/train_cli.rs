@@ -335,12 +335,27 @@ fn set_overrides_and_legged_gym_spellings_reach_the_run() {
         "seed=5",
         "--robot",
         "go2",
+        "--terrain",
+        "wang_up_down_stairs",
         "--run-dir",
         run.to_str().unwrap(),
         "--quiet",
     ]);
     assert_eq!(code, 0, "{out}{err}");
     let cfg = pronk::config::Config::load(&run.join("config.toml")).unwrap();
+    assert_eq!(
+        cfg.env.terrain,
+        pronk::terrain::TerrainPreset::WangUpDownStairs
+    );
+    let (code, _, err) = pronk(&[
+        "train",
+        "--resume",
+        run.to_str().unwrap(),
+        "--terrain",
+        "flat",
+    ]);
+    assert_eq!(code, 1, "a resumed run keeps its ground: {err}");
+    assert!(err.contains("--terrain"), "{err}");
     assert_eq!(
         (cfg.env.num_envs, cfg.env.seed, cfg.ppo.num_steps_per_env),
         (4, 5, 2)
@@ -534,6 +549,35 @@ fn check_play_and_eval(run: &Path) {
         assert!(err.contains(says), "{err}");
     }
     assert!(!other.exists(), "nothing written for a refused recording");
+    // `--terrain` plays on other ground: the recorded terrain is Wang's
+    // 55 m stair course, not the run's flat ground.
+    let terrain_bytes = |extra: &[&str], name: &str| -> usize {
+        let path = run.join(name);
+        let (code, _, err) = pronk(
+            &[
+                &play[..],
+                &["--record", path.to_str().unwrap(), "--record-envs", "0"],
+                extra,
+            ]
+            .concat(),
+        );
+        assert_eq!(code, 0, "{err}");
+        let bytes = std::fs::read(&path).unwrap();
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|msg| msg.unwrap())
+            .filter(|msg| msg.channel.topic == "/terrain")
+            .map(|msg| msg.data.len())
+            .sum()
+    };
+    let (flat, stairs) = (
+        terrain_bytes(&[], "flat.mcap"),
+        terrain_bytes(&["--terrain", "wang_stairs"], "stairs.mcap"),
+    );
+    assert!(
+        flat > 0 && stairs > 10 * flat,
+        "terrain messages: flat {flat} B, stairs {stairs} B"
+    );
     // Holding a gait needs a run trained with gaits.
     let (code, _, err) = pronk(&["play", "--run", r, "--device", "cpu", "--gait", "trot"]);
     assert_ne!(code, 0);
@@ -558,6 +602,22 @@ fn check_play_and_eval(run: &Path) {
     assert_eq!(v["trials"], 2);
     assert_eq!(v["speeds"].as_array().unwrap().len(), 2);
     assert_eq!(v["speeds"][1]["command"], 1.0);
+    // Each trial is in the report with its feet's duty factors and gait diagram.
+    let trials = v["speeds"][1]["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 2);
+    for t in trials {
+        assert_eq!(t["command"], 1.0);
+        let duty = t["duty_factor"].as_array().unwrap();
+        assert_eq!(duty.len(), 4);
+        // 0.5 s trials end before the first second's warm-up, after
+        // which duty factors are counted: NaN (JSON null) here.
+        assert!(
+            duty.iter()
+                .all(|d| d.is_null() || (0.0..=1.0).contains(&d.as_f64().unwrap())),
+            "{t}"
+        );
+        assert_eq!(t["contact_pattern"].as_array().unwrap().len(), 4);
+    }
     let rate = v["success_rate"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&rate));
     let saved: serde_json::Value =
@@ -567,6 +627,20 @@ fn check_play_and_eval(run: &Path) {
     assert_ne!(code, 0, "an existing report is not overwritten");
     assert!(err.contains("already exists"), "{err}");
     assert_eq!(v["engine"], "pronk");
+    assert_eq!(v["terrain"], "flat", "the run's own ground");
+    let (code, out, err) = pronk(
+        &[
+            &args[..],
+            &["--terrain", "wang_up_down_slope", "--json", "-"],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let w: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(w["terrain"], "wang_up_down_slope");
+    let (code, _, err) = pronk(&[&args[..], &["--terrain", "moon"]].concat());
+    assert_eq!(code, 2, "clap refuses an unknown terrain: {err}");
+    assert!(err.contains("moon") && err.contains("wang_stairs"), "{err}");
     // The same trials in rapier3d, with a fixed load: same report, the
     // engine and the load named.
     #[cfg(feature = "rapier")]

@@ -17,6 +17,7 @@ use crate::model::Robot;
 use crate::physics::{BatchState, PhysicsEngine, RobotState};
 use crate::record::{Recording, VideoRecording};
 use crate::task::{Gait, StepResult, VecEnv};
+use crate::terrain::TerrainPreset;
 
 /// `--record FILE [--record-envs 0,3]` of `play` and `eval`.
 #[derive(Clone, Debug, Default, clap::Args)]
@@ -81,6 +82,10 @@ pub struct PlayArgs {
     /// curriculum's first).
     #[arg(long, value_enum)]
     pub gait: Option<Gait>,
+    /// Ground to run on instead of the run's `terrain` (e.g. a policy
+    /// trained on flat ground on `wang_up_down_slope`).
+    #[arg(long, value_enum)]
+    pub terrain: Option<TerrainPreset>,
     /// An MCAP recording of the run.
     #[command(flatten)]
     pub recording: RecordArgs,
@@ -133,6 +138,11 @@ pub struct EvalArgs {
     /// Hold this gait (runs trained with `[gait]`).
     #[arg(long, value_enum)]
     pub gait: Option<Gait>,
+    /// Ground for the trials instead of the run's `terrain` (Wang et al.
+    /// train and test on their courses; a legged_gym user tries a flat
+    /// policy on stairs).
+    #[arg(long, value_enum)]
+    pub terrain: Option<TerrainPreset>,
     /// Margolis et al.'s evaluation instead of `--speeds`: `--trials`
     /// trials at the centre of every cell of the run's
     /// `[command_curriculum]` (v_x, ω_z) grid, per-cell tracking errors and
@@ -172,7 +182,6 @@ pub struct Trial {
     pub duty_factor: Vec<f32>,
     /// Each foot's contacts over the last second: `#` on the ground, `.`
     /// in the air (a gait diagram).
-    #[serde(skip)]
     pub contact_pattern: Vec<String>,
 }
 
@@ -186,6 +195,7 @@ pub(crate) struct TrialSetup {
     pub randomize: bool,
     pub payload: Option<f32>,
     pub gait: Option<Gait>,
+    pub terrain: Option<TerrainPreset>,
 }
 
 impl TrialSetup {
@@ -199,6 +209,7 @@ impl TrialSetup {
             randomize: args.randomize,
             payload: args.payload,
             gait: args.gait,
+            terrain: args.terrain,
         }
     }
 }
@@ -267,6 +278,7 @@ pub(crate) fn run_trials(
         randomize,
         payload,
         gait,
+        terrain,
     } = setup;
     if commands.is_empty() {
         return Err("give at least one speed".into());
@@ -297,6 +309,9 @@ pub(crate) fn run_trials(
     let mut cfg = Config::load(&run.join("config.toml"))?;
     let ckpt = checkpoint::numbered_or_newest(run, checkpoint)?;
     cfg.env.num_envs = commands.len();
+    if let Some(t) = terrain {
+        cfg.env.terrain = t;
+    }
     cfg.env.observations.noise.enabled = false;
     cfg.env.randomization.push_interval_s = 0.0;
     if !randomize {
@@ -463,6 +478,7 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
         randomize: false,
         payload: None,
         gait: args.gait,
+        terrain: args.terrain,
     };
     let trials = run_trials(&args.run, &args.speeds, None, setup, &args.recording)?;
     let mut s = format!(
@@ -502,6 +518,9 @@ pub struct SpeedSummary {
     pub mean_speed: f32,
     /// Mean |command − forward velocity| (m/s).
     pub tracking_error: f32,
+    /// Each trial: speeds, distance, fall time, per-foot duty factors and
+    /// the last second's contact pattern (the gait diagram of `play`).
+    pub trials: Vec<Trial>,
 }
 
 /// The JSON report of `pronk eval`.
@@ -513,6 +532,8 @@ pub struct EvalReport {
     pub engine: PhysicsEngine,
     /// The fixed load on every base (kg), if `--payload` gave one.
     pub payload: Option<f32>,
+    /// The ground of the trials (the run's, or `--terrain`).
+    pub terrain: TerrainPreset,
     /// Trials per speed.
     pub trials: usize,
     /// Seconds per trial.
@@ -545,6 +566,10 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         TrialSetup::of_eval(args),
         &args.recording,
     )?;
+    let terrain = match args.terrain {
+        Some(t) => t,
+        None => Config::load(&args.run.join("config.toml"))?.env.terrain,
+    };
     let mean =
         |v: &[&Trial], f: fn(&Trial) -> f32| v.iter().map(|t| f(t)).sum::<f32>() / v.len() as f32;
     let ok = |t: &Trial| if t.fell_at.is_none() { 1.0 } else { 0.0 };
@@ -553,6 +578,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
         run: args.run.clone(),
         engine: args.engine,
         payload: args.payload,
+        terrain,
         trials: args.trials,
         seconds: args.seconds,
         success_rate: mean(&all, ok),
@@ -565,6 +591,7 @@ pub fn eval(args: &EvalArgs) -> Result<EvalReport, String> {
                 mean_distance: mean(c, |t| t.distance),
                 mean_speed: mean(c, |t| t.mean_speed),
                 tracking_error: mean(c, |t| t.tracking_error),
+                trials: c.iter().map(|t| (*t).clone()).collect(),
             })
             .collect(),
     };

@@ -43,6 +43,10 @@ pub struct TrainArgs {
     /// path, as in `info`, `sim` and `bench`.
     #[arg(long, conflicts_with = "resume")]
     pub robot: Option<String>,
+    /// Ground (overrides the config's `terrain`; the same as `--set
+    /// 'terrain="…"'`).
+    #[arg(long, value_enum)]
+    pub terrain: Option<crate::terrain::TerrainPreset>,
     /// Seed (overrides the config's).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -127,14 +131,17 @@ fn resolve(args: &TrainArgs, on_cpu: bool) -> Result<(Config, PathBuf), String> 
         if let Some(r) = &args.robot {
             cfg.env.robot = r.clone();
         }
+        if let Some(t) = args.terrain {
+            cfg.env.terrain = t;
+        }
         if let Some(s) = args.seed {
             cfg.env.seed = s;
         }
         if let Some(n) = args.envs {
             cfg.env.num_envs = n;
         }
-    } else if args.seed.is_some() || args.envs.is_some() {
-        return Err("--seed and --envs cannot change a run being resumed".into());
+    } else if args.seed.is_some() || args.envs.is_some() || args.terrain.is_some() {
+        return Err("--seed, --envs and --terrain cannot change a run being resumed".into());
     }
     if let Some(i) = args.iterations {
         cfg.runner.max_iterations = i;
