@@ -1,5 +1,11 @@
 // Bindings and accessors of the packed buffers; offsets and sizes are the
 // constants generated from src/gpu/layout.rs and prepended to this source.
+// Every binding is read_write although the kernel only reads the model,
+// parameters, heightfield, targets and env parameters: Burn's tensors are
+// slices of pooled buffers, and wgpu tracks usage per buffer, so a read-only
+// binding sharing a buffer with the state would conflict (cubecl-wgpu 0.11.3
+// makes every binding of its own kernels read_write for this reason,
+// backend/wgsl.rs). Read-only bindings need buffers of their own.
 
 #include "spatial.wgsl"
 
