@@ -113,20 +113,17 @@ fn resume_continues_exactly_and_existing_runs_are_not_overwritten() {
     assert_eq!(outputs(&a), outputs(&b), "resumed weights differ");
 }
 
-/// A run stopped after its newest checkpoint has metrics rows that the
-/// checkpoint does not hold; resuming drops them instead of repeating them,
-/// so the metrics equal an uninterrupted run's.
-#[test]
-fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
-    let cfg = scratch("cfg_rows.toml");
+/// Two identical 4-iteration runs of `TINY` (`<name>_a`, `<name>_b`), then
+/// `_b`'s checkpoints 3 and 4 removed (its metrics keep all four rows).
+fn run_twice_and_drop_checkpoints_3_4(name: &str) -> (PathBuf, PathBuf) {
+    let cfg = scratch(&format!("cfg_{name}.toml"));
     std::fs::write(&cfg, TINY).unwrap();
-    let (a, b) = (scratch("rows_a"), scratch("rows_b"));
-    let c = cfg.to_str().unwrap();
+    let (a, b) = (scratch(&format!("{name}_a")), scratch(&format!("{name}_b")));
     for dir in [&a, &b] {
         let (code, _, err) = pronk(&[
             "train",
             "--config",
-            c,
+            cfg.to_str().unwrap(),
             "--device",
             "cpu",
             "--run-dir",
@@ -135,10 +132,19 @@ fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
         ]);
         assert_eq!(code, 0, "{err}");
     }
-    // b as if killed after iteration 4's row but with only 2 checkpointed.
     for k in [3, 4] {
         std::fs::remove_dir_all(b.join(format!("checkpoints/model_00000{k}"))).unwrap();
     }
+    (a, b)
+}
+
+/// A run stopped after its newest checkpoint has metrics rows that the
+/// checkpoint does not hold; resuming drops them instead of repeating them,
+/// so the metrics equal an uninterrupted run's.
+#[test]
+fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
+    // b as if killed after iteration 4's row but with only 2 checkpointed.
+    let (a, b) = run_twice_and_drop_checkpoints_3_4("rows");
     let (code, _, err) = pronk(&[
         "train",
         "--resume",
@@ -158,26 +164,7 @@ fn resume_drops_metrics_rows_past_the_newest_checkpoint() {
 /// columns keep their values.
 #[test]
 fn resume_of_an_older_run_adds_new_metrics_columns_to_every_row() {
-    let cfg = scratch("cfg_cols.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let (a, b) = (scratch("cols_a"), scratch("cols_b"));
-    let c = cfg.to_str().unwrap();
-    for dir in [&a, &b] {
-        let (code, _, err) = pronk(&[
-            "train",
-            "--config",
-            c,
-            "--device",
-            "cpu",
-            "--run-dir",
-            dir.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert_eq!(code, 0, "{err}");
-    }
-    for k in [3, 4] {
-        std::fs::remove_dir_all(b.join(format!("checkpoints/model_00000{k}"))).unwrap();
-    }
+    let (a, b) = run_twice_and_drop_checkpoints_3_4("cols");
     // b as an older binary wrote it: no `alpha` column, two rows.
     let path = b.join("metrics.csv");
     let text = std::fs::read_to_string(&path).unwrap();
