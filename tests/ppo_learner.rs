@@ -1054,7 +1054,6 @@ impl burn::module::ModuleVisitor for GradPairs<'_> {
 /// another order).
 #[test]
 fn written_out_ppo_gradient_matches_autodiff() {
-    use burn::module::Module;
     use pronk::learn::ppo_gradient::{ppo_loss_gradients, MiniBatch};
     let _rng = rng_lock();
     let d = Device::flex();
@@ -1109,46 +1108,210 @@ fn written_out_ppo_gradient_matches_autodiff() {
             advantages: normal([b, 1], 1.0),
         };
         let (ga, sa) = ppo.autodiff_loss_gradients(&mb, &old_log_std, None);
-        let sa = host(sa);
-        let rows = |r: std::ops::Range<usize>| mb.rows(r);
+        let rows = |r: std::ops::Range<usize>| (mb.rows(r), None);
         for shards in [vec![rows(0..b)], vec![rows(0..200), rows(200..b)]] {
             let (gw, sw) = ppo_loss_gradients(&policy, &shards, &old_log_std, &cfg);
-            let sw = host(sw);
-            assert!(sa[3] > 1e-3, "KL {sa:?}");
-            for (x, y) in sa.iter().zip(&sw) {
-                assert!(
-                    (x - y).abs() <= 1e-5 * x.abs().max(1.0),
-                    "stats {sa:?} vs {sw:?}"
-                );
-            }
-            let mut v = GradPairs {
-                a: &ga,
-                b: &gw,
-                pairs: vec![],
-            };
-            ppo.model.visit(&mut v);
-            let encoder = if teacher { 2 * 2 } else { 0 };
-            assert_eq!(
-                v.pairs.len(),
-                3 * 2 + 3 * 2 + 1 + encoder,
-                "weights, biases, log std, encoder"
+            let what = format!(
+                "{} shards, clipped value loss {clipped_value}",
+                shards.len()
             );
-            for (i, (a, w)) in v.pairs.iter().enumerate() {
-                assert!(!a.is_empty() && a.len() == w.len(), "parameter {i}");
-                let scale = a.iter().fold(0.0f32, |m, x| m.max(x.abs()));
-                assert!(scale > 0.0, "parameter {i} has no gradient");
-                let err = a
-                    .iter()
-                    .zip(w)
-                    .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
-                assert!(
-                    err <= 1e-4 * scale,
-                    "parameter {i} ({} shards, clipped value loss {clipped_value}): error {err} of {scale}",
-                    shards.len()
-                );
-            }
+            let encoder = if teacher { 2 * 2 } else { 0 };
+            let params = 3 * 2 + 3 * 2 + 1 + encoder; // weights, biases, log std, encoder
+            assert_same_gradients(
+                &ppo,
+                (&ga, host(sa.clone())),
+                (&gw, host(sw)),
+                params,
+                &what,
+            );
         }
     }
+}
+
+/// Autodiff's and the written-out pass's statistics (within 1e-5, the KL
+/// not zero) and gradients (within 1e-4 of each parameter's largest
+/// entry, every one of the `params` parameters with a gradient) agree.
+fn assert_same_gradients(
+    ppo: &pronk::learn::Ppo,
+    (ga, sa): (&GradientsParams, Vec<f32>),
+    (gw, sw): (&GradientsParams, Vec<f32>),
+    params: usize,
+    what: &str,
+) {
+    use burn::module::Module;
+    assert!(sa[3] > 1e-3, "KL {sa:?}");
+    for (x, y) in sa.iter().zip(&sw) {
+        assert!(
+            (x - y).abs() <= 1e-5 * x.abs().max(1.0),
+            "{what}: stats {sa:?} vs {sw:?}"
+        );
+    }
+    let mut v = GradPairs {
+        a: ga,
+        b: gw,
+        pairs: vec![],
+    };
+    ppo.model.visit(&mut v);
+    assert_eq!(v.pairs.len(), params, "{what}: parameters");
+    for (i, (a, w)) in v.pairs.iter().enumerate() {
+        assert!(!a.is_empty() && a.len() == w.len(), "{what}: parameter {i}");
+        let scale = a.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0, "{what}: parameter {i} has no gradient");
+        let err = a
+            .iter()
+            .zip(w)
+            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+        assert!(
+            err <= 1e-4 * scale,
+            "{what}: parameter {i}: error {err} of {scale}"
+        );
+    }
+}
+
+/// The written-out gradient of recurrent PPO (two stacked GRU layers
+/// before each MLP) and of MAPPO (four agents sharing an actor of layer
+/// norms, an MLP and a GRU, each agent's rows reading all four blocks or
+/// its own; a recurrent and a feed-forward centralised critic) equals
+/// Burn's autodiff of the same loss, replayed over sequences of 5 steps
+/// of 6 envs from non-zero states with episodes ending inside them, whole
+/// or with the envs in two shards. Tolerances as
+/// [`assert_same_gradients`]: f32 sums in another order, through time.
+#[test]
+fn written_out_recurrent_and_mappo_gradients_match_autodiff() {
+    use pronk::learn::ppo::sequence_rows;
+    use pronk::learn::ppo_gradient::{ppo_loss_gradients, MiniBatch};
+    let _rng = rng_lock();
+    let d = Device::flex();
+    d.seed(12);
+    let cases = [
+        (
+            "MAPPO, GRU, all agents' input",
+            Algorithm::Mappo,
+            RnnType::Gru,
+            ActorInput::AllAgents,
+            1,
+        ),
+        (
+            "MAPPO, GRU, own input",
+            Algorithm::Mappo,
+            RnnType::Gru,
+            ActorInput::Own,
+            1,
+        ),
+        (
+            "MAPPO, feed-forward",
+            Algorithm::Mappo,
+            RnnType::None,
+            ActorInput::AllAgents,
+            1,
+        ),
+        (
+            "PPO, two GRU layers",
+            Algorithm::Ppo,
+            RnnType::Gru,
+            ActorInput::AllAgents,
+            2,
+        ),
+    ];
+    for (what, algorithm, rnn_type, input, layers) in cases {
+        let agents = if algorithm == Algorithm::Mappo { 4 } else { 1 };
+        let cfg = PpoConfig {
+            algorithm,
+            num_agents: agents,
+            rnn_type,
+            rnn_hidden_dim: 8,
+            rnn_num_layers: layers,
+            mappo_actor_input: input,
+            actor_hidden_dims: vec![16, 12],
+            critic_hidden_dims: vec![20, 12],
+            init_noise_std: 0.7,
+            ..PpoConfig::default()
+        };
+        let (wo, wc, wa) = (4 * 5, 13, 4 * 3);
+        let ppo = pronk::learn::Ppo::new(&cfg, PolicyLayout::plain(wo), wc, wa, &d);
+        let policy = ppo.inference();
+        let (t, m) = (5, 6);
+        let b = t * m;
+        let normal = |shape: [usize; 2], s: f64| {
+            Tensor::<2>::random(shape, Distribution::Normal(0.0, s), &d)
+        };
+        let (obs, critic_obs) = (normal([b, wo], 1.0), normal([b, wc], 1.0));
+        // Non-zero states: two steps from zero.
+        let mut h0 = policy.initial_hidden(m, &d);
+        for _ in 0..2 {
+            policy.act_inference(normal([m, wo], 1.0), &mut h0);
+            policy.value(normal([m, wc], 1.0), &mut h0);
+        }
+        // Env 1 ends an episode after step 1, env 4 after steps 0 and 3.
+        let mut dones = vec![0.0f32; b];
+        for (k, e) in [(1, 1), (0, 4), (3, 4)] {
+            dones[k * m + e] = 1.0;
+        }
+        let seq = |envs: &[i64]| Sequences {
+            steps: t,
+            hidden: h0.select(ints(envs, &d)),
+            dones: t1(&dones, &d).select(0, ints(&sequence_rows(envs, t, m), &d)),
+        };
+        let all: Vec<i64> = (0..m as i64).collect();
+        let ev = policy.evaluate(
+            obs.clone(),
+            critic_obs.clone(),
+            normal([b, wa], 1.0),
+            Some(&seq(&all)),
+        );
+        let actions = ev.mean.clone() + normal([b, wa], 0.7);
+        let ev = policy.evaluate(
+            obs.clone(),
+            critic_obs.clone(),
+            actions.clone(),
+            Some(&seq(&all)),
+        );
+        let old_log_std = policy.log_std_row().add_scalar(0.1);
+        // Old log-probabilities, means and values moved off the current
+        // ones, so ratios leave [0.8, 1.2], values the clip range, and the
+        // KL is not zero.
+        let mb = MiniBatch {
+            obs,
+            critic_obs,
+            actions,
+            means: ev.mean + normal([b, wa], 0.2),
+            log_probs: ev.log_prob + normal([b, agents], 0.3),
+            values: ev.value + normal([b, agents], 0.3),
+            returns: normal([b, agents], 1.0),
+            advantages: normal([b, agents], 1.0),
+        };
+        let (ga, sa) = ppo.autodiff_loss_gradients(&mb, &old_log_std, Some(&seq(&all)));
+        let part = |envs: &[i64]| {
+            (
+                mb.select(ints(&sequence_rows(envs, t, m), &d)),
+                Some(seq(envs)),
+            )
+        };
+        let gru = |l: usize| l * 3 * 2 * 2; // per layer: 3 gates × 2 transforms × weight, bias
+        let params = match (algorithm, rnn_type) {
+            // MLP bases of 2 layers each, log std, 4 layer norms, 2 heads, 2 GRUs
+            (Algorithm::Mappo, RnnType::Gru) => 2 * 2 + 2 * 2 + 1 + 4 * 2 + 2 * 2 + 2 * gru(1),
+            // actor base 2 layers, critic MLP 3, log std, 3 layer norms, a head
+            (Algorithm::Mappo, _) => 2 * 2 + 3 * 2 + 1 + 3 * 2 + 2,
+            _ => 3 * 2 + 3 * 2 + 1 + 2 * gru(layers),
+        };
+        for shards in [vec![part(&all)], vec![part(&all[..2]), part(&all[2..])]] {
+            let (gw, sw) = ppo_loss_gradients(&policy, &shards, &old_log_std, &cfg);
+            let what = format!("{what}, {} shards", shards.len());
+            assert_same_gradients(
+                &ppo,
+                (&ga, host(sa.clone())),
+                (&gw, host(sw)),
+                params,
+                &what,
+            );
+        }
+    }
+}
+
+/// An index tensor of `v`.
+fn ints(v: &[i64], d: &Device) -> Tensor<1, burn::tensor::Int> {
+    Tensor::from_data(TensorData::new(v.to_vec(), [v.len()]), d)
 }
 
 /// The taped MLP forward (the one-pass ELU on the CPU) gives the plain

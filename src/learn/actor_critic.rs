@@ -17,11 +17,12 @@
 use std::collections::HashSet;
 
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
-use burn::nn::{Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig};
+use burn::nn::{Initializer, LayerNorm, Linear, LinearConfig};
 use burn::tensor::{Device, Distribution, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
 use super::gaussian::{agent_sums, entropy_terms, log_density};
+use super::layer_norm_gradient::layer_norm;
 use super::memory::{keep_mask, Memory, RnnType};
 use super::mlp::{elu, Mlp};
 use super::teacher_student::{LatentInput, PolicyKind};
@@ -292,7 +293,7 @@ impl ActorCritic {
         let (critic, critic_out, critic_head) = match &memory_c {
             Some(m) => (
                 Mlp::new(num_critic_obs, &cbase, clast, device),
-                Some(LayerNormConfig::new(m.output_width()).init(device)),
+                Some(layer_norm(m.output_width(), device)),
                 Some(LinearConfig::new(m.output_width(), agents).init(device)),
             ),
             None => (
@@ -308,10 +309,10 @@ impl ActorCritic {
             memory_a,
             memory_c,
             mappo: Some(MappoLayers {
-                actor_in: LayerNormConfig::new(d).init(device),
-                actor_out: LayerNormConfig::new(features).init(device),
+                actor_in: layer_norm(d, device),
+                actor_out: layer_norm(features, device),
                 head: action_layer(features, k, device),
-                critic_in: LayerNormConfig::new(num_critic_obs).init(device),
+                critic_in: layer_norm(num_critic_obs, device),
                 critic_out,
                 critic_head,
             }),
@@ -445,7 +446,7 @@ impl ActorCritic {
     /// `[B, A · D]` → each agent's row: `[B · A, D]`, its own observation,
     /// or with every agent's input `[B · A, A · D]`, row `b · A + i` agent
     /// `i`'s block followed by the others' in agent order.
-    fn split_agents(&self, obs: Tensor<2>) -> Tensor<2> {
+    pub fn split_agents(&self, obs: Tensor<2>) -> Tensor<2> {
         let [b, w] = obs.dims();
         let a = self.agents;
         if !self.all_agents_input {

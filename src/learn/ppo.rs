@@ -11,8 +11,9 @@ use serde::{Deserialize, Serialize};
 use super::actor_critic::{ActorCritic, Sequences};
 use super::gaussian::kl;
 use super::grad_clip::{clip_global_norm, clip_two_groups};
+use super::network_gradient::has_written_out_gradient;
 use super::ppo_config::{PpoConfig, Schedule};
-use super::ppo_gradient::{ppo_loss_gradients, shards_for, LossStats, MiniBatch};
+use super::ppo_gradient::{ppo_loss_gradients, shards_for, LossStats, MiniBatch, ShardInput};
 use super::rollout_storage::Batch;
 use super::value_norm::ValueNorm;
 use crate::rng::Rng;
@@ -167,13 +168,14 @@ impl Ppo {
 
     /// Epochs of mini-batch updates on `batch`; `rng` orders the samples
     /// (a feed-forward policy) or the envs (a recurrent one, whose
-    /// mini-batches are whole env sequences, as rsl_rl's). A feed-forward
-    /// policy with one agent takes the written-out gradient
-    /// ([`ppo_loss_gradients`]), the others Burn's autodiff.
+    /// mini-batches are whole env sequences, as rsl_rl's). Every policy
+    /// but an LSTM one takes the written-out gradient
+    /// ([`ppo_loss_gradients`]; [`has_written_out_gradient`]), the others
+    /// Burn's autodiff.
     pub fn update(&mut self, batch: &Batch, rng: &mut Rng) -> UpdateStats {
         let c = self.cfg.clone();
         let recurrent = self.model.is_recurrent();
-        let written = !recurrent && self.model.agents == 1 && self.model.mappo.is_none();
+        let written = has_written_out_gradient(&self.model);
         let b = batch.advantages.dims()[0];
         let n = b / batch.steps.max(1);
         let units = if recurrent { n } else { b };
@@ -214,17 +216,31 @@ impl Ppo {
                     }
                     m
                 };
-                let (mut grads, stats) = if written {
-                    let size = rows.len().div_ceil(shards_for(&device));
-                    let shards: Vec<MiniBatch> = rows.chunks(size).map(pick).collect();
-                    ppo_loss_gradients(&self.inference(), &shards, &old_log_std, &c)
-                } else {
-                    let seq = recurrent.then(|| Sequences {
+                // A recurrent mini-batch's envs `envs` as sequences, time-major.
+                let sequences = |envs: &[i64]| {
+                    let rows = sequence_rows(envs, batch.steps, n);
+                    let seq = Sequences {
                         steps: batch.steps,
-                        hidden: batch.hidden.select(ints(part.to_vec())),
+                        hidden: batch.hidden.select(ints(envs.to_vec())),
                         dones: batch.dones.clone().select(0, ints(rows.clone())),
-                    });
-                    self.autodiff_loss_gradients(&pick(&rows), &old_log_std, seq.as_ref())
+                    };
+                    (pick(&rows), Some(seq))
+                };
+                let (mut grads, stats) = if written {
+                    let size = part.len().div_ceil(shards_for(&device));
+                    let shards: Vec<ShardInput> = part
+                        .chunks(size)
+                        .map(|p| match recurrent {
+                            true => sequences(p),
+                            false => (pick(p), None),
+                        })
+                        .collect();
+                    ppo_loss_gradients(&self.inference(), &shards, &old_log_std, &c)
+                } else if recurrent {
+                    let (mb, seq) = sequences(part);
+                    self.autodiff_loss_gradients(&mb, &old_log_std, seq.as_ref())
+                } else {
+                    self.autodiff_loss_gradients(&pick(&rows), &old_log_std, None)
                 };
                 let stats = stats
                     .into_data()

@@ -1,28 +1,33 @@
-//! The PPO loss of a feed-forward Gaussian policy with one agent and its
-//! gradient written out (no autodiff graph): the same loss as the autodiff
-//! path of [`super::ppo::Ppo::update`] (clipped surrogate, clipped value
-//! loss, entropy bonus), differentiated by hand through the log-density and
-//! then through the MLPs by [`Mlp::backward`](super::mlp::Mlp::backward).
+//! The PPO loss of a Gaussian policy and its gradient written out (no
+//! autodiff graph): the same loss as the autodiff path of
+//! [`super::ppo::Ppo::update`] (clipped surrogate, clipped value loss,
+//! entropy bonus; with `A` agents MAPPO's, each summed over the agents),
+//! differentiated by hand through the log-density and then through the
+//! networks by [`network_gradient::backward`](super::network_gradient::backward)
+//! (MLPs, layer norms, GRUs through time).
 //!
-//! With `r = exp(log π(a) − log π_old(a))`, `z = (a − μ)/σ` and `σ = exp(s)`:
+//! With `r = exp(log π(a) − log π_old(a))` per agent, `z = (a − μ)/σ` and
+//! `σ = exp(s)`:
 //! - `∂L/∂r = −A/B` where the unclipped term is the larger (or equal: inside
 //!   the clip range both are), else 0;
 //! - `∂ log π/∂μ = z/σ`, `∂ log π/∂s = z² − 1`, `∂H/∂s = 1` per dimension;
 //! - `∂L_V/∂V = 2 c_V (V − R)/B` where the unclipped value error is the
 //!   larger, else `2 c_V (V_clip − R)/B` inside the clip range and 0 outside;
-//! - the entropy bonus adds `−c_H` to each `∂L/∂s` once.
+//! - the entropy bonus adds `−c_H` to each `∂L/∂s` once per agent (the
+//!   agents share the log std).
 //!
-//! On the CPU a mini-batch is computed in row shards at once ([`shards_for`])
-//! and the shards' gradients summed. A teacher's encoder
-//! ([`LatentInput`](super::teacher_student::LatentInput)) gets its gradient
-//! through the actor's input.
+//! On the CPU a mini-batch is computed in shards at once ([`shards_for`]:
+//! rows, or a recurrent policy's envs) and the shards' gradients summed. A
+//! teacher's encoder ([`LatentInput`](super::teacher_student::LatentInput))
+//! gets its gradient through the actor's input.
 
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Int, Tensor};
 
-use super::actor_critic::ActorCritic;
-use super::gaussian::{entropy_terms, kl, log_prob};
-use super::mlp::LayerGrad;
+use super::actor_critic::{ActorCritic, Sequences};
+use super::gaussian::{agent_sums, entropy_terms, kl, log_density};
+use super::network_gradient::{backward, forward_taped};
+use super::param_grads::ParamGrads;
 use super::ppo_config::PpoConfig;
 use super::rollout_storage::Batch;
 
@@ -109,22 +114,15 @@ pub type LossStats = Tensor<1>;
 /// One shard's share: gradients already divided by the whole mini-batch's
 /// rows, and sums over its rows of the value loss, surrogate and KL.
 struct Shard {
-    actor: Vec<LayerGrad>,
-    encoder: Vec<LayerGrad>,
-    critic: Vec<LayerGrad>,
+    networks: ParamGrads,
     log_std: Tensor<1>,
     sums: Tensor<1>,
 }
 
 impl Shard {
     fn add(self, o: Shard) -> Shard {
-        let zip = |a: Vec<LayerGrad>, b: Vec<LayerGrad>| {
-            a.into_iter().zip(b).map(|(x, y)| x.add(y)).collect()
-        };
         Shard {
-            actor: zip(self.actor, o.actor),
-            encoder: zip(self.encoder, o.encoder),
-            critic: zip(self.critic, o.critic),
+            networks: self.networks.add(o.networks),
             log_std: self.log_std + o.log_std,
             sums: self.sums + o.sums,
         }
@@ -136,26 +134,29 @@ fn at_least(a: Tensor<2>, b: Tensor<2>) -> Tensor<2> {
     a.greater_equal(b).float()
 }
 
-/// The PPO loss of `model` (feed-forward, one agent, no autodiff) on the
-/// mini-batch made of `shards` (its rows in [`shards_for`] parts), its statistics
-/// and its gradient with respect to every parameter, keyed by parameter
-/// id. `old_log_std` `[1, k]` is the collecting policy's.
+/// One shard of a mini-batch: its transitions and, for a recurrent
+/// policy, its envs' sequences (states at the rollout's start, dones).
+pub type ShardInput = (MiniBatch, Option<Sequences>);
+
+/// The PPO (or, with agents, MAPPO) loss of `model` (no autodiff; one that
+/// [`has_written_out_gradient`](super::network_gradient::has_written_out_gradient)) on the mini-batch made of `shards` (its
+/// rows, or for a recurrent policy its envs, in [`shards_for`] parts), its
+/// statistics and its gradient with respect to every parameter, keyed by
+/// parameter id. `old_log_std` `[1, A · k]` is the collecting policy's.
 pub fn ppo_loss_gradients(
     model: &ActorCritic,
-    shards: &[MiniBatch],
+    shards: &[ShardInput],
     old_log_std: &Tensor<2>,
     c: &PpoConfig,
 ) -> (GradientsParams, LossStats) {
-    let b: usize = shards.iter().map(|s| s.obs.dims()[0]).sum();
+    let b: usize = shards.iter().map(|s| s.0.obs.dims()[0]).sum();
     let total = shards_sum(model, shards, old_log_std, b as f32, c);
     let log_std = model.log_std_row();
     let mut grads = GradientsParams::new();
-    model.actor.register(total.actor, &mut grads);
-    if let Some(l) = &model.latent {
-        l.encoder.register(total.encoder, &mut grads);
-    }
-    model.critic.register(total.critic, &mut grads);
-    grads.register(model.log_std.id, total.log_std.sub_scalar(c.entropy_coef));
+    total.networks.register(&mut grads);
+    // The entropy bonus: each agent's entropy holds every shared entry once.
+    let entropy_grad = c.entropy_coef * model.agents as f32;
+    grads.register(model.log_std.id, total.log_std.sub_scalar(entropy_grad));
     let means = total.sums.div_scalar(b as f32);
     let entropy = entropy_terms(log_std).sum();
     let stats = Tensor::cat(
@@ -168,7 +169,7 @@ pub fn ppo_loss_gradients(
 /// The shards' shares summed, the first computed beside the rest.
 fn shards_sum(
     model: &ActorCritic,
-    shards: &[MiniBatch],
+    shards: &[ShardInput],
     old_log_std: &Tensor<2>,
     b: f32,
     c: &PpoConfig,
@@ -186,40 +187,49 @@ fn shards_sum(
     }
 }
 
+/// `[B, A]` → each agent's column repeated over its `k` actions, `[B, A · k]`.
+fn per_action(x: Tensor<2>, k: usize) -> Tensor<2> {
+    let [b, a] = x.dims();
+    x.reshape([b, a, 1]).expand([b, a, k]).reshape([b, a * k])
+}
+
 /// One shard's gradients (divided by the mini-batch's `b` rows) and sums.
 fn shard(
     model: &ActorCritic,
-    mb: &MiniBatch,
+    (mb, seq): &ShardInput,
     old_log_std: &Tensor<2>,
     b: f32,
     c: &PpoConfig,
 ) -> Shard {
-    let (input, tape_e) = match &model.latent {
-        Some(l) => l.body_input_taped(mb.obs.clone()),
-        None => (mb.obs.clone(), None),
-    };
-    let (mean, tape_a) = model.actor.forward_taped(input);
-    let (value, tape_c) = model.critic.forward_taped(mb.critic_obs.clone());
+    let (mean, value, tape) =
+        forward_taped(model, mb.obs.clone(), mb.critic_obs.clone(), seq.as_ref());
     let log_std = model.log_std_row();
-    let eps = c.clip_param;
+    let (a, eps) = (model.agents, c.clip_param);
+    let k = log_std.dims()[1] / a;
 
-    // Clipped surrogate and its gradient through log π.
-    let lp = log_prob(mean.clone(), log_std.clone(), mb.actions.clone()).unsqueeze_dim::<2>(1);
-    let ratio = (lp - mb.log_probs.clone()).exp(); // [B, 1]
+    // Clipped surrogate (per agent, summed over agents) and its gradient
+    // through each agent's log π.
+    let lp = agent_sums(
+        log_density(mean.clone(), log_std.clone(), mb.actions.clone()),
+        a,
+    ); // [B, A]
+    let ratio = (lp - mb.log_probs.clone()).exp();
     let adv = mb.advantages.clone();
     let unclipped = -adv.clone() * ratio.clone();
     let clipped = -adv.clone() * ratio.clone().clamp(1.0 - eps, 1.0 + eps);
     let surrogate = unclipped.clone().max_pair(clipped.clone()).sum();
-    let d_lp = -adv * at_least(unclipped, clipped).div_scalar(b) * ratio; // [B, 1]
+    let d_lp = per_action(-adv * at_least(unclipped, clipped).div_scalar(b) * ratio, k);
     let std = log_std.clone().exp();
-    let z = (mb.actions.clone() - mean.clone()) / std.clone(); // [B, k]
+    let z = (mb.actions.clone() - mean.clone()) / std.clone(); // [B, A · k]
     let d_mean = z.clone() / std * d_lp.clone();
     let d_log_std = (z.square().sub_scalar(1.0) * d_lp)
         .sum_dim(0)
-        .squeeze_dim::<1>(0);
+        .reshape([a, k])
+        .sum_dim(0)
+        .reshape([k]);
 
     // Value loss, clipped around the old values.
-    let err = value.clone() - mb.returns.clone(); // [B, 1]
+    let err = value.clone() - mb.returns.clone(); // [B, A]
     let (vloss, d_value) = if c.use_clipped_value_loss {
         let dv = value - mb.values.clone();
         let inside = dv.clone().abs().lower_equal_elem(eps).float();
@@ -236,17 +246,8 @@ fn shard(
     };
     let d_value = d_value.mul_scalar(2.0 * c.value_loss_coef / b);
     let kl_sum = kl(mb.means.clone(), old_log_std.clone(), mean, log_std).sum();
-    let (actor, encoder) = match (tape_e, &model.latent) {
-        (Some(tape_e), Some(l)) => {
-            let (actor, d_input) = model.actor.backward_to_input(tape_a, d_mean);
-            (actor, l.encoder_backward(tape_e, d_input))
-        }
-        _ => (model.actor.backward(tape_a, d_mean), Vec::new()),
-    };
     Shard {
-        actor,
-        encoder,
-        critic: model.critic.backward(tape_c, d_value),
+        networks: backward(model, tape, d_mean, d_value),
         log_std: d_log_std,
         sums: Tensor::cat(vec![vloss, surrogate, kl_sum], 0),
     }
