@@ -1309,6 +1309,67 @@ fn written_out_recurrent_and_mappo_gradients_match_autodiff() {
     }
 }
 
+/// The GRU replay's gate math in one host pass (the CPU path) and in
+/// Burn's ops (every other device) give the same outputs (1e-5) and
+/// parameter and input gradients (1e-4 of each one's largest entry) over
+/// 7 steps of 5 rows with pre-activations out to ±8 and a state reset.
+#[test]
+fn gru_gate_math_on_host_matches_burns_ops() {
+    use burn::module::Module;
+    use burn::nn::GruConfig;
+    use pronk::learn::gru_gradient::{gru_backward, gru_sequence_taped_with, GateMath};
+    use pronk::learn::param_grads::ParamGrads;
+    let _rng = rng_lock();
+    let d = Device::flex();
+    d.seed(13);
+    let cell = GruConfig::new(6, 9, true).init(&d);
+    let (t, b) = (7, 5);
+    let x = Tensor::<2>::random([t * b, 6], Distribution::Normal(0.0, 3.0), &d);
+    let s0 = Tensor::<2>::random([b, 9], Distribution::Uniform(-1.0, 1.0), &d);
+    let keep: Vec<Tensor<2>> = (1..t)
+        .map(|k| t2(&[1.0, if k == 3 { 0.0 } else { 1.0 }, 1.0, 1.0, 1.0], 1, &d))
+        .collect();
+    let d_out = Tensor::<2>::random([t * b, 9], Distribution::Normal(0.0, 1.0), &d);
+    let run = |math| {
+        let (y, tape) = gru_sequence_taped_with(&cell, x.clone(), s0.clone(), keep.clone(), math);
+        let mut g = ParamGrads::default();
+        let dx = gru_backward(&cell, tape, d_out.clone(), true, &mut g).expect("asked");
+        let mut grads = GradientsParams::new();
+        g.register(&mut grads);
+        (host(y), host(dx), grads)
+    };
+    let (y_h, dx_h, g_h) = run(GateMath::Host);
+    let (y_t, dx_t, g_t) = run(GateMath::Tensors);
+    close(
+        &y_h,
+        &y_t.iter().map(|v| *v as f64).collect::<Vec<_>>(),
+        1e-5,
+        "outputs",
+    );
+    let mut pairs = vec![(dx_h, dx_t)];
+    let mut v = GradPairs {
+        a: &g_h,
+        b: &g_t,
+        pairs: vec![],
+    };
+    cell.visit(&mut v);
+    pairs.extend(v.pairs);
+    assert_eq!(
+        pairs.len(),
+        1 + 12,
+        "input, 3 gates × 2 transforms × weight, bias"
+    );
+    for (i, (a, w)) in pairs.iter().enumerate() {
+        let scale = w.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0 && a.len() == w.len(), "gradient {i}");
+        let err = a
+            .iter()
+            .zip(w)
+            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+        assert!(err <= 1e-4 * scale, "gradient {i}: error {err} of {scale}");
+    }
+}
+
 /// An index tensor of `v`.
 fn ints(v: &[i64], d: &Device) -> Tensor<1, burn::tensor::Int> {
     Tensor::from_data(TensorData::new(v.to_vec(), [v.len()]), d)

@@ -64,7 +64,7 @@ unsafe fn elu_values_loop_avx2(x: &mut [f32]) {
 }
 
 /// Whether the AVX2 + FMA loops can run here.
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")

@@ -202,7 +202,7 @@ impl LayerGrad {
 
 /// Whether `x` is an f32 tensor of the CPU (flex) backend without autodiff,
 /// whose data the one-pass kernels can work on in place.
-fn on_host(x: &Tensor<2>) -> bool {
+pub fn on_host(x: &Tensor<2>) -> bool {
     !x.is_autodiff() && x.device() == Device::flex() && x.dtype() == DType::F32
 }
 

@@ -12,6 +12,7 @@ pub mod gae;
 pub mod gaussian;
 pub mod grad_clip;
 pub mod gru_gradient;
+pub mod gru_kernel;
 pub mod layer_norm_gradient;
 pub mod memory;
 pub mod mlp;
