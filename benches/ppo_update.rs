@@ -82,7 +82,8 @@ fn first_minibatch(
 }
 
 fn bench_preset(c: &mut Criterion, preset: &str, envs: Option<usize>) {
-    let mut cfg = Config::preset(preset).unwrap();
+    let path = format!("{}/configs/{preset}.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut cfg = Config::load(std::path::Path::new(&path)).unwrap();
     if let Some(n) = envs {
         cfg.env.num_envs = n;
     }
