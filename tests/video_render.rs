@@ -3,7 +3,8 @@
 //! off-screen renderer draws a sphere where the camera projects it (on
 //! lavapipe); `pronk play --video` writes one frame per 1/fps of
 //! simulation time with the robot's base at the centre of its tile, where
-//! the following camera puts it, and refuses what it cannot write.
+//! the following camera puts it, and refuses what it cannot write; an MP4
+//! through ffmpeg reads back (ffprobe, decoded frames) as the same video.
 
 mod common;
 
@@ -344,4 +345,88 @@ fn play_video_shows_each_robot_at_the_centre_of_its_tile() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
     assert!(!avi.exists(), "nothing written for a refused video");
+}
+
+/// Whether `ffmpeg` and `ffprobe` run here; with `PRONK_REQUIRE_FFMPEG=1`
+/// (CI installs Debian's ffmpeg) a missing one fails instead of skipping.
+fn has_ffmpeg() -> bool {
+    let runs = |p: &str| {
+        std::process::Command::new(p)
+            .arg("-version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    let found = runs("ffmpeg") && runs("ffprobe");
+    if !found && std::env::var("PRONK_REQUIRE_FFMPEG").as_deref() == Ok("1") {
+        panic!("PRONK_REQUIRE_FFMPEG=1 but ffmpeg/ffprobe do not run");
+    }
+    if !found {
+        println!("NOTICE: skipping the MP4 check: no ffmpeg on PATH");
+    }
+    found
+}
+
+/// `pronk play --video FILE.mp4` pipes its frames through ffmpeg: ffprobe
+/// reads an H.264 stream of 25 frames of 640 × 240 for 1 s of two envs,
+/// and decoded back every frame has the body's blue at each tile's centre
+/// (at least 15 of the 25 centre pixels: the encoding is lossy); an
+/// existing file is not overwritten.
+#[test]
+fn play_video_writes_an_mp4_through_ffmpeg() {
+    if renderer(1).is_none() || !has_ffmpeg() {
+        return;
+    }
+    let run = tiny_run();
+    let mp4 = scratch("play.mp4");
+    let play = [
+        "play",
+        "--run",
+        run.to_str().unwrap(),
+        "--device",
+        "cpu",
+        "--seconds",
+        "1",
+        "--speeds",
+        "0,0.5",
+        "--video",
+        mp4.to_str().unwrap(),
+    ];
+    let (code, _, err) = pronk(&play);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("video: 25 frames of 2 envs"), "{err}");
+    let probe = std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,nb_read_frames",
+        ])
+        .args(["-of", "csv=p=0"])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let info = String::from_utf8_lossy(&probe.stdout).trim().to_string();
+    assert_eq!(info, "h264,640,240,25", "ffprobe: {info}");
+    let decoded = std::process::Command::new("ffmpeg")
+        .args(["-v", "error", "-i"])
+        .arg(&mp4)
+        .args(["-f", "rawvideo", "-pix_fmt", "rgb24", "-"])
+        .output()
+        .unwrap();
+    let (w, h) = (640usize, 240usize);
+    assert_eq!(decoded.stdout.len(), 25 * w * h * 3, "25 RGB frames");
+    for (k, f) in decoded.stdout.chunks(w * h * 3).enumerate() {
+        for tile in 0..2 {
+            let (cx, cy) = (tile * 320 + 160, 120);
+            let hits = (cy - 2..=cy + 2)
+                .flat_map(|y| (cx - 2..=cx + 2).map(move |x| (x, y)))
+                .filter(|(x, y)| blue(&f[(y * w + x) * 3..(y * w + x) * 3 + 3]))
+                .count();
+            assert!(hits >= 15, "frame {k}, tile {tile}: {hits} of 25 blue");
+        }
+    }
+    let before = std::fs::read(&mp4).unwrap();
+    let (code, _, err) = pronk(&play);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("already exists"), "{err}");
+    assert_eq!(std::fs::read(&mp4).unwrap(), before, "not overwritten");
 }
