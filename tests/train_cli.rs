@@ -604,6 +604,13 @@ fn check_play_and_eval(run: &Path) {
             "{t}"
         );
         assert_eq!(t["contact_pattern"].as_array().unwrap().len(), 4);
+        // Progress along +x is part of the horizontal distance, and at
+        // most the farthest point along +x the base reached (≥ 0, the
+        // start).
+        let f = |k: &str| t[k].as_f64().unwrap();
+        let (progress, farthest, distance) = (f("progress"), f("farthest"), f("distance"));
+        assert!(progress.abs() <= distance + 1e-6, "{t}");
+        assert!(progress <= farthest + 1e-6 && farthest >= 0.0, "{t}");
     }
     let rate = v["success_rate"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&rate));

@@ -175,6 +175,12 @@ pub struct Trial {
     pub yaw_error: f32,
     /// Horizontal distance from the start when the trial ended (m).
     pub distance: f32,
+    /// Displacement along world +x, the way every env faces at the start
+    /// and a course runs (`wang_*`), when the trial ended (m).
+    pub progress: f32,
+    /// The farthest the base got along world +x during the trial (m): on a
+    /// course, how far into it the robot came.
+    pub farthest: f32,
     /// Seconds until a fall, or `None` if it never fell.
     pub fell_at: Option<f32>,
     /// Fraction of the steps after the first second each foot (FL, FR, RL,
@@ -391,6 +397,7 @@ pub(crate) fn run_trials(
     let xy = |env: &VecEnv| host(env.sim.tensors.state.clone().narrow(0, 0, 2));
     let start = xy(&env);
     let mut last = start.clone();
+    let mut farthest = vec![0.0f32; n];
     let mut fell_at = vec![None; n];
     let (mut speed_sum, mut err_sum, mut count) =
         (vec![0.0f32; n], vec![0.0f32; n], vec![0usize; n]);
@@ -426,6 +433,7 @@ pub(crate) fn run_trials(
             }
             last[e] = now[e];
             last[n + e] = now[n + e];
+            farthest[e] = farthest[e].max(now[e] - start[e]);
             if k >= warmup {
                 speed_sum[e] += vx[e];
                 err_sum[e] += (commands[e] - vx[e]).abs();
@@ -455,6 +463,8 @@ pub(crate) fn run_trials(
                 yaw_rate: yaw_sum[e] / c,
                 yaw_error: yaw_err_sum[e] / c,
                 distance: (last[e] - start[e]).hypot(last[n + e] - start[n + e]),
+                progress: last[e] - start[e],
+                farthest: farthest[e],
                 fell_at: fell_at[e],
                 duty_factor: (0..feet).map(|f| contact_sum[e * feet + f] / c).collect(),
                 contact_pattern: (0..feet)
@@ -482,14 +492,14 @@ pub fn play(args: &PlayArgs) -> Result<String, String> {
     };
     let trials = run_trials(&args.run, &args.speeds, None, setup, &args.recording)?;
     let mut s = format!(
-        "{:>10} {:>10} {:>10} {:>10} {:>8}\n",
-        "cmd m/s", "mean m/s", "|err| m/s", "dist m", "fell at"
+        "{:>10} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+        "cmd m/s", "mean m/s", "|err| m/s", "dist m", "max +x m", "fell at"
     );
     for t in &trials {
         let fell = t.fell_at.map_or("-".to_string(), |f| format!("{f:.2} s"));
         s += &format!(
-            "{:>10.2} {:>10.3} {:>10.3} {:>10.2} {:>8}\n",
-            t.command, t.mean_speed, t.tracking_error, t.distance, fell
+            "{:>10.2} {:>10.3} {:>10.3} {:>10.2} {:>10.2} {:>8}\n",
+            t.command, t.mean_speed, t.tracking_error, t.distance, t.farthest, fell
         );
     }
     s += "\nfoot contacts over the last second (# ground, . air) and duty factor:\n";
