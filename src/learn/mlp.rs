@@ -1,7 +1,7 @@
 //! A multilayer perceptron with ELU between layers (rsl_rl's default; tanh
 //! for SAC as Wang et al.'s Table 4), with a hand-written backward pass
-//! ([`Mlp::forward_taped`], [`Mlp::backward`]) for the feed-forward PPO
-//! update, which needs no autodiff graph.
+//! ([`Mlp::forward_taped`], [`Mlp::backward`]) for the written-out PPO and
+//! MAPPO update, which needs no autodiff graph.
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
@@ -185,19 +185,6 @@ pub struct LayerGrad {
     pub weight: Tensor<2>,
     /// Bias gradient (a layer without bias has none).
     pub bias: Option<Tensor<1>>,
-}
-
-impl LayerGrad {
-    /// The sum of two layers' gradients (shards of one batch).
-    pub fn add(self, other: LayerGrad) -> LayerGrad {
-        LayerGrad {
-            weight: self.weight + other.weight,
-            bias: match (self.bias, other.bias) {
-                (Some(a), Some(b)) => Some(a + b),
-                (a, _) => a,
-            },
-        }
-    }
 }
 
 /// Whether `x` is an f32 tensor of the CPU (flex) backend without autodiff,
