@@ -1375,12 +1375,13 @@ fn ints(v: &[i64], d: &Device) -> Tensor<1, burn::tensor::Int> {
     Tensor::from_data(TensorData::new(v.to_vec(), [v.len()]), d)
 }
 
-/// The taped MLP forward (the one-pass ELU on the CPU) gives the plain
-/// forward's outputs to rounding, and the one-pass ELU and derivative
-/// match Burn's ops on values across the exponential's range.
+/// The taped MLP forward (the one-pass ELU and tanh on the CPU) gives the
+/// plain forward's outputs to rounding, and the one-pass ELU, tanh,
+/// sigmoid and derivatives match the exact functions across their range.
 #[test]
 fn taped_mlp_forward_and_one_pass_elu_match_the_plain_ones() {
-    use pronk::learn::elu_kernel::{elu_in_place, exp_nonpositive};
+    use pronk::learn::activation_kernel::{elu_in_place, exp_nonpositive, sigmoid, tanh_in_place};
+    use pronk::learn::mlp::Activation;
     let _rng = rng_lock();
     let d = Device::flex();
     d.seed(5);
@@ -1419,6 +1420,45 @@ fn taped_mlp_forward_and_one_pass_elu_match_the_plain_ones() {
     let mut nan = [f32::NAN];
     elu_in_place(&mut nan, &mut [0.0]);
     assert!(nan[0].is_nan(), "NaN stays NaN");
+    // tanh and its derivative within 3e-7 of std's over ±20 (saturated at
+    // both ends), NaN kept; sigmoid likewise.
+    let v: Vec<f32> = (0..=4000).map(|i| (i as f32 - 2000.0) * 0.01).collect();
+    let (mut y, mut dy) = (v.clone(), vec![0.0; v.len()]);
+    tanh_in_place(&mut y, &mut dy);
+    for ((x, y), dy) in v.iter().zip(&y).zip(&dy) {
+        let want = (*x as f64).tanh();
+        assert!((*y as f64 - want).abs() <= 3e-7, "tanh({x}) = {y}");
+        assert!(
+            (*dy as f64 - (1.0 - want * want)).abs() <= 6e-7,
+            "tanh'({x}) = {dy}"
+        );
+        let s = 1.0 / (1.0 + (-*x as f64).exp());
+        assert!((sigmoid(*x) as f64 - s).abs() <= 3e-7, "sigmoid({x})");
+    }
+    let mut nan = [f32::NAN];
+    tanh_in_place(&mut nan, &mut [0.0]);
+    assert!(nan[0].is_nan(), "NaN stays NaN in tanh");
+    // A tanh MLP's taped forward matches its plain one too.
+    let mlp = pronk::learn::mlp::Mlp::with_activation(9, &[33, 17], 3, Activation::Tanh, &d);
+    let x = Tensor::<2>::random([64, 9], Distribution::Normal(0.0, 2.0), &d);
+    let (y, _) = mlp.forward_taped(x.clone());
+    let (a, b) = (host(y), host(mlp.forward(x.clone())));
+    let burn_tanh = {
+        let mut x = x;
+        for (i, layer) in mlp.layers().iter().enumerate() {
+            x = layer.forward(x);
+            if i + 1 < mlp.layers().len() {
+                x = x.tanh();
+            }
+        }
+        host(x)
+    };
+    for ((p, q), r) in a.iter().zip(&b).zip(&burn_tanh) {
+        assert!(
+            (p - q).abs() <= 1e-5 && (p - r).abs() <= 1e-5,
+            "tanh MLP: {p} {q} {r}"
+        );
+    }
     // With autodiff the forward keeps its graph: every layer gets a gradient.
     let ad = d.clone().autodiff();
     let mlp = pronk::learn::mlp::Mlp::new(9, &[33, 17], 3, &ad);

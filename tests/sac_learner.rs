@@ -162,6 +162,88 @@ fn polyak_step_and_temperature() {
     assert!((s.alpha - 0.2).abs() > 1e-6, "learned α did not move");
 }
 
+/// Every parameter's gradient in `a` and `b` of `m`, flattened.
+fn grad_pairs<M: Module>(
+    m: &M,
+    a: &burn::optim::GradientsParams,
+    b: &burn::optim::GradientsParams,
+) -> Vec<(Vec<f32>, Vec<f32>)> {
+    struct Pairs<'a> {
+        a: &'a burn::optim::GradientsParams,
+        b: &'a burn::optim::GradientsParams,
+        out: Vec<(Vec<f32>, Vec<f32>)>,
+    }
+    impl burn::module::ModuleVisitor for Pairs<'_> {
+        fn visit_float<const D: usize>(&mut self, p: &burn::module::Param<Tensor<D>>) {
+            let get = |g: &burn::optim::GradientsParams| {
+                g.get::<D>(p.id)
+                    .map(|t| t.into_data().convert::<f32>().try_to_vec::<f32>().unwrap())
+                    .unwrap_or_default()
+            };
+            self.out.push((get(self.a), get(self.b)));
+        }
+    }
+    let mut v = Pairs { a, b, out: vec![] };
+    m.visit(&mut v);
+    v.out
+}
+
+/// SAC's written-out gradients equal Burn's autodiff of the same losses:
+/// the critics' on a batch against fixed targets, and the actor's through
+/// both (fixed) critics, the smaller taken per row, with the same standard
+/// normal draw and log stds pushed towards both bounds. Every parameter
+/// within 1e-4 of its largest gradient entry (f32 sums in another order),
+/// the losses and `log π` within 1e-5 (relative).
+#[test]
+fn written_out_sac_gradients_match_autodiff() {
+    let d = Device::flex();
+    d.seed(21);
+    let sac = Sac::new(&small(), 5, 3, &d);
+    let uniform =
+        |shape: [usize; 2], s: f64| Tensor::<2>::random(shape, Distribution::Uniform(-s, s), &d);
+    let b = 200;
+    let batch = Transitions {
+        obs: uniform([b, 5], 3.0),
+        actions: uniform([b, 3], 1.0),
+        rewards: uniform([b, 1], 1.0),
+        next_obs: uniform([b, 5], 3.0),
+        terminated: Tensor::zeros([b, 1], &d),
+    };
+    let y = uniform([b, 1], 2.0);
+    let (gw, lw) = sac.critic_gradients(&batch, y.clone());
+    let (ga, la) = sac.critic_gradients_autodiff(&batch, y);
+    let close = |x: f32, y: f32| (x - y).abs() <= 1e-5 * x.abs().max(1.0);
+    let (lw, la) = (host(lw.unsqueeze()), host(la.unsqueeze()));
+    assert!(close(lw[0], la[0]), "critic loss {lw:?} vs {la:?}");
+    let check = |pairs: Vec<(Vec<f32>, Vec<f32>)>, n: usize, what: &str| {
+        assert_eq!(pairs.len(), n, "{what}: parameters");
+        for (i, (w, a)) in pairs.iter().enumerate() {
+            assert!(!a.is_empty() && a.len() == w.len(), "{what}: parameter {i}");
+            let scale = a.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+            assert!(scale > 0.0, "{what}: parameter {i} has no gradient");
+            let err = a
+                .iter()
+                .zip(w)
+                .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+            assert!(
+                err <= 1e-4 * scale,
+                "{what}: parameter {i}: error {err} of {scale}"
+            );
+        }
+    };
+    check(grad_pairs(&sac.nets.critic, &gw, &ga), 2 * 3 * 2, "critics");
+    let eps = Tensor::<2>::random([b, 3], Distribution::Normal(0.0, 1.0), &d);
+    // Inputs of ±3 drive some raw log stds into tanh's flat ends.
+    let (gw, lw, pw) = sac.actor_gradients(batch.obs.clone(), eps.clone(), 0.3);
+    let (ga, la, pa) = sac.actor_gradients_autodiff(batch.obs.clone(), eps, 0.3);
+    let (lw, la) = (host(lw.unsqueeze()), host(la.unsqueeze()));
+    assert!(close(lw[0], la[0]), "actor loss {lw:?} vs {la:?}");
+    for (x, y) in host(pw).iter().zip(host(pa)) {
+        assert!(close(*x, y), "log π {x} vs {y}");
+    }
+    check(grad_pairs(&sac.nets.actor, &gw, &ga), 3 * 2, "actor");
+}
+
 /// A ring of 5: after 3 + 4 rows it holds the last 5 (rows 2 to 6), and
 /// every sample is one of them.
 #[test]

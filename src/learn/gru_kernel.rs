@@ -1,37 +1,13 @@
 //! A GRU step's element-wise gate math, forward and backward, in one pass
 //! over host memory for the CPU (flex) backend (whose `exp` and `tanh` are
 //! scalar libm and whose every op is a fresh tensor): the sigmoid and tanh
-//! from [`exp_nonpositive`] so the loops vectorise (AVX2 + FMA where the
+//! of [`super::activation_kernel`] so the loops vectorise (AVX2 + FMA where the
 //! CPU has them). [`super::gru_gradient`] runs the products around it.
 //!
 //! Layout: `b` rows of `H` columns; the gate blocks `[b, 3H]` hold the
 //! update, reset and new gates side by side in each row.
 
-use super::elu_kernel::{exp_nonpositive, has_avx2};
-
-/// `σ(v)` from `e^{−|v|}` (no overflow at either end).
-#[inline(always)]
-fn sigmoid(v: f32) -> f32 {
-    let e = exp_nonpositive(-v.abs());
-    let s = 1.0 / (1.0 + e);
-    if v >= 0.0 {
-        s
-    } else {
-        e * s
-    }
-}
-
-/// `tanh(v)` from `e^{−2|v|}` (absolute error a few ulp of 1).
-#[inline(always)]
-fn tanh(v: f32) -> f32 {
-    let e = exp_nonpositive(-2.0 * v.abs());
-    let t = (1.0 - e) / (1.0 + e);
-    if v >= 0.0 {
-        t
-    } else {
-        -t
-    }
-}
+use super::activation_kernel::{has_avx2, sigmoid, tanh};
 
 /// One forward step's rows: input parts `x` and hidden parts `hs` of the
 /// gate pre-activations (`[b, 3H]`, biases in), the state read `h_in`

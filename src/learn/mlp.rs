@@ -9,7 +9,9 @@ use burn::optim::GradientsParams;
 use burn::tensor::activation::relu;
 use burn::tensor::{DType, Device, Tensor, TensorData};
 
-use super::elu_kernel::{elu_in_place, elu_values_in_place};
+use super::activation_kernel::{
+    elu_in_place, elu_values_in_place, tanh_in_place, tanh_values_in_place,
+};
 
 /// The nonlinearity between an [`Mlp`]'s layers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,7 +89,8 @@ impl Mlp {
             x = layer.forward(x);
             if i < last {
                 x = match (self.activation, on_host(&x)) {
-                    (Activation::Tanh, _) => x.tanh(),
+                    (Activation::Tanh, true) => in_host_memory(x, tanh_values_in_place),
+                    (Activation::Tanh, false) => x.tanh(),
                     (Activation::Elu, true) => in_host_memory(x, elu_values_in_place),
                     (Activation::Elu, false) => elu(x),
                 };
@@ -111,10 +114,7 @@ impl Mlp {
             if i < last {
                 let (y, dy) = match self.activation {
                     Activation::Elu => elu_with_derivative(x),
-                    Activation::Tanh => {
-                        let y = x.tanh();
-                        (y.clone(), y.square().neg().add_scalar(1.0))
-                    }
+                    Activation::Tanh => tanh_with_derivative(x),
                 };
                 tape.act_grads.push(dy);
                 x = y;
@@ -129,6 +129,21 @@ impl Mlp {
     /// `tape`. The input's gradient is not formed.
     pub fn backward(&self, tape: MlpTape, d_out: Tensor<2>) -> Vec<LayerGrad> {
         self.backward_layers(tape, d_out, false).0
+    }
+
+    /// Only the gradient with respect to the input `[B, input]` (no weight
+    /// gradients formed), for a network held fixed inside another's loss
+    /// (SAC's critics in its actor loss).
+    pub fn input_gradient(&self, tape: MlpTape, d_out: Tensor<2>) -> Tensor<2> {
+        let mut dz = d_out;
+        let mut act_grads = tape.act_grads;
+        for layer in self.layers.iter().rev() {
+            dz = dz.matmul(layer.weight.val().transpose());
+            if let Some(e) = act_grads.pop() {
+                dz = dz * e;
+            }
+        }
+        dz
     }
 
     /// [`Self::backward`] and the gradient with respect to the input
@@ -209,6 +224,19 @@ fn in_host_memory(x: Tensor<2>, f: impl FnOnce(&mut [f32])) -> Tensor<2> {
 pub fn elu(x: Tensor<2>) -> Tensor<2> {
     let r = relu(x.clone());
     r.clone() + (x - r).exp().sub_scalar(1.0)
+}
+
+/// `tanh` and its derivative `1 − tanh²`, shapes as `x`: on the CPU (flex)
+/// backend one pass over the data ([`tanh_in_place`]), elsewhere Burn's ops.
+pub fn tanh_with_derivative(x: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+    if on_host(&x) {
+        let (shape, device) = (x.dims(), x.device());
+        let mut d = vec![0.0f32; shape[0] * shape[1]];
+        let y = in_host_memory(x, |v| tanh_in_place(v, &mut d));
+        return (y, Tensor::from_data(TensorData::new(d, shape), &device));
+    }
+    let y = x.tanh();
+    (y.clone(), y.square().neg().add_scalar(1.0))
 }
 
 /// [`elu`] and its derivative `e = exp(min(x, 0))` (1 where `x > 0`, `eˣ`

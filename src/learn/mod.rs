@@ -3,9 +3,9 @@
 //! the training loop; Margolis et al.'s teacher–student policy; SAC with a
 //! replay buffer on the device.
 
+pub mod activation_kernel;
 pub mod actor_critic;
 pub mod checkpoint;
-pub mod elu_kernel;
 pub mod environment;
 pub mod finite_check;
 pub mod gae;

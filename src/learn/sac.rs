@@ -36,14 +36,7 @@ impl SacActor {
     pub fn gaussian(&self, obs: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let out = self.net.forward(obs);
         let a = out.dims()[1] / 2;
-        let [lo, hi] = LOG_STD;
-        let log_std = out
-            .clone()
-            .narrow(1, a, a)
-            .tanh()
-            .add_scalar(1.0)
-            .mul_scalar(0.5 * (hi - lo))
-            .add_scalar(lo);
+        let log_std = bounded_log_std(out.clone().narrow(1, a, a).tanh());
         (out.narrow(1, 0, a), log_std)
     }
 
@@ -71,12 +64,7 @@ impl SacActor {
     pub fn sample_with(&self, obs: Tensor<2>, eps: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let (mean, log_std) = self.gaussian(obs);
         let u = mean + log_std.clone().exp() * eps.clone();
-        let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
-        let gauss = eps.square().mul_scalar(-0.5) - log_std.add_scalar(half_log_2pi);
-        let squash = (u.clone().neg().add_scalar(std::f32::consts::LN_2)
-            - softplus(u.clone().mul_scalar(-2.0), 1.0))
-        .mul_scalar(2.0);
-        let logp = (gauss - squash).sum_dim(1);
+        let logp = squashed_log_density(&u, eps, log_std);
         (u.tanh(), logp)
     }
 
@@ -84,6 +72,27 @@ impl SacActor {
     pub fn deterministic(&self, obs: Tensor<2>) -> Tensor<2> {
         self.gaussian(obs).0.tanh()
     }
+}
+
+/// `log_std ∈ [LOG_STD]` from `tanh` of the network's raw output, `[B, A]`.
+fn bounded_log_std(tanh_raw: Tensor<2>) -> Tensor<2> {
+    let [lo, hi] = LOG_STD;
+    tanh_raw
+        .add_scalar(1.0)
+        .mul_scalar(0.5 * (hi - lo))
+        .add_scalar(lo)
+}
+
+/// `log π(tanh u)` for `u = μ + σ ε`: `Σ log N(ε) − log σ − log(1 − tanh²u)`,
+/// the squash term as `2 (ln 2 − u − softplus(−2u))` (SB3's stable form),
+/// `[B, 1]`.
+fn squashed_log_density(u: &Tensor<2>, eps: Tensor<2>, log_std: Tensor<2>) -> Tensor<2> {
+    let half_log_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
+    let gauss = eps.square().mul_scalar(-0.5) - log_std.add_scalar(half_log_2pi);
+    let squash = (u.clone().neg().add_scalar(std::f32::consts::LN_2)
+        - softplus(u.clone().mul_scalar(-2.0), 1.0))
+    .mul_scalar(2.0);
+    (gauss - squash).sum_dim(1)
 }
 
 /// A standard normal draw `[b, a]` on `device`.
@@ -208,52 +217,146 @@ impl Sac {
     }
 
     /// One gradient step of the critics, the actor and (with `autotune`)
-    /// α on `batch`, then the targets' Polyak step.
+    /// α on `batch`, then the targets' Polyak step. The gradients are
+    /// written out ([`Self::critic_gradients`], [`Self::actor_gradients`]).
     pub fn update(&mut self, batch: &Transitions) -> SacStats {
         let lr = self.cfg.learning_rate;
         let [b, a] = batch.actions.dims();
-        let y = self.critic_target(batch, standard_normal(b, a, &batch.obs.device()));
-        let (q1, q2) = self
-            .nets
-            .critic
-            .forward(batch.obs.clone(), batch.actions.clone());
-        let critic_loss =
-            ((q1 - y.clone()).square().mean() + (q2 - y).square().mean()).mul_scalar(0.5);
-        let grads = GradientsParams::from_grads(critic_loss.backward(), &self.nets.critic);
+        let device = batch.obs.device();
+        let y = self.critic_target(batch, standard_normal(b, a, &device));
+        let (grads, critic_loss) = self.critic_gradients(batch, y);
         self.nets.critic = self.optims[1].step(lr, self.nets.critic.clone(), grads);
 
         let alpha = self.alpha();
-        let (a, logp) = self.nets.actor.sample(batch.obs.clone());
-        let (q1, q2) = self.nets.critic.forward(batch.obs.clone(), a);
-        let actor_loss = (logp.clone().mul_scalar(alpha) - q1.min_pair(q2)).mean();
-        let grads = GradientsParams::from_grads(actor_loss.backward(), &self.nets.actor);
+        let eps = standard_normal(b, a, &device);
+        let (grads, actor_loss, logp) = self.actor_gradients(batch.obs.clone(), eps, alpha);
         self.nets.actor = self.optims[0].step(lr, self.nets.actor.clone(), grads);
 
-        let logp = logp.detach();
         if self.cfg.autotune {
-            let la = self.nets.log_alpha.val();
-            let loss = (la.reshape([1, 1]) * logp.clone().add_scalar(self.target_entropy))
-                .mean()
-                .neg();
+            // α's loss −mean(log α · (log π + H̄)): its gradient in log α.
             let mut grads = GradientsParams::new();
-            let g = loss.backward();
-            if let Some(d) = self.nets.log_alpha.grad(&g) {
-                grads.register(self.nets.log_alpha.id, d);
-            }
+            let d = logp.clone().add_scalar(self.target_entropy).mean().neg();
+            grads.register(self.nets.log_alpha.id, d);
             self.nets.log_alpha = self.optims[2].step(lr, self.nets.log_alpha.clone(), grads);
         }
         self.polyak();
         let (_, log_std) = self.inference().gaussian(batch.obs.clone());
         SacStats {
-            critic_loss: scalar(critic_loss.detach()),
-            actor_loss: scalar(actor_loss.detach()),
-            entropy: -scalar(logp.mean().without_autodiff()),
+            critic_loss: scalar(critic_loss),
+            actor_loss: scalar(actor_loss),
+            entropy: -scalar(logp.mean()),
             alpha: self.alpha(),
             std: scalar(log_std.exp().mean()),
         }
     }
 
-    /// `target ← τ critic + (1 − τ) target`.
+    /// The critics' loss `½ (mean (Q₁ − y)² + mean (Q₂ − y)²)` on `batch`
+    /// against targets `y` `[B, 1]`, `[1]`, and its gradient with respect
+    /// to the critics' parameters (`∂/∂Qᵢ = (Qᵢ − y)/B`), written out.
+    pub fn critic_gradients(
+        &self,
+        batch: &Transitions,
+        y: Tensor<2>,
+    ) -> (GradientsParams, Tensor<1>) {
+        let critic = self.nets.critic.valid();
+        let x = Tensor::cat(vec![batch.obs.clone(), batch.actions.clone()], 1);
+        let b = x.dims()[0] as f32;
+        let mut grads = GradientsParams::new();
+        let mut loss = Tensor::zeros([1], &x.device());
+        for q in [&critic.q1, &critic.q2] {
+            let (v, tape) = q.forward_taped(x.clone());
+            let err = v - y.clone();
+            loss = loss + err.clone().square().mean().mul_scalar(0.5);
+            q.register(q.backward(tape, err.div_scalar(b)), &mut grads);
+        }
+        (grads, loss)
+    }
+
+    /// [`Self::critic_gradients`] through Burn's autodiff (the reference
+    /// the written-out pass is tested against).
+    pub fn critic_gradients_autodiff(
+        &self,
+        batch: &Transitions,
+        y: Tensor<2>,
+    ) -> (GradientsParams, Tensor<1>) {
+        let (q1, q2) = self
+            .nets
+            .critic
+            .forward(batch.obs.clone(), batch.actions.clone());
+        let loss = ((q1 - y.clone()).square().mean() + (q2 - y).square().mean()).mul_scalar(0.5);
+        let grads = GradientsParams::from_grads(loss.backward(), &self.nets.critic);
+        (grads, loss.detach().without_autodiff())
+    }
+
+    /// The actor's loss `mean(α log π(a|s) − min(Q₁, Q₂)(s, a))` for
+    /// `a = tanh(μ + σ ε)` with the standard normal draw `eps` `[B, A]`
+    /// (the critics held fixed), `[1]`; its gradient with respect to the
+    /// actor's parameters, written out; and `log π` `[B, 1]`. With
+    /// `u = μ + σ ε`: `∂ log π/∂u = 2 tanh u`, `∂ log π/∂ log σ = −1` per
+    /// dimension (beside the path through `u`), `∂a/∂u = 1 − a²`.
+    pub fn actor_gradients(
+        &self,
+        obs: Tensor<2>,
+        eps: Tensor<2>,
+        alpha: f32,
+    ) -> (GradientsParams, Tensor<1>, Tensor<2>) {
+        let (actor, critic) = (self.nets.actor.valid(), self.nets.critic.valid());
+        let (out, tape) = actor.net.forward_taped(obs.clone());
+        let [b, w] = out.dims();
+        let k = w / 2;
+        let tanh_raw = out.clone().narrow(1, k, k).tanh();
+        let log_std = bounded_log_std(tanh_raw.clone());
+        let std = log_std.clone().exp();
+        let u = out.narrow(1, 0, k) + std.clone() * eps.clone();
+        let logp = squashed_log_density(&u, eps.clone(), log_std);
+        let a = u.tanh();
+        let x = Tensor::cat(vec![obs.clone(), a.clone()], 1);
+        let (q1, t1) = critic.q1.forward_taped(x.clone());
+        let (q2, t2) = critic.q2.forward_taped(x);
+        let first = q1.clone().lower_equal(q2.clone()).float(); // where Q₁ is the min
+        let q_min = q1 * first.clone() + q2 * first.clone().neg().add_scalar(1.0);
+        let loss = (logp.clone().mul_scalar(alpha) - q_min).mean();
+        let inv_b = 1.0 / b as f32;
+        let d_q1 = first.clone().mul_scalar(-inv_b);
+        let d_q2 = first.neg().add_scalar(1.0).mul_scalar(-inv_b);
+        let d_x = critic.q1.input_gradient(t1, d_q1) + critic.q2.input_gradient(t2, d_q2);
+        let d_a = d_x.narrow(1, obs.dims()[1], k);
+        let d_u =
+            d_a * a.clone().square().neg().add_scalar(1.0) + a.mul_scalar(2.0 * alpha * inv_b);
+        let [lo, hi] = LOG_STD;
+        let d_log_std = (d_u.clone() * std * eps).sub_scalar(alpha * inv_b);
+        let d_raw = d_log_std
+            * tanh_raw
+                .square()
+                .neg()
+                .add_scalar(1.0)
+                .mul_scalar(0.5 * (hi - lo));
+        let mut grads = GradientsParams::new();
+        let d_out = Tensor::cat(vec![d_u, d_raw], 1);
+        actor
+            .net
+            .register(actor.net.backward(tape, d_out), &mut grads);
+        (grads, loss, logp)
+    }
+
+    /// [`Self::actor_gradients`] through Burn's autodiff (the reference).
+    pub fn actor_gradients_autodiff(
+        &self,
+        obs: Tensor<2>,
+        eps: Tensor<2>,
+        alpha: f32,
+    ) -> (GradientsParams, Tensor<1>, Tensor<2>) {
+        let (a, logp) = self.nets.actor.sample_with(obs.clone(), eps);
+        let (q1, q2) = self.nets.critic.forward(obs, a);
+        let loss = (logp.clone().mul_scalar(alpha) - q1.min_pair(q2)).mean();
+        let grads = GradientsParams::from_grads(loss.backward(), &self.nets.actor);
+        (
+            grads,
+            loss.detach().without_autodiff(),
+            logp.detach().without_autodiff(),
+        )
+    }
+
     fn polyak(&mut self) {
         let mut src = Collect(Vec::new());
         self.nets.critic.valid().visit(&mut src);
