@@ -1178,10 +1178,27 @@ fn assert_same_gradients(
 /// [`assert_same_gradients`]: f32 sums in another order, through time.
 #[test]
 fn written_out_recurrent_and_mappo_gradients_match_autodiff() {
+    let _rng = rng_lock();
+    check_recurrent_and_mappo_gradients(&Device::flex());
+}
+
+/// [`written_out_recurrent_and_mappo_gradients_match_autodiff`] on
+/// lavapipe, where the GRU's gate math runs as Burn's ops (the path every
+/// GPU takes) rather than the CPU's host pass.
+#[test]
+fn written_out_recurrent_and_mappo_gradients_match_autodiff_on_lavapipe() {
+    let Some(d) = common::lavapipe_or_skip() else {
+        return;
+    };
+    let _rng = rng_lock();
+    let _g = common::gpu_lock();
+    check_recurrent_and_mappo_gradients(&d);
+}
+
+fn check_recurrent_and_mappo_gradients(d: &Device) {
     use pronk::learn::ppo::sequence_rows;
     use pronk::learn::ppo_gradient::{ppo_loss_gradients, MiniBatch};
-    let _rng = rng_lock();
-    let d = Device::flex();
+    let d = d.clone();
     d.seed(12);
     let cases = [
         (
