@@ -1,6 +1,8 @@
 //! A GRU layer replayed over stored sequences with a hand-written
 //! backward pass through time (for the written-out recurrent and MAPPO
-//! updates); the same function as Burn's [`Gru`] with `reset_after`:
+//! updates); the same function as Burn's [`Gru`] with `reset_after` and its
+//! default sigmoid and tanh, no state clipping (as [`Memory`](super::memory::Memory)
+//! builds them):
 //!
 //! ```text
 //! u = σ(x W_xu + b_xu + h W_hu + b_hu)        update gate
