@@ -208,20 +208,38 @@ fn replay(
     let Some(m) = memory else { return x };
     let seq = seq.expect("a recurrent policy is evaluated on sequences");
     let [rows, d] = x.dims();
-    let (t, b) = (seq.steps, rows / seq.steps);
-    let s = match state {
-        Some(s) => s.clone().reshape([b, m.state_width()]),
-        None => m.zero_state(b, &x.device()),
-    };
-    let envs = b / agents;
-    let dones = seq
-        .dones
-        .clone()
-        .reshape([t, envs, 1])
-        .expand([t, envs, agents])
-        .reshape([t, b]);
-    m.sequence(x.reshape([t, b, d]), s, dones)
+    let (s, dones) = seq.replay_inputs(m, state, rows, agents, &x.device());
+    m.sequence(x.reshape([seq.steps, rows / seq.steps, d]), s, dones)
         .reshape([rows, m.output_width()])
+}
+
+impl Sequences {
+    /// What a replay of memory `m` over `rows = T·b` rows (`b = envs ·
+    /// agents`) starts from: the states `[envs, agents · S]` as `[b, S]`
+    /// (zero without stored ones) and each env's dones repeated over its
+    /// agents, `[T, b]`.
+    pub fn replay_inputs(
+        &self,
+        m: &Memory,
+        state: &Option<Tensor<2>>,
+        rows: usize,
+        agents: usize,
+        device: &Device,
+    ) -> (Tensor<2>, Tensor<2>) {
+        let (t, b) = (self.steps, rows / self.steps);
+        let s = match state {
+            Some(s) => s.clone().reshape([b, m.state_width()]),
+            None => m.zero_state(b, device),
+        };
+        let envs = b / agents;
+        let dones = self
+            .dones
+            .clone()
+            .reshape([t, envs, 1])
+            .expand([t, envs, agents])
+            .reshape([t, b]);
+        (s, dones)
+    }
 }
 
 impl ActorCritic {

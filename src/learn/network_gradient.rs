@@ -10,14 +10,14 @@
 //! for `M` envs), `A` agents, `k` actions per agent; the actor's rows are
 //! `[B · A, ·]` (row `b · A + i` is agent `i`).
 
-use burn::nn::Linear;
+use burn::nn::{LayerNorm, Linear};
 use burn::tensor::Tensor;
 
 use super::actor_critic::{ActorCritic, Sequences};
 use super::gru_gradient::{gru_backward, gru_sequence_taped, GruTape};
 use super::layer_norm_gradient::{layer_norm_backward, layer_norm_taped, LayerNormTape};
 use super::memory::{keep_mask, Memory};
-use super::mlp::{elu_with_derivative, LayerGrad, MlpTape};
+use super::mlp::{elu_with_derivative, LayerGrad, Mlp, MlpTape};
 use super::param_grads::ParamGrads;
 
 /// Whether [`forward_taped`] and [`backward`] cover `model`: no LSTM, and
@@ -44,14 +44,7 @@ enum ActorTape {
         mlp: MlpTape,
     },
     /// MAPPO's shared actor.
-    Mappo {
-        norm_in: LayerNormTape,
-        mlp: MlpTape,
-        elu: Tensor<2>,
-        memory: Vec<GruTape>,
-        norm_out: LayerNormTape,
-        features: Tensor<2>,
-    },
+    Mappo(StackTape),
 }
 
 enum CriticTape {
@@ -62,14 +55,97 @@ enum CriticTape {
         mlp: MlpTape,
     },
     /// MAPPO's recurrent critic.
-    Mappo {
-        norm_in: LayerNormTape,
-        mlp: MlpTape,
-        elu: Tensor<2>,
-        memory: Vec<GruTape>,
-        norm_out: LayerNormTape,
-        features: Tensor<2>,
-    },
+    Mappo(StackTape),
+}
+
+/// MAPPO's layer norm → MLP → ELU → optional memory → layer norm → linear
+/// output: its shared actor, and its critic with memory.
+struct Stack<'a> {
+    norm_in: &'a LayerNorm,
+    mlp: &'a Mlp,
+    memory: &'a Option<Memory>,
+    norm_out: &'a LayerNorm,
+    head: &'a Linear,
+}
+
+/// What [`Stack::backward`] needs of [`Stack::forward_taped`].
+struct StackTape {
+    norm_in: LayerNormTape,
+    mlp: MlpTape,
+    elu: Tensor<2>,
+    memory: Vec<GruTape>,
+    norm_out: LayerNormTape,
+    features: Tensor<2>,
+}
+
+impl Stack<'_> {
+    /// The actor's: layer norms, base MLP, memory and output layer.
+    fn actor(model: &ActorCritic) -> Option<Stack<'_>> {
+        let l = model.mappo.as_ref()?;
+        Some(Stack {
+            norm_in: &l.actor_in,
+            mlp: &model.actor,
+            memory: &model.memory_a,
+            norm_out: &l.actor_out,
+            head: &l.head,
+        })
+    }
+
+    /// The critic's, where it has memory (else it is a plain MLP).
+    fn critic(model: &ActorCritic) -> Option<Stack<'_>> {
+        let l = model.mappo.as_ref()?;
+        Some(Stack {
+            norm_in: &l.critic_in,
+            mlp: &model.critic,
+            memory: &model.memory_c,
+            norm_out: l.critic_out.as_ref()?,
+            head: l.critic_head.as_ref()?,
+        })
+    }
+
+    /// Rows `x` `[R, D]` → outputs `[R, out]` and the tape; the memory
+    /// replays from `state` over `seq` with `agents` rows per env.
+    fn forward_taped(
+        &self,
+        x: Tensor<2>,
+        state: &Option<Tensor<2>>,
+        seq: Option<&Sequences>,
+        agents: usize,
+    ) -> (Tensor<2>, StackTape) {
+        let (x, norm_in) = layer_norm_taped(self.norm_in, x);
+        let (pre, mlp) = self.mlp.forward_taped(x);
+        let (y, elu) = elu_with_derivative(pre);
+        let (f, memory) = replay_taped(self.memory, y, state, seq, agents);
+        let (features, norm_out) = layer_norm_taped(self.norm_out, f);
+        let out = self.head.forward(features.clone());
+        let tape = StackTape {
+            norm_in,
+            mlp,
+            elu,
+            memory,
+            norm_out,
+            features,
+        };
+        (out, tape)
+    }
+
+    /// Every parameter's gradient from `d` `[R, out]`, the loss's gradient
+    /// with respect to the outputs of the pass that made `tape`.
+    fn backward(&self, tape: StackTape, d: Tensor<2>, g: &mut ParamGrads) {
+        let d = linear_backward(self.head, tape.features, d, g);
+        let (dg, db, d) = layer_norm_backward(self.norm_out, tape.norm_out, d, true);
+        g.layer_norm(self.norm_out, dg, db);
+        let d = match self.memory {
+            Some(m) => memory_backward(m, tape.memory, d.expect("asked"), true, g),
+            None => d,
+        };
+        let (layers, d) = self
+            .mlp
+            .backward_to_input(tape.mlp, d.expect("asked") * tape.elu);
+        push_mlp(self.mlp.layers(), layers, g);
+        let (dg, db, _) = layer_norm_backward(self.norm_in, tape.norm_in, d, false);
+        g.layer_norm(self.norm_in, dg, db);
+    }
 }
 
 /// Memory layers replayed one after another over `x` `[T·b, D]` from
@@ -118,19 +194,9 @@ fn replay_taped(
         return (x, Vec::new());
     };
     let seq = seq.expect("a recurrent policy is evaluated on sequences");
-    let t = seq.steps;
-    let b = x.dims()[0] / t;
-    let s = match state {
-        Some(s) => s.clone().reshape([b, m.state_width()]),
-        None => m.zero_state(b, &x.device()),
-    };
-    let envs = b / agents;
-    let dones = seq
-        .dones
-        .clone()
-        .reshape([t, envs, 1])
-        .expand([t, envs, agents])
-        .reshape([t, b]);
+    let (t, rows) = (seq.steps, x.dims()[0]);
+    let b = rows / t;
+    let (s, dones) = seq.replay_inputs(m, state, rows, agents, &x.device());
     let keep: Vec<Tensor<2>> = (1..t)
         .map(|k| keep_mask(dones.clone().narrow(0, k - 1, 1).reshape([b])))
         .collect();
@@ -166,23 +232,10 @@ pub fn forward_taped(
     let h0 = seq.map(|s| &s.hidden);
     let actor_state = h0.and_then(|h| h.actor.clone());
     let critic_state = h0.and_then(|h| h.critic.clone());
-    let (mean, actor) = match &model.mappo {
-        Some(l) => {
-            let (x, norm_in) = layer_norm_taped(&l.actor_in, model.split_agents(obs));
-            let (pre, mlp) = model.actor.forward_taped(x);
-            let (y, elu) = elu_with_derivative(pre);
-            let (f, memory) = replay_taped(&model.memory_a, y, &actor_state, seq, a);
-            let (features, norm_out) = layer_norm_taped(&l.actor_out, f);
-            let mean = l.head.forward(features.clone());
-            let tape = ActorTape::Mappo {
-                norm_in,
-                mlp,
-                elu,
-                memory,
-                norm_out,
-                features,
-            };
-            (mean, tape)
+    let (mean, actor) = match Stack::actor(model) {
+        Some(st) => {
+            let (mean, tape) = st.forward_taped(model.split_agents(obs), &actor_state, seq, a);
+            (mean, ActorTape::Mappo(tape))
         }
         None => {
             let (x, encoder) = match &model.latent {
@@ -199,27 +252,10 @@ pub fn forward_taped(
             (mean, tape)
         }
     };
-    let recurrent_mappo = model.mappo.as_ref().and_then(|l| {
-        let (norm, head) = (l.critic_out.as_ref()?, l.critic_head.as_ref()?);
-        Some((l, norm, head))
-    });
-    let (value, critic) = match recurrent_mappo {
-        Some((l, norm, head)) => {
-            let (x, norm_in) = layer_norm_taped(&l.critic_in, critic_obs);
-            let (pre, mlp) = model.critic.forward_taped(x);
-            let (y, elu) = elu_with_derivative(pre);
-            let (f, memory) = replay_taped(&model.memory_c, y, &critic_state, seq, 1);
-            let (features, norm_out) = layer_norm_taped(norm, f);
-            let value = head.forward(features.clone());
-            let tape = CriticTape::Mappo {
-                norm_in,
-                mlp,
-                elu,
-                memory,
-                norm_out,
-                features,
-            };
-            (value, tape)
+    let (value, critic) = match Stack::critic(model) {
+        Some(st) => {
+            let (value, tape) = st.forward_taped(critic_obs, &critic_state, seq, 1);
+            (value, CriticTape::Mappo(tape))
         }
         None => {
             let (x, norm_in) = match &model.mappo {
@@ -260,29 +296,12 @@ pub fn backward(
 
 fn actor_backward(model: &ActorCritic, tape: ActorTape, d_mean: Tensor<2>, g: &mut ParamGrads) {
     match tape {
-        ActorTape::Mappo {
-            norm_in,
-            mlp,
-            elu,
-            memory,
-            norm_out,
-            features,
-        } => {
-            let l = model.mappo.as_ref().expect("a MAPPO tape");
+        ActorTape::Mappo(tape) => {
             let [b, w] = d_mean.dims();
-            let k = w / model.agents;
-            let d = d_mean.reshape([b * model.agents, k]);
-            let d = linear_backward(&l.head, features, d, g);
-            let (dg, db, d) = layer_norm_backward(&l.actor_out, norm_out, d, true);
-            g.layer_norm(&l.actor_out, dg, db);
-            let d = match &model.memory_a {
-                Some(m) => memory_backward(m, memory, d.expect("asked"), true, g),
-                None => d,
-            };
-            let (layers, d) = model.actor.backward_to_input(mlp, d.expect("asked") * elu);
-            push_mlp(model.actor.layers(), layers, g);
-            let (dg, db, _) = layer_norm_backward(&l.actor_in, norm_in, d, false);
-            g.layer_norm(&l.actor_in, dg, db);
+            let d = d_mean.reshape([b * model.agents, w / model.agents]);
+            Stack::actor(model)
+                .expect("a MAPPO tape")
+                .backward(tape, d, g);
         }
         ActorTape::Ppo {
             memory,
@@ -311,28 +330,9 @@ fn actor_backward(model: &ActorCritic, tape: ActorTape, d_mean: Tensor<2>, g: &m
 
 fn critic_backward(model: &ActorCritic, tape: CriticTape, d_value: Tensor<2>, g: &mut ParamGrads) {
     match tape {
-        CriticTape::Mappo {
-            norm_in,
-            mlp,
-            elu,
-            memory,
-            norm_out,
-            features,
-        } => {
-            let l = model.mappo.as_ref().expect("a MAPPO tape");
-            let (norm, head) = (
-                l.critic_out.as_ref().expect("a recurrent critic"),
-                l.critic_head.as_ref().expect("a recurrent critic"),
-            );
-            let d = linear_backward(head, features, d_value, g);
-            let (dg, db, d) = layer_norm_backward(norm, norm_out, d, true);
-            g.layer_norm(norm, dg, db);
-            let m = model.memory_c.as_ref().expect("a recurrent critic");
-            let d = memory_backward(m, memory, d.expect("asked"), true, g);
-            let (layers, d) = model.critic.backward_to_input(mlp, d.expect("asked") * elu);
-            push_mlp(model.critic.layers(), layers, g);
-            let (dg, db, _) = layer_norm_backward(&l.critic_in, norm_in, d, false);
-            g.layer_norm(&l.critic_in, dg, db);
+        CriticTape::Mappo(tape) => {
+            let st = Stack::critic(model).expect("a recurrent MAPPO critic");
+            st.backward(tape, d_value, g);
         }
         CriticTape::Plain {
             norm_in,
