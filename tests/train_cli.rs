@@ -522,6 +522,15 @@ fn check_play_and_eval(run: &Path) {
         .map(|msg| serde_json::from_slice(&msg.data).unwrap())
         .collect();
     assert_eq!(joints.len(), 25);
+    let tf = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|msg| msg.unwrap())
+        .find(|msg| msg.channel.topic == "/tf")
+        .unwrap();
+    assert_eq!(
+        tf.channel.message_encoding, "protobuf",
+        "the default encoding"
+    );
     assert!(joints
         .iter()
         .all(|j| j["envs"].as_array().unwrap().len() == 1 && j["envs"][0]["env"] == 1));

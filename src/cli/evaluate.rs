@@ -28,6 +28,11 @@ pub struct RecordArgs {
     /// with simulation time; the config and the URDF attached.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// How `--record` encodes its Foxglove topics: Protobuf opens in
+    /// Foxglove and Rerun; JSON opens in Foxglove and reads with any JSON
+    /// tool. pronk's own topics (joint states, task) are JSON in both.
+    #[arg(long, value_enum, default_value = "protobuf", requires = "record")]
+    pub record_encoding: crate::record::Encoding,
     /// A video of the trials, rendered off screen on a GPU or lavapipe:
     /// one tile per recorded env, a camera following each robot.
     /// `FILE.gif`; `FILE.mp4` (or .webm, .mkv) through ffmpeg on PATH; or
@@ -669,6 +674,7 @@ impl EnvRecorder {
                     &robot.model,
                     &terrain,
                     envs.clone(),
+                    args.record_encoding,
                     &attachments,
                 )?)
             }

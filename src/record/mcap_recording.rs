@@ -1,14 +1,18 @@
 //! MCAP recordings of a few envs (`pronk play --record`, `pronk eval
-//! --record`) for Foxglove: JSON messages under Foxglove's published schema
-//! names, stamped with simulation time.
+//! --record`) for Foxglove and Rerun: messages under Foxglove's published
+//! schema names, stamped with simulation time, the Foxglove topics in
+//! Protobuf (the default: Foxglove and Rerun) or JSON
+//! ([`Encoding`]), pronk's own topics in JSON.
 //!
 //! | topic | schema | what |
 //! |---|---|---|
 //! | `/tf` | `foxglove.FrameTransforms` | world → `env<e>/<body>` for every body, every step |
 //! | `/robot` | `foxglove.SceneUpdate` | each recorded robot drawn in the world frame, every step: its contact spheres and a line per link (the URDFs have no visual meshes) |
 //! | `/terrain` | `foxglove.SceneUpdate` | the heightfield as triangles (at most 200 × 200 samples), once |
-//! | `/joint_states` | `pronk.JointStates` | per env: joint names, positions (rad), velocities (rad/s), torques (N·m) |
-//! | `/task` | `pronk.TaskStep` | per env: command, action, reward terms of the step |
+//! | `/joint_states` | `pronk.JointStates` (JSON) | per env: joint names, positions (rad), velocities (rad/s), torques (N·m) |
+//! | `/task` | `pronk.TaskStep` (JSON) | per env: command, action, reward terms of the step |
+//! | `/robot_points` | `foxglove.PointCloud` | the robots again as points, every step: sphere centres (orange) and points along each link (blue), for viewers without `SceneUpdate` (Rerun) |
+//! | `/terrain_points` | `foxglove.PointCloud` | the heightfield's samples as grey points, once |
 //!
 //! Attachments: the run's resolved `config.toml` and the robot's URDF.
 
@@ -21,27 +25,51 @@ use std::path::Path;
 use glam::{Quat, Vec3};
 use serde_json::{json, Value};
 
+use super::foxglove_encoding::{json_schema, Encoding, Entity, Points, Transform};
 use crate::model::RobotModel;
 use crate::physics::kinematics::Kinematics;
 use crate::physics::BatchState;
 use crate::terrain::Heightfield;
 
 /// The recording's topics with their schema names, in channel order.
-pub const TOPICS: [(&str, &str); 5] = [
+pub const TOPICS: [(&str, &str); 7] = [
     ("/tf", "foxglove.FrameTransforms"),
     ("/robot", "foxglove.SceneUpdate"),
     ("/terrain", "foxglove.SceneUpdate"),
     ("/joint_states", "pronk.JointStates"),
     ("/task", "pronk.TaskStep"),
+    ("/robot_points", "foxglove.PointCloud"),
+    ("/terrain_points", "foxglove.PointCloud"),
 ];
+
+/// Channel indices into [`TOPICS`].
+const TF: usize = 0;
+const ROBOT: usize = 1;
+const TERRAIN: usize = 2;
+const JOINTS: usize = 3;
+const TASK: usize = 4;
+const ROBOT_POINTS: usize = 5;
+const TERRAIN_POINTS: usize = 6;
 
 /// Largest number of heightfield samples per side drawn in `/terrain`.
 const TERRAIN_SAMPLES: usize = 200;
+
+/// Points per link segment in `/robot_points`, ends included.
+pub const POINTS_PER_LINK: usize = 20;
+
+/// Points per contact sphere in `/robot_points`: its centre and three
+/// great circles (in the world's xy, yz and zx planes) of 16 points.
+pub const POINTS_PER_SPHERE: usize = 1 + 3 * 16;
+
+const SPHERE_COLOR: [f32; 4] = [0.9, 0.5, 0.1, 1.0];
+const LINK_COLOR: [f32; 4] = [0.2, 0.4, 0.9, 1.0];
+const TERRAIN_COLOR: [f32; 4] = [0.6, 0.6, 0.6, 1.0];
 
 /// An MCAP file being written.
 pub struct Recording {
     writer: mcap::Writer<BufWriter<File>>,
     channels: Vec<u16>,
+    encoding: Encoding,
     envs: Vec<usize>,
     model: RobotModel,
     kin: Kinematics,
@@ -52,61 +80,32 @@ fn err(path: &Path) -> impl Fn(mcap::McapError) -> String + '_ {
     move |e| format!("{}: {e}", path.display())
 }
 
-fn vec3(v: Vec3) -> Value {
-    json!({"x": v.x, "y": v.y, "z": v.z})
+/// The schema record and channel encoding of topic `name`: pronk's own
+/// topics are JSON in either encoding.
+fn schema_of(encoding: Encoding, name: &str) -> (&'static str, Vec<u8>, &'static str) {
+    if name.starts_with("foxglove.") {
+        let (e, data) = encoding.schema(name);
+        (e, data, encoding.message_encoding())
+    } else {
+        ("jsonschema", json_schema(name).into_bytes(), "json")
+    }
 }
 
-fn quat(q: Quat) -> Value {
-    json!({"x": q.x, "y": q.y, "z": q.z, "w": q.w})
-}
-
-fn stamp(ns: u64) -> Value {
-    json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
-}
-
-/// A scene entity in the world frame with `spheres`, `lines` and
-/// `triangles` primitives (Foxglove's `SceneEntity`).
-fn entity(
-    id: &str,
-    ns: u64,
-    spheres: Vec<Value>,
-    lines: Vec<Value>,
-    triangles: Vec<Value>,
-) -> Value {
-    json!({
-        "timestamp": stamp(ns), "frame_id": "world", "id": id,
-        "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": false, "metadata": [],
-        "arrows": [], "cubes": [], "spheres": spheres, "cylinders": [], "lines": lines,
-        "triangles": triangles, "texts": [], "models": []
-    })
-}
-
-fn identity_pose() -> Value {
-    json!({"position": vec3(Vec3::ZERO), "orientation": quat(Quat::IDENTITY)})
-}
-
-/// A JSON schema for a schema name: the field names pronk writes.
-fn schema(name: &str) -> String {
-    let props = match name {
-        "foxglove.FrameTransforms" => json!({"transforms": {"type": "array"}}),
-        "foxglove.SceneUpdate" => {
-            json!({"deletions": {"type": "array"}, "entities": {"type": "array"}})
-        }
-        "pronk.JointStates" => json!({"envs": {"type": "array"}}),
-        _ => json!({"envs": {"type": "array"}}),
-    };
-    json!({"title": name, "type": "object", "properties": props}).to_string()
+fn rgba8(c: [f32; 4]) -> [u8; 4] {
+    c.map(|v| (v * 255.0).round() as u8)
 }
 
 impl Recording {
     /// Start a recording of envs `envs` of `model` on `terrain` at `path`
-    /// (which must not exist), with `attachments` (name, media type,
-    /// bytes); writes the terrain at time 0.
+    /// (which must not exist), its Foxglove topics in `encoding`, with
+    /// `attachments` (name, media type, bytes); writes the terrain at
+    /// time 0.
     pub fn create(
         path: &Path,
         model: &RobotModel,
         terrain: &Heightfield,
         envs: Vec<usize>,
+        encoding: Encoding,
         attachments: &[(&str, &str, Vec<u8>)],
     ) -> Result<Self, String> {
         if path == Path::new(crate::json_file::STDOUT) {
@@ -118,12 +117,13 @@ impl Recording {
         let mut writer = mcap::Writer::new(BufWriter::new(file)).map_err(err(path))?;
         let mut channels = Vec::new();
         for (topic, name) in TOPICS {
+            let (schema_encoding, data, message_encoding) = schema_of(encoding, name);
             let s = writer
-                .add_schema(name, "jsonschema", schema(name).as_bytes())
+                .add_schema(name, schema_encoding, &data)
                 .map_err(err(path))?;
             channels.push(
                 writer
-                    .add_channel(s, topic, "json", &BTreeMap::new())
+                    .add_channel(s, topic, message_encoding, &BTreeMap::new())
                     .map_err(err(path))?,
             );
         }
@@ -141,17 +141,25 @@ impl Recording {
         let mut r = Self {
             writer,
             channels,
+            encoding,
             envs,
             model: model.clone(),
             kin: Kinematics::new(model),
             sequence: 0,
         };
-        let scene = json!({"deletions": [], "entities": [terrain_entity(terrain)]});
-        r.write(2, 0, &scene).map_err(err(path))?;
+        let (triangles, samples) = terrain_mesh(terrain);
+        let scene = encoding.scene_update(0, &[terrain_entity(triangles)]);
+        r.write(TERRAIN, 0, &scene).map_err(err(path))?;
+        let points = Points {
+            colors: vec![rgba8(TERRAIN_COLOR); samples.len()],
+            positions: samples,
+        };
+        let cloud = encoding.point_cloud(0, &points);
+        r.write(TERRAIN_POINTS, 0, &cloud).map_err(err(path))?;
         Ok(r)
     }
 
-    fn write(&mut self, channel: usize, ns: u64, v: &Value) -> Result<(), mcap::McapError> {
+    fn write(&mut self, channel: usize, ns: u64, data: &[u8]) -> Result<(), mcap::McapError> {
         self.sequence += 1;
         self.writer.write_to_known_channel(
             &mcap::records::MessageHeader {
@@ -160,7 +168,7 @@ impl Recording {
                 log_time: ns,
                 publish_time: ns,
             },
-            v.to_string().as_bytes(),
+            data,
         )
     }
 
@@ -169,6 +177,10 @@ impl Recording {
     /// the i-th recorded env) on `/task`.
     pub fn record(&mut self, ns: u64, batch: &BatchState, task: Vec<Value>) -> Result<(), String> {
         let (mut transforms, mut entities, mut joints) = (Vec::new(), Vec::new(), Vec::new());
+        let mut points = Points {
+            positions: Vec::new(),
+            colors: Vec::new(),
+        };
         let nj = batch.num_joints;
         for &e in &self.envs.clone() {
             let s = batch.env(e);
@@ -176,37 +188,47 @@ impl Recording {
             let m = &self.model;
             for (b, body) in m.bodies.iter().enumerate() {
                 let p = &self.kin.pose_world[b];
-                transforms.push(json!({
-                    "timestamp": stamp(ns), "parent_frame_id": "world",
-                    "child_frame_id": format!("env{e}/{}", body.name),
-                    "translation": vec3(p.trans.into()),
-                    "rotation": quat(Quat::from_mat3a(&p.rot)),
-                }));
+                transforms.push(Transform {
+                    child: format!("env{e}/{}", body.name),
+                    translation: p.trans.into(),
+                    rotation: Quat::from_mat3a(&p.rot),
+                });
             }
-            let spheres = m
+            let spheres: Vec<(Vec3, f32)> = m
                 .contacts
                 .iter()
-                .map(|c| {
-                    let d = 2.0 * c.radius;
-                    json!({
-                        "pose": {"position": vec3(self.kin.point_world(c.body, c.center)), "orientation": quat(Quat::IDENTITY)},
-                        "size": vec3(Vec3::splat(d)),
-                        "color": {"r": 0.9, "g": 0.5, "b": 0.1, "a": 1.0},
-                    })
-                })
+                .map(|c| (self.kin.point_world(c.body, c.center), 2.0 * c.radius))
                 .collect();
-            let links = (1..m.num_bodies())
+            let segments: Vec<[Vec3; 2]> = (1..m.num_bodies())
                 .map(|b| {
                     let a: Vec3 = self.kin.pose_world[m.bodies[b].parent].trans.into();
-                    let c: Vec3 = self.kin.pose_world[b].trans.into();
-                    json!({
-                        "type": 0, "pose": identity_pose(), "thickness": 0.02, "scale_invariant": false,
-                        "points": [vec3(a), vec3(c)], "color": {"r": 0.2, "g": 0.4, "b": 0.9, "a": 1.0},
-                        "colors": [], "indices": [],
-                    })
+                    [a, self.kin.pose_world[b].trans.into()]
                 })
                 .collect();
-            entities.push(entity(&format!("env{e}"), ns, spheres, links, vec![]));
+            for (c, d) in &spheres {
+                points.positions.extend(sphere_points(*c, 0.5 * d));
+                let n = points.positions.len() - points.colors.len();
+                points
+                    .colors
+                    .extend(std::iter::repeat_n(rgba8(SPHERE_COLOR), n));
+            }
+            for [a, b] in &segments {
+                for k in 0..POINTS_PER_LINK {
+                    let t = k as f32 / (POINTS_PER_LINK - 1) as f32;
+                    points.positions.push(a.lerp(*b, t));
+                    points.colors.push(rgba8(LINK_COLOR));
+                }
+            }
+            entities.push(Entity {
+                id: format!("env{e}"),
+                spheres,
+                sphere_color: SPHERE_COLOR,
+                segments,
+                line_color: LINK_COLOR,
+                line_thickness: 0.02,
+                triangles: vec![],
+                triangle_color: TERRAIN_COLOR,
+            });
             joints.push(json!({
                 "env": e,
                 "names": m.joints.iter().map(|j| j.name.clone()).collect::<Vec<_>>(),
@@ -215,13 +237,18 @@ impl Recording {
                 "effort": &batch.joint_torque[e * nj..(e + 1) * nj],
             }));
         }
+        let enc = self.encoding;
         let io = |e: mcap::McapError| e.to_string();
-        self.write(0, ns, &json!({ "transforms": transforms }))
+        self.write(TF, ns, &enc.frame_transforms(ns, &transforms))
             .map_err(io)?;
-        self.write(1, ns, &json!({"deletions": [], "entities": entities}))
+        self.write(ROBOT, ns, &enc.scene_update(ns, &entities))
             .map_err(io)?;
-        self.write(3, ns, &json!({ "envs": joints })).map_err(io)?;
-        self.write(4, ns, &json!({ "envs": task })).map_err(io)
+        self.write(ROBOT_POINTS, ns, &enc.point_cloud(ns, &points))
+            .map_err(io)?;
+        let joints = json!({ "envs": joints }).to_string();
+        self.write(JOINTS, ns, joints.as_bytes()).map_err(io)?;
+        let task = json!({ "envs": task }).to_string();
+        self.write(TASK, ns, task.as_bytes()).map_err(io)
     }
 
     /// Write the summary and close the file.
@@ -230,21 +257,21 @@ impl Recording {
     }
 }
 
-/// The heightfield as one triangle list in the world frame, at most
-/// [`TERRAIN_SAMPLES`] samples per side.
-fn terrain_entity(t: &Heightfield) -> Value {
+/// The heightfield in the world frame, at most [`TERRAIN_SAMPLES`]
+/// samples per side: a triangle list (three points each) and the samples.
+fn terrain_mesh(t: &Heightfield) -> (Vec<Vec3>, Vec<Vec3>) {
     let step = |n: usize| n.div_ceil(TERRAIN_SAMPLES).max(1);
     let (sx, sy) = (step(t.nx), step(t.ny));
     let xs: Vec<usize> = (0..t.nx).step_by(sx).chain([t.nx - 1]).collect();
     let ys: Vec<usize> = (0..t.ny).step_by(sy).chain([t.ny - 1]).collect();
     let at = |ix: usize, iy: usize| {
-        vec3(Vec3::new(
+        Vec3::new(
             t.origin[0] + ix as f32 * t.spacing,
             t.origin[1] + iy as f32 * t.spacing,
             t.heights[iy * t.nx + ix],
-        ))
+        )
     };
-    let mut points = Vec::new();
+    let mut triangles = Vec::new();
     for w in ys.windows(2).filter(|w| w[0] != w[1]) {
         for v in xs.windows(2).filter(|v| v[0] != v[1]) {
             let (a, b, c, d) = (
@@ -253,12 +280,46 @@ fn terrain_entity(t: &Heightfield) -> Value {
                 at(v[1], w[1]),
                 at(v[0], w[1]),
             );
-            points.extend([a.clone(), b, c.clone(), a, c, d]);
+            triangles.extend([a, b, c, a, c, d]);
         }
     }
-    let tri = json!({
-        "pose": identity_pose(), "points": points,
-        "color": {"r": 0.6, "g": 0.6, "b": 0.6, "a": 1.0}, "colors": [], "indices": [],
+    let dedup = |v: &[usize]| {
+        let mut v = v.to_vec();
+        v.dedup();
+        v
+    };
+    let (xs, ys) = (dedup(&xs), dedup(&ys));
+    let samples = ys
+        .iter()
+        .flat_map(|&iy| xs.iter().map(move |&ix| (ix, iy)))
+        .map(|(ix, iy)| at(ix, iy))
+        .collect();
+    (triangles, samples)
+}
+
+/// A sphere as [`POINTS_PER_SPHERE`] points: the centre, then three great
+/// circles.
+fn sphere_points(center: Vec3, radius: f32) -> impl Iterator<Item = Vec3> {
+    let circle = move |k: usize| {
+        let a = k as f32 * std::f32::consts::TAU / 16.0;
+        radius * Vec3::new(a.cos(), a.sin(), 0.0)
+    };
+    let arcs = (0..16).flat_map(move |k| {
+        let p = circle(k);
+        [p, Vec3::new(0.0, p.x, p.y), Vec3::new(p.y, 0.0, p.x)]
     });
-    entity("terrain", 0, vec![], vec![], vec![tri])
+    std::iter::once(center).chain(arcs.map(move |p| center + p))
+}
+
+fn terrain_entity(triangles: Vec<Vec3>) -> Entity {
+    Entity {
+        id: "terrain".into(),
+        spheres: vec![],
+        sphere_color: SPHERE_COLOR,
+        segments: vec![],
+        line_color: LINK_COLOR,
+        line_thickness: 0.0,
+        triangles,
+        triangle_color: TERRAIN_COLOR,
+    }
 }

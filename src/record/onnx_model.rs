@@ -6,53 +6,7 @@
 //! dimension, and for MAPPO's shared actor `Mul`/`Add` (the normaliser),
 //! `Gather`/`Reshape` (agent rows) and `LayerNormalization`.
 
-/// Protobuf wire types.
-const VARINT: u32 = 0;
-const LEN: u32 = 2;
-const FIXED32: u32 = 5;
-
-/// One protobuf message being written.
-#[derive(Default)]
-struct Message(Vec<u8>);
-
-impl Message {
-    fn varint(&mut self, mut v: u64) {
-        loop {
-            let byte = (v & 0x7f) as u8;
-            v >>= 7;
-            if v == 0 {
-                self.0.push(byte);
-                return;
-            }
-            self.0.push(byte | 0x80);
-        }
-    }
-    fn key(&mut self, field: u32, wire: u32) {
-        self.varint(((field << 3) | wire) as u64);
-    }
-    fn int(&mut self, field: u32, v: i64) -> &mut Self {
-        self.key(field, VARINT);
-        self.varint(v as u64);
-        self
-    }
-    fn bytes(&mut self, field: u32, b: &[u8]) -> &mut Self {
-        self.key(field, LEN);
-        self.varint(b.len() as u64);
-        self.0.extend_from_slice(b);
-        self
-    }
-    fn string(&mut self, field: u32, s: &str) -> &mut Self {
-        self.bytes(field, s.as_bytes())
-    }
-    fn message(&mut self, field: u32, m: Message) -> &mut Self {
-        self.bytes(field, &m.0)
-    }
-    fn float(&mut self, field: u32, v: f32) -> &mut Self {
-        self.key(field, FIXED32);
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-}
+use super::protobuf_wire::Message;
 
 /// ONNX's `TensorProto.DataType.FLOAT`.
 const FLOAT: i64 = 1;
