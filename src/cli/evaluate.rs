@@ -23,9 +23,10 @@ use crate::terrain::TerrainPreset;
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct RecordArgs {
     /// Write an MCAP recording of the trials here (must not exist), for
-    /// Foxglove: body transforms, the robots as spheres and links, the
-    /// terrain, joint states, commands, actions and reward terms, stamped
-    /// with simulation time; the config and the URDF attached.
+    /// Foxglove and Rerun: body transforms, the robots as spheres and
+    /// links (and as point clouds), the terrain, joint states, commands,
+    /// actions and reward terms, stamped with simulation time; the config
+    /// and the URDF attached.
     #[arg(long)]
     pub record: Option<PathBuf>,
     /// How `--record` encodes its Foxglove topics: Protobuf opens in
