@@ -5,7 +5,9 @@
 //! poses equal to the states written (exactly: f32 values survive JSON's
 //! shortest round-trip form and Protobuf's doubles). The Protobuf channels
 //! are decoded by Google's protobuf runtime (`tests/mcap_protobuf_check.py`)
-//! from the descriptors in the file's own schema records.
+//! from the descriptors in the file's own schema records; every JSON
+//! message conforms to its channel's JSON Schema, each array's items and
+//! each object's fields named (what Foxglove's schema parser needs).
 
 mod common;
 
@@ -37,8 +39,17 @@ fn record(encoding: Encoding, tag: &str) -> (Vec<u8>, Vec<BatchState>) {
     let mut batch = BatchState::new(m, n, &robot.standing_state(0.3));
     let attachments = [("config.toml", "application/toml", b"seed = 1".to_vec())];
     let terrain = Heightfield::flat();
-    let mut rec =
-        Recording::create(&path, m, &terrain, vec![0, 2], encoding, &attachments).unwrap();
+    let task_entry = json!({"type": "object", "properties": {"env": {"type": "integer"}}});
+    let mut rec = Recording::create(
+        &path,
+        m,
+        &terrain,
+        vec![0, 2],
+        encoding,
+        &task_entry,
+        &attachments,
+    )
+    .unwrap();
     let mut written = Vec::new();
     for k in 0..4u64 {
         for e in 0..n {
@@ -50,7 +61,7 @@ fn record(encoding: Encoding, tag: &str) -> (Vec<u8>, Vec<BatchState>) {
     }
     rec.finish().unwrap();
     assert!(
-        Recording::create(&path, m, &terrain, vec![0], encoding, &[]).is_err(),
+        Recording::create(&path, m, &terrain, vec![0], encoding, &task_entry, &[]).is_err(),
         "an existing file is not overwritten"
     );
     let bytes = std::fs::read(&path).unwrap();
@@ -210,10 +221,26 @@ fn base64_decode(s: &str) -> Vec<u8> {
     out
 }
 
+/// Every JSON message of every `jsonschema` channel conforms to its
+/// schema (Foxglove builds its message definitions from these).
+fn check_json_schemas(topics: &BTreeMap<String, Channel>) {
+    for (topic, (msgs, name, schema_encoding, data, _)) in topics {
+        if schema_encoding != "jsonschema" {
+            continue;
+        }
+        let schema: Value = serde_json::from_slice(data).unwrap();
+        assert_eq!(schema["title"], name.as_str(), "{topic}");
+        for m in msgs {
+            conforms(&serde_json::from_slice(m).unwrap(), &schema, topic);
+        }
+    }
+}
+
 #[test]
 fn a_json_recording_reads_back_as_written() {
     let (bytes, written) = record(Encoding::Json, "json");
     let topics = read_back(&bytes);
+    check_json_schemas(&topics);
     let mut decoded = BTreeMap::new();
     for (topic, (msgs, _, schema_encoding, _, encoding)) in &topics {
         assert_eq!(schema_encoding, "jsonschema");
@@ -234,6 +261,7 @@ fn a_json_recording_reads_back_as_written() {
 fn a_protobuf_recording_decodes_in_googles_runtime_as_written() {
     let (bytes, written) = record(Encoding::Protobuf, "protobuf");
     let topics = read_back(&bytes);
+    check_json_schemas(&topics);
     let hex = |b: &[u8]| b.iter().map(|x| format!("{x:02x}")).collect::<String>();
     let mut input = serde_json::Map::new();
     let mut decoded = BTreeMap::new();

@@ -531,6 +531,18 @@ fn check_play_and_eval(run: &Path) {
         tf.channel.message_encoding, "protobuf",
         "the default encoding"
     );
+    // pronk's JSON topics conform to their schemas (each reward term named).
+    for msg in mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+    {
+        let schema = msg.channel.schema.as_ref().unwrap();
+        if schema.encoding == "jsonschema" {
+            let s: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+            let v: serde_json::Value = serde_json::from_slice(&msg.data).unwrap();
+            common::conforms(&v, &s, &msg.channel.topic);
+        }
+    }
     assert!(joints
         .iter()
         .all(|j| j["envs"].as_array().unwrap().len() == 1 && j["envs"][0]["env"] == 1));

@@ -634,6 +634,24 @@ fn host1(t: Tensor<1>) -> Vec<f32> {
         .expect("f32")
 }
 
+/// The JSON Schema of one env's `/task` entry in a recording (what
+/// `EnvRecorder::record` writes): the command `[v_x, v_y, ω_z]`, the
+/// action, the step's reward and each reward term by name.
+fn task_entry_schema(env: &VecEnv) -> serde_json::Value {
+    let numbers = serde_json::json!({"type": "array", "items": {"type": "number"}});
+    let terms: serde_json::Map<String, serde_json::Value> = env
+        .reward_terms()
+        .iter()
+        .map(|t| (t.name().to_string(), serde_json::json!({"type": "number"})))
+        .collect();
+    serde_json::json!({"type": "object", "properties": {
+        "env": {"type": "integer", "minimum": 0},
+        "command": numbers, "action": numbers,
+        "reward": {"type": "number"},
+        "reward_terms": {"type": "object", "properties": terms},
+    }})
+}
+
 impl EnvRecorder {
     /// Start what `args` asks for of `env`'s envs.
     fn start(args: &RecordArgs, cfg: &Config, env: &VecEnv) -> Result<Self, String> {
@@ -676,6 +694,7 @@ impl EnvRecorder {
                     &terrain,
                     envs.clone(),
                     args.record_encoding,
+                    &task_entry_schema(env),
                     &attachments,
                 )?)
             }

@@ -9,7 +9,7 @@
 use glam::{Quat, Vec3};
 use serde_json::{json, Value};
 
-use super::foxglove_schemas::file_descriptor_set;
+use super::foxglove_schemas::{file_descriptor_set, json_schema};
 use super::protobuf_wire::Message;
 
 /// How a recording's Foxglove topics are encoded.
@@ -83,7 +83,7 @@ impl Encoding {
     pub fn schema(self, name: &str) -> (&'static str, Vec<u8>) {
         match self {
             Encoding::Protobuf => ("protobuf", file_descriptor_set(name)),
-            Encoding::Json => ("jsonschema", json_schema(name).into_bytes()),
+            Encoding::Json => ("jsonschema", json_schema(name).to_string().into_bytes()),
         }
     }
 
@@ -210,22 +210,6 @@ fn base64(bytes: &[u8]) -> String {
         }
     }
     out
-}
-
-/// A JSON schema for a schema name: the field names pronk writes.
-pub fn json_schema(name: &str) -> String {
-    let props = match name {
-        "foxglove.FrameTransforms" => json!({"transforms": {"type": "array"}}),
-        "foxglove.SceneUpdate" => {
-            json!({"deletions": {"type": "array"}, "entities": {"type": "array"}})
-        }
-        "foxglove.PointCloud" => json!({
-            "frame_id": {"type": "string"}, "point_stride": {"type": "integer"},
-            "fields": {"type": "array"}, "data": {"type": "string", "contentEncoding": "base64"}
-        }),
-        _ => json!({"envs": {"type": "array"}}),
-    };
-    json!({"title": name, "type": "object", "properties": props}).to_string()
 }
 
 fn vec3_json(v: Vec3) -> Value {

@@ -441,6 +441,49 @@ fn visit(file: &str, order: &mut Vec<String>) {
     order.push(file.to_string());
 }
 
+/// The JSON Schema of the message `full_name` in Foxglove's JSON encoding
+/// (the form Foxglove's JSON schemas give it): doubles and integers as
+/// numbers, `bytes` as base64 strings, times and durations as `{sec,
+/// nsec}`, enums as their integer values, every nested message and array
+/// item spelled out (Foxglove's parser needs them). Panics for a message
+/// not in this table.
+pub fn json_schema(full_name: &str) -> serde_json::Value {
+    let mut schema = message_json_schema(full_name);
+    schema["title"] = full_name.into();
+    schema
+}
+
+fn message_json_schema(full_name: &str) -> serde_json::Value {
+    use serde_json::{json, Map, Value};
+    if full_name == TIMESTAMP || full_name == DURATION {
+        let part = json!({"type": "integer", "minimum": 0});
+        return json!({"type": "object", "properties": {"sec": part, "nsec": part}});
+    }
+    let spec = SPECS
+        .iter()
+        .find(|s| format!("{}.{}", s.package, s.name) == full_name)
+        .unwrap_or_else(|| panic!("no Foxglove schema {full_name}"));
+    let mut props = Map::new();
+    for Field(name, _, kind, repeated, ty) in spec.fields {
+        let one = match kind {
+            Double => json!({"type": "number"}),
+            Int64 | Int32 | Enum => json!({"type": "integer"}),
+            Fixed32 => json!({"type": "integer", "minimum": 0}),
+            Bool => json!({"type": "boolean"}),
+            Str => json!({"type": "string"}),
+            Bytes => json!({"type": "string", "contentEncoding": "base64"}),
+            Msg => message_json_schema(ty),
+        };
+        let field: Value = if *repeated {
+            json!({"type": "array", "items": one})
+        } else {
+            one
+        };
+        props.insert(name.to_string(), field);
+    }
+    json!({"type": "object", "properties": props})
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,7 +25,7 @@ use std::path::Path;
 use glam::{Quat, Vec3};
 use serde_json::{json, Value};
 
-use super::foxglove_encoding::{json_schema, Encoding, Entity, Points, Transform};
+use super::foxglove_encoding::{Encoding, Entity, Points, Transform};
 use crate::model::RobotModel;
 use crate::physics::kinematics::Kinematics;
 use crate::physics::BatchState;
@@ -80,14 +80,42 @@ fn err(path: &Path) -> impl Fn(mcap::McapError) -> String + '_ {
     move |e| format!("{}: {e}", path.display())
 }
 
+/// The JSON Schema of `/joint_states`: per recorded env its index, the
+/// joints' names and their positions (rad), velocities (rad/s) and torques
+/// (N·m), in the model's joint order.
+fn joint_states_schema() -> Value {
+    let numbers = json!({"type": "array", "items": {"type": "number"}});
+    let env = json!({"type": "object", "properties": {
+        "env": {"type": "integer", "minimum": 0},
+        "names": {"type": "array", "items": {"type": "string"}},
+        "position": numbers, "velocity": numbers, "effort": numbers,
+    }});
+    envs_schema("pronk.JointStates", env)
+}
+
+/// A pronk topic's schema: `{"envs": [entry, ...]}`, one entry per
+/// recorded env.
+fn envs_schema(title: &str, entry: Value) -> Value {
+    json!({"title": title, "type": "object",
+        "properties": {"envs": {"type": "array", "items": entry}}})
+}
+
 /// The schema record and channel encoding of topic `name`: pronk's own
-/// topics are JSON in either encoding.
-fn schema_of(encoding: Encoding, name: &str) -> (&'static str, Vec<u8>, &'static str) {
-    if name.starts_with("foxglove.") {
-        let (e, data) = encoding.schema(name);
-        (e, data, encoding.message_encoding())
-    } else {
-        ("jsonschema", json_schema(name).into_bytes(), "json")
+/// topics are JSON in either encoding, `/task`'s entries as
+/// `task_entry` says.
+fn schema_of(
+    encoding: Encoding,
+    name: &str,
+    task_entry: &Value,
+) -> (&'static str, Vec<u8>, &'static str) {
+    let pronk = |v: Value| ("jsonschema", v.to_string().into_bytes(), "json");
+    match name {
+        "pronk.JointStates" => pronk(joint_states_schema()),
+        "pronk.TaskStep" => pronk(envs_schema(name, task_entry.clone())),
+        _ => {
+            let (e, data) = encoding.schema(name);
+            (e, data, encoding.message_encoding())
+        }
     }
 }
 
@@ -97,7 +125,9 @@ fn rgba8(c: [f32; 4]) -> [u8; 4] {
 
 impl Recording {
     /// Start a recording of envs `envs` of `model` on `terrain` at `path`
-    /// (which must not exist), its Foxglove topics in `encoding`, with
+    /// (which must not exist), its Foxglove topics in `encoding`, `/task`'s
+    /// per-env entries described by the JSON Schema `task_entry` (an
+    /// object schema: Foxglove reads the fields it names), with
     /// `attachments` (name, media type, bytes); writes the terrain at
     /// time 0.
     pub fn create(
@@ -106,6 +136,7 @@ impl Recording {
         terrain: &Heightfield,
         envs: Vec<usize>,
         encoding: Encoding,
+        task_entry: &Value,
         attachments: &[(&str, &str, Vec<u8>)],
     ) -> Result<Self, String> {
         if path == Path::new(crate::json_file::STDOUT) {
@@ -117,7 +148,7 @@ impl Recording {
         let mut writer = mcap::Writer::new(BufWriter::new(file)).map_err(err(path))?;
         let mut channels = Vec::new();
         for (topic, name) in TOPICS {
-            let (schema_encoding, data, message_encoding) = schema_of(encoding, name);
+            let (schema_encoding, data, message_encoding) = schema_of(encoding, name, task_entry);
             let s = writer
                 .add_schema(name, schema_encoding, &data)
                 .map_err(err(path))?;

@@ -122,3 +122,45 @@ pub fn metrics(run: &std::path::Path) -> Vec<String> {
         })
         .collect()
 }
+
+/// `v` is what the JSON Schema `schema` describes, in the subset
+/// Foxglove's JSON Schema parser reads: an object names every field it
+/// has, an array its items' schema. Panics naming the path otherwise.
+pub fn conforms(v: &serde_json::Value, schema: &serde_json::Value, path: &str) {
+    match schema["type"]
+        .as_str()
+        .unwrap_or_else(|| panic!("{path}: no type"))
+    {
+        "object" => {
+            let props = schema["properties"]
+                .as_object()
+                .unwrap_or_else(|| panic!("{path}: an object schema without properties"));
+            for (k, x) in v
+                .as_object()
+                .unwrap_or_else(|| panic!("{path}: not an object"))
+            {
+                let p = props
+                    .get(k)
+                    .unwrap_or_else(|| panic!("{path}.{k}: not in the schema"));
+                conforms(x, p, &format!("{path}.{k}"));
+            }
+        }
+        "array" => {
+            let items = &schema["items"];
+            assert!(items.is_object(), "{path}: an array schema without items");
+            for (i, x) in v
+                .as_array()
+                .unwrap_or_else(|| panic!("{path}: not an array"))
+                .iter()
+                .enumerate()
+            {
+                conforms(x, items, &format!("{path}[{i}]"));
+            }
+        }
+        "number" => assert!(v.is_number(), "{path}: {v} is not a number"),
+        "integer" => assert!(v.is_i64() || v.is_u64(), "{path}: {v} is not an integer"),
+        "string" => assert!(v.is_string(), "{path}: {v} is not a string"),
+        "boolean" => assert!(v.is_boolean(), "{path}: {v} is not a boolean"),
+        t => panic!("{path}: type {t}"),
+    }
+}

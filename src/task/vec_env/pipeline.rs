@@ -223,6 +223,11 @@ impl VecEnv {
         self.reference = None;
     }
 
+    /// The reward terms of a step, in [`StepResult::reward_terms`]' order.
+    pub fn reward_terms(&self) -> Vec<crate::task::rewards::RewardTerm> {
+        self.rewards.terms.iter().map(|(t, _)| *t).collect()
+    }
+
     /// Advance every env one policy step with `actions` `[N, num_actions]`.
     pub fn step(&mut self, actions: Tensor<2>) -> StepResult {
         let clip = self.cfg.control.clip_actions;
