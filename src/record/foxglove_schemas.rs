@@ -70,6 +70,16 @@ const POSE: &str = "foxglove.Pose";
 const COLOR: &str = "foxglove.Color";
 const VECTOR3: &str = "foxglove.Vector3";
 
+/// `foxglove.Vector3`'s and `foxglove.Point3`'s fields.
+const XYZ: &[Field] = &[f("x", 1, Double), f("y", 2, Double), f("z", 3, Double)];
+
+/// `foxglove.CubePrimitive`'s and `foxglove.SpherePrimitive`'s fields.
+const POSE_SIZE_COLOR: &[Field] = &[
+    m("pose", 1, POSE),
+    m("size", 2, VECTOR3),
+    m("color", 3, COLOR),
+];
+
 /// The messages, in no particular order (files are found by name).
 const SPECS: &[Spec] = &[
     Spec {
@@ -86,16 +96,8 @@ const SPECS: &[Spec] = &[
         fields: &[f("seconds", 1, Int64), f("nanos", 2, Int32)],
         enums: &[],
     },
-    spec(
-        "Vector3",
-        &[],
-        &[f("x", 1, Double), f("y", 2, Double), f("z", 3, Double)],
-    ),
-    spec(
-        "Point3",
-        &[],
-        &[f("x", 1, Double), f("y", 2, Double), f("z", 3, Double)],
-    ),
+    spec("Vector3", &[], XYZ),
+    spec("Point3", &[], XYZ),
     spec(
         "Quaternion",
         &[],
@@ -168,20 +170,12 @@ const SPECS: &[Spec] = &[
     spec(
         "CubePrimitive",
         &["Color", "Pose", "Vector3"],
-        &[
-            m("pose", 1, POSE),
-            m("size", 2, VECTOR3),
-            m("color", 3, COLOR),
-        ],
+        POSE_SIZE_COLOR,
     ),
     spec(
         "SpherePrimitive",
         &["Color", "Pose", "Vector3"],
-        &[
-            m("pose", 1, POSE),
-            m("size", 2, VECTOR3),
-            m("color", 3, COLOR),
-        ],
+        POSE_SIZE_COLOR,
     ),
     spec(
         "CylinderPrimitive",
