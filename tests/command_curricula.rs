@@ -16,7 +16,7 @@ fn curriculum(rule: CurriculumRule) -> CommandCurriculum {
         0.5,
         [-0.5, 0.5],
         [-0.5, 0.5],
-        0.8,
+        [0.8, 0.8],
     )
     .unwrap()
 }
@@ -65,6 +65,27 @@ fn grid_success_opens_the_four_neighbours_only() {
     );
 }
 
+/// rapid-locomotion-rl's thresholds: 0.8 on the v_x term, 0.5 on ω_z's.
+#[test]
+fn yaw_threshold_gates_apart_from_the_forward_one() {
+    let mut c = CommandCurriculum::new(
+        CurriculumRule::Grid,
+        [-1.0, 3.0],
+        [-2.0, 2.0],
+        0.5,
+        [-0.5, 0.5],
+        [-0.5, 0.5],
+        [0.8, 0.5],
+    )
+    .unwrap();
+    let before = c.weights.clone();
+    c.update(&[0.3], &[0.2], &[0.9], &[0.45]);
+    c.update(&[0.3], &[0.2], &[0.75], &[0.9]);
+    assert_eq!(c.weights, before, "under either threshold opens nothing");
+    c.update(&[0.3], &[0.2], &[0.85], &[0.55]);
+    assert_eq!(c.weights.iter().filter(|w| **w > 0.0).count(), 6);
+}
+
 #[test]
 fn box_success_opens_each_marginal_and_respects_edges() {
     let mut c = curriculum(CurriculumRule::Box);
@@ -84,7 +105,7 @@ fn box_success_opens_each_marginal_and_respects_edges() {
         0.5,
         [5.0, 6.0],
         [0.0, 1.0],
-        0.8
+        [0.8, 0.8]
     )
     .is_err());
 }
@@ -146,22 +167,35 @@ fn env_curriculum_opens_bins_on_successful_episodes() {
     cfg.terminations.max_episode_steps = 3;
     cfg.command_curriculum.enabled = true;
     let start = cfg.command_curriculum.build().unwrap().open_fraction();
-    for (threshold, grows) in [(-1.0, true), (2.0, false)] {
+    // The yaw-rate threshold, when given, gates on its own.
+    for (threshold, yaw, grows) in [
+        (-1.0, None, true),
+        (2.0, None, false),
+        (-1.0, Some(2.0), false),
+    ] {
         cfg.command_curriculum.threshold = threshold;
+        cfg.command_curriculum.yaw_threshold = yaw;
         let mut env = VecEnv::new(&cfg, &Selected::Cpu).unwrap();
         let zeros = burn::tensor::Tensor::<2>::zeros([16, 12], &env.device);
         for _ in 0..4 {
             env.step(zeros.clone());
         }
         let area = env.take_episode_log().command_area.unwrap();
-        assert_eq!(area > start, grows, "γ {threshold}: area {start} -> {area}");
+        assert_eq!(
+            area > start,
+            grows,
+            "γ {threshold}, {yaw:?}: area {start} -> {area}"
+        );
         // Draws follow the (grown) region: within one bin of the start box.
         for _ in 0..4 {
             env.step(zeros.clone());
         }
         let vx = host(env.commands.lin_vel_x.clone());
         let lim = if grows { 1.0 } else { 0.5 };
-        assert!(vx.iter().all(|v| v.abs() <= lim), "γ {threshold}: {vx:?}");
+        assert!(
+            vx.iter().all(|v| v.abs() <= lim),
+            "γ {threshold}, {yaw:?}: {vx:?}"
+        );
     }
     // The curriculum needs a yaw-rate command.
     cfg.commands.heading_command = true;

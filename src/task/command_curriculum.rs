@@ -2,7 +2,7 @@
 //! rate) on a discrete grid of 0.5 m/s × 0.5 rad/s bins (Rapid Locomotion,
 //! eqs. 1–2). A bin is sampled with probability proportional to its weight,
 //! then a command uniformly inside it. When an episode ends with both
-//! tracking rewards at or above the threshold γ, the neighbours of its bin
+//! tracking rewards at or above their thresholds γ, the neighbours of its bin
 //! get weight 1: in the grid rule the 4-connected neighbours in the joint
 //! grid, in the box rule the neighbours along each marginal independently.
 //!
@@ -39,6 +39,9 @@ pub struct CommandCurriculumConfig {
     /// γ: an episode succeeds when both tracking terms averaged at least
     /// this fraction of their maximum (the paper gives no value).
     pub threshold: f32,
+    /// γ for the yaw-rate term alone, when it differs from `threshold`
+    /// (rapid-locomotion-rl, the authors' code: 0.8 for v_x, 0.5 for ω_z).
+    pub yaw_threshold: Option<f32>,
 }
 
 impl Default for CommandCurriculumConfig {
@@ -52,6 +55,7 @@ impl Default for CommandCurriculumConfig {
             initial_vx: [-0.5, 0.5],
             initial_wz: [-0.5, 0.5],
             threshold: 0.8,
+            yaw_threshold: None,
         }
     }
 }
@@ -74,6 +78,10 @@ impl CommandCurriculumConfig {
         if !self.threshold.is_finite() {
             return Err("key `command_curriculum.threshold` must be finite".into());
         }
+        let yaw_threshold = self.yaw_threshold.unwrap_or(self.threshold);
+        if !yaw_threshold.is_finite() {
+            return Err("key `command_curriculum.yaw_threshold` must be finite".into());
+        }
         CommandCurriculum::new(
             self.rule,
             self.vx_range,
@@ -81,7 +89,7 @@ impl CommandCurriculumConfig {
             self.resolution,
             self.initial_vx,
             self.initial_wz,
-            self.threshold,
+            [self.threshold, yaw_threshold],
         )
         .map_err(|e| format!("section `command_curriculum`: {e}"))
     }
@@ -108,8 +116,8 @@ pub struct CommandCurriculum {
     pub resolution: f32,
     /// Bins along vx and ωz.
     pub bins: [usize; 2],
-    /// Reward threshold γ.
-    pub threshold: f32,
+    /// Reward thresholds γ of the v_x and the ω_z tracking terms.
+    pub thresholds: [f32; 2],
     /// Grid rule: weight per bin, `[bins_vx × bins_wz]` (vx-major).
     /// Box rule: the vx marginal then the ωz marginal.
     pub weights: Vec<f32>,
@@ -125,7 +133,7 @@ impl CommandCurriculum {
         resolution: f32,
         initial_vx: [f32; 2],
         initial_wz: [f32; 2],
-        threshold: f32,
+        thresholds: [f32; 2],
     ) -> Result<Self, String> {
         if !(resolution > 0.0) {
             return Err(format!(
@@ -159,7 +167,7 @@ impl CommandCurriculum {
             low,
             resolution,
             bins,
-            threshold,
+            thresholds,
             weights,
         })
     }
@@ -242,7 +250,7 @@ impl CommandCurriculum {
     pub fn update(&mut self, vx: &[f32], wz: &[f32], reward_vx: &[f32], reward_wz: &[f32]) {
         let [nv, nw] = self.bins;
         for k in 0..vx.len() {
-            if reward_vx[k] < self.threshold || reward_wz[k] < self.threshold {
+            if reward_vx[k] < self.thresholds[0] || reward_wz[k] < self.thresholds[1] {
                 continue;
             }
             let (i, j) = (self.bin(0, vx[k]) as isize, self.bin(1, wz[k]) as isize);

@@ -102,8 +102,8 @@ impl VecEnv {
         let (c, _) = self.command_curriculum.as_ref()?;
         let lin = self.term_score(RewardTerm::TrackingLinVel, secs)?;
         let ang = self.term_score(RewardTerm::TrackingAngVel, secs)?;
-        let ok = lin.greater_equal_elem(c.threshold).float()
-            * ang.greater_equal_elem(c.threshold).float()
+        let ok = lin.greater_equal_elem(c.thresholds[0]).float()
+            * ang.greater_equal_elem(c.thresholds[1]).float()
             * done.clone();
         let k = c.joint_bin(
             self.commands.lin_vel_x.clone(),
