@@ -23,18 +23,22 @@ timeout 70 "$BIN" bench --device gpu --envs 1,1024,4096,16384,65536 --seconds 0.
 timeout 40 "$BIN" bench --device gpu --envs 262144 --seconds 0.5 \
   --json "$OUT/physics_gpu_262144.json" > "$OUT/physics_gpu_262144.txt" 2>&1
 # The decomposition: envs per workgroup (one invocation per env).
-timeout 50 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
+timeout 45 "$BIN" bench --device gpu --envs 4096,16384,65536 --workgroup-size 16,32,64,128,256 \
   --seconds 0.5 --json "$OUT/workgroups.json" > "$OUT/workgroups.txt" 2>&1
 # What the kernel's time is: PGS sweeps 0 vs 12, contacts and limits off
 # (the dynamics alone), at a small and a large N.
-timeout 45 "$BIN" bench --device gpu --envs 4096,65536 --pgs-sweeps 0,12 --contacts on,off \
+timeout 40 "$BIN" bench --device gpu --envs 4096,65536 --pgs-sweeps 0,12 --contacts on,off \
   --seconds 0.5 --json "$OUT/variants.json" > "$OUT/variants.txt" 2>&1
+# Specialised (the model as shader constants, the default) vs generic (the
+# model in a buffer) kernel, at a small and a large N.
+timeout 35 "$BIN" bench --device gpu --envs 4096,65536 --kernel specialised,generic \
+  --seconds 0.5 --json "$OUT/kernels.json" > "$OUT/kernels.txt" 2>&1
 # GPU and CPU stepper against rapier3d, measured in one run (rapier's
 # one-world layout is single-threaded: 4096 envs only).
 timeout 120 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
   --vs rapier --json "$OUT/physics.json" > "$OUT/physics.txt" 2>&1
 # Whole task steps (physics + task layer) on the GPU.
-timeout 90 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
+timeout 75 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \
   --json "$OUT/task.json" > "$OUT/task.txt" 2>&1
 # Time to walk (issue goal: the a1_flat preset, 4096 envs, passes the eval
 # criterion within 2 minutes on one H100): train for 2 minutes of wall

@@ -75,7 +75,7 @@ fn env_inertias(env: u32, n: u32, scale: f32, com: vec3<f32>, payload_mass: f32,
         let s = scale * env_params[(E_LINK_SCALE + i) * n + env];
         var c = mv3(o + B_COM);
         if (i == 0u) { c += com; }
-        w_body_inertia[i] = rigid_inertia(model[o + B_MASS] * s, c, mm3(o + B_ICOM) * s);
+        w_body_inertia[i] = rigid_inertia(model_at(o + B_MASS) * s, c, mm3(o + B_ICOM) * s);
     }
     if (payload_mass != 0.0) {
         w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));

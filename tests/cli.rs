@@ -444,6 +444,51 @@ fn bench_measures_each_workgroup_size_and_refuses_bad_ones() {
     std::fs::remove_file(&path).ok();
 }
 
+/// `--kernel` measures each kernel variant on a WGSL device (a column and
+/// a JSON field, with the first step's wall time), and is refused where no
+/// WGSL device runs.
+#[test]
+fn bench_measures_each_kernel_variant_and_refuses_it_on_the_cpu() {
+    for (cmd, says) in [
+        ("bench", "--kernel needs a WGSL device"),
+        ("sim", "--kernel applies to the WGSL stepper"),
+    ] {
+        let (code, _, err) = pronk(&[cmd, "--envs", "2", "--device", "cpu", "--kernel", "generic"]);
+        assert_ne!(code, 0);
+        assert!(err.contains(says), "{cmd}: {err}");
+    }
+    let (code, _, err) = pronk(&["bench", "--device", "lavapipe", "--kernel", "fast"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("fast") && err.contains("specialised"), "{err}");
+    if common::lavapipe_or_skip().is_none() {
+        return;
+    }
+    // The A1 kernels of the WGSL tests (cached on disk by llvmpipe).
+    let (code, out, err) = pronk(&[
+        "bench",
+        "--envs",
+        "3",
+        "--device",
+        "lavapipe",
+        "--kernel",
+        "generic,specialised",
+        "--seconds",
+        "0.02",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    let kernels: Vec<_> = rows.iter().map(|r| r["kernel"].as_str()).collect();
+    assert_eq!(kernels, [Some("generic"), Some("specialised")], "{out}");
+    for r in rows {
+        let first = r["first_step_seconds"].as_f64().unwrap();
+        assert!(first > 0.0, "{r}");
+        assert!(r["env_steps_per_s"].as_f64().unwrap() > 0.0, "{r}");
+    }
+}
+
 /// A healthy run on a headless machine prints no error line while it probes
 /// the Vulkan adapters (`auto` probes them; lavapipe's window-system code
 /// complained about a missing XDG_RUNTIME_DIR).

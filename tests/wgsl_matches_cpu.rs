@@ -19,6 +19,7 @@ mod common;
 
 use common::*;
 use glam::{Quat, Vec3};
+use pronk::gpu::layout::KernelVariant;
 use pronk::gpu::stepper::DEFAULT_WORKGROUP;
 use pronk::gpu::GpuStepper;
 use pronk::model::Robot;
@@ -255,13 +256,12 @@ fn gpu_run(
     n: usize,
     steps: usize,
     poison: Option<usize>,
-    workgroup: u32,
+    kernel: (u32, KernelVariant),
 ) -> BatchState {
     let sim = SimParams::default();
     let acts = robot.actuators();
     let flat = Heightfield::flat();
-    let gpu =
-        GpuStepper::with_workgroup(&robot.model, &acts, &flat, &sim, n, device, workgroup).unwrap();
+    let gpu = GpuStepper::with_kernel(&robot.model, &acts, &flat, &sim, n, device, kernel).unwrap();
     let (mut s, params) = initial(robot, n, 9);
     let mut gs = gpu.upload(&s, &params);
     let nj = robot.model.num_joints();
@@ -291,7 +291,7 @@ fn wgsl_is_deterministic_independent_of_env_count_and_workgroup_and_contains_fau
         return;
     };
     let robot = shipped("a1");
-    let wg = DEFAULT_WORKGROUP;
+    let wg = (DEFAULT_WORKGROUP, KernelVariant::default());
     let a = gpu_run(&device, &robot, 12, 20, None, wg);
     let b = gpu_run(&device, &robot, 12, 20, None, wg);
     assert_eq!(a, b, "same inputs, same device: bit-identical");
@@ -303,12 +303,55 @@ fn wgsl_is_deterministic_independent_of_env_count_and_workgroup_and_contains_fau
     }
     // The decomposition does not change a result: workgroups of 5 envs,
     // the last one partial.
-    let grouped = gpu_run(&device, &robot, 12, 20, None, 5);
-    assert_eq!(a, grouped, "workgroups of 5 instead of {wg}");
+    let grouped = gpu_run(&device, &robot, 12, 20, None, (5, wg.1));
+    assert_eq!(a, grouped, "workgroups of 5 instead of {}", wg.0);
     let p = gpu_run(&device, &robot, 12, 20, Some(5), wg);
     assert_eq!(p.faulted[5], 1, "the NaN env is flagged");
     assert_eq!(p.num_faulted(), 1);
     for e in (0..12).filter(|&e| e != 5) {
         assert_eq!(a.env(e), p.env(e), "env {e} disturbed by the faulted env");
+    }
+}
+
+/// The specialised kernel (the model as constants of the shader) and the
+/// generic one (the model in a buffer) give the same trajectories: the
+/// same WGSL but for where the model's words come from, so they may
+/// differ only where the compiler folds a constant into an operation.
+/// Tolerance 1e-5 (m, rad, m/s, rad/s) after 1 policy step; bit-identical
+/// results pass too.
+#[test]
+fn specialised_and_generic_kernels_agree() {
+    let _guard = gpu_lock();
+    let Some(device) = lavapipe_or_skip() else {
+        return;
+    };
+    for name in ["a1", "go2"] {
+        let robot = shipped(name);
+        let run = |variant, steps| {
+            gpu_run(
+                &device,
+                &robot,
+                8,
+                steps,
+                None,
+                (DEFAULT_WORKGROUP, variant),
+            )
+        };
+        let (s, g) = (
+            run(KernelVariant::Specialised, 1),
+            run(KernelVariant::Generic, 1),
+        );
+        let d = max_field_diff(&s, &g);
+        println!("{name}: specialised vs generic after 1 step: {d:e}");
+        assert!(
+            d <= 1e-5,
+            "{name}: specialised and generic differ by {d} after 1 step"
+        );
+        let (s, g) = (
+            run(KernelVariant::Specialised, 20),
+            run(KernelVariant::Generic, 20),
+        );
+        println!("{name}: after 20 steps: {:e}", max_field_diff(&s, &g));
+        assert_eq!(s.faulted, g.faulted, "{name}");
     }
 }

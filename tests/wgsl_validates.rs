@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use pronk::gpu::layout::{body, param};
+use pronk::gpu::layout::{body, param, KernelVariant};
 use pronk::gpu::shader_source::{compose, private_bytes, SHADERS};
 use pronk::gpu::stepper::DEFAULT_WORKGROUP;
 use pronk::gpu::GpuLayout;
@@ -22,18 +22,51 @@ fn validate(src: &str) -> Result<naga::Module, String> {
     Ok(module)
 }
 
+/// The layout constants and the model words of `name` for `variant`.
+fn prelude(name: &str, variant: KernelVariant) -> String {
+    let robot = shipped(name);
+    let layout = GpuLayout::new(&robot.model);
+    let packed = layout.pack_model(&robot.model, &robot.actuators());
+    layout.wgsl_constants(DEFAULT_WORKGROUP) + &GpuLayout::wgsl_model(variant, &packed)
+}
+
 #[test]
 fn every_shader_validates_for_every_robot() {
     for name in SHIPPED {
-        let layout = GpuLayout::new(&shipped(name).model);
-        let consts = layout.wgsl_constants(DEFAULT_WORKGROUP);
-        for (file, _) in SHADERS {
-            let src = compose(file, &consts).unwrap();
-            if let Err(e) = validate(&src) {
-                panic!("{file} for {name} does not validate:\n{e}");
+        for variant in [KernelVariant::Specialised, KernelVariant::Generic] {
+            let consts = prelude(name, variant);
+            for (file, _) in SHADERS {
+                let src = compose(file, &consts).unwrap();
+                if let Err(e) = validate(&src) {
+                    panic!("{file} for {name} ({variant:?}) does not validate:\n{e}");
+                }
             }
         }
     }
+}
+
+/// The specialised kernel's constants are the packed model's words, bit
+/// for bit (infinite joint limits included).
+#[test]
+fn specialised_model_constants_are_the_packed_words() {
+    let words = [1.0f32, -0.0, f32::INFINITY, f32::NEG_INFINITY, 1.0e-30, 0.1];
+    let src = GpuLayout::wgsl_model(KernelVariant::Specialised, &words);
+    let hex: Vec<u32> = src
+        .split("0x")
+        .skip(1)
+        .map(|w| u32::from_str_radix(&w[..8], 16).unwrap())
+        .collect();
+    assert_eq!(hex, words.map(f32::to_bits));
+    assert!(
+        src.contains(&format!("array<u32, {}>", words.len())),
+        "{src}"
+    );
+    let a1 = prelude("a1", KernelVariant::Specialised);
+    assert!(
+        !a1.contains("binding(6)"),
+        "the specialised kernel binds no model"
+    );
+    assert!(prelude("a1", KernelVariant::Generic).contains("binding(6)"));
 }
 
 #[test]
@@ -46,18 +79,20 @@ fn the_video_shader_validates() {
 
 #[test]
 fn stepper_has_one_entry_point_with_the_declared_bindings() {
-    let layout = GpuLayout::new(&shipped("a1").model);
-    let src = compose("stepper.wgsl", &layout.wgsl_constants(DEFAULT_WORKGROUP)).unwrap();
-    let m = validate(&src).unwrap();
-    assert_eq!(m.entry_points.len(), 1);
-    assert_eq!(m.entry_points[0].name, "main");
-    assert_eq!(m.entry_points[0].workgroup_size, [DEFAULT_WORKGROUP, 1, 1]);
-    let bindings: Vec<u32> = m
-        .global_variables
-        .iter()
-        .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
-        .collect();
-    assert_eq!(bindings, (0..7).collect::<Vec<u32>>());
+    for (variant, count) in [(KernelVariant::Specialised, 6), (KernelVariant::Generic, 7)] {
+        let src = compose("stepper.wgsl", &prelude("a1", variant)).unwrap();
+        let m = validate(&src).unwrap();
+        assert_eq!(m.entry_points.len(), 1);
+        assert_eq!(m.entry_points[0].name, "main");
+        assert_eq!(m.entry_points[0].workgroup_size, [DEFAULT_WORKGROUP, 1, 1]);
+        let mut bindings: Vec<u32> = m
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+            .collect();
+        bindings.sort_unstable();
+        assert_eq!(bindings, (0..count).collect::<Vec<u32>>(), "{variant:?}");
+    }
 }
 
 #[test]
@@ -104,7 +139,7 @@ fn private_workspace_is_read_off_the_shader() {
     assert_eq!(private_bytes(src).unwrap(), 52);
     for name in SHIPPED {
         let layout = GpuLayout::new(&shipped(name).model);
-        let src = compose("stepper.wgsl", &layout.wgsl_constants(DEFAULT_WORKGROUP)).unwrap();
+        let src = compose("stepper.wgsl", &prelude(name, KernelVariant::Generic)).unwrap();
         let bytes = private_bytes(&src).unwrap();
         // At least the Delassus matrix (MAXR² f32) and the per-body
         // articulated inertias (27 f32 each, twice: model and ABA).

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use burn::tensor::{Distribution, Tensor};
 
+use crate::gpu::layout::KernelVariant;
 use crate::gpu::stepper::{check_envs_fit, DEFAULT_WORKGROUP};
 use crate::gpu::GpuLayout;
 use crate::gpu::GpuStepper;
@@ -40,6 +41,9 @@ pub struct PhysicsRun {
     pub terrain: TerrainPreset,
     /// Envs per workgroup of the WGSL stepper (`None`: the default, 64).
     pub workgroup_size: Option<u32>,
+    /// How the WGSL kernel reads the model (`None`: the default,
+    /// specialised).
+    pub kernel: Option<KernelVariant>,
     /// Projected Gauss–Seidel sweeps per substep (`None`: the default, 12;
     /// 0 measures the contact solve without its sweeps).
     pub sweeps: Option<usize>,
@@ -67,12 +71,17 @@ pub struct SimReport {
     pub threads: usize,
     /// Envs per workgroup of the WGSL stepper (`None` on the CPU).
     pub workgroup_size: Option<u32>,
+    /// How the WGSL kernel read the model (`None` on the CPU).
+    pub kernel: Option<KernelVariant>,
     /// PGS sweeps per substep.
     pub pgs_sweeps: usize,
     /// Whether contacts and joint limits were solved.
     pub contacts: bool,
-    /// Wall time inside the stepper (s).
+    /// Wall time inside the stepper (s), the first policy step left out.
     pub step_seconds: f64,
+    /// Wall time of the first policy step on a WGSL device (s): it
+    /// compiles the kernel, or loads it from the driver's shader cache.
+    pub first_step_seconds: Option<f64>,
     /// Env policy steps per second.
     pub env_steps_per_s: f64,
     /// Env physics steps per second (`env_steps_per_s × decimation`).
@@ -116,6 +125,12 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
                 .into(),
         );
     }
+    if args.kernel.is_some() && matches!(device, Selected::Cpu) {
+        return Err(
+            "--kernel applies to the WGSL stepper (gpu, lavapipe), not to the CPU stepper this --device chose"
+                .into(),
+        );
+    }
     let robot = Robot::load(&args.robot).map_err(|e| e.to_string())?;
     match &device {
         Selected::Cpu => check_fits(
@@ -143,29 +158,26 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
     let params = EnvParams::uniform(args.envs, 1.0);
     let stand = robot.standing_joint_angles();
     let acts = robot.actuators();
-    let (step_seconds, workgroup_size) = match &device {
+    let (step_seconds, kernel, first_step_seconds) = match &device {
         Selected::Cpu => {
             let stepper = CpuStepper::new(robot.model.clone(), acts, terrain, sim.clone());
-            (
-                run_cpu(&stepper, &mut state, &params, &stand, steps, args),
-                None,
-            )
+            let seconds = run_cpu(&stepper, &mut state, &params, &stand, steps, args);
+            (seconds, None, None)
         }
         Selected::Wgpu(dev, _) => {
             let wg = args.workgroup_size.unwrap_or(DEFAULT_WORKGROUP);
-            let stepper = GpuStepper::with_workgroup(
+            let variant = args.kernel.unwrap_or_default();
+            let stepper = GpuStepper::with_kernel(
                 &robot.model,
                 &acts,
                 &terrain,
                 &sim,
                 args.envs,
                 dev,
-                wg,
+                (wg, variant),
             )?;
-            (
-                run_gpu(&stepper, &mut state, &params, &stand, steps, args)?,
-                Some(wg),
-            )
+            let (seconds, first) = run_gpu(&stepper, &mut state, &params, &stand, steps, args)?;
+            (seconds, Some((wg, variant)), Some(first))
         }
     };
     let env_steps = (steps * args.envs) as f64;
@@ -185,10 +197,12 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
         } else {
             0
         },
-        workgroup_size,
+        workgroup_size: kernel.map(|k| k.0),
+        kernel: kernel.map(|k| k.1),
         pgs_sweeps: sim.contact.iterations,
         contacts: args.contacts,
         step_seconds,
+        first_step_seconds,
         env_steps_per_s: env_steps / step_seconds,
         physics_steps_per_s: env_steps * sim.decimation as f64 / step_seconds,
         faulted: state.num_faulted(),
@@ -200,7 +214,7 @@ pub fn measure(args: &PhysicsRun) -> Result<SimReport, String> {
 /// One-paragraph text form of a report.
 pub fn report_text(r: &SimReport) -> String {
     format!(
-        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}{}\n\
+        "{} × {} envs, {} policy steps ({} substeps of {} ms), device {}{}{}{}{}\n\
          env-steps/s {:.0}   physics-steps/s {:.0}   stepper time {:.3} s   faulted {}   mean base height {:.3} m\n",
         r.robot,
         r.envs,
@@ -210,6 +224,8 @@ pub fn report_text(r: &SimReport) -> String {
         r.device,
         if r.threads > 0 { format!(" ({} threads)", r.threads) } else { String::new() },
         r.workgroup_size.map_or(String::new(), |w| format!(", workgroup size {w}")),
+        r.kernel.map_or(String::new(), |k| format!(", {} kernel", k.name())),
+        r.first_step_seconds.map_or(String::new(), |t| format!(", first step (kernel compile or cache) {t:.1} s")),
         r.env_steps_per_s,
         r.physics_steps_per_s,
         r.step_seconds,
@@ -251,7 +267,7 @@ fn run_gpu(
     stand: &[f32],
     steps: usize,
     args: &PhysicsRun,
-) -> Result<f64, String> {
+) -> Result<(f64, f64), String> {
     let dev = &stepper.device;
     dev.seed(args.seed);
     let n = args.envs;
@@ -264,8 +280,10 @@ fn run_gpu(
     let noise = Distribution::Uniform(-args.target_noise as f64, args.target_noise as f64);
     let mut gs = stepper.upload(state, params);
     let draw = || stand_t.clone() + Tensor::<2>::random([nj, n], noise, dev);
+    let first = Instant::now();
     stepper.step(&mut gs, &draw());
     dev.sync().map_err(|e| format!("{e:?}"))?;
+    let first_step = first.elapsed().as_secs_f64();
     let t0 = Instant::now();
     for _ in 1..steps {
         stepper.step(&mut gs, &draw());
@@ -273,5 +291,8 @@ fn run_gpu(
     dev.sync().map_err(|e| format!("{e:?}"))?;
     let seconds = t0.elapsed().as_secs_f64();
     stepper.download(&gs, state)?;
-    Ok(seconds * steps as f64 / (steps - 1).max(1) as f64)
+    Ok((
+        seconds * steps as f64 / (steps - 1).max(1) as f64,
+        first_step,
+    ))
 }

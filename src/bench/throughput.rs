@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::physics_rate::{measure, PhysicsRun};
 use super::task_step::task_rate;
 use crate::config::Config;
-use crate::gpu::layout::GpuLayout;
+use crate::gpu::layout::{GpuLayout, KernelVariant};
 use crate::gpu::shader_source::{compose, private_bytes};
 use crate::gpu::stepper::{max_envs, DEFAULT_WORKGROUP, MAX_WORKGROUP};
 use crate::gpu::DeviceArg;
@@ -62,6 +62,12 @@ pub struct BenchArgs {
         value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64)
     )]
     pub workgroup_size: Vec<u32>,
+    /// How the WGSL stepper's kernel reads the robot model, comma-separated
+    /// (`specialised`: the model as constants of a shader composed for the
+    /// robot, the default; `generic`: from a buffer); each is one
+    /// measurement per WGSL device and N.
+    #[arg(long, value_delimiter = ',', value_enum, conflicts_with = "task")]
+    pub kernel: Vec<KernelVariant>,
     /// Projected Gauss–Seidel sweeps per substep, comma-separated (each is
     /// one measurement per device and N; default 12, the physics default;
     /// 0 times the contact solve without its sweeps).
@@ -94,6 +100,11 @@ pub struct BenchRow {
     pub physics_steps_per_s: f64,
     /// Envs per workgroup of the WGSL stepper (`None`: CPU, rapier, task).
     pub workgroup_size: Option<u32>,
+    /// How the WGSL kernel read the model (`None`: CPU, rapier, task).
+    pub kernel: Option<KernelVariant>,
+    /// Wall time of the first policy step on a WGSL device (s): the kernel's
+    /// compile, or its load from the driver's shader cache.
+    pub first_step_seconds: Option<f64>,
     /// PGS sweeps per substep (`None`: rapier, task: their own settings).
     pub pgs_sweeps: Option<usize>,
     /// Contacts and joint limits solved.
@@ -127,7 +138,10 @@ pub fn memory(robot: &Robot) -> Result<MemoryReport, String> {
     let l = GpuLayout::new(&robot.model);
     let words = (l.state_width() + l.out_width() + l.env_param_rows() + l.nj) as u64;
     let widest = l.state_width().max(l.out_width()) as u64 * 4;
-    let source = compose("stepper.wgsl", &l.wgsl_constants(DEFAULT_WORKGROUP))?;
+    let packed = l.pack_model(&robot.model, &robot.actuators());
+    let prelude = l.wgsl_constants(DEFAULT_WORKGROUP)
+        + &GpuLayout::wgsl_model(KernelVariant::default(), &packed);
+    let source = compose("stepper.wgsl", &prelude)?;
     Ok(MemoryReport {
         bytes_per_env: words * 4,
         state_bytes_per_env: l.state_width() as u64 * 4,
@@ -153,11 +167,16 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
             args.seconds
         ));
     }
-    if !args.workgroup_size.is_empty() && !args.device.iter().any(|d| d.runs_wgsl()) {
-        return Err(
-            "--workgroup-size needs a WGSL device in --device (gpu, lavapipe, or auto where a GPU exists)"
-                .into(),
-        );
+    let wgsl = args.device.iter().any(|d| d.runs_wgsl());
+    for (flag, asked) in [
+        ("--workgroup-size", !args.workgroup_size.is_empty()),
+        ("--kernel", !args.kernel.is_empty()),
+    ] {
+        if asked && !wgsl {
+            return Err(format!(
+                "{flag} needs a WGSL device in --device (gpu, lavapipe, or auto where a GPU exists)"
+            ));
+        }
     }
     let task = match &args.task {
         Some(name) => Some(
@@ -190,13 +209,21 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     env_steps_per_s: rate,
                     physics_steps_per_s: rate * cfg.env.sim.decimation as f64,
                     workgroup_size: d.runs_wgsl().then_some(DEFAULT_WORKGROUP),
+                    kernel: d.runs_wgsl().then(KernelVariant::default),
+                    first_step_seconds: None,
                     pgs_sweeps: None,
                     contacts: true,
                     vs_rapier: None,
                 });
                 continue;
             }
-            for (wg, sweeps, contacts) in variants(args, d) {
+            for Variant {
+                workgroup: wg,
+                kernel,
+                sweeps,
+                contacts,
+            } in variants(args, d)
+            {
                 let r = measure(&PhysicsRun {
                     robot: args.robot.clone(),
                     envs: n,
@@ -206,6 +233,7 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     target_noise: 0.25,
                     terrain: crate::terrain::TerrainPreset::Flat,
                     workgroup_size: wg,
+                    kernel,
                     sweeps,
                     contacts,
                 })?;
@@ -215,6 +243,8 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                     env_steps_per_s: r.env_steps_per_s,
                     physics_steps_per_s: r.physics_steps_per_s,
                     workgroup_size: r.workgroup_size,
+                    kernel: r.kernel,
+                    first_step_seconds: r.first_step_seconds,
                     pgs_sweeps: Some(r.pgs_sweeps),
                     contacts: r.contacts,
                     vs_rapier: rapier[k].map(|(x, _)| r.env_steps_per_s / x),
@@ -230,6 +260,8 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
                 env_steps_per_s: x,
                 physics_steps_per_s: x * 4.0,
                 workgroup_size: None,
+                kernel: None,
+                first_step_seconds: None,
                 pgs_sweeps: None,
                 contacts: true,
                 vs_rapier: Some(1.0),
@@ -244,30 +276,48 @@ pub fn run(args: &BenchArgs) -> Result<(Vec<BenchRow>, MemoryReport), String> {
     Ok((rows, mem))
 }
 
-/// The variants to measure on device `d`: each workgroup size (none asked
-/// or the CPU, whose stepper has no workgroups, or `auto` that chose it:
-/// one run at the stepper's own setting) × PGS sweeps × contacts on/off.
-fn variants(args: &BenchArgs, d: DeviceArg) -> Vec<(Option<u32>, Option<usize>, bool)> {
-    let wgs: Vec<Option<u32>> = if d.runs_wgsl() && !args.workgroup_size.is_empty() {
-        args.workgroup_size.iter().map(|&w| Some(w)).collect()
-    } else {
-        vec![None]
-    };
-    let sweeps: Vec<Option<usize>> = if args.pgs_sweeps.is_empty() {
-        vec![None]
-    } else {
-        args.pgs_sweeps.iter().map(|&k| Some(k as usize)).collect()
-    };
+/// One measurement's settings on a device.
+struct Variant {
+    workgroup: Option<u32>,
+    kernel: Option<KernelVariant>,
+    sweeps: Option<usize>,
+    contacts: bool,
+}
+
+/// The variants to measure on device `d`: each workgroup size and kernel
+/// (none asked or the CPU, whose stepper has neither, or `auto` that chose
+/// it: one run at the stepper's own setting) × PGS sweeps × contacts on/off.
+fn variants(args: &BenchArgs, d: DeviceArg) -> Vec<Variant> {
+    fn each<T: Copy>(asked: &[T], applies: bool) -> Vec<Option<T>> {
+        if applies && !asked.is_empty() {
+            asked.iter().map(|&x| Some(x)).collect()
+        } else {
+            vec![None]
+        }
+    }
+    let wgs = each(&args.workgroup_size, d.runs_wgsl());
+    let kernels = each(&args.kernel, d.runs_wgsl());
+    let sweeps: Vec<Option<usize>> = each(&args.pgs_sweeps, true)
+        .into_iter()
+        .map(|k| k.map(|k| k as usize))
+        .collect();
     let contacts = if args.contacts.is_empty() {
         vec![true]
     } else {
         args.contacts.clone()
     };
     let mut v = Vec::new();
-    for &w in &wgs {
-        for &k in &sweeps {
-            for &c in &contacts {
-                v.push((w, k, c));
+    for &workgroup in &wgs {
+        for &kernel in &kernels {
+            for &sweeps in &sweeps {
+                for &contacts in &contacts {
+                    v.push(Variant {
+                        workgroup,
+                        kernel,
+                        sweeps,
+                        contacts,
+                    });
+                }
             }
         }
     }
@@ -281,15 +331,17 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         None => String::from("physics: 5 ms step, 4 substeps per policy step, random PD targets; contacts: contacts and joint limits solved\n"),
     };
     s += &format!(
-        "{:<44} {:>8} {:>10} {:>7} {:>9} {:>14} {:>16} {:>10}\n",
+        "{:<44} {:>8} {:>10} {:>12} {:>7} {:>9} {:>14} {:>16} {:>10} {:>13}\n",
         "device",
         "envs",
         "workgroup",
+        "kernel",
         "sweeps",
         "contacts",
         "env-steps/s",
         "physics-steps/s",
-        "vs rapier"
+        "vs rapier",
+        "first step s"
     );
     for r in rows {
         let vs = r
@@ -298,11 +350,24 @@ pub fn table(rows: &[BenchRow], mem: &MemoryReport, task: Option<&str>) -> Strin
         let wg = r
             .workgroup_size
             .map_or(String::from("-"), |w| w.to_string());
+        let kernel = r.kernel.map_or("-", KernelVariant::name);
+        let first = r
+            .first_step_seconds
+            .map_or(String::from("-"), |t| format!("{t:.1}"));
         let sweeps = r.pgs_sweeps.map_or(String::from("-"), |k| k.to_string());
         let contacts = if r.contacts { "on" } else { "off" };
         s += &format!(
-            "{:<44} {:>8} {:>10} {:>7} {:>9} {:>14.0} {:>16.0} {:>10}\n",
-            r.device, r.envs, wg, sweeps, contacts, r.env_steps_per_s, r.physics_steps_per_s, vs
+            "{:<44} {:>8} {:>10} {:>12} {:>7} {:>9} {:>14.0} {:>16.0} {:>10} {:>13}\n",
+            r.device,
+            r.envs,
+            wg,
+            kernel,
+            sweeps,
+            contacts,
+            r.env_steps_per_s,
+            r.physics_steps_per_s,
+            vs,
+            first
         );
     }
     s += &format!(

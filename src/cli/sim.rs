@@ -3,6 +3,7 @@
 
 use crate::bench::physics_rate::{measure, PhysicsRun};
 pub use crate::bench::physics_rate::{report_text, SimReport};
+use crate::gpu::layout::KernelVariant;
 use crate::gpu::stepper::MAX_WORKGROUP;
 use crate::gpu::DeviceArg;
 use crate::terrain::TerrainPreset;
@@ -35,6 +36,10 @@ pub struct SimArgs {
     /// (default 64); only for a WGSL device (gpu, lavapipe).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_WORKGROUP as i64))]
     pub workgroup_size: Option<u32>,
+    /// How the WGSL stepper's kernel reads the robot model (default
+    /// specialised); only for a WGSL device (gpu, lavapipe).
+    #[arg(long, value_enum)]
+    pub kernel: Option<KernelVariant>,
     /// Write the report as JSON to this file (refuses to overwrite), or
     /// print it instead of the text with `-` (or `--json` alone).
     #[arg(long, num_args = 0..=1, default_missing_value = crate::json_file::STDOUT)]
@@ -52,6 +57,7 @@ pub fn run(args: &SimArgs) -> Result<SimReport, String> {
         target_noise: args.target_noise,
         terrain: args.terrain,
         workgroup_size: args.workgroup_size,
+        kernel: args.kernel,
         sweeps: None,
         contacts: true,
     })

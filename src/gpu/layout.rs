@@ -195,6 +195,42 @@ fields! {
 /// Largest sane speed or distance; mirrors the CPU stepper's.
 pub const ABSURD: f32 = 1.0e4;
 
+/// How the stepper kernel reads the robot's packed model (tree, joint
+/// axes and placements, inertias, gains, limits, contact spheres, slots).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelVariant {
+    /// As WGSL constants of a shader composed for this robot: every model
+    /// word is a compile-time value, so that the driver's compiler can fold
+    /// it (an axis-aligned joint's rotation, a body's parent) and index the
+    /// workspace with it statically where it unrolls a loop.
+    #[default]
+    Specialised,
+    /// From a storage buffer bound after the others: one shader for every
+    /// robot of the same sizes.
+    Generic,
+}
+
+impl KernelVariant {
+    /// The variant as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Specialised => "specialised",
+            Self::Generic => "generic",
+        }
+    }
+}
+
 /// Sizes of one robot's buffers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GpuLayout {
@@ -330,6 +366,38 @@ impl GpuLayout {
             .collect();
         s += &format!("const ABSURD: f32 = {ABSURD:.1};\n");
         s
+    }
+
+    /// The WGSL that gives the kernel `model_at(o)`, word `o` of `packed`
+    /// ([`Self::pack_model`]): the binding after the per-env buffers, or
+    /// for [`KernelVariant::Specialised`] the words as constants (their
+    /// bits, so infinite joint limits survive and every value is exact).
+    pub fn wgsl_model(variant: KernelVariant, packed: &[f32]) -> String {
+        match variant {
+            KernelVariant::Generic => {
+                "@group(0) @binding(6) var<storage, read_write> model: array<f32>;
+                 fn model_at(o: u32) -> f32 { return model[o]; }
+"
+                .into()
+            }
+            KernelVariant::Specialised => {
+                let words: Vec<String> = packed
+                    .iter()
+                    .map(|w| format!("0x{:08x}u", w.to_bits()))
+                    .collect();
+                let n = words.len().max(1);
+                let words = if words.is_empty() {
+                    "0u".into()
+                } else {
+                    words.join(", ")
+                };
+                format!(
+                    "var<private> MODEL_BITS: array<u32, {n}> = array<u32, {n}>({words});
+                     fn model_at(o: u32) -> f32 {{ return bitcast<f32>(MODEL_BITS[o]); }}
+"
+                )
+            }
+        }
     }
 
     /// Slots of the contact solve: `max_group_len` per row group.

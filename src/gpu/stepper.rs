@@ -18,7 +18,7 @@ use burn::cubecl::server::KernelArguments;
 use burn::cubecl::CubeCount;
 use burn::tensor::{Device, Tensor, TensorData};
 
-use super::layout::GpuLayout;
+use super::layout::{GpuLayout, KernelVariant};
 use super::shader_source::compose;
 use crate::model::RobotModel;
 use crate::physics::{Actuators, BatchState, EnvParams, SimParams};
@@ -78,9 +78,12 @@ pub struct GpuStepper {
     pub num_envs: usize,
     /// Invocations (envs) per workgroup.
     pub workgroup: u32,
+    /// How the kernel reads the model.
+    pub variant: KernelVariant,
     source: Arc<str>,
     hash: u64,
-    model: Tensor<1>,
+    /// The packed model for [`KernelVariant::Generic`].
+    model: Option<Tensor<1>>,
     /// The parameters of each dispatch of a policy step (their substep
     /// counts add up to the decimation).
     dispatches: Vec<Tensor<1>>,
@@ -204,6 +207,22 @@ impl GpuStepper {
         device: &Device,
         workgroup: u32,
     ) -> Result<Self, String> {
+        let kernel = (workgroup, KernelVariant::default());
+        Self::with_kernel(model, acts, terrain, sim, num_envs, device, kernel)
+    }
+
+    /// [`Self::with_workgroup`] with the kernel `(workgroup, variant)`. The
+    /// variants differ only in where the model's words come from; results
+    /// agree to f32 rounding (the driver may fold constants).
+    pub fn with_kernel(
+        model: &RobotModel,
+        acts: &Actuators,
+        terrain: &Heightfield,
+        sim: &SimParams,
+        num_envs: usize,
+        device: &Device,
+        (workgroup, variant): (u32, KernelVariant),
+    ) -> Result<Self, String> {
         if model.num_joints() == 0 {
             return Err("the WGSL stepper needs a robot with at least one joint".into());
         }
@@ -225,7 +244,9 @@ impl GpuStepper {
             sim,
             super::device::is_lavapipe(&device.clone().without_autodiff()),
         )?;
-        let source = compose("stepper.wgsl", &layout.wgsl_constants(workgroup))?;
+        let packed = layout.pack_model(model, acts);
+        let prelude = layout.wgsl_constants(workgroup) + &GpuLayout::wgsl_model(variant, &packed);
+        let source = compose("stepper.wgsl", &prelude)?;
         let mut h = DefaultHasher::new();
         source.hash(&mut h);
         let device = device.clone().without_autodiff();
@@ -240,9 +261,10 @@ impl GpuStepper {
             layout,
             num_envs,
             workgroup,
+            variant,
             hash: h.finish(),
             source: source.into(),
-            model: upload1(layout.pack_model(model, acts), &device),
+            model: (variant == KernelVariant::Generic).then(|| upload1(packed, &device)),
             dispatches: chunks
                 .iter()
                 .map(|&k| upload1(with_substeps(k), &device))
@@ -327,7 +349,6 @@ impl GpuStepper {
         };
         let state = own(&st.state);
         let out = own(&st.out);
-        let model = cube(self.model.clone());
         let params = cube(params.clone());
         let heights = cube(self.heights.clone());
         let targets = cube(targets.clone());
@@ -338,17 +359,21 @@ impl GpuStepper {
             workgroup: self.workgroup,
         };
         let groups = (self.num_envs as u32).div_ceil(self.workgroup);
+        let mut args = KernelArguments::new()
+            .with_buffer(params.handle.clone().binding())
+            .with_buffer(heights.handle.clone().binding())
+            .with_buffer(state.handle.clone().binding())
+            .with_buffer(targets.handle.clone().binding())
+            .with_buffer(env_params.handle.clone().binding())
+            .with_buffer(out.handle.clone().binding());
+        let model = self.model.as_ref().map(|m| cube(m.clone()));
+        if let Some(model) = &model {
+            args = args.with_buffer(model.handle.clone().binding());
+        }
         state.client.launch(
             Box::new(SourceKernel::new(kernel, CubeDim::new_1d(self.workgroup))),
             CubeCount::Static(groups, 1, 1),
-            KernelArguments::new()
-                .with_buffer(model.handle.clone().binding())
-                .with_buffer(params.handle.clone().binding())
-                .with_buffer(heights.handle.clone().binding())
-                .with_buffer(state.handle.clone().binding())
-                .with_buffer(targets.handle.clone().binding())
-                .with_buffer(env_params.handle.clone().binding())
-                .with_buffer(out.handle.clone().binding()),
+            args,
         );
         st.state = Tensor::from_primitive::<Wgpu>(state);
         st.out = Tensor::from_primitive::<Wgpu>(out);
