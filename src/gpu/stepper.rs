@@ -13,7 +13,7 @@ use burn::backend::wgpu::{
     into_contiguous, CubeDim, CubeTensor, KernelSource, SourceKernel, SourceTemplate,
 };
 use burn::backend::Wgpu;
-use burn::cubecl::prelude::KernelId;
+use burn::cubecl::prelude::{ExecutionMode, KernelId};
 use burn::cubecl::server::KernelArguments;
 use burn::cubecl::CubeCount;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -46,10 +46,17 @@ impl KernelSource for StepperKernel {
     fn source(&self) -> SourceTemplate {
         SourceTemplate::new(self.source.to_string())
     }
+    /// Unchecked: wgpu compiles the shader without naga's loop bounding (a
+    /// counter and a branch in every loop, against infinite loops; cubecl
+    /// turns off its bounds checks in either mode). Every loop of the
+    /// kernel is bounded by a layout constant or by a validated parameter
+    /// (`sim.decimation` ≤ 100, `sim.contact.iterations` ≤ 1000), and every
+    /// index stays inside the buffers [`GpuStepper`] allocates.
     fn id(&self) -> KernelId {
         KernelId::new::<Self>()
             .info(self.hash)
             .cube_dim(CubeDim::new_1d(self.workgroup).0)
+            .mode(ExecutionMode::Unchecked)
     }
     fn lang(&self) -> &'static str {
         "wgsl"
@@ -405,6 +412,17 @@ mod tests {
         };
         s.contact.iterations = iterations;
         s
+    }
+
+    /// The stepper kernel compiles without the runtime's loop bounding.
+    #[test]
+    fn the_stepper_kernel_runs_unchecked() {
+        let kernel = StepperKernel {
+            source: "".into(),
+            hash: 0,
+            workgroup: DEFAULT_WORKGROUP,
+        };
+        assert_eq!(kernel.id().mode, ExecutionMode::Unchecked);
     }
 
     #[test]
