@@ -27,7 +27,7 @@ fn prelude(name: &str, variant: KernelVariant) -> String {
     let robot = shipped(name);
     let layout = GpuLayout::new(&robot.model);
     let packed = layout.pack_model(&robot.model, &robot.actuators());
-    layout.wgsl_constants(DEFAULT_WORKGROUP) + &GpuLayout::wgsl_model(variant, &packed)
+    layout.wgsl_prelude(DEFAULT_WORKGROUP, variant, &packed)
 }
 
 #[test]

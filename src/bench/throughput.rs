@@ -139,8 +139,7 @@ pub fn memory(robot: &Robot) -> Result<MemoryReport, String> {
     let words = (l.state_width() + l.out_width() + l.env_param_rows() + l.nj) as u64;
     let widest = l.state_width().max(l.out_width()) as u64 * 4;
     let packed = l.pack_model(&robot.model, &robot.actuators());
-    let prelude = l.wgsl_constants(DEFAULT_WORKGROUP)
-        + &GpuLayout::wgsl_model(KernelVariant::default(), &packed);
+    let prelude = l.wgsl_prelude(DEFAULT_WORKGROUP, KernelVariant::default(), &packed);
     let source = compose("stepper.wgsl", &prelude)?;
     Ok(MemoryReport {
         bytes_per_env: words * 4,

@@ -368,6 +368,17 @@ impl GpuLayout {
         s
     }
 
+    /// What every shader is composed after: [`Self::wgsl_constants`] for
+    /// `workgroup_size`, then [`Self::wgsl_model`] of `packed` for `variant`.
+    pub fn wgsl_prelude(
+        &self,
+        workgroup_size: u32,
+        variant: KernelVariant,
+        packed: &[f32],
+    ) -> String {
+        self.wgsl_constants(workgroup_size) + &Self::wgsl_model(variant, packed)
+    }
+
     /// The WGSL that gives the kernel `model_at(o)`, word `o` of `packed`
     /// ([`Self::pack_model`]): the binding after the per-env buffers, or
     /// for [`KernelVariant::Specialised`] the words as constants (their

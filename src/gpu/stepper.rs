@@ -24,7 +24,7 @@ use crate::model::RobotModel;
 use crate::physics::{Actuators, BatchState, EnvParams, SimParams};
 use crate::terrain::Heightfield;
 
-/// Invocations (envs) per workgroup unless [`GpuStepper::with_workgroup`]
+/// Invocations (envs) per workgroup unless [`GpuStepper::with_kernel`]
 /// asks for another size.
 pub const DEFAULT_WORKGROUP: u32 = 64;
 
@@ -182,7 +182,7 @@ pub fn check_envs_fit(model: &RobotModel, num_envs: usize, device: &Device) -> R
 
 impl GpuStepper {
     /// Compose the shader and upload the model, parameters and terrain, with
-    /// [`DEFAULT_WORKGROUP`] envs per workgroup.
+    /// [`DEFAULT_WORKGROUP`] envs per workgroup and the default kernel.
     pub fn new(
         model: &RobotModel,
         acts: &Actuators,
@@ -191,36 +191,15 @@ impl GpuStepper {
         num_envs: usize,
         device: &Device,
     ) -> Result<Self, String> {
-        Self::with_workgroup(
-            model,
-            acts,
-            terrain,
-            sim,
-            num_envs,
-            device,
-            DEFAULT_WORKGROUP,
-        )
-    }
-
-    /// [`Self::new`] with `workgroup` envs (invocations) per workgroup,
-    /// 1 to [`MAX_WORKGROUP`]. The size changes only how the envs are
-    /// grouped on the device, never an env's result.
-    pub fn with_workgroup(
-        model: &RobotModel,
-        acts: &Actuators,
-        terrain: &Heightfield,
-        sim: &SimParams,
-        num_envs: usize,
-        device: &Device,
-        workgroup: u32,
-    ) -> Result<Self, String> {
-        let kernel = (workgroup, KernelVariant::default());
+        let kernel = (DEFAULT_WORKGROUP, KernelVariant::default());
         Self::with_kernel(model, acts, terrain, sim, num_envs, device, kernel)
     }
 
-    /// [`Self::with_workgroup`] with the kernel `(workgroup, variant)`. The
-    /// variants differ only in where the model's words come from; results
-    /// agree to f32 rounding (the driver may fold constants).
+    /// [`Self::new`] with the kernel `(workgroup, variant)`: `workgroup`
+    /// envs (invocations) per workgroup, 1 to [`MAX_WORKGROUP`], which
+    /// changes only how the envs are grouped on the device, never an env's
+    /// result; `variant` only where the model's words come from (results
+    /// agree to f32 rounding: the driver may fold constants).
     pub fn with_kernel(
         model: &RobotModel,
         acts: &Actuators,
@@ -252,8 +231,10 @@ impl GpuStepper {
             super::device::is_lavapipe(&device.clone().without_autodiff()),
         )?;
         let packed = layout.pack_model(model, acts);
-        let prelude = layout.wgsl_constants(workgroup) + &GpuLayout::wgsl_model(variant, &packed);
-        let source = compose("stepper.wgsl", &prelude)?;
+        let source = compose(
+            "stepper.wgsl",
+            &layout.wgsl_prelude(workgroup, variant, &packed),
+        )?;
         let mut h = DefaultHasher::new();
         source.hash(&mut h);
         let device = device.clone().without_autodiff();
