@@ -1,6 +1,7 @@
 //! The batched CPU stepper treats envs independently: the same seed gives
 //! bit-identical results; an env's trajectory does not depend on how many
-//! envs run beside it; an env driven to a non-finite state is flagged, held
+//! envs run beside it (nor on which envs share its lanes of the contact
+//! sweeps: 3 envs fill 3 of 8 lanes, 41 fill five groups and one of 1); an env driven to a non-finite state is flagged, held
 //! at its last good state, and does not disturb its neighbours.
 
 mod common;

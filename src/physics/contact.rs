@@ -24,6 +24,7 @@ use glam::Vec3;
 
 use super::aba::AbaWorkspace;
 use super::contact_params::ContactParams;
+pub use super::real::Real;
 use crate::model::RobotModel;
 use crate::spatial::{Force, Motion};
 use crate::terrain::Heightfield;
@@ -128,6 +129,8 @@ impl ContactSolver {
     /// this substep (placements, pre-step velocities and factorisation).
     /// Writes the world contact force (N) of every sphere into `force_world`
     /// (`[num_contacts]`). Returns false if a response was not finite.
+    /// The same as [`Self::prepare`], [`Self::gauss_seidel`] and
+    /// [`Self::finish`] in turn.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -143,15 +146,39 @@ impl ContactSolver {
         qd: &mut [f32],
         force_world: &mut [Vec3],
     ) -> bool {
+        let mut ok = self.prepare(model, ws, terrain, params, q, base_vel, qd, force_world);
+        self.gauss_seidel(params, friction, restitution, dt);
+        ok &= self.finish(model, ws, dt, base_vel, qd, force_world);
+        ok
+    }
+
+    /// The solve up to its sweeps: zero `force_world`, detect the active
+    /// contacts and limits, build the base-coupled Delassus factors and the
+    /// rows' free velocities, impulses zero. Returns false if a response
+    /// was not finite.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prepare(
+        &mut self,
+        model: &RobotModel,
+        ws: &mut AbaWorkspace,
+        terrain: &Heightfield,
+        params: &ContactParams,
+        q: &[f32],
+        base_vel: &Motion,
+        qd: &[f32],
+        force_world: &mut [Vec3],
+    ) -> bool {
         force_world.iter_mut().for_each(|f| *f = Vec3::ZERO);
         self.detect(model, ws, terrain, params);
         self.detect_limits(model, params, q);
-        let rows = 3 * self.active.len() + self.limits.len();
+        let rows = self.rows();
+        self.lambda.clear();
+        self.lambda.resize(rows, 0.0);
         if rows == 0 {
             return true;
         }
         self.group_rows();
-        let mut ok = self.build_blocks(model, ws);
+        let ok = self.build_blocks(model, ws);
         ws.kin.velocities_for(model, base_vel, qd, &mut self.vel);
         self.v_leg.clear();
         for c in &self.active {
@@ -162,16 +189,36 @@ impl ContactSolver {
         for l in &self.limits {
             self.v_leg.push(l.sign * qd[l.joint]);
         }
-        self.lambda.clear();
-        self.lambda.resize(rows, 0.0);
         self.base_dv = Motion::ZERO;
-        self.gauss_seidel(params, friction, restitution, dt);
-        ok &= self.apply_impulses(model, ws, base_vel, qd);
+        ok
+    }
+
+    /// The solve after its sweeps: apply the impulses to `(base_vel, qd)`
+    /// and write each sphere's world force (N) into `force_world`. Returns
+    /// false if the response was not finite.
+    pub fn finish(
+        &mut self,
+        model: &RobotModel,
+        ws: &mut AbaWorkspace,
+        dt: f32,
+        base_vel: &mut Motion,
+        qd: &mut [f32],
+        force_world: &mut [Vec3],
+    ) -> bool {
+        if self.rows() == 0 {
+            return true;
+        }
+        let ok = self.apply_impulses(model, ws, base_vel, qd);
         for (i, c) in self.active.iter().enumerate() {
             let l = &self.lambda[3 * i..3 * i + 3];
             force_world[c.sphere] = (c.dirs[0] * l[0] + c.dirs[1] * l[1] + c.dirs[2] * l[2]) / dt;
         }
         ok
+    }
+
+    /// Active rows: three per active contact, one per active limit.
+    pub fn rows(&self) -> usize {
+        3 * self.active.len() + self.limits.len()
     }
 
     /// Spheres within `margin` of the terrain, with their contact frames.
@@ -427,25 +474,11 @@ impl ContactSolver {
 
     /// Projected Gauss–Seidel on `v + W λ` with soft normal rows and the
     /// friction cone `|λ_t| ≤ μ λ_n`: limit rows, then each contact's
-    /// normal and its two tangents at once.
-    fn gauss_seidel(&mut self, p: &ContactParams, mu: f32, restitution: f32, dt: f32) {
+    /// normal and its two tangents at once. Runs on the state
+    /// [`Self::prepare`] left.
+    pub fn gauss_seidel(&mut self, p: &ContactParams, mu: f32, restitution: f32, dt: f32) {
         let nc = 3 * self.active.len();
-        let omega = 2.0 * std::f32::consts::PI * p.stiffness_hz;
-        let zeta = p.damping_ratio;
-        let hw = dt * omega;
-        let denom = 1.0 + hw * (2.0 * zeta + hw);
-        let bias_rate = omega / (2.0 * zeta + hw);
-        let mass_scale = hw * (2.0 * zeta + hw) / denom;
-        let impulse_scale = 1.0 / denom;
-        // `inv_w = 1 / W_rr`, hoisted out of the sweeps.
-        let soft = |v: f32, gap: f32, lambda: f32, inv_w: f32| {
-            if gap > 0.0 {
-                -(v + gap / dt) * inv_w
-            } else {
-                let bias = (bias_rate * gap).max(-p.max_push_velocity);
-                -mass_scale * (v + bias) * inv_w - impulse_scale * lambda
-            }
-        };
+        let step = SoftStep::new(p, dt);
         for _ in 0..p.iterations {
             for i in 0..self.limits.len() {
                 let r = nc + i;
@@ -453,7 +486,7 @@ impl ContactSolver {
                     continue;
                 }
                 let (v, lambda) = (self.row_velocity(r), self.lambda[r]);
-                let new = (lambda + soft(v, self.limits[i].gap, lambda, self.inv_w[r])).max(0.0);
+                let new = step.limit(v, lambda, self.limits[i].gap, self.inv_w[r]);
                 self.set_impulse(r, new);
             }
             for i in 0..self.active.len() {
@@ -463,37 +496,109 @@ impl ContactSolver {
                     continue;
                 }
                 let (vn, lambda) = (self.row_velocity(rn), self.lambda[rn]);
-                let bounce = restitution > 0.0 && c.vn_before < -p.restitution_threshold;
-                let delta = if bounce && c.gap <= 0.0 {
-                    -(vn + restitution * c.vn_before) * self.inv_w[rn]
-                } else {
-                    soft(vn, c.gap, lambda, self.inv_w[rn])
-                };
-                let new = (lambda + delta).max(0.0);
+                let contact = [c.gap, c.vn_before, restitution];
+                let new = step.normal(vn, lambda, contact, self.inv_w[rn]);
                 self.set_impulse(rn, new);
-                // Friction: both tangents at once, clamped to the cone.
                 let (r1, r2) = (rn + 1, rn + 2);
                 if !(self.diag[r1] > 0.0 && self.diag[r2] > 0.0) {
                     continue;
                 }
-                let mut l1 = self.lambda[r1] - self.row_velocity(r1) * self.inv_w[r1];
-                let mut l2 = self.lambda[r2] - self.row_velocity(r2) * self.inv_w[r2];
-                // Inside the cone (the common, sticking case) costs no
-                // square root: `|l| > μλ_n` compared squared (μλ_n ≥ 0).
-                let limit = mu * new;
-                let norm2 = l1 * l1 + l2 * l2;
-                if norm2 > limit * limit {
-                    let norm = norm2.sqrt();
-                    let s = if norm > 0.0 { limit / norm } else { 0.0 };
-                    l1 *= s;
-                    l2 *= s;
-                }
+                let t1 = [self.lambda[r1], self.row_velocity(r1), self.inv_w[r1]];
+                let t2 = [self.lambda[r2], self.row_velocity(r2), self.inv_w[r2]];
+                let (l1, l2) = friction_cone(t1, t2, mu * new);
                 self.set_impulse(r1, l1);
                 self.set_impulse(r2, l2);
             }
         }
     }
 }
+
+/// The soft step's constants for one physics step: a unilateral row of
+/// gap `g` and velocity `v` is pushed towards `v = −g / dt` when open, and
+/// as a spring–damper of natural frequency `stiffness_hz` and damping ratio
+/// `damping_ratio` when penetrating (Box2D v3's soft step). The row math of
+/// every Gauss–Seidel sweep, scalar and over env lanes
+/// ([`super::contact_lanes`]), is these functions.
+#[derive(Clone, Copy, Debug)]
+pub struct SoftStep {
+    dt: f32,
+    bias_rate: f32,
+    mass_scale: f32,
+    impulse_scale: f32,
+    max_push_velocity: f32,
+    restitution_threshold: f32,
+}
+
+impl SoftStep {
+    /// The constants of `p` at step `dt` (s).
+    pub fn new(p: &ContactParams, dt: f32) -> Self {
+        let omega = 2.0 * std::f32::consts::PI * p.stiffness_hz;
+        let zeta = p.damping_ratio;
+        let hw = dt * omega;
+        let denom = 1.0 + hw * (2.0 * zeta + hw);
+        Self {
+            dt,
+            bias_rate: omega / (2.0 * zeta + hw),
+            mass_scale: hw * (2.0 * zeta + hw) / denom,
+            impulse_scale: 1.0 / denom,
+            max_push_velocity: p.max_push_velocity,
+            restitution_threshold: p.restitution_threshold,
+        }
+    }
+
+    /// Impulse change of a soft row at velocity `v`, gap `gap` (m or rad),
+    /// impulse so far `lambda`, `inv_w = 1 / W_rr`.
+    #[inline(always)]
+    fn soft<R: Real>(&self, v: R, gap: R, lambda: R, inv_w: R) -> R {
+        let open = -(v + gap / R::splat(self.dt)) * inv_w;
+        let bias = (R::splat(self.bias_rate) * gap).max(R::splat(-self.max_push_velocity));
+        let closed =
+            R::splat(-self.mass_scale) * (v + bias) * inv_w - R::splat(self.impulse_scale) * lambda;
+        R::select(gap.gt(R::splat(0.0)), open, closed)
+    }
+
+    /// A joint-limit row's new impulse (N·m·s, ≥ 0).
+    #[inline(always)]
+    pub fn limit<R: Real>(&self, v: R, lambda: R, gap: R, inv_w: R) -> R {
+        (lambda + self.soft(v, gap, lambda, inv_w)).max(R::splat(0.0))
+    }
+
+    /// A contact normal's new impulse (N·s, ≥ 0) at normal velocity `vn`
+    /// for `[gap, vn_before, restitution]` (m, m/s, 1): a penetrating
+    /// contact that approached faster than the restitution threshold
+    /// bounces, any other is soft.
+    #[inline(always)]
+    pub fn normal<R: Real>(&self, vn: R, lambda: R, [gap, vn_before, e]: [R; 3], inv_w: R) -> R {
+        let zero = R::splat(0.0);
+        let fast = vn_before.lt(R::splat(-self.restitution_threshold));
+        let bounce = e.gt(zero) & fast & gap.le(zero);
+        let bounced = -(vn + e * vn_before) * inv_w;
+        let soft = self.soft(vn, gap, lambda, inv_w);
+        (lambda + R::select(bounce, bounced, soft)).max(zero)
+    }
+}
+
+/// Both tangents of a contact at once, each `[impulse so far, velocity,
+/// 1 / W_rr]`, clamped to the Coulomb cone of radius `limit = μ λ_n`
+/// (`|l| > μλ_n` compared squared, μλ_n ≥ 0).
+#[inline(always)]
+pub fn friction_cone<R: Real>(t1: [R; 3], t2: [R; 3], limit: R) -> (R, R) {
+    let l1 = t1[0] - t1[1] * t1[2];
+    let l2 = t2[0] - t2[1] * t2[2];
+    let norm2 = l1 * l1 + l2 * l2;
+    let norm = norm2.sqrt();
+    let zero = R::splat(0.0);
+    let s = R::select(norm.gt(zero), limit / norm, zero);
+    let outside = norm2.gt(limit * limit);
+    (
+        R::select(outside, l1 * s, l1),
+        R::select(outside, l2 * s, l2),
+    )
+}
+
+#[path = "contact_lanes.rs"]
+mod lanes;
+pub use lanes::{ContactLanes, LANES};
 
 #[cfg(test)]
 #[path = "contact_tests.rs"]

@@ -148,3 +148,60 @@ fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Ve
     }
     w
 }
+
+/// The sweeps over env lanes leave every lane the impulses of its own
+/// scalar sweep, bit for bit: random states of every shipped robot and
+/// ANYmal C at random heights (so the lanes' active contacts and limits
+/// differ), random friction and restitution, all [`LANES`] lanes and
+/// fewer. Exact: each lane does the scalar sweep's operations in its order.
+#[test]
+fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
+    let mut rng = Rng::new(11);
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let params = ContactParams {
+        joint_limit_margin: 0.3,
+        ..ContactParams::default()
+    };
+    let dt = 0.005;
+    let (mut differing, mut limited) = (0, 0);
+    for robot in &robots() {
+        let m = &robot.model;
+        let mut lanes = ContactLanes::new(m);
+        let mut aba_ws: Vec<AbaWorkspace> = (0..LANES).map(|_| AbaWorkspace::new(m)).collect();
+        for k in [LANES, 3] {
+            let mut mu = [0.0; LANES];
+            let mut restitution = [0.0; LANES];
+            let mut scalar = Vec::new();
+            for l in 0..k {
+                let mut state = random_state(robot, &mut rng);
+                state.base_pos.z = rng.range(0.0, 0.4);
+                let tau = vec![0.0; m.num_joints()];
+                let ws = &mut aba_ws[l];
+                assert!(aba(m, &state, &tau, &[], &[], g, ws));
+                let mut forces = vec![Vec3::ZERO; m.contacts.len()];
+                let s = &mut lanes.solvers[l];
+                let flat = Heightfield::flat();
+                let (q, v, qd) = (&state.q, &state.base_vel, &state.qd);
+                assert!(s.prepare(m, ws, &flat, &params, q, v, qd, &mut forces));
+                mu[l] = rng.range(0.2, 1.2);
+                restitution[l] = if l % 2 == 0 { rng.range(0.0, 0.8) } else { 0.0 };
+                let mut alone = s.clone();
+                alone.gauss_seidel(&params, mu[l], restitution[l], dt);
+                scalar.push(alone);
+            }
+            let sizes: Vec<usize> = lanes.solvers[..k].iter().map(|s| s.rows()).collect();
+            differing += usize::from(sizes.iter().any(|&n| n != sizes[0]));
+            limited += lanes.solvers[..k]
+                .iter()
+                .filter(|s| !s.limits.is_empty())
+                .count();
+            lanes.gauss_seidel(k, m, &params, [&mu, &restitution], dt);
+            for (l, alone) in scalar.iter().enumerate() {
+                assert_eq!(lanes.solvers[l].lambda, alone.lambda, "{} lane {l}", m.name);
+            }
+            let pushed = scalar.iter().flat_map(|s| &s.lambda).any(|&x| x > 0.0);
+            assert!(pushed, "{}: no impulse at all", m.name);
+        }
+    }
+    assert!(differing > 0 && limited > 0, "{differing} {limited}");
+}

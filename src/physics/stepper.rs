@@ -2,7 +2,11 @@
 //! policy step of `decimation` substeps, multi-threaded over envs.
 //!
 //! Each substep is the pipeline actuator → kinematics + ABA → integrate
-//! velocity → contacts → integrate position.
+//! velocity → contacts → integrate position. A thread advances its envs
+//! [`LANES`] at a time in lockstep, substep by substep, so that the contact
+//! solve's Gauss–Seidel sweeps of those envs run side by side, one env per
+//! SIMD lane ([`ContactLanes`]); every other stage runs env by env. An
+//! env's results do not depend on which envs share its lanes.
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
@@ -10,7 +14,7 @@ use rayon::prelude::*;
 use super::aba::{aba, AbaWorkspace};
 use super::actuator::Actuators;
 use super::batch_state::BatchState;
-use super::contact::ContactSolver;
+use super::contact::{ContactLanes, LANES};
 use super::contact_params::ContactParams;
 use super::integrate::{integrate_position, integrate_velocity};
 use super::robot_state::RobotState;
@@ -170,22 +174,36 @@ pub struct CpuStepper {
     pub block: usize,
 }
 
-/// Per-thread scratch.
+/// Per-thread scratch: one env's workspace per lane, and the lanes'
+/// contact solvers.
 struct Workspace {
+    lanes: Vec<LaneWorkspace>,
+    contacts: ContactLanes,
+}
+
+impl Workspace {
+    fn new(model: &RobotModel) -> Self {
+        Self {
+            lanes: (0..LANES).map(|_| LaneWorkspace::new(model)).collect(),
+            contacts: ContactLanes::new(model),
+        }
+    }
+}
+
+/// The scratch of the env in one lane.
+struct LaneWorkspace {
     aba: AbaWorkspace,
-    contact: ContactSolver,
     state: RobotState,
     tau: Vec<f32>,
     implicit: Vec<f32>,
     forces: Vec<Vec3>,
 }
 
-impl Workspace {
+impl LaneWorkspace {
     fn new(model: &RobotModel) -> Self {
         let nj = model.num_joints();
         Self {
             aba: AbaWorkspace::new(model),
-            contact: ContactSolver::new(model),
             state: RobotState::zeros(model),
             tau: vec![0.0; nj],
             implicit: vec![0.0; nj],
@@ -366,76 +384,139 @@ impl CpuStepper {
         }
     }
 
+    /// The block's envs that have not faulted, up to [`LANES`] at a time
+    /// side by side. Returns how many faulted in this step.
     fn step_block(&self, ws: &mut Workspace, mut blk: Block, substeps: usize) -> usize {
-        let nj = self.model.num_joints();
-        let nc = self.model.contacts.len();
         let mut newly = 0;
-        for e in 0..blk.faulted.len() {
-            if blk.faulted[e] != 0 {
-                continue;
+        let mut next = 0;
+        loop {
+            let mut envs = [0; LANES];
+            let mut k = 0;
+            while next < blk.faulted.len() && k < LANES {
+                if blk.faulted[next] == 0 {
+                    envs[k] = next;
+                    k += 1;
+                }
+                next += 1;
             }
-            load(&mut ws.state, &blk, e, nj);
-            let nb = self.model.num_bodies();
+            if k == 0 {
+                return newly;
+            }
+            newly += self.step_lanes(ws, &mut blk, &envs[..k], substeps);
+        }
+    }
+
+    /// `substeps` physics steps of envs `envs` of the block (one per lane),
+    /// then their outputs. Returns how many faulted.
+    fn step_lanes(
+        &self,
+        ws: &mut Workspace,
+        blk: &mut Block,
+        envs: &[usize],
+        substeps: usize,
+    ) -> usize {
+        let nj = self.model.num_joints();
+        let nb = self.model.num_bodies();
+        let dt = self.sim.dt;
+        let mut gravity = [Vec3::ZERO; LANES];
+        let mut ok = [true; LANES];
+        let (mut mu, mut restitution) = ([0.0; LANES], [0.0; LANES]);
+        for (l, &e) in envs.iter().enumerate() {
+            let w = &mut ws.lanes[l];
+            load(&mut w.state, blk, e, nj);
             env_inertias(
                 &self.model,
                 blk.mass_scale[e],
                 blk.link_scale.get(e * nb..(e + 1) * nb),
                 Vec3::from_slice(&blk.com[e * 3..e * 3 + 3]),
                 &blk.payload[e * 4..e * 4 + 4],
-                &mut ws.aba.body_inertia,
+                &mut w.aba.body_inertia,
             );
-            let target = &blk.targets[e * nj..(e + 1) * nj];
-            let gravity = Vec3::from_array(self.sim.gravity)
+            gravity[l] = Vec3::from_array(self.sim.gravity)
                 + Vec3::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
-            let mut ok = true;
-            ws.tau.fill(0.0);
-            ws.forces.fill(Vec3::ZERO);
-            for _ in 0..substeps {
-                ok &= self.substep(
-                    ws,
-                    target,
-                    [blk.friction[e], blk.restitution[e], blk.strength[e]],
-                    gravity,
+            (mu[l], restitution[l]) = (blk.friction[e], blk.restitution[e]);
+            w.tau.fill(0.0);
+            w.forces.fill(Vec3::ZERO);
+        }
+        let k = envs.len();
+        for _ in 0..substeps {
+            for (l, &e) in envs.iter().enumerate() {
+                let w = &mut ws.lanes[l];
+                let target = &blk.targets[e * nj..(e + 1) * nj];
+                ok[l] &= self.free_motion(w, target, blk.strength[e], gravity[l]);
+                let st = &w.state;
+                ok[l] &= ws.contacts.solvers[l].prepare(
+                    &self.model,
+                    &mut w.aba,
+                    &self.terrain,
+                    &self.sim.contact,
+                    &st.q,
+                    &st.base_vel,
+                    &st.qd,
+                    &mut w.forces,
                 );
             }
-            ok &= sane(&ws.state);
-            if !ok {
+            let lanes = [&mu, &restitution];
+            ws.contacts
+                .gauss_seidel(k, &self.model, &self.sim.contact, lanes, dt);
+            for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
+                let st = &mut w.state;
+                ok[l] &= ws.contacts.solvers[l].finish(
+                    &self.model,
+                    &mut w.aba,
+                    dt,
+                    &mut st.base_vel,
+                    &mut st.qd,
+                    &mut w.forces,
+                );
+                if self.model.fixed_base {
+                    st.base_vel = crate::spatial::Motion::ZERO;
+                }
+                integrate_position(st, dt);
+            }
+        }
+        let mut newly = 0;
+        for (l, &e) in envs.iter().enumerate() {
+            if ok[l] && sane(&ws.lanes[l].state) {
+                self.write_outputs(&mut ws.lanes[l], blk, e);
+            } else {
                 // Keep the last good state (already in the buffers) and flag.
                 blk.faulted[e] = 1;
                 newly += 1;
-                continue;
-            }
-            store(&ws.state, &mut blk, e, nj);
-            blk.joint_torque[e * nj..(e + 1) * nj].copy_from_slice(&ws.tau);
-            for (c, f) in ws.forces.iter().enumerate() {
-                blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3]
-                    .copy_from_slice(&f.to_array());
-            }
-            // Where the spheres are after the step, and how fast they move.
-            let kin = &mut ws.aba.kin;
-            kin.update(&self.model, &ws.state);
-            for (c, s) in self.model.contacts.iter().enumerate() {
-                let at = (e * nc + c) * 3..(e * nc + c) * 3 + 3;
-                blk.sphere_pos[at.clone()]
-                    .copy_from_slice(&kin.point_world(s.body, s.center).to_array());
-                blk.sphere_vel[at]
-                    .copy_from_slice(&kin.point_velocity_world(s.body, s.center).to_array());
             }
         }
         newly
     }
 
-    /// One physics step of one env in `ws.state` with its friction,
-    /// restitution and motor strength, under `g` (world, m/s²).
-    fn substep(
-        &self,
-        ws: &mut Workspace,
-        target: &[f32],
-        [friction, restitution, strength]: [f32; 3],
-        g: Vec3,
-    ) -> bool {
+    /// Env `e`'s state, torques and contact forces into the block, and
+    /// where its spheres are after the step and how fast they move.
+    fn write_outputs(&self, w: &mut LaneWorkspace, blk: &mut Block, e: usize) {
+        let nj = self.model.num_joints();
+        let nc = self.model.contacts.len();
+        store(&w.state, blk, e, nj);
+        blk.joint_torque[e * nj..(e + 1) * nj].copy_from_slice(&w.tau);
+        for (c, f) in w.forces.iter().enumerate() {
+            blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3]
+                .copy_from_slice(&f.to_array());
+        }
+        let kin = &mut w.aba.kin;
+        kin.update(&self.model, &w.state);
+        for (c, s) in self.model.contacts.iter().enumerate() {
+            let at = (e * nc + c) * 3..(e * nc + c) * 3 + 3;
+            blk.sphere_pos[at.clone()]
+                .copy_from_slice(&kin.point_world(s.body, s.center).to_array());
+            blk.sphere_vel[at]
+                .copy_from_slice(&kin.point_velocity_world(s.body, s.center).to_array());
+        }
+    }
+
+    /// The free motion of one physics step of one env in `w.state`: PD
+    /// torques towards `target` at motor strength `strength`, ABA under
+    /// `g` (world, m/s²), the velocity integrated. Returns false if ABA
+    /// failed.
+    fn free_motion(&self, w: &mut LaneWorkspace, target: &[f32], strength: f32, g: Vec3) -> bool {
         let dt = self.sim.dt;
-        let st = &mut ws.state;
+        let st = &mut w.state;
         self.actuators.torques(
             &self.model,
             &st.q,
@@ -443,28 +524,11 @@ impl CpuStepper {
             target,
             strength,
             dt,
-            &mut ws.tau,
-            &mut ws.implicit,
+            &mut w.tau,
+            &mut w.implicit,
         );
-        let mut ok = aba(&self.model, st, &ws.tau, &[], &ws.implicit, g, &mut ws.aba);
-        integrate_velocity(st, &ws.aba.base_acc, &ws.aba.qdd, dt);
-        ok &= ws.contact.solve(
-            &self.model,
-            &mut ws.aba,
-            &self.terrain,
-            &self.sim.contact,
-            friction,
-            restitution,
-            dt,
-            &st.q,
-            &mut st.base_vel,
-            &mut st.qd,
-            &mut ws.forces,
-        );
-        if self.model.fixed_base {
-            st.base_vel = crate::spatial::Motion::ZERO;
-        }
-        integrate_position(st, dt);
+        let ok = aba(&self.model, st, &w.tau, &[], &w.implicit, g, &mut w.aba);
+        integrate_velocity(st, &w.aba.base_acc, &w.aba.qdd, dt);
         ok
     }
 }

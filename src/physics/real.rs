@@ -1,0 +1,137 @@
+//! The number type of the contact solve's row math: one env's `f32`, or
+//! one `f32` per env lane in a `wide::f32x8` ([`super::contact_lanes`]).
+//! The row math is written once over [`Real`], branch-free (both cases
+//! computed, one selected), so the scalar and the lane sweeps do the same
+//! IEEE operations in the same order.
+
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
+
+use wide::f32x8;
+
+/// `f32` arithmetic, comparisons to masks and selection by mask.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The result of a comparison, per lane.
+    type Mask: Copy + BitAnd<Output = Self::Mask>;
+    /// `x` in every lane.
+    fn splat(x: f32) -> Self;
+    /// The larger of the two, the other where one is NaN.
+    fn max(self, other: Self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// `self > other`.
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self <= other`.
+    fn le(self, other: Self) -> Self::Mask;
+    /// `if_true` where `mask` holds, else `if_false`.
+    fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
+}
+
+impl Real for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f32::max(self, other)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn select(mask: bool, if_true: Self, if_false: Self) -> Self {
+        if mask {
+            if_true
+        } else {
+            if_false
+        }
+    }
+}
+
+impl Real for f32x8 {
+    type Mask = f32x8;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        f32x8::splat(x)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f32x8::max(self, other)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32x8::sqrt(self)
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> f32x8 {
+        self.simd_gt(other)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> f32x8 {
+        self.simd_lt(other)
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> f32x8 {
+        self.simd_le(other)
+    }
+    #[inline(always)]
+    fn select(mask: f32x8, if_true: Self, if_false: Self) -> Self {
+        mask.select(if_true, if_false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lane by lane, the f32x8 operations give the f32 ones' bits (NaN
+    /// and the signed zeros of `max` aside, which the row math never
+    /// feeds them), and a mask selects per lane.
+    #[test]
+    fn f32x8_lanes_are_f32_operations() {
+        let a = [1.5f32, -2.0, 0.25, 3.0e-8, -7.0, 1.0e6, 0.1, -0.3];
+        let b = [0.5f32, 4.0, -0.25, 1.0, 2.0, -1.0e-6, 0.7, -0.3];
+        let (x, y) = (f32x8::from(a), f32x8::from(b));
+        let ops: [(fn(f32, f32) -> f32, f32x8); 5] = [
+            (|a, b| a + b, x + y),
+            (|a, b| a * b, x * y),
+            (|a, b| a / b, x / y),
+            (|a, b| a.max(b), Real::max(x, y)),
+            (|a, _| a.abs().sqrt(), Real::sqrt(x.abs())),
+        ];
+        for (scalar, lanes) in ops {
+            for l in 0..8 {
+                assert_eq!(lanes.to_array()[l].to_bits(), scalar(a[l], b[l]).to_bits());
+            }
+        }
+        let picked = <f32x8 as Real>::select(x.gt(y), x, y).to_array();
+        for l in 0..8 {
+            let want = if a[l] > b[l] { a[l] } else { b[l] };
+            assert_eq!(picked[l], want);
+            assert_eq!(x.le(y).to_array()[l] != 0.0, a[l] <= b[l]);
+        }
+    }
+}
