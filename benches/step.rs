@@ -1,15 +1,16 @@
 //! Criterion benches of the CPU physics: each stage of one substep of one A1
-//! standing on flat ground (actuator: joint PD and Cartesian foot PD, kinematics, ABA, contacts, integrate),
+//! standing on flat ground (actuator: joint PD and Cartesian foot PD, kinematics, ABA, contacts, integrate;
+//! the Gauss–Seidel sweeps of 8 envs one by one and in lanes),
 //! and one full policy step of the batched stepper (4 substeps of 5 ms,
 //! contacts on) at 1, 256 and 4096 envs.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use glam::Vec3;
 use pronk::model::Robot;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{
-    aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactParams, ContactSolver,
-    CpuStepper, EnvParams, Kinematics, SimParams,
+    aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactLanes, ContactParams,
+    ContactSolver, CpuStepper, EnvParams, Kinematics, SimParams, LANES,
 };
 use pronk::rng::Rng;
 use pronk::terrain::Heightfield;
@@ -103,6 +104,32 @@ fn bench_stages(c: &mut Criterion) {
             })
         });
     }
+    // The sweeps alone for 8 envs (the same standing A1 in each: every lane
+    // has the same rows, no masked work): one env after another, and side
+    // by side in the lanes of the stepper.
+    let mut lanes = ContactLanes::new(m);
+    for solver in &mut lanes.solvers {
+        let flat = Heightfield::flat();
+        let (q, bv, qd) = (&free.q, &free.base_vel, &free.qd);
+        solver.prepare(m, &mut ws, &flat, &sim.contact, q, bv, qd, &mut forces);
+    }
+    // Each run from the prepared state (impulses 0): a converged solver's
+    // `set_impulse` returns early, which would flatter the scalar sweep.
+    c.bench_function("stage/sweeps/a1_standing_x8", |b| {
+        b.iter_batched_ref(
+            || lanes.solvers.clone(),
+            |solvers| {
+                for solver in solvers {
+                    solver.gauss_seidel(&sim.contact, 1.0, 0.0, sim.dt);
+                }
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    let (mu, restitution) = ([1.0; LANES], [0.0; LANES]);
+    c.bench_function("stage/sweeps_lanes/a1_standing_x8", |b| {
+        b.iter(|| lanes.gauss_seidel(LANES, m, &sim.contact, [&mu, &restitution], sim.dt))
+    });
     let mut st = s.clone();
     c.bench_function("stage/integrate/a1", |b| {
         b.iter(|| integrate_position(&mut st, sim.dt))
