@@ -51,8 +51,11 @@ pub struct ContactLanes {
     group_of: Vec<usize>,
     /// Each union row's position in its group, `[rows]`.
     pos: Vec<usize>,
-    /// Union rows of each group, in row order.
+    /// Union rows of each group, in row order (groups past the live ones
+    /// are empty).
     groups: Vec<Vec<usize>>,
+    /// First body of each live group's branch.
+    group_branch: Vec<usize>,
     /// Offset of each union row's column in `w`, `[rows]`.
     col: Vec<usize>,
     /// Leg-block columns: entry `m` of row `u`'s column is the gain of
@@ -92,6 +95,7 @@ impl ContactLanes {
             group_of: Vec::new(),
             pos: Vec::new(),
             groups: Vec::new(),
+            group_branch: Vec::new(),
             col: Vec::new(),
             w: Vec::new(),
             on: Vec::new(),
@@ -160,24 +164,26 @@ impl ContactLanes {
             self.sphere_row[s] = self.rows.len();
             self.rows.extend((0..3).map(|d| UnionRow::Contact(s, d)));
         }
-        self.groups.clear();
+        // Groups keep their allocations from substep to substep: a group
+        // is live while its branch is in `group_branch`.
+        self.groups.iter_mut().for_each(Vec::clear);
+        self.group_branch.clear();
         self.group_of.clear();
         self.pos.clear();
-        let mut branches: Vec<usize> = Vec::new();
         for (u, row) in self.rows.iter().enumerate() {
             let body = match *row {
                 UnionRow::Limit(j) => j + 1,
                 UnionRow::Contact(s, _) => model.contacts[s].body,
             };
             let branch = self.branch_of[body];
-            let g = branches
-                .iter()
-                .position(|&b| b == branch)
-                .unwrap_or_else(|| {
-                    branches.push(branch);
-                    self.groups.push(Vec::new());
-                    branches.len() - 1
-                });
+            let found = self.group_branch.iter().position(|&b| b == branch);
+            let g = found.unwrap_or_else(|| {
+                self.group_branch.push(branch);
+                self.group_branch.len() - 1
+            });
+            if g == self.groups.len() {
+                self.groups.push(Vec::new());
+            }
             self.group_of.push(g);
             self.pos.push(self.groups[g].len());
             self.groups[g].push(u);
