@@ -518,7 +518,7 @@ impl ContactSolver {
 /// as a spring–damper of natural frequency `stiffness_hz` and damping ratio
 /// `damping_ratio` when penetrating (Box2D v3's soft step). The row math of
 /// every Gauss–Seidel sweep, scalar and over env lanes
-/// ([`super::contact_lanes`]), is these functions.
+/// ([`ContactLanes`]), is these functions.
 #[derive(Clone, Copy, Debug)]
 pub struct SoftStep {
     dt: f32,

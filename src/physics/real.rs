@@ -1,5 +1,5 @@
 //! The number type of the contact solve's row math: one env's `f32`, or
-//! one `f32` per env lane in a `wide::f32x8` ([`super::contact_lanes`]).
+//! one `f32` per env lane in a `wide::f32x8` ([`super::ContactLanes`]).
 //! The row math is written once over [`Real`], branch-free (both cases
 //! computed, one selected), so the scalar and the lane sweeps do the same
 //! IEEE operations in the same order.
