@@ -24,7 +24,7 @@ use glam::Vec3;
 
 use super::aba::AbaWorkspace;
 use super::contact_params::ContactParams;
-pub use super::real::Real;
+use super::real::Real;
 use crate::model::RobotModel;
 use crate::spatial::{Force, Motion};
 use crate::terrain::Heightfield;

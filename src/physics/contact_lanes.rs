@@ -29,12 +29,13 @@ type Lanes = f32x8;
 type Lanes6 = [Lanes; 6];
 
 /// What a row of the union is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug)]
 enum UnionRow {
     /// The limit row of joint `j`.
     Limit(usize),
-    /// Direction `d` (0 normal, 1 and 2 tangents) of sphere `s`.
-    Contact(usize, usize),
+    /// A row of sphere `s`: its three rows are consecutive, the normal
+    /// first, then the two tangents.
+    Contact(usize),
 }
 
 /// The contact solvers of up to [`LANES`] envs and their joint sweeps.
@@ -162,7 +163,7 @@ impl ContactLanes {
         }
         for s in (0..self.sphere_on.len()).filter(|&s| self.sphere_on[s]) {
             self.sphere_row[s] = self.rows.len();
-            self.rows.extend((0..3).map(|d| UnionRow::Contact(s, d)));
+            self.rows.extend([UnionRow::Contact(s); 3]);
         }
         // Groups keep their allocations from substep to substep: a group
         // is live while its branch is in `group_branch`.
@@ -173,7 +174,7 @@ impl ContactLanes {
         for (u, row) in self.rows.iter().enumerate() {
             let body = match *row {
                 UnionRow::Limit(j) => j + 1,
-                UnionRow::Contact(s, _) => model.contacts[s].body,
+                UnionRow::Contact(s) => model.contacts[s].body,
             };
             let branch = self.branch_of[body];
             let found = self.group_branch.iter().position(|&b| b == branch);
