@@ -1,19 +1,22 @@
 //! Criterion benches of the CPU physics: each stage of one substep of one A1
 //! standing on flat ground (actuator: joint PD and Cartesian foot PD, kinematics, ABA, contacts, integrate;
-//! the Gauss–Seidel sweeps of 8 envs one by one and in lanes),
+//! kinematics + ABA and the Gauss–Seidel sweeps of 8 envs one by one and in lanes),
 //! and one full policy step of the batched stepper (4 substeps of 5 ms,
 //! contacts on) at 1, 256 and 4096 envs.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use glam::Vec3;
 use pronk::model::Robot;
+use pronk::physics::aba::aba_passes;
 use pronk::physics::integrate::{integrate_position, integrate_velocity};
 use pronk::physics::{
     aba, AbaWorkspace, Actuators, BatchState, CartesianPd, ContactLanes, ContactParams,
     ContactSolver, CpuStepper, EnvParams, Kinematics, SimParams, LANES,
 };
 use pronk::rng::Rng;
+use pronk::spatial::{Motion, Pose, Vec3x8, Vector3};
 use pronk::terrain::Heightfield;
+use wide::f32x8;
 
 fn bench_stages(c: &mut Criterion) {
     let robot = Robot::load("a1").unwrap();
@@ -69,6 +72,40 @@ fn bench_stages(c: &mut Criterion) {
                 g,
                 &mut ws,
             )
+        })
+    });
+    // Kinematics and ABA of 8 envs (the same state in each): one by one,
+    // then side by side in lanes.
+    c.bench_function("stage/aba/a1_x8", |b| {
+        b.iter(|| {
+            for _ in 0..LANES {
+                aba(
+                    m,
+                    std::hint::black_box(&s),
+                    &tau,
+                    &[],
+                    &implicit,
+                    g,
+                    &mut ws,
+                );
+            }
+        })
+    });
+    let mut lanes = AbaWorkspace::<Vec3x8>::new(m);
+    let [q8, qd8, tau8, implicit8] = [&s.q, &s.qd, &tau, &implicit]
+        .map(|x| x.iter().map(|&v| f32x8::splat(v)).collect::<Vec<_>>());
+    let (pose, vel) = (
+        Pose::from_lanes(&[s.base_pose()]),
+        Motion::from_lanes(&[s.base_vel]),
+    );
+    let g8 = Vec3x8::splat(g.into());
+    c.bench_function("stage/aba_lanes/a1_x8", |b| {
+        b.iter(|| {
+            let lanes = &mut lanes;
+            lanes
+                .kin
+                .update_coords(m, std::hint::black_box(pose), vel, &q8, &qd8);
+            aba_passes(m, &qd8, &tau8, &[], &implicit8, g8, lanes)
         })
     });
     aba(m, &s, &tau, &[], &implicit, g, &mut ws);

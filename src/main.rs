@@ -29,7 +29,29 @@ fn cpu_default_device() {
     }
 }
 
+/// x86_64 builds target x86-64-v3 (`.cargo/config.toml`); on a CPU
+/// without AVX2 and FMA the program would die of an illegal instruction at
+/// its first SIMD loop, so it says what to do instead. Called first in
+/// `main`.
+fn cpu_runs_this_build() -> Result<(), String> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"))
+    {
+        return Err(
+            "this pronk was built for x86-64-v3 (AVX2 and FMA), which this CPU lacks; \
+                    rebuild it for the x86-64 baseline: RUSTFLAGS=\"-C target-cpu=x86-64\" \
+                    cargo build --release"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
+    if let Err(e) = cpu_runs_this_build() {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     quiet_display_probe();
     cpu_default_device();
     match run(Cli::parse()) {

@@ -7,82 +7,116 @@
 
 use std::ops::Range;
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 use super::kinematics::{joint_motion, Kinematics};
 use super::robot_state::RobotState;
 use crate::model::RobotModel;
-use crate::spatial::{ArticulatedInertia, Cholesky6, Force, Motion};
+use crate::spatial::{
+    ArticulatedInertia, Cholesky6, Force, Matrix3, Motion, Real, Vec3x8, Vector3,
+};
 
-/// Workspace and results of one ABA call. After [`aba`], the articulated
-/// inertias and projections stay valid for [`AbaWorkspace::impulse_responses`]
-/// until the next call.
+/// The scalar of vector type `V`.
+type S<V> = <V as Vector3>::Scalar;
+
+/// Workspace and results of one ABA call, for one env (`V = Vec3A`) or one
+/// env per lane ([`Vec3x8`]). After [`aba`], the articulated inertias and
+/// projections stay valid for [`AbaWorkspace::impulse_responses`] until the
+/// next call.
 #[derive(Clone, Debug, Default)]
-pub struct AbaWorkspace {
+pub struct AbaWorkspace<V: Vector3 = Vec3A> {
     /// Spatial inertia of each body (body frame) that ABA simulates with:
     /// the model's, unless the caller writes per-env values (mass scale,
     /// payload) here. `[num_bodies]`.
-    pub body_inertia: Vec<ArticulatedInertia>,
+    pub body_inertia: Vec<ArticulatedInertia<V>>,
     /// Placements and velocities of the state ABA was called on.
-    pub kin: Kinematics,
+    pub kin: Kinematics<V>,
     /// Velocity-product acceleration `c_i = v_i ×ₘ s_i q̇_i`, `[num_bodies]`.
-    bias_acc: Vec<Motion>,
+    bias_acc: Vec<Motion<V>>,
     /// Articulated inertias, body coordinates, `[num_bodies]`.
-    inertia: Vec<ArticulatedInertia>,
+    inertia: Vec<ArticulatedInertia<V>>,
     /// Articulated bias forces, `[num_bodies]`.
-    bias_force: Vec<Force>,
+    bias_force: Vec<Force<V>>,
     /// `U_i = I^A_i s_i`, `[num_bodies]` (entry 0 unused).
-    u_col: Vec<Force>,
+    u_col: Vec<Force<V>>,
     /// `1 / D_i`, `D_i = s_iᵀ U_i + armature + extra`, `[num_bodies]`.
-    d_inv: Vec<f32>,
+    d_inv: Vec<S<V>>,
     /// `u_i = τ_i − s_iᵀ p^A_i`, `[num_bodies]`.
-    u_scalar: Vec<f32>,
+    u_scalar: Vec<S<V>>,
     /// Factor of the base's articulated inertia.
-    base_chol: Cholesky6,
+    base_chol: Cholesky6<S<V>>,
     /// Scratch for impulse responses, up to 3 at once, `[num_bodies]`.
-    resp_force: Vec<[Force; 3]>,
+    resp_force: Vec<[Force<V>; 3]>,
     /// Joint impulse on each body's joint (entry 0 unused), `[num_bodies]`.
-    resp_tau: Vec<[f32; 3]>,
+    resp_tau: Vec<[S<V>; 3]>,
     /// Bodies on the impulses' paths to the root, leaves first.
     path: Vec<usize>,
     /// Whether each body is on `path` (all false between calls), `[num_bodies]`.
     on_path: Vec<bool>,
     /// `u_i` of each response, `[num_bodies]`.
-    u_resp: Vec<[f32; 3]>,
+    u_resp: Vec<[S<V>; 3]>,
     /// Body velocity changes of the last impulse responses (up to 3), body
     /// coordinates, `[num_bodies]`.
-    pub resp_vel: Vec<[Motion; 3]>,
+    pub resp_vel: Vec<[Motion<V>; 3]>,
     /// Base spatial acceleration in base coordinates (output).
-    pub base_acc: Motion,
+    pub base_acc: Motion<V>,
     /// Joint accelerations `[num_joints]` (output).
-    pub qdd: Vec<f32>,
+    pub qdd: Vec<S<V>>,
 }
 
-impl AbaWorkspace {
+impl<V: Vector3> AbaWorkspace<V> {
     /// Workspace sized for `model`.
     pub fn new(model: &RobotModel) -> Self {
         let n = model.num_bodies();
+        let zero = S::<V>::splat(0.0);
         Self {
-            body_inertia: model.bodies.iter().map(|b| b.spatial_inertia).collect(),
+            body_inertia: model
+                .bodies
+                .iter()
+                .map(|b| ArticulatedInertia::splat(&b.spatial_inertia))
+                .collect(),
             kin: Kinematics::new(model),
-            bias_acc: vec![Motion::ZERO; n],
-            inertia: vec![ArticulatedInertia::ZERO; n],
-            bias_force: vec![Force::ZERO; n],
-            u_col: vec![Force::ZERO; n],
-            d_inv: vec![0.0; n],
-            u_scalar: vec![0.0; n],
+            bias_acc: vec![Motion::zero(); n],
+            inertia: vec![ArticulatedInertia::zero(); n],
+            bias_force: vec![Force::zero(); n],
+            u_col: vec![Force::zero(); n],
+            d_inv: vec![zero; n],
+            u_scalar: vec![zero; n],
             base_chol: Cholesky6::default(),
-            resp_force: vec![[Force::ZERO; 3]; n],
-            resp_tau: vec![[0.0; 3]; n],
+            resp_force: vec![[Force::zero(); 3]; n],
+            resp_tau: vec![[zero; 3]; n],
             path: Vec::with_capacity(n),
             on_path: vec![false; n],
-            u_resp: vec![[0.0; 3]; n],
-            resp_vel: vec![[Motion::ZERO; 3]; n],
-            base_acc: Motion::ZERO,
-            qdd: vec![0.0; model.num_joints()],
+            u_resp: vec![[zero; 3]; n],
+            resp_vel: vec![[Motion::zero(); 3]; n],
+            base_acc: Motion::zero(),
+            qdd: vec![zero; model.num_joints()],
         }
     }
+}
 
+impl AbaWorkspace {
+    /// Lane `l` of the ABA of a workspace of lanes: what the impulse
+    /// responses and the contact solve read (placements, velocities,
+    /// projections, the base's factor) and the results.
+    pub fn copy_lane(&mut self, lanes: &AbaWorkspace<Vec3x8>, l: usize) {
+        let (kin, from) = (&mut self.kin, &lanes.kin);
+        for i in 0..kin.pose_up.len() {
+            kin.pose_up[i] = from.pose_up[i].lane(l);
+            kin.pose_world[i] = from.pose_world[i].lane(l);
+            kin.vel[i] = from.vel[i].lane(l);
+            self.u_col[i] = lanes.u_col[i].lane(l);
+            self.d_inv[i] = lanes.d_inv[i].as_array()[l];
+        }
+        self.base_chol = lanes.base_chol.map(|x| x.as_array()[l]);
+        self.base_acc = lanes.base_acc.lane(l);
+        for (q, from) in self.qdd.iter_mut().zip(&lanes.qdd) {
+            *q = from.as_array()[l];
+        }
+    }
+}
+
+impl<V: Vector3> AbaWorkspace<V> {
     /// Generalized velocity changes `M⁻¹ Jᵀ f` of `K ≤ 3` impulse sets at
     /// once (e.g. the three directions of one contact) on the state of the
     /// last [`aba`] call: spatial impulses `impulses` (body index, impulse
@@ -100,12 +134,12 @@ impl AbaWorkspace {
     pub fn impulse_responses<const K: usize>(
         &mut self,
         model: &RobotModel,
-        impulses: &[(usize, [Force; K])],
-        joint_impulses: &[(usize, [f32; K])],
+        impulses: &[(usize, [Force<V>; K])],
+        joint_impulses: &[(usize, [S<V>; K])],
         forward: Range<usize>,
-        dv_base: &mut [Motion; K],
-        dqd: &mut [[f32; K]],
-    ) -> bool {
+        dv_base: &mut [Motion<V>; K],
+        dqd: &mut [[S<V>; K]],
+    ) -> <S<V> as Real>::Mask {
         let base = BaseInForward::Moves;
         self.responses(model, impulses, joint_impulses, forward, base, dv_base, dqd)
     }
@@ -121,12 +155,12 @@ impl AbaWorkspace {
     pub fn impulse_responses_base_held<const K: usize>(
         &mut self,
         model: &RobotModel,
-        impulses: &[(usize, [Force; K])],
-        joint_impulses: &[(usize, [f32; K])],
+        impulses: &[(usize, [Force<V>; K])],
+        joint_impulses: &[(usize, [S<V>; K])],
         forward: Range<usize>,
-        dv_base: &mut [Motion; K],
-        dqd: &mut [[f32; K]],
-    ) -> bool {
+        dv_base: &mut [Motion<V>; K],
+        dqd: &mut [[S<V>; K]],
+    ) -> <S<V> as Real>::Mask {
         let base = BaseInForward::Held;
         self.responses(model, impulses, joint_impulses, forward, base, dv_base, dqd)
     }
@@ -135,13 +169,13 @@ impl AbaWorkspace {
     fn responses<const K: usize>(
         &mut self,
         model: &RobotModel,
-        impulses: &[(usize, [Force; K])],
-        joint_impulses: &[(usize, [f32; K])],
+        impulses: &[(usize, [Force<V>; K])],
+        joint_impulses: &[(usize, [S<V>; K])],
         forward: Range<usize>,
         base: BaseInForward,
-        dv_base: &mut [Motion; K],
-        dqd: &mut [[f32; K]],
-    ) -> bool {
+        dv_base: &mut [Motion<V>; K],
+        dqd: &mut [[S<V>; K]],
+    ) -> <S<V> as Real>::Mask {
         const { assert!(K <= 3) };
         // Only the bodies on the impulses' paths to the root take part in
         // the backward pass; leaves first (descending index).
@@ -158,9 +192,10 @@ impl AbaWorkspace {
         if impulses.len() + joint_impulses.len() > 1 {
             path.sort_unstable_by(|a, b| b.cmp(a));
         }
+        let zero = S::<V>::splat(0.0);
         for &i in path.iter().chain(&[0]) {
-            self.resp_force[i][..K].fill(Force::ZERO);
-            self.resp_tau[i][..K].fill(0.0);
+            self.resp_force[i][..K].fill(Force::zero());
+            self.resp_tau[i][..K].fill(zero);
         }
         for (b, f) in impulses {
             for k in 0..K {
@@ -169,12 +204,12 @@ impl AbaWorkspace {
         }
         for (j, t) in joint_impulses {
             for k in 0..K {
-                self.resp_tau[j + 1][k] += t[k];
+                self.resp_tau[j + 1][k] = self.resp_tau[j + 1][k] + t[k];
             }
         }
         // Backward: p_i ← −f_i; u_i = τ_i − sᵀp_i; p_λ += X (p_i + U_i u_i / D_i).
         for &i in &path {
-            let s = model.joints[i - 1].axis;
+            let s = V::splat(model.joints[i - 1].axis);
             let parent = model.bodies[i].parent;
             for k in 0..K {
                 let p = self.resp_force[i][k];
@@ -187,14 +222,14 @@ impl AbaWorkspace {
         }
         for k in 0..K {
             dv_base[k] = if model.fixed_base {
-                Motion::ZERO
+                Motion::zero()
             } else {
-                self.base_chol
-                    .solve_force(&self.resp_force[0][k].scale(-1.0))
+                let minus = self.resp_force[0][k].scale(S::<V>::splat(-1.0));
+                self.base_chol.solve_force(&minus)
             };
             self.resp_vel[0][k] = match base {
                 BaseInForward::Moves => dv_base[k],
-                BaseInForward::Held => Motion::ZERO,
+                BaseInForward::Held => Motion::zero(),
             };
         }
         for i in forward {
@@ -203,7 +238,7 @@ impl AbaWorkspace {
             for k in 0..K {
                 let a = self.kin.pose_up[i].motion_from_parent(&self.resp_vel[parent][k]);
                 // Off the path no impulse passed: u_i = 0.
-                let u = if on_path { self.u_resp[i][k] } else { 0.0 };
+                let u = if on_path { self.u_resp[i][k] } else { zero };
                 let qdd = (u - a.dot(&self.u_col[i])) * self.d_inv[i];
                 dqd[i - 1][k] = qdd;
                 self.resp_vel[i][k] = a + joint_motion(model, i - 1, qdd);
@@ -213,7 +248,8 @@ impl AbaWorkspace {
             self.on_path[i] = false;
         }
         self.path = path;
-        dv_base.iter().all(|a| a.is_finite())
+        let finite = S::<V>::splat(1.0).gt(zero);
+        dv_base.iter().fold(finite, |ok, a| ok & a.finite())
     }
 
     /// Bias `q_k` at the base of impulse set `k` of the last
@@ -223,7 +259,7 @@ impl AbaWorkspace {
     /// the velocity it gains along its own unit impulse `g` (whose bias is
     /// `q_g`) is `−q_g · dv_base`: the Delassus entries between two
     /// branches of the tree.
-    pub fn base_bias(&self, k: usize) -> Force {
+    pub fn base_bias(&self, k: usize) -> Force<V> {
         self.resp_force[0][k]
     }
 }
@@ -260,8 +296,26 @@ pub fn aba(
     gravity_world: Vec3,
     ws: &mut AbaWorkspace,
 ) -> bool {
-    let nb = model.num_bodies();
     ws.kin.update(model, state);
+    let g = Vec3A::from(gravity_world);
+    aba_passes(model, &state.qd, tau, f_ext, extra_diag, g, ws)
+}
+
+/// [`aba`]'s passes on the placements and velocities already in
+/// [`AbaWorkspace::kin`] (of the state with joint rates `qd`), for one env
+/// or for one env per lane: returns where (per lane) the base's
+/// articulated inertia is positive definite.
+pub fn aba_passes<V: Vector3>(
+    model: &RobotModel,
+    qd: &[S<V>],
+    tau: &[S<V>],
+    f_ext: &[Force<V>],
+    extra_diag: &[S<V>],
+    gravity_world: V,
+    ws: &mut AbaWorkspace<V>,
+) -> <S<V> as Real>::Mask {
+    let nb = model.num_bodies();
+    let zero = S::<V>::splat(0.0);
     // Pass 1: velocities (done by kinematics), bias accelerations and forces.
     for i in 0..nb {
         let v = ws.kin.vel[i];
@@ -273,19 +327,23 @@ pub fn aba(
         }
         ws.bias_force[i] = p;
         ws.bias_acc[i] = if i == 0 {
-            Motion::ZERO
+            Motion::zero()
         } else {
-            v.cross_motion(&joint_motion(model, i - 1, state.qd[i - 1]))
+            v.cross_motion(&joint_motion(model, i - 1, qd[i - 1]))
         };
     }
     // Pass 2: articulated inertias, leaves to root.
     for i in (1..nb).rev() {
         let j = &model.joints[i - 1];
-        let s = j.axis;
+        let s = V::splat(j.axis);
         let ia = ws.inertia[i];
-        let u_col = Force::new(ia.ang * s, ia.cross.transpose() * s);
-        let d = s.dot(u_col.ang) + j.armature + extra_diag.get(i - 1).copied().unwrap_or(0.0);
-        let d_inv = 1.0 / d;
+        let u_col = Force {
+            ang: ia.ang * s,
+            lin: ia.cross.transpose() * s,
+        };
+        let extra = extra_diag.get(i - 1).copied().unwrap_or(zero);
+        let d = s.dot(u_col.ang) + S::<V>::splat(j.armature) + extra;
+        let d_inv = S::<V>::splat(1.0) / d;
         let u = tau[i - 1] - s.dot(ws.bias_force[i].ang);
         ws.u_col[i] = u_col;
         ws.d_inv[i] = d_inv;
@@ -298,23 +356,23 @@ pub fn aba(
         ws.bias_force[parent] += up.force_to_parent(&pa);
     }
     // Pass 3: accelerations, root to leaves.
-    let g_base = Motion::new(
-        Vec3::ZERO,
-        ws.kin.pose_world[0].rot.transpose() * gravity_world,
-    );
-    let mut ok = true;
+    let rot_t = ws.kin.pose_world[0].rot.transpose();
+    let g_base = Motion {
+        ang: V::ZERO,
+        lin: rot_t * gravity_world,
+    };
+    let mut ok = S::<V>::splat(1.0).gt(zero);
     let a0 = if model.fixed_base {
-        g_base.scale(-1.0)
+        g_base.scale(S::<V>::splat(-1.0))
     } else {
-        match Cholesky6::factor(&ws.inertia[0].to_mat6()) {
-            Some(ch) => {
-                ws.base_chol = ch;
-                ch.solve_force(&ws.bias_force[0].scale(-1.0))
-            }
-            None => {
-                ok = false;
-                Motion::new(Vec3::NAN, Vec3::NAN)
-            }
+        let (ch, pd) = Cholesky6::factor_where(&ws.inertia[0].to_mat6());
+        ok = pd;
+        ws.base_chol = ch;
+        let a0 = ch.solve_force(&ws.bias_force[0].scale(S::<V>::splat(-1.0)));
+        let nan = V::splat(Vec3A::NAN);
+        Motion {
+            ang: V::select(ok, a0.ang, nan),
+            lin: V::select(ok, a0.lin, nan),
         }
     };
     // Reuse bias_acc as the (relative) body accelerations a'.
@@ -327,9 +385,13 @@ pub fn aba(
         ws.bias_acc[i] = a + joint_motion(model, i - 1, qdd);
     }
     ws.base_acc = if model.fixed_base {
-        Motion::ZERO
+        Motion::zero()
     } else {
         a0 + g_base
     };
     ok
 }
+
+#[cfg(test)]
+#[path = "aba_tests.rs"]
+mod tests;

@@ -24,8 +24,8 @@ use glam::Vec3;
 
 use super::aba::AbaWorkspace;
 use super::contact_params::ContactParams;
-use super::real::Real;
 use crate::model::RobotModel;
+use crate::spatial::Real;
 use crate::spatial::{Force, Motion};
 use crate::terrain::Heightfield;
 
@@ -209,11 +209,26 @@ impl ContactSolver {
             return true;
         }
         let ok = self.apply_impulses(model, ws, base_vel, qd);
+        self.write_forces(dt, force_world);
+        ok
+    }
+
+    /// Each active sphere's world contact force (N) of the solved impulses
+    /// over a step `dt` into `force_world` (`[num_contacts]`; the others
+    /// keep the zero [`Self::prepare`] wrote).
+    pub fn write_forces(&self, dt: f32, force_world: &mut [Vec3]) {
         for (i, c) in self.active.iter().enumerate() {
             let l = &self.lambda[3 * i..3 * i + 3];
             force_world[c.sphere] = (c.dirs[0] * l[0] + c.dirs[1] * l[1] + c.dirs[2] * l[2]) / dt;
         }
-        ok
+    }
+
+    /// The solved impulse of active contact `i` as a spatial force on its
+    /// body (body coordinates).
+    #[inline]
+    fn contact_impulse(&self, i: usize) -> Force {
+        let (c, l) = (&self.active[i], &self.lambda[3 * i..3 * i + 3]);
+        c.jac[0].scale(l[0]) + c.jac[1].scale(l[1]) + c.jac[2].scale(l[2])
     }
 
     /// Active rows: three per active contact, one per active limit.
@@ -447,10 +462,9 @@ impl ContactSolver {
         qd: &mut [f32],
     ) -> bool {
         self.impulses.clear();
-        for (i, c) in self.active.iter().enumerate() {
-            let l = &self.lambda[3 * i..3 * i + 3];
-            let f = c.jac[0].scale(l[0]) + c.jac[1].scale(l[1]) + c.jac[2].scale(l[2]);
-            self.impulses.push((c.body, [f]));
+        for i in 0..self.active.len() {
+            self.impulses
+                .push((self.active[i].body, [self.contact_impulse(i)]));
         }
         let nc = 3 * self.active.len();
         self.joint_impulses.clear();

@@ -18,9 +18,10 @@ use wide::f32x8;
 
 use super::{friction_cone, ContactParams, ContactSolver, Real, SoftStep};
 use crate::model::RobotModel;
+use crate::physics::aba::AbaWorkspace;
+use crate::spatial::{lanes_of, Force, Motion, Vec3x8};
 
-/// Envs solved side by side (8 × f32: one AVX register, two SSE ones).
-pub const LANES: usize = 8;
+pub use crate::spatial::LANES;
 
 /// One `f32` per lane.
 type Lanes = f32x8;
@@ -82,6 +83,13 @@ pub struct ContactLanes {
     /// Union row of each joint's limit and each sphere's normal (where on).
     joint_row: Vec<usize>,
     sphere_row: Vec<usize>,
+    /// The solved impulses as inputs of the lanes' ABA response: per
+    /// sphere of the union, per joint of the union.
+    impulses: Vec<(usize, [Force<Vec3x8>; 1])>,
+    joint_impulses: Vec<(usize, [f32x8; 1])>,
+    /// Joint-rate changes of the applied impulses, `[num_joints]` (one
+    /// response).
+    pub dqd: Vec<[f32x8; 1]>,
 }
 
 impl ContactLanes {
@@ -113,7 +121,56 @@ impl ContactLanes {
             sphere_on: vec![false; model.contacts.len()],
             joint_row: vec![0; model.num_joints()],
             sphere_row: vec![0; model.contacts.len()],
+            impulses: Vec::new(),
+            joint_impulses: Vec::new(),
+            dqd: vec![[f32x8::ZERO]; model.num_joints()],
         }
+    }
+
+    /// After [`Self::gauss_seidel`]: the first `k` lanes' impulses applied
+    /// side by side, `M⁻¹ Jᵀ λ` as one response of the lanes' ABA `aba`
+    /// (this substep's): every sphere and joint of the union carries its
+    /// lane's impulse, zero where the lane has no such row. Returns the
+    /// base velocity changes and where they are finite, with the joint-rate
+    /// changes in [`Self::dqd`]; `None` when no lane has a row. A lane gets
+    /// the operations of [`ContactSolver::finish`]'s response, plus zero
+    /// impulses that change nothing.
+    pub fn apply_impulses(
+        &mut self,
+        k: usize,
+        model: &RobotModel,
+        aba: &mut AbaWorkspace<Vec3x8>,
+    ) -> Option<(Motion<Vec3x8>, f32x8)> {
+        if self.rows.is_empty() {
+            return None;
+        }
+        self.impulses.clear();
+        for s in (0..self.sphere_on.len()).filter(|&s| self.sphere_on[s]) {
+            let mut f = [Force::ZERO; LANES];
+            for (f, solver) in f.iter_mut().zip(&self.solvers[..k]) {
+                if let Some(i) = solver.active.iter().position(|c| c.sphere == s) {
+                    *f = solver.contact_impulse(i);
+                }
+            }
+            self.impulses
+                .push((model.contacts[s].body, [Force::from_lanes(&f)]));
+        }
+        self.joint_impulses.clear();
+        for j in (0..self.joint_on.len()).filter(|&j| self.joint_on[j]) {
+            let mut t = [0.0; LANES];
+            for (t, solver) in t.iter_mut().zip(&self.solvers[..k]) {
+                let nc = 3 * solver.active.len();
+                if let Some(i) = solver.limits.iter().position(|l| l.joint == j) {
+                    *t = solver.limits[i].sign * solver.lambda[nc + i];
+                }
+            }
+            self.joint_impulses.push((j, [lanes_of(&t)]));
+        }
+        let mut dv = [Motion::zero()];
+        let all = 1..model.num_bodies();
+        let (imp, joint_imp) = (&self.impulses, &self.joint_impulses);
+        let finite = aba.impulse_responses(model, imp, joint_imp, all, &mut dv, &mut self.dqd);
+        Some((dv[0], finite))
     }
 
     /// The sweeps of the first `k ≤ LANES` solvers, each prepared, with

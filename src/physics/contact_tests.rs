@@ -1,54 +1,14 @@
 //! Tests of the contact solve's base-coupled Delassus factors
 //! ([`super`]), with access to its private state.
 
+use wide::f32x8;
+
 use super::*;
-use crate::model::{shipped_robots, Robot};
-use crate::physics::aba::aba;
+use crate::physics::aba::{aba, aba_passes};
+use crate::physics::test_robots::{random_state, robots};
 use crate::physics::RobotState;
 use crate::rng::Rng;
-use glam::Quat;
-
-/// Every shipped robot, and ANYmal C where `../shared/robots` exists.
-fn robots() -> Vec<Robot> {
-    let mut v: Vec<Robot> = shipped_robots()
-        .iter()
-        .map(|n| Robot::load(n).unwrap())
-        .collect();
-    let anymal = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/robots/legged_gym_anymal_c/anymal_c.urdf"
-    );
-    if std::path::Path::new(anymal).exists() {
-        v.push(Robot::load(anymal).unwrap());
-    }
-    v
-}
-
-/// A random state: any orientation, joints within ±1 rad, rates ±2.
-fn random_state(robot: &Robot, rng: &mut Rng) -> RobotState {
-    let mut state = robot.standing_state(0.1);
-    let axis = Vec3::new(
-        rng.range(-1.0, 1.0),
-        rng.range(-1.0, 1.0),
-        rng.range(-1.0, 1.0),
-    );
-    state.base_quat = Quat::from_axis_angle(axis.normalize_or(Vec3::Z), rng.range(-3.0, 3.0));
-    state.base_vel = Motion::new(
-        Vec3::new(
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
-        ),
-        Vec3::new(
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
-        ),
-    );
-    state.q.iter_mut().for_each(|q| *q = rng.range(-1.0, 1.0));
-    state.qd.iter_mut().for_each(|q| *q = rng.range(-2.0, 2.0));
-    state
-}
+use crate::spatial::{lanes_of, Pose, Vec3x8, Vector3};
 
 /// The base-coupled Delassus matrix (leg blocks with the base held plus
 /// `−q_r2 · dv_r` between every pair of rows) equals the one read off
@@ -150,10 +110,13 @@ fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Ve
 }
 
 /// The sweeps over env lanes leave every lane the impulses of its own
-/// scalar sweep, bit for bit: random states of every shipped robot and
-/// ANYmal C at random heights (so the lanes' active contacts and limits
-/// differ), random friction and restitution, all [`LANES`] lanes and
-/// fewer. Exact: each lane does the scalar sweep's operations in its order.
+/// scalar sweep, bit for bit, and the lanes' response to them gives every
+/// lane its own scalar response's velocities (IEEE `==`: a lane's zero
+/// impulses may turn a `-0` into `+0`): random states of every shipped
+/// robot and ANYmal C at random heights (so the lanes' active contacts and
+/// limits differ), random friction and restitution, all [`LANES`] lanes
+/// and fewer. Exact: each lane does the scalar solve's operations in its
+/// order.
 #[test]
 fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
     let mut rng = Rng::new(11);
@@ -172,9 +135,11 @@ fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
             let mut mu = [0.0; LANES];
             let mut restitution = [0.0; LANES];
             let mut scalar = Vec::new();
+            let mut states = Vec::new();
             for l in 0..k {
                 let mut state = random_state(robot, &mut rng);
                 state.base_pos.z = rng.range(0.0, 0.4);
+                states.push(state.clone());
                 let tau = vec![0.0; m.num_joints()];
                 let ws = &mut aba_ws[l];
                 assert!(aba(m, &state, &tau, &[], &[], g, ws));
@@ -199,9 +164,49 @@ fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
             for (l, alone) in scalar.iter().enumerate() {
                 assert_eq!(lanes.solvers[l].lambda, alone.lambda, "{} lane {l}", m.name);
             }
+            // The impulses applied side by side: each lane's velocity
+            // change is its own scalar response's.
+            let mut aba8 = lane_aba(m, &states, g);
+            let (dv, finite) = lanes.apply_impulses(k, m, &mut aba8).unwrap();
+            assert_eq!(f32x8::mask_bits(finite) & ((1 << k) - 1), (1 << k) - 1);
+            for (l, alone) in scalar.iter_mut().enumerate() {
+                let (mut v, mut qd) = (states[l].base_vel, states[l].qd.clone());
+                let mut forces = vec![Vec3::ZERO; m.contacts.len()];
+                assert!(alone.finish(m, &mut aba_ws[l], dt, &mut v, &mut qd, &mut forces));
+                let mut v8 = states[l].base_vel;
+                v8 += dv.lane(l);
+                assert_eq!(v, v8, "{} lane {l}", m.name);
+                for (j, q) in qd.iter().enumerate() {
+                    assert_eq!(
+                        *q,
+                        states[l].qd[j] + lanes.dqd[j][0].as_array()[l],
+                        "{}",
+                        m.name
+                    );
+                }
+            }
             let pushed = scalar.iter().flat_map(|s| &s.lambda).any(|&x| x > 0.0);
             assert!(pushed, "{}: no impulse at all", m.name);
         }
     }
     assert!(differing > 0 && limited > 0, "{differing} {limited}");
+}
+
+/// The lanes' ABA of `states` (at most [`LANES`]) under gravity `g`, no
+/// torques.
+fn lane_aba(m: &RobotModel, states: &[RobotState], g: Vec3) -> AbaWorkspace<Vec3x8> {
+    let mut ws = AbaWorkspace::<Vec3x8>::new(m);
+    let joint = |j: usize, f: fn(&RobotState) -> &[f32]| {
+        lanes_of(&states.iter().map(|s| f(s)[j]).collect::<Vec<_>>())
+    };
+    let q: Vec<f32x8> = (0..m.num_joints()).map(|j| joint(j, |s| &s.q)).collect();
+    let qd: Vec<f32x8> = (0..m.num_joints()).map(|j| joint(j, |s| &s.qd)).collect();
+    let poses: Vec<Pose> = states.iter().map(|s| s.base_pose()).collect();
+    let vels: Vec<Motion> = states.iter().map(|s| s.base_vel).collect();
+    let base = (Pose::from_lanes(&poses), Motion::from_lanes(&vels));
+    ws.kin.update_coords(m, base.0, base.1, &q, &qd);
+    let tau = vec![f32x8::ZERO; m.num_joints()];
+    let g = Vec3x8::splat(g.into());
+    aba_passes(m, &qd, &tau, &[], &[], g, &mut ws);
+    ws
 }

@@ -1,63 +1,105 @@
 //! Forward kinematics: body placements and velocities from the generalized
 //! coordinates.
 
-use glam::{Mat3A, Vec3, Vec3A};
+use glam::{Vec3, Vec3A};
 
 use super::robot_state::RobotState;
 use crate::model::{Leg, RobotModel};
-use crate::spatial::{Motion, Pose};
+use crate::spatial::{Matrix3, Motion, Pose, Vector3};
+
+/// The scalar of vector type `V`.
+type S<V> = <V as Vector3>::Scalar;
 
 /// Pose of body `i` in its parent for joint angle `q`: the joint placement
 /// followed by a rotation `q` about the joint axis.
 #[inline]
-pub fn joint_pose(model: &RobotModel, joint: usize, q: f32) -> Pose {
+pub fn joint_pose<V: Vector3>(model: &RobotModel, joint: usize, q: S<V>) -> Pose<V> {
     let j = &model.joints[joint];
-    Pose::new(
-        j.placement.rot * Mat3A::from_axis_angle(j.axis.into(), q),
-        j.placement.trans,
-    )
+    Pose {
+        rot: V::Mat::splat(j.placement.rot) * V::Mat::from_axis_angle(j.axis.into(), q),
+        trans: V::splat(j.placement.trans),
+    }
 }
 
-/// Per-body placements and velocities for one state.
+/// Per-body placements and velocities for one state (`V = Vec3A`) or for
+/// one state per lane ([`crate::spatial::Vec3x8`]).
 #[derive(Clone, Debug, Default)]
-pub struct Kinematics {
+pub struct Kinematics<V: Vector3 = Vec3A> {
     /// Body `i` in its parent, `[num_bodies]` (entry 0: the base in the world).
-    pub pose_up: Vec<Pose>,
+    pub pose_up: Vec<Pose<V>>,
     /// Body `i` in the world, `[num_bodies]`.
-    pub pose_world: Vec<Pose>,
+    pub pose_world: Vec<Pose<V>>,
     /// Body twist in body coordinates, `[num_bodies]`.
-    pub vel: Vec<Motion>,
+    pub vel: Vec<Motion<V>>,
 }
 
-impl Kinematics {
+impl<V: Vector3> Kinematics<V> {
     /// Workspace sized for `model`.
     pub fn new(model: &RobotModel) -> Self {
         let n = model.num_bodies();
         Self {
-            pose_up: vec![Pose::IDENTITY; n],
-            pose_world: vec![Pose::IDENTITY; n],
-            vel: vec![Motion::ZERO; n],
+            pose_up: vec![Pose::default(); n],
+            pose_world: vec![Pose::default(); n],
+            vel: vec![Motion::zero(); n],
         }
     }
 
-    /// Compute placements and velocities of every body.
-    pub fn update(&mut self, model: &RobotModel, state: &RobotState) {
-        let base = state.base_pose();
+    /// Compute placements and velocities of every body from the base's
+    /// pose in the world and twist (base coordinates), joint angles `q`
+    /// and rates `qd` (`[num_joints]`).
+    pub fn update_coords(
+        &mut self,
+        model: &RobotModel,
+        base: Pose<V>,
+        base_vel: Motion<V>,
+        q: &[S<V>],
+        qd: &[S<V>],
+    ) {
         self.pose_up[0] = base;
         self.pose_world[0] = base;
         self.vel[0] = if model.fixed_base {
-            Motion::ZERO
+            Motion::zero()
         } else {
-            state.base_vel
+            base_vel
         };
         for i in 1..model.num_bodies() {
             let p = model.bodies[i].parent;
-            let up = joint_pose(model, i - 1, state.q[i - 1]);
+            let up = joint_pose(model, i - 1, q[i - 1]);
             self.pose_up[i] = up;
             self.pose_world[i] = self.pose_world[p].then(&up);
             self.vel[i] =
-                up.motion_from_parent(&self.vel[p]) + joint_motion(model, i - 1, state.qd[i - 1]);
+                up.motion_from_parent(&self.vel[p]) + joint_motion(model, i - 1, qd[i - 1]);
         }
+    }
+
+    /// Body twists for another generalized velocity on the same placements
+    /// ([`Self::pose_up`] from the last update), into `out`
+    /// (`[num_bodies]`).
+    pub fn velocities_for(
+        &self,
+        model: &RobotModel,
+        base_vel: &Motion<V>,
+        qd: &[S<V>],
+        out: &mut [Motion<V>],
+    ) {
+        out[0] = if model.fixed_base {
+            Motion::zero()
+        } else {
+            *base_vel
+        };
+        for i in 1..model.num_bodies() {
+            let p = model.bodies[i].parent;
+            out[i] =
+                self.pose_up[i].motion_from_parent(&out[p]) + joint_motion(model, i - 1, qd[i - 1]);
+        }
+    }
+}
+
+impl Kinematics {
+    /// Compute placements and velocities of every body.
+    pub fn update(&mut self, model: &RobotModel, state: &RobotState) {
+        let (q, qd) = (&state.q, &state.qd);
+        self.update_coords(model, state.base_pose(), state.base_vel, q, qd);
     }
 
     /// World position of a point given in body coordinates.
@@ -96,31 +138,10 @@ pub fn leg_foot(model: &RobotModel, leg: &Leg, q: &[f32]) -> (Vec3, [Vec3; 3]) {
 
 /// Joint motion `s · q̇` of joint `j` in its child body's coordinates.
 #[inline]
-pub fn joint_motion(model: &RobotModel, j: usize, qd: f32) -> Motion {
-    Motion::new(model.joints[j].axis * qd, Vec3A::ZERO)
-}
-
-impl Kinematics {
-    /// Body twists for another generalized velocity on the same placements
-    /// ([`Self::pose_up`] from the last [`Self::update`]), into `out`
-    /// (`[num_bodies]`).
-    pub fn velocities_for(
-        &self,
-        model: &RobotModel,
-        base_vel: &Motion,
-        qd: &[f32],
-        out: &mut [Motion],
-    ) {
-        out[0] = if model.fixed_base {
-            Motion::ZERO
-        } else {
-            *base_vel
-        };
-        for i in 1..model.num_bodies() {
-            let p = model.bodies[i].parent;
-            out[i] =
-                self.pose_up[i].motion_from_parent(&out[p]) + joint_motion(model, i - 1, qd[i - 1]);
-        }
+pub fn joint_motion<V: Vector3>(model: &RobotModel, j: usize, qd: S<V>) -> Motion<V> {
+    Motion {
+        ang: V::splat(model.joints[j].axis) * qd,
+        lin: V::ZERO,
     }
 }
 

@@ -10,10 +10,11 @@ pub mod contact_params;
 pub mod crba;
 pub mod integrate;
 pub mod kinematics;
-pub mod real;
 pub mod rnea;
 pub mod robot_state;
 pub mod stepper;
+#[cfg(test)]
+mod test_robots;
 
 pub use aba::{aba, AbaWorkspace};
 pub use actuator::{Actuators, CartesianPd, MotorModel};

@@ -3,15 +3,18 @@
 //!
 //! Each substep is the pipeline actuator → kinematics + ABA → integrate
 //! velocity → contacts → integrate position. A thread advances its envs
-//! [`LANES`] at a time in lockstep, substep by substep, so that the contact
-//! solve's Gauss–Seidel sweeps of those envs run side by side, one env per
-//! SIMD lane ([`ContactLanes`]); every other stage runs env by env. An
-//! env's results do not depend on which envs share its lanes.
+//! [`LANES`] at a time in lockstep, substep by substep, so that the
+//! kinematics and ABA of those envs ([`aba_passes`] over [`Vec3x8`]) and
+//! the contact solve's Gauss–Seidel sweeps ([`ContactLanes`]) run side by
+//! side, one env per SIMD lane; the other stages run env by env. A lane
+//! does the operations of one env alone, so an env's results do not depend
+//! on which envs share its lanes.
 
 use glam::{Vec3, Vec3A};
 use rayon::prelude::*;
+use wide::f32x8;
 
-use super::aba::{aba, AbaWorkspace};
+use super::aba::{aba_passes, AbaWorkspace};
 use super::actuator::Actuators;
 use super::batch_state::BatchState;
 use super::contact::{ContactLanes, LANES};
@@ -19,7 +22,7 @@ use super::contact_params::ContactParams;
 use super::integrate::{integrate_position, integrate_velocity};
 use super::robot_state::RobotState;
 use crate::model::RobotModel;
-use crate::spatial::ArticulatedInertia;
+use crate::spatial::{lanes_of, ArticulatedInertia, Motion, Pose, Real, Vec3x8};
 use crate::terrain::Heightfield;
 
 /// Simulation constants shared by all envs.
@@ -174,19 +177,41 @@ pub struct CpuStepper {
     pub block: usize,
 }
 
-/// Per-thread scratch: one env's workspace per lane, and the lanes'
-/// contact solvers.
+/// Per-thread scratch: one env's workspace per lane, the lanes' ABA and
+/// their contact solvers.
 struct Workspace {
     lanes: Vec<LaneWorkspace>,
+    aba: AbaWorkspace<Vec3x8>,
+    /// The lanes' joint angles, rates, torques and implicit damping
+    /// (`dt · damping`), `[num_joints]` each.
+    q: Vec<f32x8>,
+    qd: Vec<f32x8>,
+    tau: Vec<f32x8>,
+    implicit: Vec<f32x8>,
     contacts: ContactLanes,
 }
 
 impl Workspace {
     fn new(model: &RobotModel) -> Self {
+        let nj = vec![f32x8::ZERO; model.num_joints()];
         Self {
             lanes: (0..LANES).map(|_| LaneWorkspace::new(model)).collect(),
+            aba: AbaWorkspace::new(model),
+            q: nj.clone(),
+            qd: nj.clone(),
+            tau: nj.clone(),
+            implicit: nj,
             contacts: ContactLanes::new(model),
         }
+    }
+
+    /// `f` of each of the first `k` lanes' workspaces, side by side.
+    fn gather(&self, k: usize, f: impl Fn(&LaneWorkspace) -> f32) -> f32x8 {
+        let mut x = [0.0; LANES];
+        for (x, w) in x.iter_mut().zip(&self.lanes[..k]) {
+            *x = f(w);
+        }
+        lanes_of(&x[..k])
     }
 }
 
@@ -417,8 +442,7 @@ impl CpuStepper {
     ) -> usize {
         let nj = self.model.num_joints();
         let nb = self.model.num_bodies();
-        let dt = self.sim.dt;
-        let mut gravity = [Vec3::ZERO; LANES];
+        let mut gravity = [Vec3A::ZERO; LANES];
         let mut ok = [true; LANES];
         let (mut mu, mut restitution) = ([0.0; LANES], [0.0; LANES]);
         for (l, &e) in envs.iter().enumerate() {
@@ -432,48 +456,22 @@ impl CpuStepper {
                 &blk.payload[e * 4..e * 4 + 4],
                 &mut w.aba.body_inertia,
             );
-            gravity[l] = Vec3::from_array(self.sim.gravity)
-                + Vec3::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
+            gravity[l] = Vec3A::from_array(self.sim.gravity)
+                + Vec3A::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
             (mu[l], restitution[l]) = (blk.friction[e], blk.restitution[e]);
             w.tau.fill(0.0);
             w.forces.fill(Vec3::ZERO);
         }
         let k = envs.len();
+        let gravity = Vec3x8::from_lanes(&gravity[..k]);
+        for i in 0..nb {
+            let body: [ArticulatedInertia; LANES] =
+                std::array::from_fn(|l| ws.lanes[l].aba.body_inertia[i]);
+            ws.aba.body_inertia[i] = ArticulatedInertia::from_lanes(&body[..k]);
+        }
         for _ in 0..substeps {
-            for (l, &e) in envs.iter().enumerate() {
-                let w = &mut ws.lanes[l];
-                let target = &blk.targets[e * nj..(e + 1) * nj];
-                ok[l] &= self.free_motion(w, target, blk.strength[e], gravity[l]);
-                let st = &w.state;
-                ok[l] &= ws.contacts.solvers[l].prepare(
-                    &self.model,
-                    &mut w.aba,
-                    &self.terrain,
-                    &self.sim.contact,
-                    &st.q,
-                    &st.base_vel,
-                    &st.qd,
-                    &mut w.forces,
-                );
-            }
-            let lanes = [&mu, &restitution];
-            ws.contacts
-                .gauss_seidel(k, &self.model, &self.sim.contact, lanes, dt);
-            for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
-                let st = &mut w.state;
-                ok[l] &= ws.contacts.solvers[l].finish(
-                    &self.model,
-                    &mut w.aba,
-                    dt,
-                    &mut st.base_vel,
-                    &mut st.qd,
-                    &mut w.forces,
-                );
-                if self.model.fixed_base {
-                    st.base_vel = crate::spatial::Motion::ZERO;
-                }
-                integrate_position(st, dt);
-            }
+            self.free_motion(ws, blk, envs, gravity, &mut ok);
+            self.contacts(ws, k, [&mu, &restitution], &mut ok);
         }
         let mut newly = 0;
         for (l, &e) in envs.iter().enumerate() {
@@ -510,26 +508,101 @@ impl CpuStepper {
         }
     }
 
-    /// The free motion of one physics step of one env in `w.state`: PD
-    /// torques towards `target` at motor strength `strength`, ABA under
-    /// `g` (world, m/s²), the velocity integrated. Returns false if ABA
-    /// failed.
-    fn free_motion(&self, w: &mut LaneWorkspace, target: &[f32], strength: f32, g: Vec3) -> bool {
-        let dt = self.sim.dt;
-        let st = &mut w.state;
-        self.actuators.torques(
-            &self.model,
-            &st.q,
-            &st.qd,
-            target,
-            strength,
-            dt,
-            &mut w.tau,
-            &mut w.implicit,
+    /// The contacts and limits of one physics step of the first `k` lanes
+    /// after their free motion, each lane's friction and restitution in
+    /// `[mu, restitution]`: each lane's solve prepared (detection, leg
+    /// blocks) env by env, the sweeps and the impulses' response side by
+    /// side, then each lane's forces and position integration. Clears
+    /// `ok[l]` where a response was not finite.
+    fn contacts(
+        &self,
+        ws: &mut Workspace,
+        k: usize,
+        [mu, restitution]: [&[f32; LANES]; 2],
+        ok: &mut [bool; LANES],
+    ) {
+        let (model, dt) = (&self.model, self.sim.dt);
+        for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
+            let st = &w.state;
+            let (q, v, qd) = (&st.q, &st.base_vel, &st.qd);
+            let (terrain, params, forces) = (&self.terrain, &self.sim.contact, &mut w.forces);
+            ok[l] &= ws.contacts.solvers[l]
+                .prepare(model, &mut w.aba, terrain, params, q, v, qd, forces);
+        }
+        (ws.contacts).gauss_seidel(k, model, &self.sim.contact, [mu, restitution], dt);
+        let applied = ws.contacts.apply_impulses(k, model, &mut ws.aba);
+        for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
+            let st = &mut w.state;
+            if let Some((dv, finite)) = applied {
+                st.base_vel += dv.lane(l);
+                for (qd, dqd) in st.qd.iter_mut().zip(&ws.contacts.dqd) {
+                    *qd += dqd[0].as_array()[l];
+                }
+                ok[l] &= f32x8::mask_bits(finite) >> l & 1 == 1;
+            }
+            ws.contacts.solvers[l].write_forces(dt, &mut w.forces);
+            if model.fixed_base {
+                st.base_vel = Motion::ZERO;
+            }
+            integrate_position(st, dt);
+        }
+    }
+
+    /// The free motion of one physics step of envs `envs` of the block in
+    /// their lanes' states: PD torques towards the targets at each env's
+    /// motor strength (env by env), kinematics and ABA under each lane's
+    /// `gravity` (world, m/s²) side by side, then each lane's ABA copied to
+    /// its own workspace (for the contact solve) and its velocity
+    /// integrated. Clears `ok[l]` where ABA failed.
+    fn free_motion(
+        &self,
+        ws: &mut Workspace,
+        blk: &Block,
+        envs: &[usize],
+        gravity: Vec3x8,
+        ok: &mut [bool; LANES],
+    ) {
+        let (dt, nj, k) = (self.sim.dt, self.model.num_joints(), envs.len());
+        for (w, &e) in ws.lanes.iter_mut().zip(envs) {
+            let st = &w.state;
+            let target = &blk.targets[e * nj..(e + 1) * nj];
+            let (tau, implicit) = (&mut w.tau, &mut w.implicit);
+            let strength = blk.strength[e];
+            (self.actuators).torques(
+                &self.model,
+                &st.q,
+                &st.qd,
+                target,
+                strength,
+                dt,
+                tau,
+                implicit,
+            );
+        }
+        for j in 0..nj {
+            ws.q[j] = ws.gather(k, |w| w.state.q[j]);
+            ws.qd[j] = ws.gather(k, |w| w.state.qd[j]);
+            ws.tau[j] = ws.gather(k, |w| w.tau[j]);
+            ws.implicit[j] = ws.gather(k, |w| w.implicit[j]);
+        }
+        let poses: [Pose; LANES] = std::array::from_fn(|l| ws.lanes[l].state.base_pose());
+        let vels: [Motion; LANES] = std::array::from_fn(|l| ws.lanes[l].state.base_vel);
+        let (base, base_vel) = (
+            Pose::from_lanes(&poses[..k]),
+            Motion::from_lanes(&vels[..k]),
         );
-        let ok = aba(&self.model, st, &w.tau, &[], &w.implicit, g, &mut w.aba);
-        integrate_velocity(st, &w.aba.base_acc, &w.aba.qdd, dt);
-        ok
+        let model = &self.model;
+        ws.aba
+            .kin
+            .update_coords(model, base, base_vel, &ws.q, &ws.qd);
+        let (tau, implicit) = (&ws.tau, &ws.implicit);
+        let good = aba_passes(model, &ws.qd, tau, &[], implicit, gravity, &mut ws.aba);
+        let good = f32x8::mask_bits(good);
+        for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
+            w.aba.copy_lane(&ws.aba, l);
+            ok[l] &= good >> l & 1 == 1;
+            integrate_velocity(&mut w.state, &w.aba.base_acc, &w.aba.qdd, dt);
+        }
     }
 }
 

@@ -1,4 +1,4 @@
-//! Spatial (6-D) algebra in Featherstone's convention, f32.
+//! Spatial (6-D) algebra in Featherstone's convention.
 //!
 //! A motion vector is `(angular, linear)`: angular velocity `ω` and the
 //! velocity of the point that coincides with the frame origin. A force vector
@@ -10,31 +10,37 @@
 //! (`p_A = rot · p_B + trans`), the URDF `<origin>` convention. Its methods
 //! move motion and force vectors between the two frames' coordinates.
 //!
-//! Vectors and 3×3 blocks are glam's `Vec3A` / `Mat3A` (one 4-lane SIMD
-//! register per vector or column, the fourth lane unused): the ABA and
-//! contact passes are chains of these small products (criterion ABA stage
-//! 1.76 → 1.11 µs against scalar `Vec3` / `Mat3`, 2-core dev VM).
-//! glam evaluates them in the scalar operation order (a matrix times a
-//! vector as `c₀x + c₁y + c₂z`, dot products left to right).
+//! Every type is generic over its 3-vector ([`Vector3`]): glam's `Vec3A` /
+//! `Mat3A` by default (one 4-lane SIMD register per vector or column, the
+//! fourth lane unused: the ABA and contact passes are chains of these small
+//! products, criterion ABA stage 1.76 → 1.11 µs against scalar `Vec3` /
+//! `Mat3`, 2-core dev VM), or [`super::Vec3x8`] for eight envs side by side.
+//! Both evaluate in the scalar operation order (a matrix times a vector as
+//! `c₀x + c₁y + c₂z`, dot products left to right).
 
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 
+use super::{Matrix3, Real, Vector3};
+
+/// The scalar of vector type `V`.
+type S<V> = <V as Vector3>::Scalar;
+
 /// Spatial motion vector (velocity, acceleration): `(ang, lin)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion {
+pub struct Motion<V = Vec3A> {
     /// Angular part ω (rad/s or rad/s²).
-    pub ang: Vec3A,
+    pub ang: V,
     /// Linear part: velocity (acceleration) of the point at the frame origin.
-    pub lin: Vec3A,
+    pub lin: V,
 }
 
 /// Spatial force vector (wrench, momentum): `(ang, lin)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Force {
+pub struct Force<V = Vec3A> {
     /// Moment about the frame origin (N·m).
-    pub ang: Vec3A,
+    pub ang: V,
     /// Force (N).
-    pub lin: Vec3A,
+    pub lin: V,
 }
 
 impl Motion {
@@ -53,9 +59,26 @@ impl Motion {
         }
     }
 
+    /// True when every component is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.ang.is_finite() && self.lin.is_finite()
+    }
+}
+
+impl<V: Vector3> Motion<V> {
+    /// The zero motion.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Motion {
+            ang: V::ZERO,
+            lin: V::ZERO,
+        }
+    }
+
     /// Spatial cross product for motions, `self ×ₘ m`.
     #[inline]
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
+    pub fn cross_motion(&self, m: &Motion<V>) -> Motion<V> {
         Motion {
             ang: self.ang.cross(m.ang),
             lin: self.ang.cross(m.lin) + self.lin.cross(m.ang),
@@ -64,7 +87,7 @@ impl Motion {
 
     /// Spatial cross product for forces, `self ×* f`.
     #[inline]
-    pub fn cross_force(&self, f: &Force) -> Force {
+    pub fn cross_force(&self, f: &Force<V>) -> Force<V> {
         Force {
             ang: self.ang.cross(f.ang) + self.lin.cross(f.lin),
             lin: self.ang.cross(f.lin),
@@ -73,30 +96,30 @@ impl Motion {
 
     /// Power pairing `self · f` (W when velocity and force).
     #[inline]
-    pub fn dot(&self, f: &Force) -> f32 {
+    pub fn dot(&self, f: &Force<V>) -> S<V> {
         self.ang.dot(f.ang) + self.lin.dot(f.lin)
     }
 
     /// `self * s`.
     #[inline]
-    pub fn scale(&self, s: f32) -> Motion {
+    pub fn scale(&self, s: S<V>) -> Motion<V> {
         Motion {
             ang: self.ang * s,
             lin: self.lin * s,
         }
     }
 
-    /// True when every component is finite.
+    /// Where every component is finite.
     #[inline]
-    pub fn is_finite(&self) -> bool {
-        self.ang.is_finite() && self.lin.is_finite()
+    pub fn finite(&self) -> <S<V> as Real>::Mask {
+        self.ang.finite() & self.lin.finite()
     }
 }
 
-impl std::ops::Add for Motion {
-    type Output = Motion;
+impl<V: Vector3> std::ops::Add for Motion<V> {
+    type Output = Motion<V>;
     #[inline]
-    fn add(self, o: Motion) -> Motion {
+    fn add(self, o: Motion<V>) -> Motion<V> {
         Motion {
             ang: self.ang + o.ang,
             lin: self.lin + o.lin,
@@ -104,10 +127,10 @@ impl std::ops::Add for Motion {
     }
 }
 
-impl std::ops::Sub for Motion {
-    type Output = Motion;
+impl<V: Vector3> std::ops::Sub for Motion<V> {
+    type Output = Motion<V>;
     #[inline]
-    fn sub(self, o: Motion) -> Motion {
+    fn sub(self, o: Motion<V>) -> Motion<V> {
         Motion {
             ang: self.ang - o.ang,
             lin: self.lin - o.lin,
@@ -115,9 +138,9 @@ impl std::ops::Sub for Motion {
     }
 }
 
-impl std::ops::AddAssign for Motion {
+impl<V: Vector3> std::ops::AddAssign for Motion<V> {
     #[inline]
-    fn add_assign(&mut self, o: Motion) {
+    fn add_assign(&mut self, o: Motion<V>) {
         self.ang += o.ang;
         self.lin += o.lin;
     }
@@ -138,10 +161,21 @@ impl Force {
             lin: lin.into(),
         }
     }
+}
+
+impl<V: Vector3> Force<V> {
+    /// The zero force.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Force {
+            ang: V::ZERO,
+            lin: V::ZERO,
+        }
+    }
 
     /// `self * s`.
     #[inline]
-    pub fn scale(&self, s: f32) -> Force {
+    pub fn scale(&self, s: S<V>) -> Force<V> {
         Force {
             ang: self.ang * s,
             lin: self.lin * s,
@@ -150,17 +184,16 @@ impl Force {
 
     /// The six components `[ang, lin]`.
     #[inline]
-    pub fn to_array(&self) -> [f32; 6] {
-        [
-            self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
-        ]
+    pub fn to_array(&self) -> [S<V>; 6] {
+        let ([a, b, c], [d, e, f]) = (self.ang.xyz(), self.lin.xyz());
+        [a, b, c, d, e, f]
     }
 }
 
-impl std::ops::Add for Force {
-    type Output = Force;
+impl<V: Vector3> std::ops::Add for Force<V> {
+    type Output = Force<V>;
     #[inline]
-    fn add(self, o: Force) -> Force {
+    fn add(self, o: Force<V>) -> Force<V> {
         Force {
             ang: self.ang + o.ang,
             lin: self.lin + o.lin,
@@ -168,10 +201,10 @@ impl std::ops::Add for Force {
     }
 }
 
-impl std::ops::Sub for Force {
-    type Output = Force;
+impl<V: Vector3> std::ops::Sub for Force<V> {
+    type Output = Force<V>;
     #[inline]
-    fn sub(self, o: Force) -> Force {
+    fn sub(self, o: Force<V>) -> Force<V> {
         Force {
             ang: self.ang - o.ang,
             lin: self.lin - o.lin,
@@ -179,17 +212,17 @@ impl std::ops::Sub for Force {
     }
 }
 
-impl std::ops::AddAssign for Force {
+impl<V: Vector3> std::ops::AddAssign for Force<V> {
     #[inline]
-    fn add_assign(&mut self, o: Force) {
+    fn add_assign(&mut self, o: Force<V>) {
         self.ang += o.ang;
         self.lin += o.lin;
     }
 }
 
-impl std::ops::SubAssign for Force {
+impl<V: Vector3> std::ops::SubAssign for Force<V> {
     #[inline]
-    fn sub_assign(&mut self, o: Force) {
+    fn sub_assign(&mut self, o: Force<V>) {
         self.ang -= o.ang;
         self.lin -= o.lin;
     }
@@ -197,17 +230,20 @@ impl std::ops::SubAssign for Force {
 
 /// Placement of frame B in frame A: `p_A = rot · p_B + trans`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
+pub struct Pose<V: Vector3 = Vec3A> {
     /// Rotation taking B coordinates to A coordinates.
-    pub rot: Mat3A,
+    pub rot: V::Mat,
     /// Origin of B in A coordinates (m).
-    pub trans: Vec3A,
+    pub trans: V,
 }
 
-impl Default for Pose {
+impl<V: Vector3> Default for Pose<V> {
     #[inline]
     fn default() -> Self {
-        Self::IDENTITY
+        Pose {
+            rot: V::Mat::splat(Mat3A::IDENTITY),
+            trans: V::ZERO,
+        }
     }
 }
 
@@ -248,15 +284,6 @@ impl Pose {
         }
     }
 
-    /// Composition: `self` is B in A, `child` is C in B; returns C in A.
-    #[inline]
-    pub fn then(&self, child: &Pose) -> Pose {
-        Pose {
-            rot: self.rot * child.rot,
-            trans: self.rot * child.trans + self.trans,
-        }
-    }
-
     /// A in B.
     #[inline]
     pub fn inverse(&self) -> Pose {
@@ -272,10 +299,21 @@ impl Pose {
     pub fn point(&self, p_b: Vec3) -> Vec3 {
         (self.rot * Vec3A::from(p_b) + self.trans).into()
     }
+}
+
+impl<V: Vector3> Pose<V> {
+    /// Composition: `self` is B in A, `child` is C in B; returns C in A.
+    #[inline]
+    pub fn then(&self, child: &Pose<V>) -> Pose<V> {
+        Pose {
+            rot: self.rot * child.rot,
+            trans: self.rot * child.trans + self.trans,
+        }
+    }
 
     /// Motion in B coordinates → A coordinates.
     #[inline]
-    pub fn motion_to_parent(&self, m: &Motion) -> Motion {
+    pub fn motion_to_parent(&self, m: &Motion<V>) -> Motion<V> {
         let ang = self.rot * m.ang;
         Motion {
             ang,
@@ -285,7 +323,7 @@ impl Pose {
 
     /// Motion in A coordinates → B coordinates.
     #[inline]
-    pub fn motion_from_parent(&self, m: &Motion) -> Motion {
+    pub fn motion_from_parent(&self, m: &Motion<V>) -> Motion<V> {
         let rt = self.rot.transpose();
         Motion {
             ang: rt * m.ang,
@@ -295,7 +333,7 @@ impl Pose {
 
     /// Force in B coordinates → A coordinates.
     #[inline]
-    pub fn force_to_parent(&self, f: &Force) -> Force {
+    pub fn force_to_parent(&self, f: &Force<V>) -> Force<V> {
         let lin = self.rot * f.lin;
         Force {
             ang: self.rot * f.ang + self.trans.cross(lin),
@@ -305,7 +343,7 @@ impl Pose {
 
     /// Force in A coordinates → B coordinates.
     #[inline]
-    pub fn force_from_parent(&self, f: &Force) -> Force {
+    pub fn force_from_parent(&self, f: &Force<V>) -> Force<V> {
         let rt = self.rot.transpose();
         Force {
             ang: rt * (f.ang - self.trans.cross(f.lin)),
@@ -324,7 +362,7 @@ impl Pose {
     /// symmetry of `lin` (exact for spatial inertias; the rotated float
     /// block is symmetric to rounding, so the two forms differ by rounding).
     #[inline]
-    pub fn inertia_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
+    pub fn inertia_to_parent(&self, i: &ArticulatedInertia<V>) -> ArticulatedInertia<V> {
         let r = self.rot;
         let rt = r.transpose();
         let a = r * i.ang * rt;
@@ -332,7 +370,7 @@ impl Pose {
         let c = r * i.lin * rt;
         let t = self.trans;
         let e = skew_mul(t, &c);
-        let f = mul_skew(&(b + e * 0.5), t);
+        let f = mul_skew(&(b + e * S::<V>::splat(0.5)), t);
         ArticulatedInertia {
             ang: a - f - f.transpose(),
             cross: b + e,
@@ -343,18 +381,17 @@ impl Pose {
 
 /// `[v]× m`, column by column (`v × m_k`).
 #[inline]
-fn skew_mul(v: Vec3A, m: &Mat3A) -> Mat3A {
-    Mat3A::from_cols(v.cross(m.x_axis), v.cross(m.y_axis), v.cross(m.z_axis))
+fn skew_mul<V: Vector3>(v: V, m: &V::Mat) -> V::Mat {
+    let [x, y, z] = m.cols();
+    V::Mat::from_cols(v.cross(x), v.cross(y), v.cross(z))
 }
 
 /// `m [v]×`: column `k` is `m` times column `k` of `[v]×`.
 #[inline]
-fn mul_skew(m: &Mat3A, v: Vec3A) -> Mat3A {
-    Mat3A::from_cols(
-        m.y_axis * v.z - m.z_axis * v.y,
-        m.z_axis * v.x - m.x_axis * v.z,
-        m.x_axis * v.y - m.y_axis * v.x,
-    )
+fn mul_skew<V: Vector3>(m: &V::Mat, v: V) -> V::Mat {
+    let [mx, my, mz] = m.cols();
+    let [x, y, z] = v.xyz();
+    V::Mat::from_cols(my * z - mz * y, mz * x - mx * z, mx * y - my * x)
 }
 
 /// Skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
@@ -371,19 +408,19 @@ pub fn skew(v: Vec3) -> Mat3A {
 /// `[[ang, cross], [crossᵀ, lin]]`, mapping a motion to a force:
 /// `n = ang·ω + cross·v`, `f = crossᵀ·ω + lin·v`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArticulatedInertia {
+pub struct ArticulatedInertia<V: Vector3 = Vec3A> {
     /// Rotational block (kg·m²), symmetric.
-    pub ang: Mat3A,
+    pub ang: V::Mat,
     /// Coupling block (kg·m).
-    pub cross: Mat3A,
+    pub cross: V::Mat,
     /// Translational block (kg), symmetric.
-    pub lin: Mat3A,
+    pub lin: V::Mat,
 }
 
-impl Default for ArticulatedInertia {
+impl<V: Vector3> Default for ArticulatedInertia<V> {
     #[inline]
     fn default() -> Self {
-        Self::ZERO
+        Self::zero()
     }
 }
 
@@ -407,10 +444,32 @@ impl ArticulatedInertia {
             lin: Mat3A::from_diagonal(Vec3::splat(mass)),
         }
     }
+}
+
+impl<V: Vector3> ArticulatedInertia<V> {
+    /// `i` in every lane.
+    #[inline]
+    pub fn splat(i: &ArticulatedInertia) -> Self {
+        ArticulatedInertia {
+            ang: V::Mat::splat(i.ang),
+            cross: V::Mat::splat(i.cross),
+            lin: V::Mat::splat(i.lin),
+        }
+    }
+
+    /// The zero inertia.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        ArticulatedInertia {
+            ang: V::Mat::ZERO,
+            cross: V::Mat::ZERO,
+            lin: V::Mat::ZERO,
+        }
+    }
 
     /// `I · m`.
     #[inline]
-    pub fn mul_motion(&self, m: &Motion) -> Force {
+    pub fn mul_motion(&self, m: &Motion<V>) -> Force<V> {
         Force {
             ang: self.ang * m.ang + self.cross * m.lin,
             lin: self.cross.transpose() * m.ang + self.lin * m.lin,
@@ -419,8 +478,8 @@ impl ArticulatedInertia {
 
     /// `self − u uᵀ / d` for a force-like column `u` (ABA's projection).
     #[inline]
-    pub fn sub_outer(&self, u: &Force, d: f32) -> Self {
-        let inv = 1.0 / d;
+    pub fn sub_outer(&self, u: &Force<V>, d: S<V>) -> Self {
+        let inv = S::<V>::splat(1.0) / d;
         ArticulatedInertia {
             ang: self.ang - outer(u.ang, u.ang * inv),
             cross: self.cross - outer(u.ang, u.lin * inv),
@@ -430,22 +489,23 @@ impl ArticulatedInertia {
 
     /// The full 6×6 matrix, rows and columns ordered `[ang, lin]`.
     #[inline]
-    pub fn to_mat6(&self) -> [[f32; 6]; 6] {
-        let mut m = [[0.0; 6]; 6];
+    pub fn to_mat6(&self) -> [[S<V>; 6]; 6] {
+        let mut m = [[S::<V>::splat(0.0); 6]; 6];
+        let (ang, cross, lin) = (self.ang.cols(), self.cross.cols(), self.lin.cols());
         for r in 0..3 {
             for c in 0..3 {
-                m[r][c] = self.ang.col(c)[r];
-                m[r][c + 3] = self.cross.col(c)[r];
-                m[r + 3][c] = self.cross.col(r)[c];
-                m[r + 3][c + 3] = self.lin.col(c)[r];
+                m[r][c] = ang[c].xyz()[r];
+                m[r][c + 3] = cross[c].xyz()[r];
+                m[r + 3][c] = cross[r].xyz()[c];
+                m[r + 3][c + 3] = lin[c].xyz()[r];
             }
         }
         m
     }
 }
 
-impl std::ops::Add for ArticulatedInertia {
-    type Output = ArticulatedInertia;
+impl<V: Vector3> std::ops::Add for ArticulatedInertia<V> {
+    type Output = ArticulatedInertia<V>;
     #[inline]
     fn add(self, o: Self) -> Self {
         ArticulatedInertia {
@@ -456,7 +516,7 @@ impl std::ops::Add for ArticulatedInertia {
     }
 }
 
-impl std::ops::AddAssign for ArticulatedInertia {
+impl<V: Vector3> std::ops::AddAssign for ArticulatedInertia<V> {
     #[inline]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
@@ -465,61 +525,72 @@ impl std::ops::AddAssign for ArticulatedInertia {
 
 /// Outer product `a bᵀ`.
 #[inline]
-pub fn outer(a: Vec3A, b: Vec3A) -> Mat3A {
-    Mat3A::from_cols(a * b.x, a * b.y, a * b.z)
+pub fn outer<V: Vector3>(a: V, b: V) -> V::Mat {
+    let [x, y, z] = b.xyz();
+    V::Mat::from_cols(a * x, a * y, a * z)
 }
 
 /// Cholesky factor of a symmetric positive-definite 6×6 matrix, for solving
 /// `I a = f` with the base's articulated inertia.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Cholesky6 {
+pub struct Cholesky6<R = f32> {
     /// `L` below the diagonal, `1 / L_jj` on it (solves multiply).
-    l: [[f32; 6]; 6],
+    l: [[R; 6]; 6],
 }
 
 impl Cholesky6 {
     /// Factor `m = L Lᵀ`; `None` when `m` is not positive definite.
     #[inline]
     pub fn factor(m: &[[f32; 6]; 6]) -> Option<Self> {
-        let mut l = [[0.0f32; 6]; 6];
+        let (ch, ok) = Cholesky6::factor_where(m);
+        ok.then_some(ch)
+    }
+}
+
+impl<R: Real> Cholesky6<R> {
+    /// Factor `m = L Lᵀ`, and where (per lane) `m` is positive definite;
+    /// elsewhere the factor is not meaningful.
+    #[inline]
+    pub fn factor_where(m: &[[R; 6]; 6]) -> (Self, R::Mask) {
+        let zero = R::splat(0.0);
+        let mut l = [[zero; 6]; 6];
+        let mut ok = R::splat(1.0).gt(zero);
         for j in 0..6 {
             let mut d = m[j][j];
             for k in 0..j {
-                d -= l[j][k] * l[j][k];
+                d = d - l[j][k] * l[j][k];
             }
-            if !(d > 0.0) {
-                return None;
-            }
-            let inv = 1.0 / d.sqrt();
+            ok = ok & d.gt(zero);
+            let inv = R::splat(1.0) / d.sqrt();
             l[j][j] = inv;
             for i in j + 1..6 {
                 let mut s = m[i][j];
                 for k in 0..j {
-                    s -= l[i][k] * l[j][k];
+                    s = s - l[i][k] * l[j][k];
                 }
                 l[i][j] = s * inv;
             }
         }
-        Some(Self { l })
+        (Self { l }, ok)
     }
 
     /// Solve `m x = b`.
     #[inline]
-    pub fn solve(&self, b: [f32; 6]) -> [f32; 6] {
+    pub fn solve(&self, b: [R; 6]) -> [R; 6] {
         let l = &self.l;
-        let mut y = [0.0f32; 6];
+        let mut y = [R::splat(0.0); 6];
         for i in 0..6 {
             let mut s = b[i];
             for k in 0..i {
-                s -= l[i][k] * y[k];
+                s = s - l[i][k] * y[k];
             }
             y[i] = s * l[i][i];
         }
-        let mut x = [0.0f32; 6];
+        let mut x = [R::splat(0.0); 6];
         for i in (0..6).rev() {
             let mut s = y[i];
             for k in i + 1..6 {
-                s -= l[k][i] * x[k];
+                s = s - l[k][i] * x[k];
             }
             x[i] = s * l[i][i];
         }
@@ -528,15 +599,23 @@ impl Cholesky6 {
 
     /// Solve `I a = f` for a spatial force, returning a motion.
     #[inline]
-    pub fn solve_force(&self, f: &Force) -> Motion {
+    pub fn solve_force<V: Vector3<Scalar = R>>(&self, f: &Force<V>) -> Motion<V> {
         let x = self.solve(f.to_array());
         Motion {
-            ang: Vec3A::new(x[0], x[1], x[2]),
-            lin: Vec3A::new(x[3], x[4], x[5]),
+            ang: V::new(x[0], x[1], x[2]),
+            lin: V::new(x[3], x[4], x[5]),
+        }
+    }
+
+    /// This factor with `lane_of` applied to every entry (e.g. one lane of
+    /// a factor of lanes).
+    pub fn map<T: Copy + Default>(&self, lane_of: impl Fn(R) -> T) -> Cholesky6<T> {
+        Cholesky6 {
+            l: self.l.map(|row| row.map(&lane_of)),
         }
     }
 }
 
 #[cfg(test)]
-#[path = "spatial_tests.rs"]
+#[path = "algebra_tests.rs"]
 mod tests;

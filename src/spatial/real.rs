@@ -1,8 +1,7 @@
-//! The number type of the contact solve's row math: one env's `f32`, or
-//! one `f32` per env lane in a `wide::f32x8` ([`super::ContactLanes`]).
-//! The row math is written once over [`Real`], branch-free (both cases
-//! computed, one selected), so the scalar and the lane sweeps do the same
-//! IEEE operations in the same order.
+//! The number type the physics is written over: one env's `f32`, or one
+//! `f32` per env lane in a `wide::f32x8` (the CPU stepper's lanes). Code
+//! over [`Real`] is branch-free (both cases computed, one selected), so a
+//! lane does the same IEEE operations in the same order as one env alone.
 
 use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
 
@@ -11,6 +10,8 @@ use wide::f32x8;
 /// `f32` arithmetic, comparisons to masks and selection by mask.
 pub trait Real:
     Copy
+    + std::fmt::Debug
+    + Default
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<Output = Self>
@@ -33,6 +34,10 @@ pub trait Real:
     fn le(self, other: Self) -> Self::Mask;
     /// `if_true` where `mask` holds, else `if_false`.
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
+    /// Where the value is finite (neither NaN nor ±∞).
+    fn finite(self) -> Self::Mask;
+    /// Bit `l` set where lane `l` of `mask` holds (bit 0 for `f32`).
+    fn mask_bits(mask: Self::Mask) -> u32;
 }
 
 impl Real for f32 {
@@ -69,6 +74,14 @@ impl Real for f32 {
             if_false
         }
     }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    #[inline(always)]
+    fn mask_bits(mask: bool) -> u32 {
+        mask as u32
+    }
 }
 
 impl Real for f32x8 {
@@ -100,6 +113,14 @@ impl Real for f32x8 {
     #[inline(always)]
     fn select(mask: f32x8, if_true: Self, if_false: Self) -> Self {
         mask.select(if_true, if_false)
+    }
+    #[inline(always)]
+    fn finite(self) -> f32x8 {
+        self.is_finite()
+    }
+    #[inline(always)]
+    fn mask_bits(mask: f32x8) -> u32 {
+        mask.to_bitmask()
     }
 }
 
