@@ -1,10 +1,10 @@
 //! Criterion benches of the CPU physics: each stage of one substep of one A1
 //! standing on flat ground (actuator: joint PD and Cartesian foot PD, kinematics, ABA, contacts, integrate;
-//! kinematics + ABA and the Gauss–Seidel sweeps of 8 envs one by one and in lanes),
+//! kinematics + ABA and the contact solve of 8 envs one by one and in lanes),
 //! and one full policy step of the batched stepper (4 substeps of 5 ms,
 //! contacts on) at 1, 256 and 4096 envs.
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::Vec3;
 use pronk::model::Robot;
 use pronk::physics::aba::aba_passes;
@@ -91,7 +91,7 @@ fn bench_stages(c: &mut Criterion) {
             }
         })
     });
-    let mut lanes = AbaWorkspace::<Vec3x8>::new(m);
+    let mut aba8 = AbaWorkspace::<Vec3x8>::new(m);
     let [q8, qd8, tau8, implicit8] = [&s.q, &s.qd, &tau, &implicit]
         .map(|x| x.iter().map(|&v| f32x8::splat(v)).collect::<Vec<_>>());
     let (pose, vel) = (
@@ -101,7 +101,7 @@ fn bench_stages(c: &mut Criterion) {
     let g8 = Vec3x8::splat(g.into());
     c.bench_function("stage/aba_lanes/a1_x8", |b| {
         b.iter(|| {
-            let lanes = &mut lanes;
+            let lanes = &mut aba8;
             lanes
                 .kin
                 .update_coords(m, std::hint::black_box(pose), vel, &q8, &qd8);
@@ -141,31 +141,49 @@ fn bench_stages(c: &mut Criterion) {
             })
         });
     }
-    // The sweeps alone for 8 envs (the same standing A1 in each: every lane
+    // The contact solve of 8 envs (the same standing A1 in each: every lane
     // has the same rows, no masked work): one env after another, and side
-    // by side in the lanes of the stepper.
-    let mut lanes = ContactLanes::new(m);
-    for solver in &mut lanes.solvers {
-        let flat = Heightfield::flat();
-        let (q, bv, qd) = (&free.q, &free.base_vel, &free.qd);
-        solver.prepare(m, &mut ws, &flat, &sim.contact, q, bv, qd, &mut forces);
-    }
-    // Each run from the prepared state (impulses 0): a converged solver's
-    // `set_impulse` returns early, which would flatter the scalar sweep.
-    c.bench_function("stage/sweeps/a1_standing_x8", |b| {
-        b.iter_batched_ref(
-            || lanes.solvers.clone(),
-            |solvers| {
-                for solver in solvers {
-                    solver.gauss_seidel(&sim.contact, 1.0, 0.0, sim.dt);
-                }
-            },
-            BatchSize::SmallInput,
-        )
+    // by side in the lanes of the stepper (each lane's detection, then the
+    // leg blocks, sweeps and applying response in lanes).
+    let flat = Heightfield::flat();
+    c.bench_function("stage/contact/a1_standing_x8", |b| {
+        b.iter(|| {
+            for _ in 0..LANES {
+                v.base_vel = free.base_vel;
+                v.qd.copy_from_slice(&free.qd);
+                let (bv, qd) = (&mut v.base_vel, &mut v.qd);
+                let p = &sim.contact;
+                solver.solve(
+                    m,
+                    &mut ws,
+                    &flat,
+                    p,
+                    1.0,
+                    0.0,
+                    sim.dt,
+                    &free.q,
+                    bv,
+                    qd,
+                    &mut forces,
+                );
+            }
+        })
     });
+    let mut lanes = ContactLanes::new(m);
+    aba8.kin.update_coords(m, pose, vel, &q8, &qd8);
+    aba_passes(m, &qd8, &tau8, &[], &implicit8, g8, &mut aba8);
+    let free_vel = Motion::from_lanes(&[free.base_vel]);
+    let free_qd: Vec<f32x8> = free.qd.iter().map(|&v| f32x8::splat(v)).collect();
     let (mu, restitution) = ([1.0; LANES], [0.0; LANES]);
-    c.bench_function("stage/sweeps_lanes/a1_standing_x8", |b| {
-        b.iter(|| lanes.gauss_seidel(LANES, m, &sim.contact, [&mu, &restitution], sim.dt))
+    c.bench_function("stage/contact_lanes/a1_standing_x8", |b| {
+        b.iter(|| {
+            for solver in &mut lanes.solvers {
+                solver.detect_rows(m, &ws, &flat, &sim.contact, &free.q, &mut forces);
+            }
+            lanes.prepare(LANES, m, &mut aba8, &free_vel, &free_qd);
+            lanes.gauss_seidel(LANES, &sim.contact, [&mu, &restitution], sim.dt);
+            lanes.apply_impulses(m, &mut aba8)
+        })
     });
     let mut st = s.clone();
     c.bench_function("stage/integrate/a1", |b| {

@@ -12,9 +12,7 @@ use glam::{Vec3, Vec3A};
 use super::kinematics::{joint_motion, Kinematics};
 use super::robot_state::RobotState;
 use crate::model::RobotModel;
-use crate::spatial::{
-    ArticulatedInertia, Cholesky6, Force, Matrix3, Motion, Real, Vec3x8, Vector3,
-};
+use crate::spatial::{ArticulatedInertia, Cholesky6, Force, Matrix3, Motion, Real, Vector3};
 
 /// The scalar of vector type `V`.
 type S<V> = <V as Vector3>::Scalar;
@@ -91,27 +89,6 @@ impl<V: Vector3> AbaWorkspace<V> {
             resp_vel: vec![[Motion::zero(); 3]; n],
             base_acc: Motion::zero(),
             qdd: vec![zero; model.num_joints()],
-        }
-    }
-}
-
-impl AbaWorkspace {
-    /// Lane `l` of the ABA of a workspace of lanes: what the impulse
-    /// responses and the contact solve read (placements, velocities,
-    /// projections, the base's factor) and the results.
-    pub fn copy_lane(&mut self, lanes: &AbaWorkspace<Vec3x8>, l: usize) {
-        let (kin, from) = (&mut self.kin, &lanes.kin);
-        for i in 0..kin.pose_up.len() {
-            kin.pose_up[i] = from.pose_up[i].lane(l);
-            kin.pose_world[i] = from.pose_world[i].lane(l);
-            kin.vel[i] = from.vel[i].lane(l);
-            self.u_col[i] = lanes.u_col[i].lane(l);
-            self.d_inv[i] = lanes.d_inv[i].as_array()[l];
-        }
-        self.base_chol = lanes.base_chol.map(|x| x.as_array()[l]);
-        self.base_acc = lanes.base_acc.lane(l);
-        for (q, from) in self.qdd.iter_mut().zip(&lanes.qdd) {
-            *q = from.as_array()[l];
         }
     }
 }

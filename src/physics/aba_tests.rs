@@ -7,7 +7,7 @@ use wide::f32x8;
 use super::*;
 use crate::physics::test_robots::{random_state, robots};
 use crate::rng::Rng;
-use crate::spatial::{lanes_of, Pose, LANES};
+use crate::spatial::{lanes_of, Pose, Vec3x8, LANES};
 
 /// The bits of a pose, a motion and a force, for exact comparison.
 fn pose_bits(p: &Pose) -> Vec<u32> {
@@ -134,6 +134,27 @@ fn lane_aba_equals_each_lanes_scalar_aba() {
                     copy.base_chol.solve(e).map(f32::to_bits)
                 );
             }
+        }
+    }
+}
+
+impl AbaWorkspace {
+    /// Lane `l` of the ABA of a workspace of lanes: what the impulse
+    /// responses and the contact solve read (placements, velocities,
+    /// projections, the base's factor) and the results.
+    fn copy_lane(&mut self, lanes: &AbaWorkspace<Vec3x8>, l: usize) {
+        let (kin, from) = (&mut self.kin, &lanes.kin);
+        for i in 0..kin.pose_up.len() {
+            kin.pose_up[i] = from.pose_up[i].lane(l);
+            kin.pose_world[i] = from.pose_world[i].lane(l);
+            kin.vel[i] = from.vel[i].lane(l);
+            self.u_col[i] = lanes.u_col[i].lane(l);
+            self.d_inv[i] = lanes.d_inv[i].as_array()[l];
+        }
+        self.base_chol = lanes.base_chol.map(|x| x.as_array()[l]);
+        self.base_acc = lanes.base_acc.lane(l);
+        for (q, from) in self.qdd.iter_mut().zip(&lanes.qdd) {
+            *q = from.as_array()[l];
         }
     }
 }

@@ -168,12 +168,8 @@ impl ContactSolver {
         qd: &[f32],
         force_world: &mut [Vec3],
     ) -> bool {
-        force_world.iter_mut().for_each(|f| *f = Vec3::ZERO);
-        self.detect(model, ws, terrain, params);
-        self.detect_limits(model, params, q);
+        self.detect_rows(model, ws, terrain, params, q, force_world);
         let rows = self.rows();
-        self.lambda.clear();
-        self.lambda.resize(rows, 0.0);
         if rows == 0 {
             return true;
         }
@@ -191,6 +187,26 @@ impl ContactSolver {
         }
         self.base_dv = Motion::ZERO;
         ok
+    }
+
+    /// The first part of [`Self::prepare`]: zero `force_world`, detect the
+    /// active contacts (on the placements and velocities of `ws.kin`) and
+    /// limits (at joint angles `q`), impulses zero. What the solve of env
+    /// lanes ([`ContactLanes::prepare`]) asks of each lane's solver.
+    pub fn detect_rows(
+        &mut self,
+        model: &RobotModel,
+        ws: &AbaWorkspace,
+        terrain: &Heightfield,
+        params: &ContactParams,
+        q: &[f32],
+        force_world: &mut [Vec3],
+    ) {
+        force_world.iter_mut().for_each(|f| *f = Vec3::ZERO);
+        self.detect(model, ws, terrain, params);
+        self.detect_limits(model, params, q);
+        self.lambda.clear();
+        self.lambda.resize(self.rows(), 0.0);
     }
 
     /// The solve after its sweeps: apply the impulses to `(base_vel, qd)`

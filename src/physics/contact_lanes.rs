@@ -1,33 +1,36 @@
-//! Projected Gauss–Seidel of up to [`LANES`] envs at once, one env per
-//! lane: the sweeps of [`ContactSolver::gauss_seidel`] with every row's
-//! arithmetic done for all lanes side by side, so that the solve of one
-//! env is no longer a chain of dependent scalar operations.
+//! The contact solve of up to [`LANES`] envs at once, one env per lane:
+//! [`ContactSolver`]'s leg blocks, base coupling, projected Gauss–Seidel
+//! and applying response with every row's arithmetic done for all lanes
+//! side by side, so that the solve of one env is no longer a chain of
+//! dependent scalar operations.
 //!
-//! Each lane's solver is prepared as usual ([`ContactSolver::prepare`]);
-//! the lanes' active rows are then laid over one union of rows (the joint
-//! limits active in any lane in joint order, then the contacts active in
-//! any lane in sphere order, three rows each: the order of the scalar
-//! sweep), grouped by leg as in the scalar solve. A row a lane does not
-//! have, or skips (`W_rr ≤ 0`), is masked in that lane and carries zeros,
-//! so its impulse stays 0 and nothing it touches changes. The row math is
-//! [`SoftStep`] and [`friction_cone`] per lane, and every sum is taken in
-//! the scalar solve's order: each lane's impulses equal those of its own
-//! scalar solve bit for bit.
+//! Each lane's solver only detects its active contacts and limits
+//! ([`ContactSolver::detect_rows`]); the lanes' rows are then laid over one
+//! union of rows (the joint limits active in any lane in joint order, then
+//! the contacts active in any lane in sphere order, three rows each: the
+//! order of the scalar sweep), grouped by leg as in the scalar solve. A
+//! lane without a row carries a zero Jacobian there, so its response, leg
+//! block entries and `W_rr` are zero; a row with `W_rr ≤ 0` is masked in
+//! that lane, so its impulse stays 0 and nothing it touches changes. The
+//! responses are the lanes' ABA's ([`AbaWorkspace`] over [`Vec3x8`]), the
+//! row math [`SoftStep`] and [`friction_cone`] per lane, and every sum is
+//! taken in the scalar solve's order: each lane's impulses equal those of
+//! its own scalar solve bit for bit.
+
+use std::mem::take;
+use std::ops::Range;
 
 use wide::f32x8;
 
 use super::{friction_cone, ContactParams, ContactSolver, Real, SoftStep};
 use crate::model::RobotModel;
 use crate::physics::aba::AbaWorkspace;
-use crate::spatial::{lanes_of, Force, Motion, Vec3x8};
+use crate::spatial::{Force, Motion, Vec3x8};
 
 pub use crate::spatial::LANES;
 
 /// One `f32` per lane.
 type Lanes = f32x8;
-
-/// A spatial vector per lane, `[ang x, y, z, lin x, y, z]`.
-type Lanes6 = [Lanes; 6];
 
 /// What a row of the union is.
 #[derive(Clone, Copy, Debug)]
@@ -39,14 +42,15 @@ enum UnionRow {
     Contact(usize),
 }
 
-/// The contact solvers of up to [`LANES`] envs and their joint sweeps.
+/// The contact solvers of up to [`LANES`] envs and their joint solve.
 #[derive(Clone, Debug)]
 pub struct ContactLanes {
-    /// One solver per lane: prepare each, then [`Self::gauss_seidel`],
-    /// then finish each.
+    /// One solver per lane: detect in each ([`ContactSolver::detect_rows`]),
+    /// then [`Self::prepare`], [`Self::gauss_seidel`] and
+    /// [`Self::apply_impulses`].
     pub solvers: Vec<ContactSolver>,
-    /// First body of the branch of each body, `[num_bodies]`.
-    branch_of: Vec<usize>,
+    /// Each body's branch, `[num_bodies]` ([`RobotModel::branches`]).
+    branches: Vec<Range<usize>>,
     /// The union's rows.
     rows: Vec<UnionRow>,
     /// Each union row's leg group (index into `groups`), `[rows]`.
@@ -63,8 +67,10 @@ pub struct ContactLanes {
     /// Leg-block columns: entry `m` of row `u`'s column is the gain of
     /// member `m` of `u`'s group from a unit impulse on `u`, base held.
     w: Vec<Lanes>,
-    /// 1 where a lane sweeps the row, 0 where not, `[rows]`.
+    /// Where a lane sweeps the row, as 1 or 0, `[rows]`.
     on: Vec<Lanes>,
+    /// `W_rr` of each row, `[rows]`.
+    diag: Vec<Lanes>,
     inv_w: Vec<Lanes>,
     lambda: Vec<Lanes>,
     v_leg: Vec<Lanes>,
@@ -72,34 +78,49 @@ pub struct ContactLanes {
     gap: Vec<Lanes>,
     /// A contact's normal velocity before the step, `[rows]`.
     vn_before: Vec<Lanes>,
-    dv: Vec<Lanes6>,
-    bias: Vec<Lanes6>,
-    base_dv: Lanes6,
-    /// Union row of each of a lane's rows, per lane.
-    lane_rows: Vec<Vec<usize>>,
+    /// Base velocity change and base bias of each row's unit impulse.
+    dv: Vec<Motion<Vec3x8>>,
+    bias: Vec<Force<Vec3x8>>,
+    base_dv: Motion<Vec3x8>,
+    /// Each union sphere's unit impulses (normal, tangent, tangent) per
+    /// lane, body coordinates, zero where the lane lacks the contact,
+    /// `[num_contacts]`.
+    jac: Vec<[Force<Vec3x8>; 3]>,
+    /// Each union joint's limit sign per lane (+1 lower, −1 upper, 0 where
+    /// the lane lacks the limit), `[num_joints]`.
+    sign: Vec<Lanes>,
+    /// Body twists of the free-motion velocity, `[num_bodies]`.
+    vel: Vec<Motion<Vec3x8>>,
+    /// Joint-rate changes of a contact's three responses and of a limit's
+    /// one, `[num_joints]`.
+    dqd3: Vec<[Lanes; 3]>,
+    dqd1: Vec<[Lanes; 1]>,
     /// Which joints and spheres are in the union.
     joint_on: Vec<bool>,
     sphere_on: Vec<bool>,
+    /// The union's joints and spheres, in order.
+    joints: Vec<usize>,
+    spheres: Vec<usize>,
     /// Union row of each joint's limit and each sphere's normal (where on).
     joint_row: Vec<usize>,
     sphere_row: Vec<usize>,
     /// The solved impulses as inputs of the lanes' ABA response: per
     /// sphere of the union, per joint of the union.
     impulses: Vec<(usize, [Force<Vec3x8>; 1])>,
-    joint_impulses: Vec<(usize, [f32x8; 1])>,
+    joint_impulses: Vec<(usize, [Lanes; 1])>,
     /// Joint-rate changes of the applied impulses, `[num_joints]` (one
     /// response).
-    pub dqd: Vec<[f32x8; 1]>,
+    pub dqd: Vec<[Lanes; 1]>,
 }
 
 impl ContactLanes {
     /// [`LANES`] solvers sized for `model`.
     pub fn new(model: &RobotModel) -> Self {
-        let solver = ContactSolver::new(model);
-        let branch_of = solver.branches.iter().map(|b| b.start).collect();
+        let (nj, nc) = (model.num_joints(), model.contacts.len());
+        let zero = f32x8::ZERO;
         Self {
-            solvers: vec![solver; LANES],
-            branch_of,
+            solvers: vec![ContactSolver::new(model); LANES],
+            branches: model.branches(),
             rows: Vec::new(),
             group_of: Vec::new(),
             pos: Vec::new(),
@@ -108,6 +129,7 @@ impl ContactLanes {
             col: Vec::new(),
             w: Vec::new(),
             on: Vec::new(),
+            diag: Vec::new(),
             inv_w: Vec::new(),
             lambda: Vec::new(),
             v_leg: Vec::new(),
@@ -115,91 +137,122 @@ impl ContactLanes {
             vn_before: Vec::new(),
             dv: Vec::new(),
             bias: Vec::new(),
-            base_dv: [f32x8::ZERO; 6],
-            lane_rows: vec![Vec::new(); LANES],
-            joint_on: vec![false; model.num_joints()],
-            sphere_on: vec![false; model.contacts.len()],
-            joint_row: vec![0; model.num_joints()],
-            sphere_row: vec![0; model.contacts.len()],
+            base_dv: Motion::zero(),
+            jac: vec![[Force::zero(); 3]; nc],
+            sign: vec![zero; nj],
+            vel: vec![Motion::zero(); model.num_bodies()],
+            dqd3: vec![[zero; 3]; nj],
+            dqd1: vec![[zero]; nj],
+            joint_on: vec![false; nj],
+            sphere_on: vec![false; nc],
+            joints: Vec::with_capacity(nj),
+            spheres: Vec::with_capacity(nc),
+            joint_row: vec![0; nj],
+            sphere_row: vec![0; nc],
             impulses: Vec::new(),
             joint_impulses: Vec::new(),
-            dqd: vec![[f32x8::ZERO]; model.num_joints()],
+            dqd: vec![[zero]; nj],
         }
     }
 
-    /// After [`Self::gauss_seidel`]: the first `k` lanes' impulses applied
-    /// side by side, `M⁻¹ Jᵀ λ` as one response of the lanes' ABA `aba`
-    /// (this substep's): every sphere and joint of the union carries its
-    /// lane's impulse, zero where the lane has no such row. Returns the
-    /// base velocity changes and where they are finite, with the joint-rate
-    /// changes in [`Self::dqd`]; `None` when no lane has a row. A lane gets
-    /// the operations of [`ContactSolver::finish`]'s response, plus zero
-    /// impulses that change nothing.
-    pub fn apply_impulses(
+    /// The solve of the first `k ≤ LANES` lanes up to its sweeps, each
+    /// lane's rows detected: the union laid out, the rows' Jacobians,
+    /// gaps and pre-step normal velocities per lane, the leg blocks and
+    /// base coupling from the lanes' ABA `aba` (this substep's), and the
+    /// rows' free velocities at the free-motion velocity `(base_vel, qd)`
+    /// (`qd`: `[num_joints]`). Returns where the responses were finite.
+    pub fn prepare(
         &mut self,
         k: usize,
         model: &RobotModel,
         aba: &mut AbaWorkspace<Vec3x8>,
-    ) -> Option<(Motion<Vec3x8>, f32x8)> {
+        base_vel: &Motion<Vec3x8>,
+        qd: &[Lanes],
+    ) -> Lanes {
+        assert!(k <= LANES, "at most {LANES} lanes");
+        self.lay_out(k, model);
+        let finite = f32x8::splat(1.0).simd_gt(f32x8::ZERO);
         if self.rows.is_empty() {
-            return None;
+            return finite;
         }
-        self.impulses.clear();
-        for s in (0..self.sphere_on.len()).filter(|&s| self.sphere_on[s]) {
-            let mut f = [Force::ZERO; LANES];
-            for (f, solver) in f.iter_mut().zip(&self.solvers[..k]) {
-                if let Some(i) = solver.active.iter().position(|c| c.sphere == s) {
-                    *f = solver.contact_impulse(i);
+        self.load_rows(k);
+        let finite = self.build_blocks(model, aba);
+        aba.kin.velocities_for(model, base_vel, qd, &mut self.vel);
+        for (u, row) in self.rows.iter().enumerate() {
+            self.v_leg[u] = match *row {
+                UnionRow::Limit(j) => self.sign[j] * qd[j],
+                UnionRow::Contact(s) => {
+                    let d = u - self.sphere_row[s];
+                    self.vel[model.contacts[s].body].dot(&self.jac[s][d])
                 }
-            }
-            self.impulses
-                .push((model.contacts[s].body, [Force::from_lanes(&f)]));
+            };
         }
-        self.joint_impulses.clear();
-        for j in (0..self.joint_on.len()).filter(|&j| self.joint_on[j]) {
-            let mut t = [0.0; LANES];
-            for (t, solver) in t.iter_mut().zip(&self.solvers[..k]) {
-                let nc = 3 * solver.active.len();
-                if let Some(i) = solver.limits.iter().position(|l| l.joint == j) {
-                    *t = solver.limits[i].sign * solver.lambda[nc + i];
-                }
-            }
-            self.joint_impulses.push((j, [lanes_of(&t)]));
-        }
-        let mut dv = [Motion::zero()];
-        let all = 1..model.num_bodies();
-        let (imp, joint_imp) = (&self.impulses, &self.joint_impulses);
-        let finite = aba.impulse_responses(model, imp, joint_imp, all, &mut dv, &mut self.dqd);
-        Some((dv[0], finite))
+        finite
     }
 
-    /// The sweeps of the first `k ≤ LANES` solvers, each prepared, with
+    /// The sweeps of the first `k` lanes after [`Self::prepare`], with
     /// each lane's friction coefficient `mu[l]` and restitution
     /// `restitution[l]`: afterwards each solver holds its impulses, as
     /// its own [`ContactSolver::gauss_seidel`] would have left them.
     pub fn gauss_seidel(
         &mut self,
         k: usize,
-        model: &RobotModel,
         p: &ContactParams,
         [mu, restitution]: [&[f32; LANES]; 2],
         dt: f32,
     ) {
-        assert!(k <= LANES, "at most {LANES} lanes");
-        self.lay_out(k, model);
         if self.rows.is_empty() {
             return;
-        }
-        for l in 0..k {
-            self.load(l);
         }
         self.sweeps(p, f32x8::from(*mu), f32x8::from(*restitution), dt);
         for l in 0..k {
             let solver = &mut self.solvers[l];
-            for (r, &u) in self.lane_rows[l].iter().enumerate() {
-                solver.lambda[r] = self.lambda[u].as_array()[l];
+            let nc = 3 * solver.active.len();
+            for (i, c) in solver.active.iter().enumerate() {
+                let u = self.sphere_row[c.sphere];
+                for d in 0..3 {
+                    solver.lambda[3 * i + d] = self.lambda[u + d].as_array()[l];
+                }
+            }
+            for (i, lim) in solver.limits.iter().enumerate() {
+                solver.lambda[nc + i] = self.lambda[self.joint_row[lim.joint]].as_array()[l];
             }
         }
+    }
+
+    /// After [`Self::gauss_seidel`]: the lanes' impulses applied side by
+    /// side, `M⁻¹ Jᵀ λ` as one response of the lanes' ABA `aba` (this
+    /// substep's): every sphere and joint of the union carries its lane's
+    /// impulse, zero where the lane has no such row. Returns the base
+    /// velocity changes and where they are finite, with the joint-rate
+    /// changes in [`Self::dqd`]; `None` when no lane has a row. A lane gets
+    /// the operations of [`ContactSolver::finish`]'s response, plus zero
+    /// impulses that change nothing.
+    pub fn apply_impulses(
+        &mut self,
+        model: &RobotModel,
+        aba: &mut AbaWorkspace<Vec3x8>,
+    ) -> Option<(Motion<Vec3x8>, Lanes)> {
+        if self.rows.is_empty() {
+            return None;
+        }
+        self.impulses.clear();
+        for &s in &self.spheres {
+            let (u, j) = (self.sphere_row[s], &self.jac[s]);
+            let l = &self.lambda[u..u + 3];
+            let f = j[0].scale(l[0]) + j[1].scale(l[1]) + j[2].scale(l[2]);
+            self.impulses.push((model.contacts[s].body, [f]));
+        }
+        self.joint_impulses.clear();
+        for &j in &self.joints {
+            let t = self.sign[j] * self.lambda[self.joint_row[j]];
+            self.joint_impulses.push((j, [t]));
+        }
+        let mut dv = [Motion::zero()];
+        let all = 1..model.num_bodies();
+        let (imp, joint_imp) = (&self.impulses, &self.joint_impulses);
+        let finite = aba.impulse_responses(model, imp, joint_imp, all, &mut dv, &mut self.dqd);
+        Some((dv[0], finite))
     }
 
     /// The union of the first `k` lanes' rows, its groups and columns, and
@@ -214,13 +267,17 @@ impl ContactLanes {
                 .for_each(|c| self.sphere_on[c.sphere] = true);
         }
         self.rows.clear();
+        self.joints.clear();
+        self.spheres.clear();
         for j in (0..self.joint_on.len()).filter(|&j| self.joint_on[j]) {
             self.joint_row[j] = self.rows.len();
             self.rows.push(UnionRow::Limit(j));
+            self.joints.push(j);
         }
         for s in (0..self.sphere_on.len()).filter(|&s| self.sphere_on[s]) {
             self.sphere_row[s] = self.rows.len();
             self.rows.extend([UnionRow::Contact(s); 3]);
+            self.spheres.push(s);
         }
         // Groups keep their allocations from substep to substep: a group
         // is live while its branch is in `group_branch`.
@@ -229,11 +286,7 @@ impl ContactLanes {
         self.group_of.clear();
         self.pos.clear();
         for (u, row) in self.rows.iter().enumerate() {
-            let body = match *row {
-                UnionRow::Limit(j) => j + 1,
-                UnionRow::Contact(s) => model.contacts[s].body,
-            };
-            let branch = self.branch_of[body];
+            let branch = self.branches[row_body(model, *row)].start;
             let found = self.group_branch.iter().position(|&b| b == branch);
             let g = found.unwrap_or_else(|| {
                 self.group_branch.push(branch);
@@ -257,6 +310,7 @@ impl ContactLanes {
         reset(&mut self.w, offset, zero);
         for v in [
             &mut self.on,
+            &mut self.diag,
             &mut self.inv_w,
             &mut self.lambda,
             &mut self.v_leg,
@@ -265,71 +319,124 @@ impl ContactLanes {
         ] {
             reset(v, n, zero);
         }
-        reset(&mut self.dv, n, [zero; 6]);
-        reset(&mut self.bias, n, [zero; 6]);
-        self.base_dv = [zero; 6];
-        for l in 0..k {
-            self.map_lane(l);
+        reset(&mut self.dv, n, Motion::zero());
+        reset(&mut self.bias, n, Force::zero());
+        self.base_dv = Motion::zero();
+    }
+
+    /// Each lane's detected rows into the union's lanes: Jacobians, limit
+    /// signs, gaps and pre-step normal velocities, zero where the lane
+    /// lacks the row.
+    fn load_rows(&mut self, k: usize) {
+        for &s in &self.spheres {
+            let mut jac = [[Force::ZERO; LANES]; 3];
+            let (mut gap, mut vn) = ([0.0; LANES], [0.0; LANES]);
+            for (l, solver) in self.solvers[..k].iter().enumerate() {
+                if let Some(c) = solver.active.iter().find(|c| c.sphere == s) {
+                    (0..3).for_each(|d| jac[d][l] = c.jac[d]);
+                    (gap[l], vn[l]) = (c.gap, c.vn_before);
+                }
+            }
+            self.jac[s] = jac.map(|j| Force::from_lanes(&j));
+            let u = self.sphere_row[s];
+            self.gap[u..u + 3].fill(f32x8::from(gap));
+            self.vn_before[u..u + 3].fill(f32x8::from(vn));
+        }
+        for &j in &self.joints {
+            let (mut sign, mut gap) = ([0.0; LANES], [0.0; LANES]);
+            for (l, solver) in self.solvers[..k].iter().enumerate() {
+                if let Some(lim) = solver.limits.iter().find(|lim| lim.joint == j) {
+                    (sign[l], gap[l]) = (lim.sign, lim.gap);
+                }
+            }
+            self.sign[j] = f32x8::from(sign);
+            self.gap[self.joint_row[j]] = f32x8::from(gap);
         }
     }
 
-    /// Union row of each of lane `l`'s rows (contacts, then limits).
-    fn map_lane(&mut self, l: usize) {
-        let s = &self.solvers[l];
-        let rows = &mut self.lane_rows[l];
-        rows.clear();
-        for c in &s.active {
-            let u = self.sphere_row[c.sphere];
-            rows.extend([u, u + 1, u + 2]);
+    /// Every union row's base bias and base change and its leg-block
+    /// column: one base-held response per union sphere (its three
+    /// directions at once) and per union limit, as the scalar solve's
+    /// [`ContactSolver::build_blocks`]; then `W_rr`, `1 / W_rr` and where
+    /// each lane sweeps each row. Returns where the responses were finite.
+    fn build_blocks(&mut self, model: &RobotModel, aba: &mut AbaWorkspace<Vec3x8>) -> Lanes {
+        let mut finite = f32x8::splat(1.0).simd_gt(f32x8::ZERO);
+        let (mut dqd3, mut dqd1) = (take(&mut self.dqd3), take(&mut self.dqd1));
+        for i in 0..self.spheres.len() {
+            let s = self.spheres[i];
+            let body = model.contacts[s].body;
+            let mut dv = [Motion::zero(); 3];
+            let forward = self.branches[body].clone();
+            let imp = [(body, self.jac[s])];
+            finite = finite
+                & aba.impulse_responses_base_held(model, &imp, &[], forward, &mut dv, &mut dqd3);
+            for (d, dv) in dv.into_iter().enumerate() {
+                let u = self.sphere_row[s] + d;
+                (self.dv[u], self.bias[u]) = (dv, aba.base_bias(d));
+                self.store_column(model, aba, u, d, |j, k| dqd3[j][k]);
+            }
         }
-        rows.extend(s.limits.iter().map(|lim| self.joint_row[lim.joint]));
-    }
-
-    /// Lane `l`'s rows into the union: values of the rows it sweeps, its
-    /// leg blocks' entries between them.
-    fn load(&mut self, l: usize) {
-        let s = &self.solvers[l];
-        let nc = 3 * s.active.len();
-        let rows = &self.lane_rows[l];
-        for (r, &u) in rows.iter().enumerate() {
-            let (on, gap, vn_before) = if r < nc {
-                let c = &s.active[r / 3];
-                let rn = r - r % 3;
-                let normal = s.diag[rn] > 0.0;
-                let tangents = s.diag[rn + 1] > 0.0 && s.diag[rn + 2] > 0.0;
-                (normal && (r % 3 == 0 || tangents), c.gap, c.vn_before)
-            } else {
-                (s.diag[r] > 0.0, s.limits[r - nc].gap, 0.0)
+        for i in 0..self.joints.len() {
+            let j = self.joints[i];
+            let mut dv = [Motion::zero()];
+            let forward = self.branches[j + 1].clone();
+            let imp = [(j, [self.sign[j]])];
+            finite = finite
+                & aba.impulse_responses_base_held(model, &[], &imp, forward, &mut dv, &mut dqd1);
+            let u = self.joint_row[j];
+            (self.dv[u], self.bias[u]) = (dv[0], aba.base_bias(0));
+            self.store_column(model, aba, u, 0, |j, _| dqd1[j][0]);
+        }
+        (self.dqd3, self.dqd1) = (dqd3, dqd1);
+        let zero = f32x8::ZERO;
+        for u in 0..self.rows.len() {
+            let own = self.w[self.col[u] + self.pos[u]];
+            self.diag[u] = own - self.dv[u].dot(&self.bias[u]);
+            let positive = self.diag[u].simd_gt(zero);
+            self.inv_w[u] = positive.select(f32x8::ONE / self.diag[u], zero);
+        }
+        for (u, row) in self.rows.iter().enumerate() {
+            let on = match *row {
+                UnionRow::Limit(_) => self.diag[u].simd_gt(zero),
+                UnionRow::Contact(s) => {
+                    let un = self.sphere_row[s];
+                    let normal = self.diag[un].simd_gt(zero);
+                    let tangents =
+                        self.diag[un + 1].simd_gt(zero) & self.diag[un + 2].simd_gt(zero);
+                    if u == un {
+                        normal
+                    } else {
+                        normal & tangents
+                    }
+                }
             };
-            if !on {
-                continue;
-            }
-            self.on[u].as_mut_array()[l] = 1.0;
-            self.inv_w[u].as_mut_array()[l] = s.inv_w[r];
-            self.v_leg[u].as_mut_array()[l] = s.v_leg[r];
-            self.gap[u].as_mut_array()[l] = gap;
-            self.vn_before[u].as_mut_array()[l] = vn_before;
-            let (dv, bias) = (&s.row_dv[r], &s.row_bias[r]);
-            for i in 0..3 {
-                self.dv[u][i].as_mut_array()[l] = dv.ang[i];
-                self.dv[u][3 + i].as_mut_array()[l] = dv.lin[i];
-                self.bias[u][i].as_mut_array()[l] = bias.ang[i];
-                self.bias[u][3 + i].as_mut_array()[l] = bias.lin[i];
-            }
+            self.on[u] = on.select(f32x8::ONE, zero);
         }
-        // Columns: a masked row's delta is 0, so its column may stay zero;
-        // a masked member's velocity is never read.
-        for (r, &u) in rows.iter().enumerate() {
-            if self.on[u].as_array()[l] == 0.0 {
-                continue;
-            }
-            let g = s.groups[s.row_group[r]];
-            let col = g.offset + s.row_slot[r] * g.len;
-            let members = &s.group_rows[g.start..g.start + g.len];
-            for (&w, &r2) in s.w_leg[col..col + g.len].iter().zip(members) {
-                let u2 = rows[r2];
-                self.w[self.col[u] + self.pos[u2]].as_mut_array()[l] = w;
-            }
+        finite
+    }
+
+    /// Union row `u`'s column of its leg block from response `k` of the
+    /// last base-held responses of `aba` (`rate(j, k)`: joint `j`'s rate
+    /// change in it): a contact member's velocity gain along its own
+    /// direction, a limit member's signed rate change.
+    fn store_column(
+        &mut self,
+        model: &RobotModel,
+        aba: &AbaWorkspace<Vec3x8>,
+        u: usize,
+        k: usize,
+        rate: impl Fn(usize, usize) -> Lanes,
+    ) {
+        let col = self.col[u];
+        let members = &self.groups[self.group_of[u]];
+        for (w, &u2) in self.w[col..col + members.len()].iter_mut().zip(members) {
+            *w = match self.rows[u2] {
+                UnionRow::Limit(j) => self.sign[j] * rate(j, k),
+                UnionRow::Contact(s) => {
+                    let d = u2 - self.sphere_row[s];
+                    aba.resp_vel[model.contacts[s].body][k].dot(&self.jac[s][d])
+                }
+            };
         }
     }
 
@@ -374,10 +481,7 @@ impl ContactLanes {
     /// coupling, summed as [`crate::spatial::Motion::dot`] sums.
     #[inline(always)]
     fn row_velocity(&self, u: usize) -> Lanes {
-        let (d, b) = (&self.base_dv, &self.bias[u]);
-        let ang = d[0] * b[0] + d[1] * b[1] + d[2] * b[2];
-        let lin = d[3] * b[3] + d[4] * b[4] + d[5] * b[5];
-        self.v_leg[u] - (ang + lin)
+        self.v_leg[u] - self.base_dv.dot(&self.bias[u])
     }
 
     /// Set union row `u`'s impulses to `new`: the base change and the
@@ -385,9 +489,7 @@ impl ContactLanes {
     #[inline(always)]
     fn set_impulse(&mut self, u: usize, new: Lanes) {
         let delta = new - std::mem::replace(&mut self.lambda[u], new);
-        for (base, dv) in self.base_dv.iter_mut().zip(&self.dv[u]) {
-            *base += *dv * delta;
-        }
+        self.base_dv += self.dv[u].scale(delta);
         let col = self.col[u];
         let members = &self.groups[self.group_of[u]];
         for (w, &u2) in self.w[col..col + members.len()].iter().zip(members) {
@@ -400,4 +502,12 @@ impl ContactLanes {
 fn reset<T: Copy>(v: &mut Vec<T>, n: usize, value: T) {
     v.clear();
     v.resize(n, value);
+}
+
+/// The body a union row acts on (a contact's body, a limit joint's child).
+fn row_body(model: &RobotModel, row: UnionRow) -> usize {
+    match row {
+        UnionRow::Limit(j) => j + 1,
+        UnionRow::Contact(s) => model.contacts[s].body,
+    }
 }

@@ -109,8 +109,9 @@ fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Ve
     w
 }
 
-/// The sweeps over env lanes leave every lane the impulses of its own
-/// scalar sweep, bit for bit, and the lanes' response to them gives every
+/// The solve over env lanes (leg blocks, base coupling and sweeps from
+/// each lane's detected rows) leaves every lane the impulses of its own
+/// scalar solve, bit for bit, and the lanes' response to them gives every
 /// lane its own scalar response's velocities (IEEE `==`: a lane's zero
 /// impulses may turn a `-0` into `+0`): random states of every shipped
 /// robot and ANYmal C at random heights (so the lanes' active contacts and
@@ -118,7 +119,7 @@ fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Ve
 /// and fewer. Exact: each lane does the scalar solve's operations in its
 /// order.
 #[test]
-fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
+fn lane_solve_equals_each_lanes_scalar_solve() {
     let mut rng = Rng::new(11);
     let g = Vec3::new(0.0, 0.0, -9.81);
     let params = ContactParams {
@@ -147,10 +148,11 @@ fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
                 let s = &mut lanes.solvers[l];
                 let flat = Heightfield::flat();
                 let (q, v, qd) = (&state.q, &state.base_vel, &state.qd);
-                assert!(s.prepare(m, ws, &flat, &params, q, v, qd, &mut forces));
+                s.detect_rows(m, ws, &flat, &params, q, &mut forces);
+                let mut alone = s.clone();
+                assert!(alone.prepare(m, ws, &flat, &params, q, v, qd, &mut forces));
                 mu[l] = rng.range(0.2, 1.2);
                 restitution[l] = if l % 2 == 0 { rng.range(0.0, 0.8) } else { 0.0 };
-                let mut alone = s.clone();
                 alone.gauss_seidel(&params, mu[l], restitution[l], dt);
                 scalar.push(alone);
             }
@@ -160,14 +162,20 @@ fn lane_sweeps_equal_each_lanes_scalar_sweeps() {
                 .iter()
                 .filter(|s| !s.limits.is_empty())
                 .count();
-            lanes.gauss_seidel(k, m, &params, [&mu, &restitution], dt);
+            let mut aba8 = lane_aba(m, &states, g);
+            let vels: Vec<Motion> = states.iter().map(|s| s.base_vel).collect();
+            let qd8: Vec<f32x8> = (0..m.num_joints())
+                .map(|j| lanes_of(&states.iter().map(|s| s.qd[j]).collect::<Vec<_>>()))
+                .collect();
+            let finite = lanes.prepare(k, m, &mut aba8, &Motion::from_lanes(&vels), &qd8);
+            assert_eq!(f32x8::mask_bits(finite) & ((1 << k) - 1), (1 << k) - 1);
+            lanes.gauss_seidel(k, &params, [&mu, &restitution], dt);
             for (l, alone) in scalar.iter().enumerate() {
                 assert_eq!(lanes.solvers[l].lambda, alone.lambda, "{} lane {l}", m.name);
             }
             // The impulses applied side by side: each lane's velocity
             // change is its own scalar response's.
-            let mut aba8 = lane_aba(m, &states, g);
-            let (dv, finite) = lanes.apply_impulses(k, m, &mut aba8).unwrap();
+            let (dv, finite) = lanes.apply_impulses(m, &mut aba8).unwrap();
             assert_eq!(f32x8::mask_bits(finite) & ((1 << k) - 1), (1 << k) - 1);
             for (l, alone) in scalar.iter_mut().enumerate() {
                 let (mut v, mut qd) = (states[l].base_vel, states[l].qd.clone());

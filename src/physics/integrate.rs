@@ -4,14 +4,26 @@
 use glam::{Quat, Vec3};
 
 use super::robot_state::RobotState;
-use crate::spatial::Motion;
+use crate::spatial::{Motion, Vector3};
 
 /// Advance velocities by `dt` with accelerations (base spatial acceleration in
 /// base coordinates and `q̈`).
 pub fn integrate_velocity(state: &mut RobotState, base_acc: &Motion, qdd: &[f32], dt: f32) {
-    state.base_vel += base_acc.scale(dt);
-    for (v, a) in state.qd.iter_mut().zip(qdd) {
-        *v += a * dt;
+    integrate_velocity_coords(&mut state.base_vel, &mut state.qd, base_acc, qdd, dt);
+}
+
+/// [`integrate_velocity`] on the base twist and joint rates (`[num_joints]`)
+/// of one env or of one env per lane.
+pub fn integrate_velocity_coords<V: Vector3>(
+    base_vel: &mut Motion<V>,
+    qd: &mut [V::Scalar],
+    base_acc: &Motion<V>,
+    qdd: &[V::Scalar],
+    dt: V::Scalar,
+) {
+    *base_vel += base_acc.scale(dt);
+    for (v, a) in qd.iter_mut().zip(qdd) {
+        *v = *v + *a * dt;
     }
 }
 

@@ -19,7 +19,7 @@ use super::actuator::Actuators;
 use super::batch_state::BatchState;
 use super::contact::{ContactLanes, LANES};
 use super::contact_params::ContactParams;
-use super::integrate::{integrate_position, integrate_velocity};
+use super::integrate::{integrate_position, integrate_velocity_coords};
 use super::robot_state::RobotState;
 use crate::model::RobotModel;
 use crate::spatial::{lanes_of, ArticulatedInertia, Motion, Pose, Real, Vec3x8};
@@ -183,7 +183,9 @@ struct Workspace {
     lanes: Vec<LaneWorkspace>,
     aba: AbaWorkspace<Vec3x8>,
     /// The lanes' joint angles, rates, torques and implicit damping
-    /// (`dt · damping`), `[num_joints]` each.
+    /// (`dt · damping`), `[num_joints]` each; after the free motion `qd`
+    /// and `base_vel` hold its velocity.
+    base_vel: Motion<Vec3x8>,
     q: Vec<f32x8>,
     qd: Vec<f32x8>,
     tau: Vec<f32x8>,
@@ -197,6 +199,7 @@ impl Workspace {
         Self {
             lanes: (0..LANES).map(|_| LaneWorkspace::new(model)).collect(),
             aba: AbaWorkspace::new(model),
+            base_vel: Motion::zero(),
             q: nj.clone(),
             qd: nj.clone(),
             tau: nj.clone(),
@@ -510,10 +513,10 @@ impl CpuStepper {
 
     /// The contacts and limits of one physics step of the first `k` lanes
     /// after their free motion, each lane's friction and restitution in
-    /// `[mu, restitution]`: each lane's solve prepared (detection, leg
-    /// blocks) env by env, the sweeps and the impulses' response side by
-    /// side, then each lane's forces and position integration. Clears
-    /// `ok[l]` where a response was not finite.
+    /// `[mu, restitution]`: each lane's contacts and limits detected env by
+    /// env, the leg blocks, sweeps and the impulses' response side by side
+    /// ([`ContactLanes`]), then each lane's forces and position
+    /// integration. Clears `ok[l]` where a response was not finite.
     fn contacts(
         &self,
         ws: &mut Workspace,
@@ -522,15 +525,17 @@ impl CpuStepper {
         ok: &mut [bool; LANES],
     ) {
         let (model, dt) = (&self.model, self.sim.dt);
-        for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
-            let st = &w.state;
-            let (q, v, qd) = (&st.q, &st.base_vel, &st.qd);
-            let (terrain, params, forces) = (&self.terrain, &self.sim.contact, &mut w.forces);
-            ok[l] &= ws.contacts.solvers[l]
-                .prepare(model, &mut w.aba, terrain, params, q, v, qd, forces);
+        for (w, solver) in ws.lanes[..k].iter_mut().zip(&mut ws.contacts.solvers) {
+            let (terrain, params) = (&self.terrain, &self.sim.contact);
+            solver.detect_rows(model, &w.aba, terrain, params, &w.state.q, &mut w.forces);
         }
-        (ws.contacts).gauss_seidel(k, model, &self.sim.contact, [mu, restitution], dt);
-        let applied = ws.contacts.apply_impulses(k, model, &mut ws.aba);
+        let finite = ws
+            .contacts
+            .prepare(k, model, &mut ws.aba, &ws.base_vel, &ws.qd);
+        let finite = f32x8::mask_bits(finite);
+        (0..k).for_each(|l| ok[l] &= finite >> l & 1 == 1);
+        (ws.contacts).gauss_seidel(k, &self.sim.contact, [mu, restitution], dt);
+        let applied = ws.contacts.apply_impulses(model, &mut ws.aba);
         for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
             let st = &mut w.state;
             if let Some((dv, finite)) = applied {
@@ -550,10 +555,11 @@ impl CpuStepper {
 
     /// The free motion of one physics step of envs `envs` of the block in
     /// their lanes' states: PD torques towards the targets at each env's
-    /// motor strength (env by env), kinematics and ABA under each lane's
-    /// `gravity` (world, m/s²) side by side, then each lane's ABA copied to
-    /// its own workspace (for the contact solve) and its velocity
-    /// integrated. Clears `ok[l]` where ABA failed.
+    /// motor strength (env by env), kinematics, ABA under each lane's
+    /// `gravity` (world, m/s²) and the velocity update side by side (into
+    /// `ws.base_vel`, `ws.qd` and each lane's state), and each lane's
+    /// contact bodies' placements and twists copied to its own workspace
+    /// for detection. Clears `ok[l]` where ABA failed.
     fn free_motion(
         &self,
         ws: &mut Workspace,
@@ -598,10 +604,17 @@ impl CpuStepper {
         let (tau, implicit) = (&ws.tau, &ws.implicit);
         let good = aba_passes(model, &ws.qd, tau, &[], implicit, gravity, &mut ws.aba);
         let good = f32x8::mask_bits(good);
+        ws.base_vel = base_vel;
+        let (acc, qdd) = (&ws.aba.base_acc, &ws.aba.qdd);
+        integrate_velocity_coords(&mut ws.base_vel, &mut ws.qd, acc, qdd, f32x8::splat(dt));
+        let bodies = self.model.contacts.iter().map(|c| c.body);
         for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
-            w.aba.copy_lane(&ws.aba, l);
+            w.aba.kin.copy_lane(&ws.aba.kin, l, bodies.clone());
             ok[l] &= good >> l & 1 == 1;
-            integrate_velocity(&mut w.state, &w.aba.base_acc, &w.aba.qdd, dt);
+            w.state.base_vel = ws.base_vel.lane(l);
+            for (v, v8) in w.state.qd.iter_mut().zip(&ws.qd) {
+                *v = v8.as_array()[l];
+            }
         }
     }
 }
