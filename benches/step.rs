@@ -143,8 +143,8 @@ fn bench_stages(c: &mut Criterion) {
     }
     // The contact solve of 8 envs (the same standing A1 in each: every lane
     // has the same rows, no masked work): one env after another, and side
-    // by side in the lanes of the stepper (each lane's detection, then the
-    // leg blocks, sweeps and applying response in lanes).
+    // by side in the lanes of the stepper (detection, leg blocks, sweeps
+    // and applying response).
     let flat = Heightfield::flat();
     c.bench_function("stage/contact/a1_standing_x8", |b| {
         b.iter(|| {
@@ -177,11 +177,9 @@ fn bench_stages(c: &mut Criterion) {
     let (mu, restitution) = ([1.0; LANES], [0.0; LANES]);
     c.bench_function("stage/contact_lanes/a1_standing_x8", |b| {
         b.iter(|| {
-            for solver in &mut lanes.solvers {
-                solver.detect_rows(m, &ws, &flat, &sim.contact, &free.q, &mut forces);
-            }
-            lanes.prepare(LANES, m, &mut aba8, &free_vel, &free_qd);
-            lanes.gauss_seidel(LANES, &sim.contact, [&mu, &restitution], sim.dt);
+            lanes.detect(LANES, m, &aba8.kin, &flat, &sim.contact, &q8);
+            lanes.prepare(m, &mut aba8, &free_vel, &free_qd);
+            lanes.gauss_seidel(&sim.contact, [&mu, &restitution], sim.dt);
             lanes.apply_impulses(m, &mut aba8)
         })
     });

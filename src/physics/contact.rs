@@ -17,16 +17,21 @@
 //! step" of Box2D v3), friction projected onto the Coulomb cone, limit rows
 //! softened like normal rows — and `M⁻¹ Jᵀ λ` is applied as a velocity
 //! change (one more response, of all impulses).
+//!
+//! [`ContactSolver`] solves one env; [`ContactLanes`] solves 8 side by side
+//! (the CPU stepper's), from the same detection ([`sphere_contact`],
+//! [`limit_row`]), responses and row math, and is tested against it bit
+//! for bit.
 
 use std::ops::Range;
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 use super::aba::AbaWorkspace;
 use super::contact_params::ContactParams;
-use crate::model::RobotModel;
-use crate::spatial::Real;
-use crate::spatial::{Force, Motion};
+use super::kinematics::Kinematics;
+use crate::model::{ContactSphere, RobotModel};
+use crate::spatial::{Force, Matrix3, Motion, Real, Vector3};
 use crate::terrain::Heightfield;
 
 /// One active contact row triple (normal, tangent 1, tangent 2).
@@ -191,9 +196,8 @@ impl ContactSolver {
 
     /// The first part of [`Self::prepare`]: zero `force_world`, detect the
     /// active contacts (on the placements and velocities of `ws.kin`) and
-    /// limits (at joint angles `q`), impulses zero. What the solve of env
-    /// lanes ([`ContactLanes::prepare`]) asks of each lane's solver.
-    pub fn detect_rows(
+    /// limits (at joint angles `q`), impulses zero.
+    fn detect_rows(
         &mut self,
         model: &RobotModel,
         ws: &AbaWorkspace,
@@ -262,32 +266,17 @@ impl ContactSolver {
     ) {
         self.active.clear();
         for (si, s) in model.contacts.iter().enumerate() {
-            let center = ws.kin.point_world(s.body, s.center);
-            let (h, n) = terrain.height_and_normal(center.x, center.y);
-            let gap = n.z * (center.z - h) - s.radius;
-            if gap >= params.margin {
+            let c = sphere_contact(s, &ws.kin, terrain, params.margin);
+            if !c.active {
                 continue;
             }
-            let rot_t = ws.kin.pose_world[s.body].rot.transpose();
-            let p_body = s.center - s.radius * (rot_t * n);
-            let t1 = if n.x.abs() < 0.9 {
-                (Vec3::X - n.x * n).normalize()
-            } else {
-                (Vec3::Y - n.y * n).normalize()
-            };
-            let dirs = [n, t1, n.cross(t1)];
-            let jac = dirs.map(|d| {
-                let f = rot_t * d;
-                Force::new(p_body.cross(f), f)
-            });
-            let vn_before = ws.kin.vel[s.body].dot(&jac[0]);
             self.active.push(ActiveContact {
                 sphere: si,
                 body: s.body,
-                gap,
-                dirs,
-                jac,
-                vn_before,
+                gap: c.gap,
+                dirs: c.dirs.map(Vec3::from),
+                jac: c.jac,
+                vn_before: c.vn_before,
             });
         }
     }
@@ -299,20 +288,12 @@ impl ContactSolver {
             return;
         }
         for (j, jt) in model.joints.iter().enumerate() {
-            let q = q[j];
-            let lo = q - jt.lower;
-            let hi = jt.upper - q;
-            if lo < params.joint_limit_margin {
+            let (sign, gap) = limit_row(q[j], jt.lower, jt.upper, params.joint_limit_margin);
+            if sign != 0.0 {
                 self.limits.push(ActiveLimit {
                     joint: j,
-                    sign: 1.0,
-                    gap: lo,
-                });
-            } else if hi < params.joint_limit_margin {
-                self.limits.push(ActiveLimit {
-                    joint: j,
-                    sign: -1.0,
-                    gap: hi,
+                    sign,
+                    gap,
                 });
             }
         }
@@ -541,6 +522,87 @@ impl ContactSolver {
             }
         }
     }
+}
+
+/// A contact sphere against the terrain, for one env or one env per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct SphereContact<V: Vector3> {
+    /// Where the sphere is within the contact margin of the terrain.
+    pub active: <V::Scalar as Real>::Mask,
+    /// Gap along the normal (m), negative when penetrating.
+    pub gap: V::Scalar,
+    /// World directions: the terrain normal, tangent, tangent.
+    pub dirs: [V; 3],
+    /// Unit impulse along each direction as a body-coordinate spatial force.
+    pub jac: [Force<V>; 3],
+    /// Normal velocity before the step (m/s), for restitution.
+    pub vn_before: V::Scalar,
+}
+
+/// Sphere `s` against `terrain` at the placements and twists `kin`, with
+/// contact margin `margin` (m): its gap, contact frame (the normal, and a
+/// tangent from the world x axis, or y where the normal is within
+/// `acos 0.9` of x) and Jacobian. Branch-free, glam's operations in
+/// glam's order, so a lane gets one env's bits.
+pub fn sphere_contact<V: Vector3>(
+    s: &ContactSphere,
+    kin: &Kinematics<V>,
+    terrain: &Heightfield,
+    margin: f32,
+) -> SphereContact<V> {
+    let r = |x: f32| V::Scalar::splat(x);
+    let pose = &kin.pose_world[s.body];
+    let center = pose.rot * V::splat(s.center.into()) + pose.trans;
+    let [cx, cy, cz] = center.xyz();
+    let (h, [nx, ny, nz]) = terrain.height_and_normal_of(cx, cy);
+    let gap = nz * (cz - h) - r(s.radius);
+    let n = V::new(nx, ny, nz);
+    let rot_t = pose.rot.transpose();
+    let p_body = V::splat(s.center.into()) - (rot_t * n) * r(s.radius);
+    let tangent = |axis: Vec3A, along| normalize(V::splat(axis) - n * along);
+    let t1 = V::select(
+        nx.abs().lt(r(0.9)),
+        tangent(Vec3A::X, nx),
+        tangent(Vec3A::Y, ny),
+    );
+    let dirs = [n, t1, n.cross(t1)];
+    let jac = dirs.map(|d| {
+        let f = rot_t * d;
+        Force {
+            ang: p_body.cross(f),
+            lin: f,
+        }
+    });
+    SphereContact {
+        active: !gap.ge(r(margin)),
+        gap,
+        dirs,
+        jac,
+        vn_before: kin.vel[s.body].dot(&jac[0]),
+    }
+}
+
+/// `v / |v|` as glam's `normalize` (times the reciprocal of the length).
+#[inline(always)]
+fn normalize<V: Vector3>(v: V) -> V {
+    v * (V::Scalar::splat(1.0) / v.dot(v).sqrt())
+}
+
+/// A joint's limit row at angle `q` with limits `[lower, upper]` (rad)
+/// and margin `margin`: `(sign, gap)`, sign +1 within the margin of the
+/// lower limit, −1 of the upper, 0 (no row) elsewhere; the gap to that
+/// limit (rad).
+#[inline]
+pub fn limit_row<R: Real>(q: R, lower: f32, upper: f32, margin: f32) -> (R, R) {
+    let (lo, hi) = (q - R::splat(lower), R::splat(upper) - q);
+    let margin = R::splat(margin);
+    let at_lower = lo.lt(margin);
+    let at_upper = !at_lower & hi.lt(margin);
+    let sign = R::select(at_upper, R::splat(-1.0), R::splat(0.0));
+    (
+        R::select(at_lower, R::splat(1.0), sign),
+        R::select(at_lower, lo, hi),
+    )
 }
 
 /// The soft step's constants for one physics step: a unilateral row of

@@ -1,31 +1,37 @@
 //! The contact solve of up to [`LANES`] envs at once, one env per lane:
-//! [`ContactSolver`]'s leg blocks, base coupling, projected Gauss–Seidel
-//! and applying response with every row's arithmetic done for all lanes
-//! side by side, so that the solve of one env is no longer a chain of
-//! dependent scalar operations.
+//! [`ContactSolver`]'s detection, leg blocks, base coupling, projected
+//! Gauss–Seidel and applying response with every row's arithmetic done for
+//! all lanes side by side, so that the solve of one env is no longer a
+//! chain of dependent scalar operations.
 //!
-//! Each lane's solver only detects its active contacts and limits
-//! ([`ContactSolver::detect_rows`]); the lanes' rows are then laid over one
-//! union of rows (the joint limits active in any lane in joint order, then
-//! the contacts active in any lane in sphere order, three rows each: the
-//! order of the scalar sweep), grouped by leg as in the scalar solve. A
-//! lane without a row carries a zero Jacobian there, so its response, leg
-//! block entries and `W_rr` are zero; a row with `W_rr ≤ 0` is masked in
-//! that lane, so its impulse stays 0 and nothing it touches changes. The
-//! responses are the lanes' ABA's ([`AbaWorkspace`] over [`Vec3x8`]), the
-//! row math [`SoftStep`] and [`friction_cone`] per lane, and every sum is
-//! taken in the scalar solve's order: each lane's impulses equal those of
-//! its own scalar solve bit for bit.
+//! The lanes' contacts and limits ([`sphere_contact`], [`limit_row`], the
+//! scalar solve's detection over lanes) are laid over one union of rows
+//! (the joint limits active in any lane in joint order, then the contacts
+//! active in any lane in sphere order, three rows each: the order of the
+//! scalar sweep), grouped by leg as in the scalar solve. A lane without a
+//! row carries a zero Jacobian there, so its response, leg-block entries
+//! and `W_rr` are zero; a row with `W_rr ≤ 0` is masked in that lane, so
+//! its impulse stays 0 and nothing it touches changes. The responses are
+//! the lanes' ABA's ([`AbaWorkspace`] over [`Vec3x8`]), the row math
+//! [`SoftStep`] and [`friction_cone`] per lane, and every sum is taken in
+//! the scalar solve's order: each lane's impulses equal those of its own
+//! scalar solve bit for bit.
 
 use std::mem::take;
 use std::ops::Range;
 
 use wide::f32x8;
 
-use super::{friction_cone, ContactParams, ContactSolver, Real, SoftStep};
+use glam::Vec3;
+
+#[cfg(doc)]
+use super::ContactSolver;
+use super::{friction_cone, limit_row, sphere_contact, ContactParams, Real, SoftStep};
 use crate::model::RobotModel;
 use crate::physics::aba::AbaWorkspace;
-use crate::spatial::{Force, Motion, Vec3x8};
+use crate::physics::kinematics::Kinematics;
+use crate::spatial::{Force, Motion, Vec3x8, Vector3};
+use crate::terrain::Heightfield;
 
 pub use crate::spatial::LANES;
 
@@ -42,13 +48,11 @@ enum UnionRow {
     Contact(usize),
 }
 
-/// The contact solvers of up to [`LANES`] envs and their joint solve.
+/// The contact solve of up to [`LANES`] envs side by side: per substep
+/// [`Self::detect`], [`Self::prepare`], [`Self::gauss_seidel`], then
+/// [`Self::apply_impulses`] and each lane's [`Self::write_forces`].
 #[derive(Clone, Debug)]
 pub struct ContactLanes {
-    /// One solver per lane: detect in each ([`ContactSolver::detect_rows`]),
-    /// then [`Self::prepare`], [`Self::gauss_seidel`] and
-    /// [`Self::apply_impulses`].
-    pub solvers: Vec<ContactSolver>,
     /// Each body's branch, `[num_bodies]` ([`RobotModel::branches`]).
     branches: Vec<Range<usize>>,
     /// The union's rows.
@@ -82,10 +86,17 @@ pub struct ContactLanes {
     dv: Vec<Motion<Vec3x8>>,
     bias: Vec<Force<Vec3x8>>,
     base_dv: Motion<Vec3x8>,
-    /// Each union sphere's unit impulses (normal, tangent, tangent) per
-    /// lane, body coordinates, zero where the lane lacks the contact,
-    /// `[num_contacts]`.
+    /// Each sphere's unit impulses (normal, tangent, tangent) per lane,
+    /// body coordinates, and world directions, zero where the lane lacks
+    /// the contact; its gap and pre-step normal velocity, `[num_contacts]`.
     jac: Vec<[Force<Vec3x8>; 3]>,
+    dirs: Vec<[Vec3x8; 3]>,
+    /// Where each lane has each sphere's contact, `[num_contacts]`.
+    sphere_mask: Vec<Lanes>,
+    sphere_gap: Vec<Lanes>,
+    sphere_vn: Vec<Lanes>,
+    /// Each joint's limit gap per lane, `[num_joints]`.
+    joint_gap: Vec<Lanes>,
     /// Each union joint's limit sign per lane (+1 lower, −1 upper, 0 where
     /// the lane lacks the limit), `[num_joints]`.
     sign: Vec<Lanes>,
@@ -114,12 +125,11 @@ pub struct ContactLanes {
 }
 
 impl ContactLanes {
-    /// [`LANES`] solvers sized for `model`.
+    /// The workspace for `model`.
     pub fn new(model: &RobotModel) -> Self {
         let (nj, nc) = (model.num_joints(), model.contacts.len());
         let zero = f32x8::ZERO;
         Self {
-            solvers: vec![ContactSolver::new(model); LANES],
             branches: model.branches(),
             rows: Vec::new(),
             group_of: Vec::new(),
@@ -139,6 +149,11 @@ impl ContactLanes {
             bias: Vec::new(),
             base_dv: Motion::zero(),
             jac: vec![[Force::zero(); 3]; nc],
+            dirs: vec![[Vec3x8::ZERO; 3]; nc],
+            sphere_mask: vec![zero; nc],
+            sphere_gap: vec![zero; nc],
+            sphere_vn: vec![zero; nc],
+            joint_gap: vec![zero; nj],
             sign: vec![zero; nj],
             vel: vec![Motion::zero(); model.num_bodies()],
             dqd3: vec![[zero; 3]; nj],
@@ -155,27 +170,74 @@ impl ContactLanes {
         }
     }
 
-    /// The solve of the first `k ≤ LANES` lanes up to its sweeps, each
-    /// lane's rows detected: the union laid out, the rows' Jacobians,
-    /// gaps and pre-step normal velocities per lane, the leg blocks and
-    /// base coupling from the lanes' ABA `aba` (this substep's), and the
-    /// rows' free velocities at the free-motion velocity `(base_vel, qd)`
-    /// (`qd`: `[num_joints]`). Returns where the responses were finite.
-    pub fn prepare(
+    /// The contacts and limits of the first `k ≤ LANES` lanes, at the
+    /// placements and twists `kin` and joint angles `q` (`[num_joints]`)
+    /// of the substep: each sphere's contact frame and each joint's limit
+    /// row per lane, zero where a lane has none, and the union of rows
+    /// laid out.
+    pub fn detect(
         &mut self,
         k: usize,
+        model: &RobotModel,
+        kin: &Kinematics<Vec3x8>,
+        terrain: &Heightfield,
+        params: &ContactParams,
+        q: &[Lanes],
+    ) {
+        assert!(k <= LANES, "at most {LANES} lanes");
+        let used = f32x8::from_lanes(|l| l as f32).simd_lt(f32x8::splat(k as f32));
+        let zero = f32x8::ZERO;
+        for (s, sphere) in model.contacts.iter().enumerate() {
+            let c = sphere_contact(sphere, kin, terrain, params.margin);
+            let on = c.active & used;
+            self.sphere_on[s] = on.to_bitmask() != 0;
+            self.sphere_mask[s] = on;
+            let off = Force::zero();
+            self.jac[s] = c.jac.map(|j| Force {
+                ang: Vec3x8::select(on, j.ang, off.ang),
+                lin: Vec3x8::select(on, j.lin, off.lin),
+            });
+            self.dirs[s] = c.dirs.map(|d| Vec3x8::select(on, d, Vec3x8::ZERO));
+            self.sphere_gap[s] = on.select(c.gap, zero);
+            self.sphere_vn[s] = on.select(c.vn_before, zero);
+        }
+        for (j, jt) in model.joints.iter().enumerate() {
+            let (sign, gap) = limit_row(q[j], jt.lower, jt.upper, params.joint_limit_margin);
+            let sign = if params.joint_limits {
+                used.select(sign, zero)
+            } else {
+                zero
+            };
+            self.joint_on[j] = sign.simd_ne(zero).to_bitmask() != 0;
+            (self.sign[j], self.joint_gap[j]) = (sign, gap);
+        }
+        self.lay_out(model);
+    }
+
+    /// The solve up to its sweeps, after [`Self::detect`]: the rows'
+    /// gaps and pre-step normal velocities, the leg blocks and base
+    /// coupling from the lanes' ABA `aba` (this substep's), and the rows'
+    /// free velocities at the free-motion velocity `(base_vel, qd)` (`qd`:
+    /// `[num_joints]`). Returns where the responses were finite.
+    pub fn prepare(
+        &mut self,
         model: &RobotModel,
         aba: &mut AbaWorkspace<Vec3x8>,
         base_vel: &Motion<Vec3x8>,
         qd: &[Lanes],
     ) -> Lanes {
-        assert!(k <= LANES, "at most {LANES} lanes");
-        self.lay_out(k, model);
         let finite = f32x8::splat(1.0).simd_gt(f32x8::ZERO);
         if self.rows.is_empty() {
             return finite;
         }
-        self.load_rows(k);
+        for &s in &self.spheres {
+            let u = self.sphere_row[s];
+            self.gap[u..u + 3].fill(self.sphere_gap[s]);
+            self.vn_before[u..u + 3].fill(self.sphere_vn[s]);
+        }
+        for &j in &self.joints {
+            self.gap[self.joint_row[j]] = self.joint_gap[j];
+        }
         let finite = self.build_blocks(model, aba);
         aba.kin.velocities_for(model, base_vel, qd, &mut self.vel);
         for (u, row) in self.rows.iter().enumerate() {
@@ -190,13 +252,13 @@ impl ContactLanes {
         finite
     }
 
-    /// The sweeps of the first `k` lanes after [`Self::prepare`], with
-    /// each lane's friction coefficient `mu[l]` and restitution
-    /// `restitution[l]`: afterwards each solver holds its impulses, as
-    /// its own [`ContactSolver::gauss_seidel`] would have left them.
+    /// The sweeps after [`Self::prepare`], with each lane's friction
+    /// coefficient `mu[l]` and restitution `restitution[l]`: afterwards
+    /// each lane holds the impulses its own
+    /// [`ContactSolver::gauss_seidel`] would have left
+    /// ([`Self::contact_impulse`], [`Self::limit_impulse`]).
     pub fn gauss_seidel(
         &mut self,
-        k: usize,
         p: &ContactParams,
         [mu, restitution]: [&[f32; LANES]; 2],
         dt: f32,
@@ -205,18 +267,33 @@ impl ContactLanes {
             return;
         }
         self.sweeps(p, f32x8::from(*mu), f32x8::from(*restitution), dt);
-        for l in 0..k {
-            let solver = &mut self.solvers[l];
-            let nc = 3 * solver.active.len();
-            for (i, c) in solver.active.iter().enumerate() {
-                let u = self.sphere_row[c.sphere];
-                for d in 0..3 {
-                    solver.lambda[3 * i + d] = self.lambda[u + d].as_array()[l];
-                }
-            }
-            for (i, lim) in solver.limits.iter().enumerate() {
-                solver.lambda[nc + i] = self.lambda[self.joint_row[lim.joint]].as_array()[l];
-            }
+    }
+
+    /// Lane `l`'s solved impulses (N·s) along sphere `s`'s normal and
+    /// tangents, `None` where the lane has no such contact.
+    pub fn contact_impulse(&self, l: usize, s: usize) -> Option<[f32; 3]> {
+        let u = self.sphere_row[s];
+        let active = self.sphere_on[s] && self.sphere_mask[s].to_bitmask() >> l & 1 == 1;
+        active.then(|| std::array::from_fn(|d| self.lambda[u + d].lane(l)))
+    }
+
+    /// Lane `l`'s solved impulse (N·m·s) of joint `j`'s limit row, `None`
+    /// where the lane has no such row.
+    pub fn limit_impulse(&self, l: usize, j: usize) -> Option<f32> {
+        let active = self.joint_on[j] && self.sign[j].lane(l) != 0.0;
+        active.then(|| self.lambda[self.joint_row[j]].lane(l))
+    }
+
+    /// Lane `l`'s world contact force (N) of every sphere over a step
+    /// `dt` into `force_world` (`[num_contacts]`; zero without contact).
+    pub fn write_forces(&self, l: usize, dt: f32, force_world: &mut [Vec3]) {
+        force_world.fill(Vec3::ZERO);
+        let dt = f32x8::splat(dt);
+        for &s in &self.spheres {
+            let (d, u) = (&self.dirs[s], self.sphere_row[s]);
+            let lam = &self.lambda[u..u + 3];
+            let f = d[0] * lam[0] + d[1] * lam[1] + d[2] * lam[2];
+            force_world[s] = Vec3::new((f.x / dt).lane(l), (f.y / dt).lane(l), (f.z / dt).lane(l));
         }
     }
 
@@ -255,17 +332,9 @@ impl ContactLanes {
         Some((dv[0], finite))
     }
 
-    /// The union of the first `k` lanes' rows, its groups and columns, and
-    /// every lane array sized and zeroed.
-    fn lay_out(&mut self, k: usize, model: &RobotModel) {
-        self.joint_on.fill(false);
-        self.sphere_on.fill(false);
-        for s in &self.solvers[..k] {
-            s.limits.iter().for_each(|l| self.joint_on[l.joint] = true);
-            s.active
-                .iter()
-                .for_each(|c| self.sphere_on[c.sphere] = true);
-        }
+    /// The union of the detected rows, its groups and columns, and every
+    /// lane array sized and zeroed.
+    fn lay_out(&mut self, model: &RobotModel) {
         self.rows.clear();
         self.joints.clear();
         self.spheres.clear();
@@ -322,36 +391,6 @@ impl ContactLanes {
         reset(&mut self.dv, n, Motion::zero());
         reset(&mut self.bias, n, Force::zero());
         self.base_dv = Motion::zero();
-    }
-
-    /// Each lane's detected rows into the union's lanes: Jacobians, limit
-    /// signs, gaps and pre-step normal velocities, zero where the lane
-    /// lacks the row.
-    fn load_rows(&mut self, k: usize) {
-        for &s in &self.spheres {
-            let mut jac = [[Force::ZERO; LANES]; 3];
-            let (mut gap, mut vn) = ([0.0; LANES], [0.0; LANES]);
-            for (l, solver) in self.solvers[..k].iter().enumerate() {
-                if let Some(c) = solver.active.iter().find(|c| c.sphere == s) {
-                    (0..3).for_each(|d| jac[d][l] = c.jac[d]);
-                    (gap[l], vn[l]) = (c.gap, c.vn_before);
-                }
-            }
-            self.jac[s] = jac.map(|j| Force::from_lanes(&j));
-            let u = self.sphere_row[s];
-            self.gap[u..u + 3].fill(f32x8::from(gap));
-            self.vn_before[u..u + 3].fill(f32x8::from(vn));
-        }
-        for &j in &self.joints {
-            let (mut sign, mut gap) = ([0.0; LANES], [0.0; LANES]);
-            for (l, solver) in self.solvers[..k].iter().enumerate() {
-                if let Some(lim) = solver.limits.iter().find(|lim| lim.joint == j) {
-                    (sign[l], gap[l]) = (lim.sign, lim.gap);
-                }
-            }
-            self.sign[j] = f32x8::from(sign);
-            self.gap[self.joint_row[j]] = f32x8::from(gap);
-        }
     }
 
     /// Every union row's base bias and base change and its leg-block

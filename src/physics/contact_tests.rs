@@ -109,11 +109,11 @@ fn full_delassus(s: &ContactSolver, m: &RobotModel, ws: &mut AbaWorkspace) -> Ve
     w
 }
 
-/// The solve over env lanes (leg blocks, base coupling and sweeps from
-/// each lane's detected rows) leaves every lane the impulses of its own
+/// The solve over env lanes (detection, leg blocks, base coupling and
+/// sweeps) leaves every lane the contacts, limits and impulses of its own
 /// scalar solve, bit for bit, and the lanes' response to them gives every
-/// lane its own scalar response's velocities (IEEE `==`: a lane's zero
-/// impulses may turn a `-0` into `+0`): random states of every shipped
+/// lane its own scalar response's velocities and contact forces (IEEE
+/// `==`: a lane's zero impulses may turn a `-0` into `+0`): random states of every shipped
 /// robot and ANYmal C at random heights (so the lanes' active contacts and
 /// limits differ), random friction and restitution, all [`LANES`] lanes
 /// and fewer. Exact: each lane does the scalar solve's operations in its
@@ -127,6 +127,7 @@ fn lane_solve_equals_each_lanes_scalar_solve() {
         ..ContactParams::default()
     };
     let dt = 0.005;
+    let flat = Heightfield::flat();
     let (mut differing, mut limited) = (0, 0);
     for robot in &robots() {
         let m = &robot.model;
@@ -145,36 +146,44 @@ fn lane_solve_equals_each_lanes_scalar_solve() {
                 let ws = &mut aba_ws[l];
                 assert!(aba(m, &state, &tau, &[], &[], g, ws));
                 let mut forces = vec![Vec3::ZERO; m.contacts.len()];
-                let s = &mut lanes.solvers[l];
-                let flat = Heightfield::flat();
+                let mut alone = ContactSolver::new(m);
                 let (q, v, qd) = (&state.q, &state.base_vel, &state.qd);
-                s.detect_rows(m, ws, &flat, &params, q, &mut forces);
-                let mut alone = s.clone();
                 assert!(alone.prepare(m, ws, &flat, &params, q, v, qd, &mut forces));
                 mu[l] = rng.range(0.2, 1.2);
                 restitution[l] = if l % 2 == 0 { rng.range(0.0, 0.8) } else { 0.0 };
                 alone.gauss_seidel(&params, mu[l], restitution[l], dt);
                 scalar.push(alone);
             }
-            let sizes: Vec<usize> = lanes.solvers[..k].iter().map(|s| s.rows()).collect();
+            let sizes: Vec<usize> = scalar.iter().map(|s| s.rows()).collect();
             differing += usize::from(sizes.iter().any(|&n| n != sizes[0]));
-            limited += lanes.solvers[..k]
-                .iter()
-                .filter(|s| !s.limits.is_empty())
-                .count();
+            limited += scalar.iter().filter(|s| !s.limits.is_empty()).count();
             let mut aba8 = lane_aba(m, &states, g);
+            let lanes_of_joint = |f: fn(&RobotState) -> &[f32]| -> Vec<f32x8> {
+                (0..m.num_joints())
+                    .map(|j| lanes_of(&states.iter().map(|s| f(s)[j]).collect::<Vec<_>>()))
+                    .collect()
+            };
+            let (q8, qd8) = (lanes_of_joint(|s| &s.q), lanes_of_joint(|s| &s.qd));
             let vels: Vec<Motion> = states.iter().map(|s| s.base_vel).collect();
-            let qd8: Vec<f32x8> = (0..m.num_joints())
-                .map(|j| lanes_of(&states.iter().map(|s| s.qd[j]).collect::<Vec<_>>()))
-                .collect();
-            let finite = lanes.prepare(k, m, &mut aba8, &Motion::from_lanes(&vels), &qd8);
+            lanes.detect(k, m, &aba8.kin, &flat, &params, &q8);
+            let finite = lanes.prepare(m, &mut aba8, &Motion::from_lanes(&vels), &qd8);
             assert_eq!(f32x8::mask_bits(finite) & ((1 << k) - 1), (1 << k) - 1);
-            lanes.gauss_seidel(k, &params, [&mu, &restitution], dt);
+            lanes.gauss_seidel(&params, [&mu, &restitution], dt);
             for (l, alone) in scalar.iter().enumerate() {
-                assert_eq!(lanes.solvers[l].lambda, alone.lambda, "{} lane {l}", m.name);
+                let nc = 3 * alone.active.len();
+                for s in 0..m.contacts.len() {
+                    let i = alone.active.iter().position(|c| c.sphere == s);
+                    let want = i.map(|i| [0, 1, 2].map(|d| alone.lambda[3 * i + d]));
+                    assert_eq!(lanes.contact_impulse(l, s), want, "{} lane {l}", m.name);
+                }
+                for j in 0..m.num_joints() {
+                    let i = alone.limits.iter().position(|lim| lim.joint == j);
+                    let want = i.map(|i| alone.lambda[nc + i]);
+                    assert_eq!(lanes.limit_impulse(l, j), want, "{} lane {l}", m.name);
+                }
             }
             // The impulses applied side by side: each lane's velocity
-            // change is its own scalar response's.
+            // change and forces are its own scalar response's.
             let (dv, finite) = lanes.apply_impulses(m, &mut aba8).unwrap();
             assert_eq!(f32x8::mask_bits(finite) & ((1 << k) - 1), (1 << k) - 1);
             for (l, alone) in scalar.iter_mut().enumerate() {
@@ -185,13 +194,12 @@ fn lane_solve_equals_each_lanes_scalar_solve() {
                 v8 += dv.lane(l);
                 assert_eq!(v, v8, "{} lane {l}", m.name);
                 for (j, q) in qd.iter().enumerate() {
-                    assert_eq!(
-                        *q,
-                        states[l].qd[j] + lanes.dqd[j][0].as_array()[l],
-                        "{}",
-                        m.name
-                    );
+                    let q8 = states[l].qd[j] + lanes.dqd[j][0].as_array()[l];
+                    assert_eq!(*q, q8, "{}", m.name);
                 }
+                let mut forces8 = vec![Vec3::ONE; m.contacts.len()];
+                lanes.write_forces(l, dt, &mut forces8);
+                assert_eq!(forces, forces8, "{} lane {l}", m.name);
             }
             let pushed = scalar.iter().flat_map(|s| &s.lambda).any(|&x| x > 0.0);
             assert!(pushed, "{}: no impulse at all", m.name);

@@ -5,7 +5,7 @@ use glam::{Vec3, Vec3A};
 
 use super::robot_state::RobotState;
 use crate::model::{Leg, RobotModel};
-use crate::spatial::{Matrix3, Motion, Pose, Vec3x8, Vector3};
+use crate::spatial::{Matrix3, Motion, Pose, Vector3};
 
 /// The scalar of vector type `V`.
 type S<V> = <V as Vector3>::Scalar;
@@ -96,21 +96,6 @@ impl<V: Vector3> Kinematics<V> {
 }
 
 impl Kinematics {
-    /// Lane `l`'s placement in the world and twist of each of `bodies`
-    /// from the kinematics of env lanes `lanes` (what contact detection
-    /// reads); the other entries keep their values.
-    pub fn copy_lane(
-        &mut self,
-        lanes: &Kinematics<Vec3x8>,
-        l: usize,
-        bodies: impl Iterator<Item = usize>,
-    ) {
-        for b in bodies {
-            self.pose_world[b] = lanes.pose_world[b].lane(l);
-            self.vel[b] = lanes.vel[b].lane(l);
-        }
-    }
-
     /// Compute placements and velocities of every body.
     pub fn update(&mut self, model: &RobotModel, state: &RobotState) {
         let (q, qd) = (&state.q, &state.qd);

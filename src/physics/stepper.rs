@@ -20,6 +20,7 @@ use super::batch_state::BatchState;
 use super::contact::{ContactLanes, LANES};
 use super::contact_params::ContactParams;
 use super::integrate::{integrate_position, integrate_velocity_coords};
+use super::kinematics::Kinematics;
 use super::robot_state::RobotState;
 use crate::model::RobotModel;
 use crate::spatial::{lanes_of, ArticulatedInertia, Motion, Pose, Real, Vec3x8};
@@ -220,7 +221,10 @@ impl Workspace {
 
 /// The scratch of the env in one lane.
 struct LaneWorkspace {
-    aba: AbaWorkspace,
+    /// The env's body inertias, `[num_bodies]`.
+    inertia: Vec<ArticulatedInertia>,
+    /// Its placements and twists after the step, for the outputs.
+    kin: Kinematics,
     state: RobotState,
     tau: Vec<f32>,
     implicit: Vec<f32>,
@@ -231,7 +235,8 @@ impl LaneWorkspace {
     fn new(model: &RobotModel) -> Self {
         let nj = model.num_joints();
         Self {
-            aba: AbaWorkspace::new(model),
+            inertia: model.bodies.iter().map(|b| b.spatial_inertia).collect(),
+            kin: Kinematics::new(model),
             state: RobotState::zeros(model),
             tau: vec![0.0; nj],
             implicit: vec![0.0; nj],
@@ -457,7 +462,7 @@ impl CpuStepper {
                 blk.link_scale.get(e * nb..(e + 1) * nb),
                 Vec3::from_slice(&blk.com[e * 3..e * 3 + 3]),
                 &blk.payload[e * 4..e * 4 + 4],
-                &mut w.aba.body_inertia,
+                &mut w.inertia,
             );
             gravity[l] = Vec3A::from_array(self.sim.gravity)
                 + Vec3A::from_slice(&blk.gravity[e * 3..e * 3 + 3]);
@@ -468,8 +473,7 @@ impl CpuStepper {
         let k = envs.len();
         let gravity = Vec3x8::from_lanes(&gravity[..k]);
         for i in 0..nb {
-            let body: [ArticulatedInertia; LANES] =
-                std::array::from_fn(|l| ws.lanes[l].aba.body_inertia[i]);
+            let body: [ArticulatedInertia; LANES] = std::array::from_fn(|l| ws.lanes[l].inertia[i]);
             ws.aba.body_inertia[i] = ArticulatedInertia::from_lanes(&body[..k]);
         }
         for _ in 0..substeps {
@@ -500,7 +504,7 @@ impl CpuStepper {
             blk.contact_force[(e * nc + c) * 3..(e * nc + c) * 3 + 3]
                 .copy_from_slice(&f.to_array());
         }
-        let kin = &mut w.aba.kin;
+        let kin = &mut w.kin;
         kin.update(&self.model, &w.state);
         for (c, s) in self.model.contacts.iter().enumerate() {
             let at = (e * nc + c) * 3..(e * nc + c) * 3 + 3;
@@ -513,10 +517,10 @@ impl CpuStepper {
 
     /// The contacts and limits of one physics step of the first `k` lanes
     /// after their free motion, each lane's friction and restitution in
-    /// `[mu, restitution]`: each lane's contacts and limits detected env by
-    /// env, the leg blocks, sweeps and the impulses' response side by side
-    /// ([`ContactLanes`]), then each lane's forces and position
-    /// integration. Clears `ok[l]` where a response was not finite.
+    /// `[mu, restitution]`: detection, leg blocks, sweeps and the impulses'
+    /// response side by side ([`ContactLanes`]), then each lane's forces
+    /// and position integration. Clears `ok[l]` where a response was not
+    /// finite.
     fn contacts(
         &self,
         ws: &mut Workspace,
@@ -525,16 +529,12 @@ impl CpuStepper {
         ok: &mut [bool; LANES],
     ) {
         let (model, dt) = (&self.model, self.sim.dt);
-        for (w, solver) in ws.lanes[..k].iter_mut().zip(&mut ws.contacts.solvers) {
-            let (terrain, params) = (&self.terrain, &self.sim.contact);
-            solver.detect_rows(model, &w.aba, terrain, params, &w.state.q, &mut w.forces);
-        }
-        let finite = ws
-            .contacts
-            .prepare(k, model, &mut ws.aba, &ws.base_vel, &ws.qd);
+        let (terrain, params) = (&self.terrain, &self.sim.contact);
+        (ws.contacts).detect(k, model, &ws.aba.kin, terrain, params, &ws.q);
+        let finite = (ws.contacts).prepare(model, &mut ws.aba, &ws.base_vel, &ws.qd);
         let finite = f32x8::mask_bits(finite);
         (0..k).for_each(|l| ok[l] &= finite >> l & 1 == 1);
-        (ws.contacts).gauss_seidel(k, &self.sim.contact, [mu, restitution], dt);
+        (ws.contacts).gauss_seidel(params, [mu, restitution], dt);
         let applied = ws.contacts.apply_impulses(model, &mut ws.aba);
         for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
             let st = &mut w.state;
@@ -545,7 +545,7 @@ impl CpuStepper {
                 }
                 ok[l] &= f32x8::mask_bits(finite) >> l & 1 == 1;
             }
-            ws.contacts.solvers[l].write_forces(dt, &mut w.forces);
+            ws.contacts.write_forces(l, dt, &mut w.forces);
             if model.fixed_base {
                 st.base_vel = Motion::ZERO;
             }
@@ -557,9 +557,8 @@ impl CpuStepper {
     /// their lanes' states: PD torques towards the targets at each env's
     /// motor strength (env by env), kinematics, ABA under each lane's
     /// `gravity` (world, m/s²) and the velocity update side by side (into
-    /// `ws.base_vel`, `ws.qd` and each lane's state), and each lane's
-    /// contact bodies' placements and twists copied to its own workspace
-    /// for detection. Clears `ok[l]` where ABA failed.
+    /// `ws.base_vel`, `ws.qd` and each lane's state). Clears `ok[l]` where
+    /// ABA failed.
     fn free_motion(
         &self,
         ws: &mut Workspace,
@@ -607,9 +606,7 @@ impl CpuStepper {
         ws.base_vel = base_vel;
         let (acc, qdd) = (&ws.aba.base_acc, &ws.aba.qdd);
         integrate_velocity_coords(&mut ws.base_vel, &mut ws.qd, acc, qdd, f32x8::splat(dt));
-        let bodies = self.model.contacts.iter().map(|c| c.body);
         for (l, w) in ws.lanes[..k].iter_mut().enumerate() {
-            w.aba.kin.copy_lane(&ws.aba.kin, l, bodies.clone());
             ok[l] &= good >> l & 1 == 1;
             w.state.base_vel = ws.base_vel.lane(l);
             for (v, v8) in w.state.qd.iter_mut().zip(&ws.qd) {

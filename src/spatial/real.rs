@@ -3,7 +3,7 @@
 //! over [`Real`] is branch-free (both cases computed, one selected), so a
 //! lane does the same IEEE operations in the same order as one env alone.
 
-use std::ops::{Add, BitAnd, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
 
 use wide::f32x8;
 
@@ -19,9 +19,21 @@ pub trait Real:
     + Neg<Output = Self>
 {
     /// The result of a comparison, per lane.
-    type Mask: Copy + BitAnd<Output = Self::Mask>;
+    type Mask: Copy + std::fmt::Debug + BitAnd<Output = Self::Mask> + Not<Output = Self::Mask>;
+    /// Lanes: 1 for `f32`.
+    const LANES: usize;
     /// `x` in every lane.
     fn splat(x: f32) -> Self;
+    /// Lane `l`'s value.
+    fn lane(self, l: usize) -> f32;
+    /// Lane `l` from `f(l)`.
+    fn from_lanes(f: impl FnMut(usize) -> f32) -> Self;
+    /// `|self|`.
+    fn abs(self) -> Self;
+    /// `self >= other`.
+    fn ge(self, other: Self) -> Self::Mask;
+    /// `self == other`.
+    fn eq(self, other: Self) -> Self::Mask;
     /// The larger of the two, the other where one is NaN.
     fn max(self, other: Self) -> Self;
     /// Square root.
@@ -42,9 +54,30 @@ pub trait Real:
 
 impl Real for f32 {
     type Mask = bool;
+    const LANES: usize = 1;
     #[inline(always)]
     fn splat(x: f32) -> Self {
         x
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f32 {
+        self
+    }
+    #[inline(always)]
+    fn from_lanes(mut f: impl FnMut(usize) -> f32) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> bool {
+        self >= other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {
@@ -86,9 +119,30 @@ impl Real for f32 {
 
 impl Real for f32x8 {
     type Mask = f32x8;
+    const LANES: usize = 8;
     #[inline(always)]
     fn splat(x: f32) -> Self {
         f32x8::splat(x)
+    }
+    #[inline(always)]
+    fn lane(self, l: usize) -> f32 {
+        self.as_array()[l]
+    }
+    #[inline(always)]
+    fn from_lanes(f: impl FnMut(usize) -> f32) -> Self {
+        f32x8::from(std::array::from_fn::<f32, 8, _>(f))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32x8::abs(self)
+    }
+    #[inline(always)]
+    fn ge(self, other: Self) -> f32x8 {
+        self.simd_ge(other)
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> f32x8 {
+        self.simd_eq(other)
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {

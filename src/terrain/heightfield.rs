@@ -3,6 +3,8 @@
 
 use glam::Vec3;
 
+use crate::spatial::Real;
+
 /// Heights on a regular `nx × ny` grid; outside the grid the edge values
 /// extend (clamped).
 #[derive(Clone, Debug, PartialEq)]
@@ -72,27 +74,53 @@ impl Heightfield {
     /// that height function there (unit, pointing up): beyond an edge,
     /// where the edge's heights extend, the surface is flat across the edge.
     pub fn height_and_normal(&self, x: f32, y: f32) -> (f32, Vec3) {
+        let (h, [nx, ny, nz]) = self.height_and_normal_of(x, y);
+        (h, Vec3::new(nx, ny, nz))
+    }
+
+    /// [`Self::height_and_normal`] at one point per lane (the same
+    /// operations, lane by lane); the normal as `[x, y, z]`.
+    pub fn height_and_normal_of<R: Real>(&self, x: R, y: R) -> (R, [R; 3]) {
+        let spacing = R::splat(self.spacing);
         let (gx, gy) = (
-            (x - self.origin[0]) / self.spacing,
-            (y - self.origin[1]) / self.spacing,
+            (x - R::splat(self.origin[0])) / spacing,
+            (y - R::splat(self.origin[1])) / spacing,
         );
-        let fx = gx.clamp(0.0, (self.nx - 1) as f32);
-        let fy = gy.clamp(0.0, (self.ny - 1) as f32);
-        let ix = (fx as usize).min(self.nx - 2);
-        let iy = (fy as usize).min(self.ny - 2);
-        let u = fx - ix as f32;
-        let v = fy - iy as f32;
-        let h = |i: usize, j: usize| self.heights[j * self.nx + i];
-        let (h00, h10, h01, h11) = (h(ix, iy), h(ix + 1, iy), h(ix, iy + 1), h(ix + 1, iy + 1));
+        let fx = clamp(gx, (self.nx - 1) as f32);
+        let fy = clamp(gy, (self.ny - 1) as f32);
+        let mut at = [0usize; 8];
+        for (l, at) in at.iter_mut().enumerate().take(R::LANES) {
+            let ix = (fx.lane(l) as usize).min(self.nx - 2);
+            let iy = (fy.lane(l) as usize).min(self.ny - 2);
+            *at = iy * self.nx + ix;
+        }
+        let corner = |di: usize| R::from_lanes(|l| self.heights[at[l] + di]);
+        let (h00, h10) = (corner(0), corner(1));
+        let (h01, h11) = (corner(self.nx), corner(self.nx + 1));
+        let u = fx - R::from_lanes(|l| (at[l] % self.nx) as f32);
+        let v = fy - R::from_lanes(|l| (at[l] / self.nx) as f32);
+        let one = R::splat(1.0);
         let height =
-            h00 * (1.0 - u) * (1.0 - v) + h10 * u * (1.0 - v) + h01 * (1.0 - u) * v + h11 * u * v;
+            h00 * (one - u) * (one - v) + h10 * u * (one - v) + h01 * (one - u) * v + h11 * u * v;
         // Beyond an edge the height is the edge's, so the surface is flat
         // across it: no slope along that axis there.
-        let (inside_x, inside_y) = ((gx == fx) as u8 as f32, (gy == fy) as u8 as f32);
-        let dhdx = inside_x * ((h10 - h00) * (1.0 - v) + (h11 - h01) * v) / self.spacing;
-        let dhdy = inside_y * ((h01 - h00) * (1.0 - u) + (h11 - h10) * u) / self.spacing;
-        (height, Vec3::new(-dhdx, -dhdy, 1.0).normalize())
+        let inside = |g: R, f: R| R::select(g.eq(f), one, R::splat(0.0));
+        let (inside_x, inside_y) = (inside(gx, fx), inside(gy, fy));
+        let dhdx = inside_x * ((h10 - h00) * (one - v) + (h11 - h01) * v) / spacing;
+        let dhdy = inside_y * ((h01 - h00) * (one - u) + (h11 - h10) * u) / spacing;
+        // glam's `Vec3::normalize`: times the reciprocal of the length.
+        let (nx, ny, nz) = (-dhdx, -dhdy, one);
+        let inv = one / (nx * nx + ny * ny + nz * nz).sqrt();
+        (height, [nx * inv, ny * inv, nz * inv])
     }
+}
+
+/// `x` clamped to `[0, hi]` as `f32::clamp` does (NaN stays NaN).
+#[inline(always)]
+fn clamp<R: Real>(x: R, hi: f32) -> R {
+    let (lo, hi) = (R::splat(0.0), R::splat(hi));
+    let x = R::select(x.lt(lo), lo, x);
+    R::select(x.gt(hi), hi, x)
 }
 
 #[cfg(test)]
