@@ -61,35 +61,13 @@ fn bench_stages(c: &mut Criterion) {
         b.iter(|| kin.update(m, std::hint::black_box(&s)))
     });
     let mut ws = AbaWorkspace::new(m);
-    c.bench_function("stage/aba/a1", |b| {
-        b.iter(|| {
-            aba(
-                m,
-                std::hint::black_box(&s),
-                &tau,
-                &[],
-                &implicit,
-                g,
-                &mut ws,
-            )
-        })
-    });
+    let one_aba =
+        |ws: &mut AbaWorkspace| aba(m, std::hint::black_box(&s), &tau, &[], &implicit, g, ws);
+    c.bench_function("stage/aba/a1", |b| b.iter(|| one_aba(&mut ws)));
     // Kinematics and ABA of 8 envs (the same state in each): one by one,
     // then side by side in lanes.
     c.bench_function("stage/aba/a1_x8", |b| {
-        b.iter(|| {
-            for _ in 0..LANES {
-                aba(
-                    m,
-                    std::hint::black_box(&s),
-                    &tau,
-                    &[],
-                    &implicit,
-                    g,
-                    &mut ws,
-                );
-            }
-        })
+        b.iter(|| (0..LANES).for_each(|_| _ = one_aba(&mut ws)))
     });
     let mut aba8 = AbaWorkspace::<Vec3x8>::new(m);
     let [q8, qd8, tau8, implicit8] = [&s.q, &s.qd, &tau, &implicit]

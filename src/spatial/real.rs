@@ -46,8 +46,6 @@ pub trait Real:
     fn le(self, other: Self) -> Self::Mask;
     /// `if_true` where `mask` holds, else `if_false`.
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
-    /// Where the value is finite (neither NaN nor ±∞).
-    fn finite(self) -> Self::Mask;
     /// Bit `l` set where lane `l` of `mask` holds (bit 0 for `f32`).
     fn mask_bits(mask: Self::Mask) -> u32;
 }
@@ -108,10 +106,6 @@ impl Real for f32 {
         }
     }
     #[inline(always)]
-    fn finite(self) -> bool {
-        self.is_finite()
-    }
-    #[inline(always)]
     fn mask_bits(mask: bool) -> u32 {
         mask as u32
     }
@@ -167,10 +161,6 @@ impl Real for f32x8 {
     #[inline(always)]
     fn select(mask: f32x8, if_true: Self, if_false: Self) -> Self {
         mask.select(if_true, if_false)
-    }
-    #[inline(always)]
-    fn finite(self) -> f32x8 {
-        self.is_finite()
     }
     #[inline(always)]
     fn mask_bits(mask: f32x8) -> u32 {
