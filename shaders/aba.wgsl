@@ -22,45 +22,54 @@ var<private> w_implicit: array<f32, NJA>;
 // 1 / L_jj on the diagonal so solves multiply).
 fn cholesky6(i: Inertia6) -> bool {
     var m: array<f32, 36>;
-    for (var r = 0u; r < 3u; r++) {
-        for (var c = 0u; c < 3u; c++) {
-            m[r * 6u + c] = i.ang[c][r];
-            m[r * 6u + c + 3u] = i.cross[c][r];
-            m[(r + 3u) * 6u + c] = i.cross[r][c];
-            m[(r + 3u) * 6u + c + 3u] = i.lin[c][r];
-        }
-    }
-    for (var j = 0u; j < 6u; j++) {
-        var d = m[j * 6u + j];
-        for (var k = 0u; k < j; k++) { d -= w_chol[j * 6u + k] * w_chol[j * 6u + k]; }
-        if (!(d > 0.0)) { return false; }
+    #unroll r in 0..3
+    #unroll c in 0..3
+        m[$r * 6u + $c] = i.ang[$c][$r];
+        m[$r * 6u + $c + 3u] = i.cross[$c][$r];
+        m[($r + 3u) * 6u + $c] = i.cross[$r][$c];
+        m[($r + 3u) * 6u + $c + 3u] = i.lin[$c][$r];
+    #end
+    #end
+    var ok = true;
+    #unroll j in 0..6
+        var d = m[$j * 6u + $j];
+        #unroll k in 0..$j
+            d -= w_chol[$j * 6u + $k] * w_chol[$j * 6u + $k];
+        #end
+        ok = ok && d > 0.0;
         let inv = 1.0 / sqrt(d);
-        w_chol[j * 6u + j] = inv;
-        for (var r = j + 1u; r < 6u; r++) {
-            var s = m[r * 6u + j];
-            for (var k = 0u; k < j; k++) { s -= w_chol[r * 6u + k] * w_chol[j * 6u + k]; }
-            w_chol[r * 6u + j] = s * inv;
-        }
-    }
-    return true;
+        w_chol[$j * 6u + $j] = inv;
+        #unroll r in $j + 1..6
+            var s = m[$r * 6u + $j];
+            #unroll k in 0..$j
+                s -= w_chol[$r * 6u + $k] * w_chol[$j * 6u + $k];
+            #end
+            w_chol[$r * 6u + $j] = s * inv;
+        #end
+    #end
+    return ok;
 }
 
 // Solve I a = f with the factor in w_chol.
 fn chol_solve(f: Force) -> Motion {
     var b = array<f32, 6>(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z);
     var y: array<f32, 6>;
-    for (var i = 0u; i < 6u; i++) {
-        var s = b[i];
-        for (var k = 0u; k < i; k++) { s -= w_chol[i * 6u + k] * y[k]; }
-        y[i] = s * w_chol[i * 6u + i];
-    }
+    #unroll i in 0..6
+        var s = b[$i];
+        #unroll k in 0..$i
+            s -= w_chol[$i * 6u + $k] * y[$k];
+        #end
+        y[$i] = s * w_chol[$i * 6u + $i];
+    #end
     var x: array<f32, 6>;
-    for (var ii = 0u; ii < 6u; ii++) {
-        let i = 5u - ii;
-        var s = y[i];
-        for (var k = i + 1u; k < 6u; k++) { s -= w_chol[k * 6u + i] * x[k]; }
-        x[i] = s * w_chol[i * 6u + i];
-    }
+    // Rows 5 down to 0: row 5 - ii.
+    #unroll ii in 0..6
+        var s = y[5u - $ii];
+        #unroll k in 6 - $ii..6
+            s -= w_chol[$k * 6u + 5u - $ii] * x[$k];
+        #end
+        x[5u - $ii] = s * w_chol[(5u - $ii) * 6u + 5u - $ii];
+    #end
     return Motion(vec3<f32>(x[0], x[1], x[2]), vec3<f32>(x[3], x[4], x[5]));
 }
 
@@ -70,13 +79,13 @@ fn chol_solve(f: Force) -> Motion {
 // per-body scale (env parameter rows E_LINK_SCALE + i), the base's centre
 // of mass shifted by `com`, plus the payload.
 fn env_inertias(env: u32, n: u32, scale: f32, com: vec3<f32>, payload_mass: f32, payload_pos: vec3<f32>) {
-    for (var i = 0u; i < NB; i++) {
-        let o = i * B_STRIDE;
-        let s = scale * env_params[(E_LINK_SCALE + i) * n + env];
+    #unroll i in 0..NB
+        let o = $i * B_STRIDE;
+        let s = scale * env_params[(E_LINK_SCALE + $i) * n + env];
         var c = mv3(o + B_COM);
-        if (i == 0u) { c += com; }
-        w_body_inertia[i] = rigid_inertia(model_at(o + B_MASS) * s, c, mm3(o + B_ICOM) * s);
-    }
+        if ($i == 0u) { c += com; }
+        w_body_inertia[$i] = rigid_inertia(model_at(o + B_MASS) * s, c, mm3(o + B_ICOM) * s);
+    #end
     if (payload_mass != 0.0) {
         w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));
     }
@@ -85,19 +94,20 @@ fn env_inertias(env: u32, n: u32, scale: f32, com: vec3<f32>, payload_mass: f32,
 // Forward dynamics for w_tau, w_implicit; writes w_base_acc and w_qdd.
 fn aba(gravity: vec3<f32>) -> bool {
     update_kinematics();
-    for (var i = 0u; i < NB; i++) {
-        let v = w_vel[i];
-        let ri = w_body_inertia[i];
-        w_ia[i] = ri;
-        w_bias_force[i] = cross_force(v, inertia_mul(ri, v));
-        if (i == 0u) {
-            w_bias_acc[i] = motion_zero();
-        } else {
-            w_bias_acc[i] = cross_motion(v, joint_motion(i, s_qd[i - 1u]));
-        }
-    }
-    for (var ii = 1u; ii < NB; ii++) {
-        let i = NB - ii;
+    let v0 = w_vel[0];
+    w_ia[0] = w_body_inertia[0];
+    w_bias_force[0] = cross_force(v0, inertia_mul(w_body_inertia[0], v0));
+    w_bias_acc[0] = motion_zero();
+    #unroll i in 1..NB
+        let v = w_vel[$i];
+        let ri = w_body_inertia[$i];
+        w_ia[$i] = ri;
+        w_bias_force[$i] = cross_force(v, inertia_mul(ri, v));
+        w_bias_acc[$i] = cross_motion(v, joint_motion($i, s_qd[$i - 1u]));
+    #end
+    // Bodies NB - 1 down to 1: body NB - ii.
+    #unroll ii in 1..NB
+        let i = NB - $ii;
         let s = joint_axis(i);
         let ia = w_ia[i];
         let u_col = Force(ia.ang * s, transpose(ia.cross) * s);
@@ -113,7 +123,7 @@ fn aba(gravity: vec3<f32>) -> bool {
         let up = w_pose_up[i];
         w_ia[p] = inertia_add(w_ia[p], inertia_to_parent(up, ia_a));
         w_bias_force[p] = fadd(w_bias_force[p], force_to_parent(up, pa));
-    }
+    #end
     let g_base = Motion(vec3<f32>(0.0), transpose(w_pose_world[0].rot) * gravity);
     var ok = true;
     var a0 = mscale(g_base, -1.0);
@@ -122,13 +132,13 @@ fn aba(gravity: vec3<f32>) -> bool {
         a0 = chol_solve(fscale(w_bias_force[0], -1.0));
     }
     w_bias_acc[0] = a0;
-    for (var i = 1u; i < NB; i++) {
-        let p = body_parent(i);
-        let a = madd(motion_from_parent(w_pose_up[i], w_bias_acc[p]), w_bias_acc[i]);
-        let qdd = (w_u[i] - mdot(a, w_u_col[i])) * w_d_inv[i];
-        w_qdd[i - 1u] = qdd;
-        w_bias_acc[i] = madd(a, joint_motion(i, qdd));
-    }
+    #unroll i in 1..NB
+        let p = body_parent($i);
+        let a = madd(motion_from_parent(w_pose_up[$i], w_bias_acc[p]), w_bias_acc[$i]);
+        let qdd = (w_u[$i] - mdot(a, w_u_col[$i])) * w_d_inv[$i];
+        w_qdd[$i - 1u] = qdd;
+        w_bias_acc[$i] = madd(a, joint_motion($i, qdd));
+    #end
     w_base_acc = madd(a0, g_base);
     if (fixed_base()) { w_base_acc = motion_zero(); }
     return ok;
@@ -138,6 +148,8 @@ fn aba(gravity: vec3<f32>) -> bool {
 // body coordinates, negated as ABA biases: w_resp_force[i] = -f_i) and
 // w_resp_tau (joint impulses on each body's joint); the backward pass sums
 // into w_resp_force, so clear_impulses() both before the next response.
+// The impulses act on `body` and its ancestors only (NB: on any body), so
+// the backward pass walks that path alone (elsewhere the bias is zero).
 // Returns the base change; writes the twist changes of bodies `first` until
 // `end` (a range whose bodies' parents are the base or in the range) into
 // w_resp_vel and their joint-rate changes into w_dqd, with the base moving
@@ -147,32 +159,41 @@ fn aba(gravity: vec3<f32>) -> bool {
 var<private> w_dqd: array<f32, NJA>;
 var<private> w_resp_tau: array<f32, NB>;
 
-fn impulse_response(first: u32, end: u32, hold_base: bool) -> Motion {
-    for (var ii = 1u; ii < NB; ii++) {
-        let i = NB - ii;
-        let s = joint_axis(i);
-        let p = w_resp_force[i];
-        let u = w_resp_tau[i] - dot(s, p.ang);
-        w_u[i] = u;
-        let pa = fadd(p, fscale(w_u_col[i], u * w_d_inv[i]));
-        let par = body_parent(i);
-        w_resp_force[par] = fadd(w_resp_force[par], force_to_parent(w_pose_up[i], pa));
-    }
+fn impulse_response(body: u32, first: u32, end: u32, hold_base: bool) -> Motion {
+    #unroll ii in 1..NB
+        let i = NB - $ii;
+        if (body == NB || on_path(body, i)) {
+            let s = joint_axis(i);
+            let p = w_resp_force[i];
+            let u = w_resp_tau[i] - dot(s, p.ang);
+            w_u[i] = u;
+            let pa = fadd(p, fscale(w_u_col[i], u * w_d_inv[i]));
+            let par = body_parent(i);
+            w_resp_force[par] = fadd(w_resp_force[par], force_to_parent(w_pose_up[i], pa));
+        } else {
+            w_u[i] = 0.0;
+        }
+    #end
     var a0 = motion_zero();
     if (!fixed_base()) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
     w_resp_vel[0] = a0;
     if (hold_base) { w_resp_vel[0] = motion_zero(); }
-    for (var i = first; i < end; i++) {
-        let par = body_parent(i);
-        let a = motion_from_parent(w_pose_up[i], w_resp_vel[par]);
-        let qdd = (w_u[i] - mdot(a, w_u_col[i])) * w_d_inv[i];
-        w_dqd[i - 1u] = qdd;
-        w_resp_vel[i] = madd(a, joint_motion(i, qdd));
-    }
+    #unroll i in 1..NB
+        if ($i >= first && $i < end) {
+            let par = body_parent($i);
+            let a = motion_from_parent(w_pose_up[$i], w_resp_vel[par]);
+            let qdd = (w_u[$i] - mdot(a, w_u_col[$i])) * w_d_inv[$i];
+            w_dqd[$i - 1u] = qdd;
+            w_resp_vel[$i] = madd(a, joint_motion($i, qdd));
+        }
+    #end
     return a0;
 }
 
 // Clear the impulse inputs of impulse_response.
 fn clear_impulses() {
-    for (var i = 0u; i < NB; i++) { w_resp_force[i] = force_zero(); w_resp_tau[i] = 0.0; }
+    #unroll i in 0..NB
+        w_resp_force[$i] = force_zero();
+        w_resp_tau[$i] = 0.0;
+    #end
 }

@@ -18,12 +18,12 @@ fn cartesian_leg(l: u32, env: u32, n: u32) {
     let kd = pv3(P_CART_KD);
     let jkd = params[P_CART_JOINT_KD];
     let f = kp * (goal - p) - kd * v;
-    for (var k = 0u; k < 3u; k++) {
-        let j = leg_joint(l, k);
-        let col = w_leg_jac[k];
+    #unroll k in 0..3
+        let j = leg_joint(l, $k);
+        let col = w_leg_jac[$k];
         w_tau[j] = dot(col, f) - jkd * s_qd[j];
         w_implicit[j] = dot(kd * col, col) + jkd;
-    }
+    #end
 }
 
 fn actuator_torques(env: u32, strength: f32, dt: f32) {
@@ -31,18 +31,21 @@ fn actuator_torques(env: u32, strength: f32, dt: f32) {
     let sat = params[P_MOTOR_SAT];
     let vlim = params[P_MOTOR_VLIM];
     let n = u32(params[P_NUM_ENVS]);
-    let legs = u32(params[P_CART_LEGS]);
-    if (legs > 0u) {
-        for (var l = 0u; l < legs; l++) { cartesian_leg(l, env, n); }
+    // NL (the composed shader's Cartesian legs) is P_CART_LEGS.
+    if (NL > 0u) {
+        #unroll l in 0..NL
+            cartesian_leg($l, env, n);
+        #end
     } else {
-        for (var j = 0u; j < NJ; j++) {
-            let b = j + 1u;
+        #unroll j in 0..NJ
+            let b = $j + 1u;
             let kd = bf(b, B_KD);
-            w_tau[j] = bf(b, B_KP) * (targets[j * n + env] - s_q[j]) - kd * s_qd[j];
-            w_implicit[j] = kd;
-        }
+            w_tau[$j] = bf(b, B_KP) * (targets[$j * n + env] - s_q[$j]) - kd * s_qd[$j];
+            w_implicit[$j] = kd;
+        #end
     }
-    for (var j = 0u; j < NJ; j++) {
+    #unroll j in 0..NJ
+        let j = $j;
         let b = j + 1u;
         let e = bf(b, B_EFFORT);
         let damping = bf(b, B_DAMPING);
@@ -61,5 +64,5 @@ fn actuator_torques(env: u32, strength: f32, dt: f32) {
         var imp = damping;
         if (!saturated) { imp += strength * w_implicit[j]; }
         w_implicit[j] = dt * imp;
-    }
+    #end
 }

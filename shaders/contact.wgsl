@@ -37,52 +37,56 @@ var<private> k_vel: array<Motion, NB>;
 var<private> k_forces: array<vec3<f32>, NC>;
 
 fn detect_contacts() {
-    for (var si = 0u; si < NC; si++) {
-        let body = u32(cf(si, C_BODY));
-        let center = contact_center(si);
-        let radius = cf(si, C_RADIUS);
-        let cw = pose_point(w_pose_world[body], center);
-        let hn = height_and_normal(cw.x, cw.y);
-        let n = hn.yzw;
-        let gap = n.z * (cw.z - hn.x) - radius;
-        c_active[si] = gap < params[P_MARGIN];
-        if (!c_active[si]) { continue; }
-        let rot_t = transpose(w_pose_world[body].rot);
-        let p_body = center - radius * (rot_t * n);
-        var t1: vec3<f32>;
-        if (abs(n.x) < 0.9) { t1 = normalize(vec3<f32>(1.0, 0.0, 0.0) - n.x * n); } else { t1 = normalize(vec3<f32>(0.0, 1.0, 0.0) - n.y * n); }
-        let dirs = array<vec3<f32>, 3>(n, t1, cross(n, t1));
-        var jac: array<Force, 3>;
-        for (var d = 0u; d < 3u; d++) {
-            let f = rot_t * dirs[d];
-            jac[d] = Force(cross(p_body, f), f);
-        }
-        c_gap[si] = gap;
-        c_dirs[si] = dirs;
-        c_jac[si] = jac;
-        c_vn_before[si] = mdot(w_vel[body], jac[0]);
-    }
+    #unroll si in 0..NC
+        detect_contact($si);
+    #end
+}
+
+fn detect_contact(si: u32) {
+    let body = sphere_body(si);
+    let center = contact_center(si);
+    let radius = cf(si, C_RADIUS);
+    let cw = pose_point(w_pose_world[body], center);
+    let hn = height_and_normal(cw.x, cw.y);
+    let n = hn.yzw;
+    let gap = n.z * (cw.z - hn.x) - radius;
+    c_active[si] = gap < params[P_MARGIN];
+    if (!c_active[si]) { return; }
+    let rot_t = transpose(w_pose_world[body].rot);
+    let p_body = center - radius * (rot_t * n);
+    var t1: vec3<f32>;
+    if (abs(n.x) < 0.9) { t1 = normalize(vec3<f32>(1.0, 0.0, 0.0) - n.x * n); } else { t1 = normalize(vec3<f32>(0.0, 1.0, 0.0) - n.y * n); }
+    let dirs = array<vec3<f32>, 3>(n, t1, cross(n, t1));
+    var jac: array<Force, 3>;
+    #unroll d in 0..3
+        let f = rot_t * dirs[$d];
+        jac[$d] = Force(cross(p_body, f), f);
+    #end
+    c_gap[si] = gap;
+    c_dirs[si] = dirs;
+    c_jac[si] = jac;
+    c_vn_before[si] = mdot(w_vel[body], jac[0]);
 }
 
 fn detect_limits() {
     let on = params[P_LIMITS_ON] > 0.5;
     let margin = params[P_LIMIT_MARGIN];
-    for (var j = 0u; j < NJ; j++) {
-        let lo = s_q[j] - bf(j + 1u, B_LOWER);
-        let hi = bf(j + 1u, B_UPPER) - s_q[j];
-        l_active[j] = on && (lo < margin || hi < margin);
+    #unroll j in 0..NJ
+        let lo = s_q[$j] - bf($j + 1u, B_LOWER);
+        let hi = bf($j + 1u, B_UPPER) - s_q[$j];
+        l_active[$j] = on && (lo < margin || hi < margin);
         if (lo < margin) {
-            l_sign[j] = 1.0; l_gap[j] = lo;
+            l_sign[$j] = 1.0; l_gap[$j] = lo;
         } else {
-            l_sign[j] = -1.0; l_gap[j] = hi;
+            l_sign[$j] = -1.0; l_gap[$j] = hi;
         }
-    }
+    #end
 }
 
 // Row r (3c + d: sphere c, direction d; 3 NC + j: joint j's limit): the
 // body it acts on, and its unit impulse put in w_resp_force / w_resp_tau.
 fn row_body(r: u32) -> u32 {
-    if (r < 3u * NC) { return u32(cf(r / 3u, C_BODY)); }
+    if (r < 3u * NC) { return sphere_body(r / 3u); }
     return r - 3u * NC + 1u;
 }
 
@@ -104,7 +108,7 @@ fn slot_gain(s: u32) -> f32 {
     let r = u32(row);
     if (r < 3u * NC) {
         if (!c_active[r / 3u]) { return 0.0; }
-        return mdot(w_resp_vel[u32(cf(r / 3u, C_BODY))], c_jac[r / 3u][r % 3u]);
+        return mdot(w_resp_vel[sphere_body(r / 3u)], c_jac[r / 3u][r % 3u]);
     }
     let j = r - 3u * NC;
     if (!l_active[j]) { return 0.0; }
@@ -116,40 +120,48 @@ fn slot_gain(s: u32) -> f32 {
 fn build_slot(r: u32, s: u32) {
     clear_impulses();
     let body = set_row_impulse(r);
-    k_dv[s] = impulse_response(branch_start(body), branch_end(body), true);
+    k_dv[s] = impulse_response(body, branch_start(body), branch_end(body), true);
     k_bias[s] = w_resp_force[0];
     let first = (s / MAXGS) * MAXGS;
-    for (var k = 0u; k < k_last[s / MAXGS]; k++) { k_wleg[s * MAXGS + k] = slot_gain(first + k); }
+    #unroll k in 0..MAXGS
+        if ($k < k_last[s / MAXGS]) { k_wleg[s * MAXGS + $k] = slot_gain(first + $k); }
+    #end
     k_diag[s] = k_wleg[s * MAXGS + s - first] - mdot(k_dv[s], k_bias[s]);
     k_inv_w[s] = 1.0 / k_diag[s];
 }
 
 fn build_blocks() {
-    for (var i = 0u; i < NC; i++) {
-        if (!c_active[i]) { continue; }
-        for (var d = 0u; d < 3u; d++) { build_slot(3u * i + d, sphere_slot(i) + d); }
-    }
-    for (var j = 0u; j < NJ; j++) {
-        if (l_active[j]) { build_slot(3u * NC + j, limit_slot(j)); }
-    }
+    #unroll i in 0..NC
+        if (c_active[$i]) {
+            #unroll d in 0..3
+                build_slot(3u * $i + $d, sphere_slot($i) + $d);
+            #end
+        }
+    #end
+    #unroll j in 0..NJ
+        if (l_active[$j]) { build_slot(3u * NC + $j, limit_slot($j)); }
+    #end
 }
 
 // (s_vel, s_qd) += M^-1 J^T lambda: one response of all solved impulses.
 fn apply_impulses() {
     clear_impulses();
-    for (var i = 0u; i < NC; i++) {
-        if (!c_active[i]) { continue; }
-        let j = c_jac[i];
-        let s = sphere_slot(i);
-        let f = fadd(fadd(fscale(j[0], k_lambda[s]), fscale(j[1], k_lambda[s + 1u])), fscale(j[2], k_lambda[s + 2u]));
-        let body = u32(cf(i, C_BODY));
-        w_resp_force[body] = fadd(w_resp_force[body], fscale(f, -1.0));
-    }
-    for (var j = 0u; j < NJ; j++) {
-        if (l_active[j]) { w_resp_tau[j + 1u] += l_sign[j] * k_lambda[limit_slot(j)]; }
-    }
-    s_vel = madd(s_vel, impulse_response(1u, NB, false));
-    for (var j = 0u; j < NJ; j++) { s_qd[j] += w_dqd[j]; }
+    #unroll i in 0..NC
+        if (c_active[$i]) {
+            let j = c_jac[$i];
+            let s = sphere_slot($i);
+            let f = fadd(fadd(fscale(j[0], k_lambda[s]), fscale(j[1], k_lambda[s + 1u])), fscale(j[2], k_lambda[s + 2u]));
+            let body = sphere_body($i);
+            w_resp_force[body] = fadd(w_resp_force[body], fscale(f, -1.0));
+        }
+    #end
+    #unroll j in 0..NJ
+        if (l_active[$j]) { w_resp_tau[$j + 1u] += l_sign[$j] * k_lambda[limit_slot($j)]; }
+    #end
+    s_vel = madd(s_vel, impulse_response(NB, 1u, NB, false));
+    #unroll j in 0..NJ
+        s_qd[$j] += w_dqd[$j];
+    #end
 }
 
 // Slot s's velocity under the impulses so far.
@@ -165,7 +177,9 @@ fn set_impulse(s: u32, value: f32) {
     if (delta == 0.0) { return; }
     k_base_dv = madd(k_base_dv, mscale(k_dv[s], delta));
     let first = (s / MAXGS) * MAXGS;
-    for (var k = 0u; k < k_last[s / MAXGS]; k++) { k_vleg[first + k] += k_wleg[s * MAXGS + k] * delta; }
+    #unroll k in 0..MAXGS
+        if ($k < k_last[s / MAXGS]) { k_vleg[first + $k] += k_wleg[s * MAXGS + $k] * delta; }
+    #end
 }
 
 // inv_w = 1 / W_rr (k_inv_w, hoisted out of the sweeps).
@@ -186,88 +200,114 @@ fn gauss_seidel(mu: f32, restitution: f32, dt: f32) {
     let iters = u32(params[P_ITERATIONS]);
     let thresh = params[P_RESTITUTION_THRESHOLD];
     for (var it = 0u; it < iters; it++) {
-        for (var j = 0u; j < NJ; j++) {
-            if (!l_active[j]) { continue; }
-            let r = limit_slot(j);
-            if (!(k_diag[r] > 0.0)) { continue; }
-            let lambda = k_lambda[r];
-            set_impulse(r, max(lambda + soft_delta(row_velocity(r), l_gap[j], lambda, k_inv_w[r], dt), 0.0));
-        }
-        for (var i = 0u; i < NC; i++) {
-            if (!c_active[i]) { continue; }
-            let rn = sphere_slot(i);
-            if (!(k_diag[rn] > 0.0)) { continue; }
-            let vn = row_velocity(rn);
-            let lambda = k_lambda[rn];
-            let bounce = restitution > 0.0 && c_vn_before[i] < -thresh;
-            var delta: f32;
-            if (bounce && c_gap[i] <= 0.0) {
-                delta = -(vn + restitution * c_vn_before[i]) * k_inv_w[rn];
-            } else {
-                delta = soft_delta(vn, c_gap[i], lambda, k_inv_w[rn], dt);
-            }
-            let nl = max(lambda + delta, 0.0);
-            set_impulse(rn, nl);
-            let r1 = rn + 1u;
-            let r2 = rn + 2u;
-            if (!(k_diag[r1] > 0.0 && k_diag[r2] > 0.0)) { continue; }
-            var l1 = k_lambda[r1] - row_velocity(r1) * k_inv_w[r1];
-            var l2 = k_lambda[r2] - row_velocity(r2) * k_inv_w[r2];
-            // Inside the cone costs no square root.
-            let limit = mu * nl;
-            let norm2 = l1 * l1 + l2 * l2;
-            if (norm2 > limit * limit) {
-                let norm = sqrt(norm2);
-                var s = 0.0;
-                if (norm > 0.0) { s = limit / norm; }
-                l1 *= s;
-                l2 *= s;
-            }
-            set_impulse(r1, l1);
-            set_impulse(r2, l2);
-        }
+        #unroll j in 0..NJ
+            limit_sweep($j, dt);
+        #end
+        #unroll i in 0..NC
+            contact_sweep($i, mu, restitution, thresh, dt);
+        #end
     }
+}
+
+// One Gauss-Seidel update of joint j's limit row.
+fn limit_sweep(j: u32, dt: f32) {
+    if (!l_active[j]) { return; }
+    let r = limit_slot(j);
+    if (!(k_diag[r] > 0.0)) { return; }
+    let lambda = k_lambda[r];
+    set_impulse(r, max(lambda + soft_delta(row_velocity(r), l_gap[j], lambda, k_inv_w[r], dt), 0.0));
+}
+
+// One Gauss-Seidel update of sphere i's normal row, then its tangent rows
+// projected on the friction cone.
+fn contact_sweep(i: u32, mu: f32, restitution: f32, thresh: f32, dt: f32) {
+    if (!c_active[i]) { return; }
+    let rn = sphere_slot(i);
+    if (!(k_diag[rn] > 0.0)) { return; }
+    let vn = row_velocity(rn);
+    let lambda = k_lambda[rn];
+    let bounce = restitution > 0.0 && c_vn_before[i] < -thresh;
+    var delta: f32;
+    if (bounce && c_gap[i] <= 0.0) {
+        delta = -(vn + restitution * c_vn_before[i]) * k_inv_w[rn];
+    } else {
+        delta = soft_delta(vn, c_gap[i], lambda, k_inv_w[rn], dt);
+    }
+    let nl = max(lambda + delta, 0.0);
+    set_impulse(rn, nl);
+    let r1 = rn + 1u;
+    let r2 = rn + 2u;
+    if (!(k_diag[r1] > 0.0 && k_diag[r2] > 0.0)) { return; }
+    var l1 = k_lambda[r1] - row_velocity(r1) * k_inv_w[r1];
+    var l2 = k_lambda[r2] - row_velocity(r2) * k_inv_w[r2];
+    // Inside the cone costs no square root.
+    let limit = mu * nl;
+    let norm2 = l1 * l1 + l2 * l2;
+    if (norm2 > limit * limit) {
+        let norm = sqrt(norm2);
+        var s = 0.0;
+        if (norm > 0.0) { s = limit / norm; }
+        l1 *= s;
+        l2 *= s;
+    }
+    set_impulse(r1, l1);
+    set_impulse(r2, l2);
 }
 
 // Resolve contacts and limits on the free velocity in s_vel / s_qd.
 fn solve_contacts(mu: f32, restitution: f32, dt: f32) {
-    for (var c = 0u; c < NC; c++) { k_forces[c] = vec3<f32>(0.0); }
+    #unroll c in 0..NC
+        k_forces[$c] = vec3<f32>(0.0);
+    #end
     detect_contacts();
     detect_limits();
     var any = false;
-    for (var c = 0u; c < NC; c++) { any = any || c_active[c]; }
-    for (var j = 0u; j < NJ; j++) { any = any || l_active[j]; }
+    #unroll c in 0..NC
+        any = any || c_active[$c];
+    #end
+    #unroll j in 0..NJ
+        any = any || l_active[$j];
+    #end
     if (!any) { return; }
-    for (var g = 0u; g < NG; g++) { k_last[g] = 0u; }
-    for (var c = 0u; c < NC; c++) {
-        if (c_active[c]) { let s = sphere_slot(c); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 3u); }
-    }
-    for (var j = 0u; j < NJ; j++) {
-        if (l_active[j]) { let s = limit_slot(j); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 1u); }
-    }
+    #unroll g in 0..NG
+        k_last[$g] = 0u;
+    #end
+    #unroll c in 0..NC
+        if (c_active[$c]) { let s = sphere_slot($c); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 3u); }
+    #end
+    #unroll j in 0..NJ
+        if (l_active[$j]) { let s = limit_slot($j); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 1u); }
+    #end
     build_blocks();
     // Body twists of the free velocity on this substep's placements.
     k_vel[0] = s_vel;
     if (fixed_base()) { k_vel[0] = motion_zero(); }
-    for (var i = 1u; i < NB; i++) {
-        k_vel[i] = madd(motion_from_parent(w_pose_up[i], k_vel[body_parent(i)]), joint_motion(i, s_qd[i - 1u]));
-    }
-    for (var s = 0u; s < NS; s++) { k_lambda[s] = 0.0; k_vleg[s] = 0.0; }
-    for (var i = 0u; i < NC; i++) {
-        if (!c_active[i]) { continue; }
-        let v = k_vel[u32(cf(i, C_BODY))];
-        for (var d = 0u; d < 3u; d++) { k_vleg[sphere_slot(i) + d] = mdot(v, c_jac[i][d]); }
-    }
-    for (var j = 0u; j < NJ; j++) {
-        if (l_active[j]) { k_vleg[limit_slot(j)] = l_sign[j] * s_qd[j]; }
-    }
+    #unroll i in 1..NB
+        k_vel[$i] = madd(motion_from_parent(w_pose_up[$i], k_vel[body_parent($i)]), joint_motion($i, s_qd[$i - 1u]));
+    #end
+    #unroll s in 0..NS
+        k_lambda[$s] = 0.0;
+        k_vleg[$s] = 0.0;
+    #end
+    #unroll i in 0..NC
+        if (c_active[$i]) {
+            let v = k_vel[sphere_body($i)];
+            #unroll d in 0..3
+                k_vleg[sphere_slot($i) + $d] = mdot(v, c_jac[$i][$d]);
+            #end
+        }
+    #end
+    #unroll j in 0..NJ
+        if (l_active[$j]) { k_vleg[limit_slot($j)] = l_sign[$j] * s_qd[$j]; }
+    #end
     k_base_dv = motion_zero();
     gauss_seidel(mu, restitution, dt);
     apply_impulses();
-    for (var i = 0u; i < NC; i++) {
-        if (!c_active[i]) { continue; }
-        let d = c_dirs[i];
-        let s = sphere_slot(i);
-        k_forces[i] = (d[0] * k_lambda[s] + d[1] * k_lambda[s + 1u] + d[2] * k_lambda[s + 2u]) / dt;
-    }
+    #unroll i in 0..NC
+        if (c_active[$i]) {
+            let d = c_dirs[$i];
+            let s = sphere_slot($i);
+            k_forces[$i] = (d[0] * k_lambda[s] + d[1] * k_lambda[s + 1u] + d[2] * k_lambda[s + 2u]) / dt;
+        }
+    #end
 }

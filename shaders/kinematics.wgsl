@@ -28,13 +28,13 @@ fn update_kinematics() {
     w_pose_world[0] = base;
     w_vel[0] = s_vel;
     if (fixed_base()) { w_vel[0] = motion_zero(); }
-    for (var i = 1u; i < NB; i++) {
-        let p = body_parent(i);
-        let up = joint_pose(i, s_q[i - 1u]);
-        w_pose_up[i] = up;
-        w_pose_world[i] = pose_then(w_pose_world[p], up);
-        w_vel[i] = madd(motion_from_parent(up, w_vel[p]), joint_motion(i, s_qd[i - 1u]));
-    }
+    #unroll i in 1..NB
+        let p = body_parent($i);
+        let up = joint_pose($i, s_q[$i - 1u]);
+        w_pose_up[$i] = up;
+        w_pose_world[$i] = pose_then(w_pose_world[p], up);
+        w_vel[$i] = madd(motion_from_parent(up, w_vel[p]), joint_motion($i, s_qd[$i - 1u]));
+    #end
 }
 
 // Foot of leg l relative to its hip (the first joint's origin), base-frame
@@ -45,13 +45,15 @@ fn leg_foot(l: u32) -> vec3<f32> {
     var pose = Pose(mat3x3<f32>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0)), vec3<f32>(0.0));
     var axes: array<vec3<f32>, 3>;
     var origins: array<vec3<f32>, 3>;
-    for (var k = 0u; k < 3u; k++) {
-        let j = leg_joint(l, k);
+    #unroll k in 0..3
+        let j = leg_joint(l, $k);
         pose = pose_then(pose, joint_pose(j + 1u, s_q[j]));
-        axes[k] = pose.rot * joint_axis(j + 1u);
-        origins[k] = pose.trans;
-    }
+        axes[$k] = pose.rot * joint_axis(j + 1u);
+        origins[$k] = pose.trans;
+    #end
     let foot = pose_point(pose, mv3(leg_record(l) + L_FOOT));
-    for (var k = 0u; k < 3u; k++) { w_leg_jac[k] = cross(axes[k], foot - origins[k]); }
+    #unroll k in 0..3
+        w_leg_jac[$k] = cross(axes[$k], foot - origins[$k]);
+    #end
     return foot - mv3((leg_joint(l, 0u) + 1u) * B_STRIDE + B_TRANS);
 }

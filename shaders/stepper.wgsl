@@ -1,7 +1,8 @@
 // One policy step of one env per invocation: decimation x (actuator ->
 // kinematics + ABA -> integrate velocity -> contacts -> integrate position),
 // mirrors src/physics/stepper.rs. State is field-major: field k of env e at
-// state[k * num_envs + e].
+// state[k * num_envs + e]. Reads `state` and `out`, writes every field of
+// `state_next` and `out_next`.
 
 #include "actuator.wgsl"
 #include "contact.wgsl"
@@ -14,22 +15,30 @@ fn load_env(env: u32, n: u32) {
     s_quat = vec4<f32>(st(S_QUAT, env, n), st(S_QUAT + 1u, env, n), st(S_QUAT + 2u, env, n), st(S_QUAT + 3u, env, n));
     s_vel = Motion(vec3<f32>(st(S_ANG, env, n), st(S_ANG + 1u, env, n), st(S_ANG + 2u, env, n)),
                    vec3<f32>(st(S_LIN, env, n), st(S_LIN + 1u, env, n), st(S_LIN + 2u, env, n)));
-    for (var j = 0u; j < NJ; j++) {
-        s_q[j] = st(S_Q + j, env, n);
-        s_qd[j] = st(S_QD + j, env, n);
-    }
+    #unroll j in 0..NJ
+        s_q[$j] = st(S_Q + $j, env, n);
+        s_qd[$j] = st(S_QD + $j, env, n);
+    #end
 }
 
+fn put(k: u32, env: u32, n: u32, v: f32) { state_next[k * n + env] = v; }
+
 fn store_env(env: u32, n: u32) {
-    state[S_POS * n + env] = s_pos.x; state[(S_POS + 1u) * n + env] = s_pos.y; state[(S_POS + 2u) * n + env] = s_pos.z;
-    state[S_QUAT * n + env] = s_quat.x; state[(S_QUAT + 1u) * n + env] = s_quat.y;
-    state[(S_QUAT + 2u) * n + env] = s_quat.z; state[(S_QUAT + 3u) * n + env] = s_quat.w;
-    state[S_ANG * n + env] = s_vel.ang.x; state[(S_ANG + 1u) * n + env] = s_vel.ang.y; state[(S_ANG + 2u) * n + env] = s_vel.ang.z;
-    state[S_LIN * n + env] = s_vel.lin.x; state[(S_LIN + 1u) * n + env] = s_vel.lin.y; state[(S_LIN + 2u) * n + env] = s_vel.lin.z;
-    for (var j = 0u; j < NJ; j++) {
-        state[(S_Q + j) * n + env] = s_q[j];
-        state[(S_QD + j) * n + env] = s_qd[j];
-    }
+    put(S_POS, env, n, s_pos.x); put(S_POS + 1u, env, n, s_pos.y); put(S_POS + 2u, env, n, s_pos.z);
+    put(S_QUAT, env, n, s_quat.x); put(S_QUAT + 1u, env, n, s_quat.y);
+    put(S_QUAT + 2u, env, n, s_quat.z); put(S_QUAT + 3u, env, n, s_quat.w);
+    put(S_ANG, env, n, s_vel.ang.x); put(S_ANG + 1u, env, n, s_vel.ang.y); put(S_ANG + 2u, env, n, s_vel.ang.z);
+    put(S_LIN, env, n, s_vel.lin.x); put(S_LIN + 1u, env, n, s_vel.lin.y); put(S_LIN + 2u, env, n, s_vel.lin.z);
+    #unroll j in 0..NJ
+        put(S_Q + $j, env, n, s_q[$j]);
+        put(S_QD + $j, env, n, s_qd[$j]);
+    #end
+}
+
+// A faulted env stays as it was: its state and outputs carried over.
+fn carry_env(env: u32, n: u32) {
+    for (var k = 0u; k < S_QD + NJ; k++) { state_next[k * n + env] = state[k * n + env]; }
+    for (var k = 0u; k <= O_FAULT; k++) { out_next[k * n + env] = out[k * n + env]; }
 }
 
 // Not NaN or infinite by the exponent bits (a driver may fold `x == x` to
@@ -41,7 +50,9 @@ fn sane() -> bool {
     ok = ok && finite(s_quat.x) && finite(s_quat.y) && finite(s_quat.z) && finite(s_quat.w);
     ok = ok && finite(s_vel.ang.x) && finite(s_vel.ang.y) && finite(s_vel.ang.z);
     ok = ok && finite(s_vel.lin.x) && finite(s_vel.lin.y) && finite(s_vel.lin.z);
-    for (var j = 0u; j < NJ; j++) { ok = ok && finite(s_q[j]) && finite(s_qd[j]); }
+    #unroll j in 0..NJ
+        ok = ok && finite(s_q[$j]) && finite(s_qd[$j]);
+    #end
     return ok;
 }
 
@@ -50,7 +61,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let n = u32(params[P_NUM_ENVS]);
     let env = gid.x;
     if (env >= n) { return; }
-    if (out[O_FAULT * n + env] != 0.0) { return; }
+    if (out[O_FAULT * n + env] != 0.0) {
+        carry_env(env, n);
+        return;
+    }
     let dt = params[P_DT];
     let gravity = pv3(P_GRAVITY) + vec3<f32>(env_params[E_GRAVITY * n + env], env_params[(E_GRAVITY + 1u) * n + env], env_params[(E_GRAVITY + 2u) * n + env]);
     let friction = env_params[E_FRICTION * n + env];
@@ -72,26 +86,30 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     ok = ok && sane();
     if (!ok) {
-        out[O_FAULT * n + env] = 1.0;
+        carry_env(env, n);
+        out_next[O_FAULT * n + env] = 1.0;
         return;
     }
     store_env(env, n);
-    for (var j = 0u; j < NJ; j++) { out[(O_TORQUE + j) * n + env] = w_tau[j]; }
-    for (var c = 0u; c < NC; c++) {
-        out[(O_FORCE + 3u * c) * n + env] = k_forces[c].x;
-        out[(O_FORCE + 3u * c + 1u) * n + env] = k_forces[c].y;
-        out[(O_FORCE + 3u * c + 2u) * n + env] = k_forces[c].z;
-    }
+    out_next[O_FAULT * n + env] = 0.0;
+    #unroll j in 0..NJ
+        out_next[(O_TORQUE + $j) * n + env] = w_tau[$j];
+    #end
+    #unroll c in 0..NC
+        out_next[(O_FORCE + 3u * $c) * n + env] = k_forces[$c].x;
+        out_next[(O_FORCE + 3u * $c + 1u) * n + env] = k_forces[$c].y;
+        out_next[(O_FORCE + 3u * $c + 2u) * n + env] = k_forces[$c].z;
+    #end
     // Where the spheres are after the step, and how fast they move.
     update_kinematics();
-    for (var c = 0u; c < NC; c++) {
-        let body = u32(cf(c, C_BODY));
-        let center = contact_center(c);
+    #unroll c in 0..NC
+        let body = sphere_body($c);
+        let center = contact_center($c);
         let p = pose_point(w_pose_world[body], center);
         let v = w_pose_world[body].rot * (w_vel[body].lin + cross(w_vel[body].ang, center));
-        for (var d = 0u; d < 3u; d++) {
-            out[(O_SPHERE_POS + 3u * c + d) * n + env] = p[d];
-            out[(O_SPHERE_VEL + 3u * c + d) * n + env] = v[d];
-        }
-    }
+        #unroll d in 0..3
+            out_next[(O_SPHERE_POS + 3u * $c + $d) * n + env] = p[$d];
+            out_next[(O_SPHERE_VEL + 3u * $c + $d) * n + env] = v[$d];
+        #end
+    #end
 }

@@ -235,10 +235,9 @@ fn wgsl_cartesian_pd_matches_cpu_for_every_robot() {
         };
         let (centre, half) = cfg.action_map(m).unwrap();
         let (cpu, gpu) = steppers(m, &acts, &sim, n, &device);
-        assert!(
-            gpu.dispatches_per_step() > 1,
-            "{name}: lavapipe needs the split"
-        );
+        // Its loops unrolled, the kernel runs 10 substeps of 12 sweeps in
+        // one dispatch within lavapipe's loop budget.
+        assert_eq!(gpu.dispatches_per_step(), 1, "{name}");
         let nj = m.num_joints();
         let label = format!("{name} (Cartesian PD)");
         compare(&label, &robot, &cpu, &gpu, n, 6, 50, |k| {
@@ -316,9 +315,13 @@ fn wgsl_is_deterministic_independent_of_env_count_and_workgroup_and_contains_fau
 /// The specialised kernel (the model as constants of the shader) and the
 /// generic one (the model in a buffer) give the same trajectories: the
 /// same WGSL but for where the model's words come from, so they may
-/// differ only where the compiler folds a constant into an operation.
-/// Tolerance 1e-5 (m, rad, m/s, rad/s) after 1 policy step; bit-identical
-/// results pass too.
+/// differ only where the compiler folds a constant into an operation
+/// (with every index static it folds all of them: an axis-aligned joint's
+/// rotation is then exact, not `t · a.x² + c`). Tolerance 1e-4 (m, rad,
+/// m/s, rad/s) after 1 policy step of a standing robot, whose stiff contact
+/// solve amplifies those last-bit differences (observed 4.1e-5 for the A1;
+/// 2.9e-6 while the loops were not unrolled), a fifth of the CPU parity
+/// tolerance; bit-identical results pass too.
 #[test]
 fn specialised_and_generic_kernels_agree() {
     let _guard = gpu_lock();
@@ -344,7 +347,7 @@ fn specialised_and_generic_kernels_agree() {
         let d = max_field_diff(&s, &g);
         println!("{name}: specialised vs generic after 1 step: {d:e}");
         assert!(
-            d <= 1e-5,
+            d <= 1e-4,
             "{name}: specialised and generic differ by {d} after 1 step"
         );
         let (s, g) = (

@@ -63,10 +63,10 @@ fn specialised_model_constants_are_the_packed_words() {
     );
     let a1 = prelude("a1", KernelVariant::Specialised);
     assert!(
-        !a1.contains("binding(6)"),
+        !a1.contains("binding(8)"),
         "the specialised kernel binds no model"
     );
-    assert!(prelude("a1", KernelVariant::Generic).contains("binding(6)"));
+    assert!(prelude("a1", KernelVariant::Generic).contains("binding(8)"));
 }
 
 #[test]
@@ -79,7 +79,7 @@ fn the_video_shader_validates() {
 
 #[test]
 fn stepper_has_one_entry_point_with_the_declared_bindings() {
-    for (variant, count) in [(KernelVariant::Specialised, 6), (KernelVariant::Generic, 7)] {
+    for (variant, count) in [(KernelVariant::Specialised, 8), (KernelVariant::Generic, 9)] {
         let src = compose("stepper.wgsl", &prelude("a1", variant)).unwrap();
         let m = validate(&src).unwrap();
         assert_eq!(m.entry_points.len(), 1);
@@ -148,5 +148,120 @@ fn private_workspace_is_read_off_the_shader() {
         let floor = 4 * (rows * rows + 2 * 27 * nb);
         assert!(bytes >= floor, "{name}: {bytes} B < {floor} B");
         println!("{name}: {bytes} B private per invocation ({rows} rows)");
+    }
+}
+
+/// The values of the `u32` or `i32` array constant `name` of `m`.
+fn table(m: &naga::Module, name: &str) -> Vec<i64> {
+    let (_, c) = m
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no constant {name}"));
+    let naga::Expression::Compose { ref components, .. } = m.global_expressions[c.init] else {
+        panic!("{name} is not an array");
+    };
+    components
+        .iter()
+        .map(|&h| match m.global_expressions[h] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v as i64,
+            naga::Expression::Literal(naga::Literal::I32(v)) => v as i64,
+            ref other => panic!("{name}: {other:?}"),
+        })
+        .collect()
+}
+
+/// The structure tables the unrolled loops index are the model's: each
+/// body's parent and branch, each sphere's body, each joint's limit slot,
+/// and the bodies on each body's path to the base.
+#[test]
+fn structure_tables_are_the_models() {
+    for name in SHIPPED {
+        let robot = shipped(name);
+        let m = &robot.model;
+        let module = validate(&prelude(name, KernelVariant::Specialised)).unwrap();
+        let parents = table(&module, "PARENT");
+        let want: Vec<i64> = m
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| if i == 0 { 0 } else { b.parent as i64 })
+            .collect();
+        assert_eq!(parents, want, "{name}");
+        let branches = m.branches();
+        assert_eq!(
+            table(&module, "BRANCH_START"),
+            branches.iter().map(|r| r.start as i64).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            table(&module, "BRANCH_END"),
+            branches.iter().map(|r| r.end as i64).collect::<Vec<_>>()
+        );
+        let bodies: Vec<i64> = m.contacts.iter().map(|c| c.body as i64).collect();
+        assert_eq!(table(&module, "SPHERE_BODY"), bodies, "{name}");
+        let nb = m.num_bodies();
+        let on_path = table(&module, "ON_PATH");
+        for b in 0..nb {
+            let mut path = vec![0; nb];
+            let mut i = b;
+            while i != 0 {
+                path[i] = 1;
+                i = m.bodies[i].parent;
+            }
+            assert_eq!(on_path[b * nb..(b + 1) * nb], path[..], "{name}: body {b}");
+        }
+        // Every limit and sphere slot holds its row.
+        let rows = table(&module, "SLOT_ROW");
+        let nc = m.contacts.len() as i64;
+        for (j, &s) in table(&module, "LIMIT_SLOT").iter().enumerate() {
+            assert_eq!(rows[s as usize], 3 * nc + j as i64, "{name}: joint {j}");
+        }
+        for (c, &s) in table(&module, "SPHERE_SLOT").iter().enumerate() {
+            assert_eq!(
+                rows[s as usize..s as usize + 3],
+                [3 * c as i64, 3 * c as i64 + 1, 3 * c as i64 + 2]
+            );
+        }
+    }
+}
+
+/// Loops in a block, nested ones included.
+fn loops(block: &naga::Block) -> usize {
+    block
+        .iter()
+        .map(|s| match s {
+            naga::Statement::Loop {
+                body, continuing, ..
+            } => 1 + loops(body) + loops(continuing),
+            naga::Statement::Block(b) => loops(b),
+            naga::Statement::If { accept, reject, .. } => loops(accept) + loops(reject),
+            naga::Statement::Switch { cases, .. } => cases.iter().map(|c| loops(&c.body)).sum(),
+            _ => 0,
+        })
+        .sum()
+}
+
+/// Composition unrolls every loop over bodies, spheres, joints and slots:
+/// the stepper kernel keeps the substep loop, the Gauss–Seidel sweeps and
+/// the two that carry a faulted env's fields over, whatever the robot, so
+/// that every workspace index is static and lavapipe's loop budget
+/// (`GpuLayout::loop_trips_per_substep`) counts one trip per substep and
+/// sweep.
+#[test]
+fn the_stepper_kernel_loops_only_over_substeps_and_sweeps() {
+    for name in SHIPPED {
+        let src = compose("stepper.wgsl", &prelude(name, KernelVariant::Specialised)).unwrap();
+        let m = validate(&src).unwrap();
+        let mut per_function: Vec<(String, usize)> = m
+            .functions
+            .iter()
+            .map(|(_, f)| (f.name.clone().unwrap_or_default(), loops(&f.body)))
+            .filter(|(_, n)| *n > 0)
+            .collect();
+        per_function.push(("main".into(), loops(&m.entry_points[0].function.body)));
+        per_function.sort();
+        let want =
+            [("carry_env", 2), ("gauss_seidel", 1), ("main", 1)].map(|(f, n)| (f.to_string(), n));
+        assert_eq!(per_function, want, "{name}");
     }
 }

@@ -300,35 +300,16 @@ impl GpuLayout {
         3 * self.nc + self.nj
     }
 
-    /// Worst-case loop iterations of one substep of `shaders/stepper.wgsl`
-    /// with `pgs_iterations` Gauss–Seidel sweeps: every sphere touching and
-    /// every joint at a limit (all `max_rows` slots active). Counts each
-    /// loop's trips as the shaders write them: actuator and ABA passes,
-    /// contact and limit detection, one impulse response per slot for the
-    /// Delassus factors and its leg-block column (`max_group_len` trips),
-    /// per sweep one impulse update (a leg-block column) per limit row and
-    /// three per contact, and the response that applies the impulses.
-    /// Mesa's llvmpipe (lavapipe) stops every loop of an invocation
-    /// once their trips add up to 65,535 (`LP_MAX_TGSI_LOOP_ITERATIONS`), so
-    /// the stepper splits a policy step into dispatches under that budget
-    /// there.
+    /// Loop trips of one substep of `shaders/stepper.wgsl` with
+    /// `pgs_iterations` Gauss–Seidel sweeps: the substep loop's one and one
+    /// per sweep. Every other loop (over bodies, spheres, joints, slots) is
+    /// unrolled when the shader is composed (`#unroll`), so none depends on
+    /// the robot. Mesa's llvmpipe (lavapipe) stops every loop of an
+    /// invocation once their trips add up to 65,535
+    /// (`LP_MAX_TGSI_LOOP_ITERATIONS`), so the stepper splits a policy step
+    /// into dispatches under that budget there.
     pub fn loop_trips_per_substep(&self, pgs_iterations: u32) -> u64 {
-        let (nb, nj, nc) = (self.nb as u64, self.nj as u64, self.nc as u64);
-        let rows = self.max_rows() as u64;
-        let group = self.max_group_len as u64;
-        // 6x6 Cholesky factor and solve, with their inner loops.
-        let cholesky = 6 + 6 * 6 * 6 / 2;
-        let solve = 2 * (6 + 6 * 6 / 2);
-        let actuator = 5 * nj;
-        let aba = 3 * nb + cholesky + solve + 2 * nj;
-        let detect = 4 * nc + nj;
-        // Clearing the impulses, backward pass, base solve, forward pass.
-        let response = 3 * nb + solve;
-        let blocks = rows * (response + group) + 4 * nc + nj;
-        let apply = response + nc + 2 * nj;
-        let solve_rest = 8 * nc + 3 * nj + nb + self.ng as u64 + self.slots() as u64;
-        let sweeps = pgs_iterations as u64 * (nj + nc + (nj + 3 * nc) * group);
-        actuator + aba + detect + blocks + solve_rest + sweeps + apply + 2 * nj
+        1 + pgs_iterations as u64
     }
 
     /// WGSL `const` declarations for every offset and size.
@@ -376,7 +357,131 @@ impl GpuLayout {
         variant: KernelVariant,
         packed: &[f32],
     ) -> String {
-        self.wgsl_constants(workgroup_size) + &Self::wgsl_model(variant, packed)
+        self.wgsl_constants(workgroup_size)
+            + &self.wgsl_tables(packed)
+            + &Self::wgsl_model(variant, packed)
+    }
+
+    /// Cartesian legs (leg records) in `packed` ([`Self::pack_model`]).
+    pub fn cartesian_legs(&self, packed: &[f32]) -> u32 {
+        (packed.len() as u32).saturating_sub(self.legs_offset()) / leg::STRIDE
+    }
+
+    /// The robot's structure as WGSL `const` tables read off `packed`
+    /// ([`Self::pack_model`]), for both kernel variants: `PARENT`,
+    /// `BRANCH_START`, `BRANCH_END` per body, `SPHERE_BODY`, `SPHERE_SLOT`
+    /// per sphere, `LIMIT_SLOT` per joint, `SLOT_ROW` per slot (−1:
+    /// padding), `LEG_JOINTS` (3 per Cartesian leg, `NL` legs) and
+    /// `ON_PATH[b · NB + i]`, 1 where body `i > 0` is `b` or one of its
+    /// ancestors. The shaders' body, sphere, joint and slot loops are
+    /// unrolled (`#unroll`), so every index into these tables is a literal
+    /// once the driver's compiler inlines the shader's functions, the
+    /// table reads fold, and every workspace index built from them is
+    /// static.
+    pub fn wgsl_tables(&self, packed: &[f32]) -> String {
+        let (nb, nc, nj, ns) = (
+            self.nb as usize,
+            self.nc as usize,
+            self.nj as usize,
+            self.slots() as usize,
+        );
+        let body = |i: usize, f: u32| packed[i * body::STRIDE as usize + f as usize];
+        let sphere = |c: usize, f: u32| {
+            packed[(self.nb * body::STRIDE) as usize + c * contact::STRIDE as usize + f as usize]
+        };
+        let slots = (self.nb * body::STRIDE + self.nc * contact::STRIDE) as usize;
+        let legs = self.cartesian_legs(packed) as usize;
+        let parent = |i: usize| {
+            if i == 0 {
+                0
+            } else {
+                body(i, body::PARENT) as usize
+            }
+        };
+        let mut on_path = vec![0u32; nb * nb];
+        for b in 0..nb {
+            let mut i = b;
+            while i != 0 {
+                on_path[b * nb + i] = 1;
+                i = parent(i);
+            }
+        }
+        let table = |name: &str, ty: &str, values: Vec<String>| {
+            let values = if values.is_empty() {
+                vec![format!("0{ty}")]
+            } else {
+                values
+            };
+            let n = values.len();
+            let ty = if ty == "i" { "i32" } else { "u32" };
+            format!(
+                "const {name}: array<{ty}, {n}> = array<{ty}, {n}>({});\n",
+                values.join(", ")
+            )
+        };
+        let u = |v: f32| format!("{}u", v as u32);
+        let mut s = format!("const NL: u32 = {legs}u;\n");
+        s += &table(
+            "PARENT",
+            "u",
+            (0..nb).map(|i| format!("{}u", parent(i))).collect(),
+        );
+        s += &table(
+            "BRANCH_START",
+            "u",
+            (0..nb).map(|i| u(body(i, body::BRANCH_START))).collect(),
+        );
+        s += &table(
+            "BRANCH_END",
+            "u",
+            (0..nb).map(|i| u(body(i, body::BRANCH_END))).collect(),
+        );
+        s += &table(
+            "SPHERE_BODY",
+            "u",
+            (0..nc).map(|c| u(sphere(c, contact::BODY))).collect(),
+        );
+        s += &table(
+            "SPHERE_SLOT",
+            "u",
+            (0..nc).map(|c| u(sphere(c, contact::SLOT))).collect(),
+        );
+        s += &table(
+            "LIMIT_SLOT",
+            "u",
+            (1..=nj).map(|i| u(body(i, body::LIMIT_SLOT))).collect(),
+        );
+        s += &table(
+            "SLOT_ROW",
+            "i",
+            (0..ns.max(1))
+                .map(|k| {
+                    format!(
+                        "{}i",
+                        packed[slots + k * slot::STRIDE as usize + slot::ROW as usize] as i32
+                    )
+                })
+                .collect(),
+        );
+        let leg_base = self.legs_offset() as usize;
+        s += &table(
+            "LEG_JOINTS",
+            "u",
+            (0..legs)
+                .flat_map(|l| {
+                    (0..3).map(move |k| {
+                        leg_base + l * leg::STRIDE as usize + (leg::JOINTS as usize) + k
+                    })
+                })
+                .map(|o| u(packed[o]))
+                .collect(),
+        );
+        s += &table(
+            "ON_PATH",
+            "u",
+            on_path.iter().map(|v| format!("{v}u")).collect(),
+        );
+        s
     }
 
     /// The WGSL that gives the kernel `model_at(o)`, word `o` of `packed`
@@ -386,7 +491,7 @@ impl GpuLayout {
     pub fn wgsl_model(variant: KernelVariant, packed: &[f32]) -> String {
         match variant {
             KernelVariant::Generic => {
-                "@group(0) @binding(6) var<storage, read_write> model: array<f32>;
+                "@group(0) @binding(8) var<storage, read_write> model: array<f32>;
                  fn model_at(o: u32) -> f32 { return model[o]; }
 "
                 .into()

@@ -1,8 +1,9 @@
 //! The WGSL batched stepper (`shaders/stepper.wgsl`): one dispatch per policy
 //! step, one invocation per env looping over the substeps, launched on Burn's
 //! own compute client over Burn tensors' buffers. No CPU round trip inside
-//! a step; [`GpuStepper::upload`] and [`GpuStepper::download`] are the only
-//! transfers. On lavapipe, whose compiler ends an invocation's loops after
+//! a step, and no copy: each dispatch reads the state and writes the next
+//! one into a buffer of its own; [`GpuStepper::upload`] and
+//! [`GpuStepper::download`] are the only transfers. On lavapipe, whose compiler ends an invocation's loops after
 //! 65,535 trips in all, a policy step is split into as few dispatches as
 //! keep each under that budget ([`GpuLayout::loop_trips_per_substep`]).
 
@@ -305,8 +306,8 @@ impl GpuStepper {
     /// (`[num_joints, num_envs]`, on the device): one kernel dispatch (on
     /// lavapipe, [`Self::dispatches_per_step`]).
     pub fn step(&self, st: &mut GpuState, targets: &Tensor<2>) {
-        for (k, params) in self.dispatches.iter().enumerate() {
-            self.launch(st, targets, params, k == 0);
+        for params in &self.dispatches {
+            self.launch(st, targets, params);
         }
     }
 
@@ -319,24 +320,18 @@ impl GpuStepper {
     /// same kernel with zero substeps; torques and forces read zero).
     pub fn kinematics(&self, st: &mut GpuState) {
         let zeros = Tensor::<2>::zeros([self.layout.nj as usize, self.num_envs], &self.device);
-        self.launch(st, &zeros, &self.kinematics_params, true);
+        self.launch(st, &zeros, &self.kinematics_params);
     }
 
-    /// One dispatch over `st`. The kernel writes the state and outputs in
-    /// place, so with `fresh` it first copies them into buffers of their
-    /// own: tensors the caller took before (clones, views) keep their
-    /// values.
-    fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>, fresh: bool) {
-        let own = |t: &Tensor<2>| {
-            let c = cube(t.clone());
-            if fresh {
-                c.copy()
-            } else {
-                c
-            }
-        };
-        let state = own(&st.state);
-        let out = own(&st.out);
+    /// One dispatch over `st`: the kernel reads the state and outputs and
+    /// writes the next ones into new buffers (ping-pong, no copy), which
+    /// become `st`'s; tensors the caller took before (clones, views) keep
+    /// their values.
+    fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>) {
+        let state = cube(st.state.clone());
+        let out = cube(st.out.clone());
+        let next = |t: &Tensor<2>| cube(Tensor::<2>::empty(t.shape(), &self.device));
+        let (state_next, out_next) = (next(&st.state), next(&st.out));
         let params = cube(params.clone());
         let heights = cube(self.heights.clone());
         let targets = cube(targets.clone());
@@ -353,7 +348,9 @@ impl GpuStepper {
             .with_buffer(state.handle.clone().binding())
             .with_buffer(targets.handle.clone().binding())
             .with_buffer(env_params.handle.clone().binding())
-            .with_buffer(out.handle.clone().binding());
+            .with_buffer(out.handle.clone().binding())
+            .with_buffer(state_next.handle.clone().binding())
+            .with_buffer(out_next.handle.clone().binding());
         let model = self.model.as_ref().map(|m| cube(m.clone()));
         if let Some(model) = &model {
             args = args.with_buffer(model.handle.clone().binding());
@@ -363,8 +360,8 @@ impl GpuStepper {
             CubeCount::Static(groups, 1, 1),
             args,
         );
-        st.state = Tensor::from_primitive::<Wgpu>(state);
-        st.out = Tensor::from_primitive::<Wgpu>(out);
+        st.state = Tensor::from_primitive::<Wgpu>(state_next);
+        st.out = Tensor::from_primitive::<Wgpu>(out_next);
     }
 
     /// Copy the device state back into a CPU batch (positions, velocities,
@@ -414,19 +411,18 @@ mod tests {
         );
     }
 
-    /// The A1's worst case is about 8.8 k loop trips per substep with 12
-    /// sweeps (39 slots, legs of 9), so lavapipe takes seven substeps per
-    /// dispatch, and the dispatches add up to the decimation.
+    /// With its body, sphere and joint loops unrolled, a substep of 12
+    /// sweeps is 13 loop trips, so lavapipe too runs a policy step in one
+    /// dispatch unless the sweeps and substeps are many; the dispatches add
+    /// up to the decimation.
     #[test]
     fn lavapipe_steps_are_split_under_the_loop_budget() {
         let l = a1_layout();
-        let per = l.loop_trips_per_substep(12);
-        assert!((8_190..9_360).contains(&per), "{per}");
-        assert_eq!(substep_chunks(&l, &sim(10, 12), true), Ok(vec![7, 3]));
-        assert_eq!(substep_chunks(&l, &sim(5, 12), true), Ok(vec![5]));
-        assert_eq!(substep_chunks(&l, &sim(4, 30), true), Ok(vec![4]));
-        assert_eq!(substep_chunks(&l, &sim(4, 100), true), Ok(vec![1; 4]));
-        let e = substep_chunks(&l, &sim(4, 200), true).unwrap_err();
-        assert!(e.contains("sim.contact.iterations = 200"), "{e}");
+        assert_eq!(l.loop_trips_per_substep(12), 13);
+        assert_eq!(substep_chunks(&l, &sim(10, 12), true), Ok(vec![10]));
+        assert_eq!(substep_chunks(&l, &sim(100, 1000), true), Ok(vec![65, 35]));
+        assert_eq!(substep_chunks(&l, &sim(4, 30_000), true), Ok(vec![2, 2]));
+        let e = substep_chunks(&l, &sim(4, 70_000), true).unwrap_err();
+        assert!(e.contains("sim.contact.iterations = 70000"), "{e}");
     }
 }
