@@ -3,7 +3,13 @@
 
 #include "kinematics.wgsl"
 
-var<private> w_body_inertia: array<Inertia6, NB>;
+// This env's mass scale per body, shift of the base's centre of mass, and
+// payload (mass, then position in the base frame): body_inertia(i) builds
+// a body's inertia from them and the model where ABA needs it, instead of
+// keeping NB inertias (27 words each) per invocation.
+var<private> w_link_scale: array<f32, NB>;
+var<private> w_com: vec3<f32>;
+var<private> w_payload: vec4<f32>;
 var<private> w_bias_acc: array<Motion, NB>;
 var<private> w_ia: array<Inertia6, NB>;
 var<private> w_bias_force: array<Force, NB>;
@@ -50,9 +56,10 @@ fn cholesky6(i: Inertia6) -> bool {
     return ok;
 }
 
-// Solve I a = f with the factor in w_chol.
-fn chol_solve(f: Force) -> Motion {
-    var b = array<f32, 6>(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z);
+// y = L^-1 f for the factor I = L L^T in w_chol (the forward half of a
+// solve).
+fn chol_forward(f: Force) -> array<f32, 6> {
+    let b = array<f32, 6>(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z);
     var y: array<f32, 6>;
     #unroll i in 0..6
         var s = b[$i];
@@ -61,6 +68,12 @@ fn chol_solve(f: Force) -> Motion {
         #end
         y[$i] = s * w_chol[$i * 6u + $i];
     #end
+    return y;
+}
+
+// Solve I a = f with the factor in w_chol.
+fn chol_solve(f: Force) -> Motion {
+    let y = chol_forward(f);
     var x: array<f32, 6>;
     // Rows 5 down to 0: row 5 - ii.
     #unroll ii in 0..6
@@ -73,34 +86,42 @@ fn chol_solve(f: Force) -> Motion {
     return Motion(vec3<f32>(x[0], x[1], x[2]), vec3<f32>(x[3], x[4], x[5]));
 }
 
-// Body inertias of one env (mirrors stepper.rs env_inertias): every link
-// scaled by `scale`, plus a point payload (mass, position) on the base.
-// Body inertias of one env: every body scaled by `scale` and by its own
-// per-body scale (env parameter rows E_LINK_SCALE + i), the base's centre
-// of mass shifted by `com`, plus the payload.
+// The inertias of one env (mirrors stepper.rs env_inertias): every body
+// scaled by `scale` and by its own per-body scale (env parameter rows
+// E_LINK_SCALE + i), the base's centre of mass shifted by `com`, plus a
+// point payload (mass, position) on the base.
 fn env_inertias(env: u32, n: u32, scale: f32, com: vec3<f32>, payload_mass: f32, payload_pos: vec3<f32>) {
     #unroll i in 0..NB
-        let o = $i * B_STRIDE;
-        let s = scale * env_params[(E_LINK_SCALE + $i) * n + env];
-        var c = mv3(o + B_COM);
-        if ($i == 0u) { c += com; }
-        w_body_inertia[$i] = rigid_inertia(model_at(o + B_MASS) * s, c, mm3(o + B_ICOM) * s);
+        w_link_scale[$i] = scale * env_params[(E_LINK_SCALE + $i) * n + env];
     #end
-    if (payload_mass != 0.0) {
-        w_body_inertia[0] = inertia_add(w_body_inertia[0], rigid_inertia(payload_mass, payload_pos, mat3x3<f32>()));
+    w_com = com;
+    w_payload = vec4<f32>(payload_mass, payload_pos);
+}
+
+// Body i's spatial inertia in its own frame for this env.
+fn body_inertia(i: u32) -> Inertia6 {
+    let o = i * B_STRIDE;
+    let s = w_link_scale[i];
+    var c = mv3(o + B_COM);
+    if (i == 0u) { c += w_com; }
+    let ri = rigid_inertia(model_at(o + B_MASS) * s, c, mm3(o + B_ICOM) * s);
+    if (i == 0u && w_payload.x != 0.0) {
+        return inertia_add(ri, rigid_inertia(w_payload.x, w_payload.yzw, mat3x3<f32>()));
     }
+    return ri;
 }
 
 // Forward dynamics for w_tau, w_implicit; writes w_base_acc and w_qdd.
 fn aba(gravity: vec3<f32>) -> bool {
     update_kinematics();
     let v0 = w_vel[0];
-    w_ia[0] = w_body_inertia[0];
-    w_bias_force[0] = cross_force(v0, inertia_mul(w_body_inertia[0], v0));
+    let r0 = body_inertia(0u);
+    w_ia[0] = r0;
+    w_bias_force[0] = cross_force(v0, inertia_mul(r0, v0));
     w_bias_acc[0] = motion_zero();
     #unroll i in 1..NB
         let v = w_vel[$i];
-        let ri = w_body_inertia[$i];
+        let ri = body_inertia($i);
         w_ia[$i] = ri;
         w_bias_force[$i] = cross_force(v, inertia_mul(ri, v));
         w_bias_acc[$i] = cross_motion(v, joint_motion($i, s_qd[$i - 1u]));
@@ -154,8 +175,9 @@ fn aba(gravity: vec3<f32>) -> bool {
 // `end` (a range whose bodies' parents are the base or in the range) into
 // w_resp_vel and their joint-rate changes into w_dqd, with the base moving
 // or, when `hold_base`, held still (each branch's own part, see
-// AbaWorkspace::impulse_responses_base_held). w_resp_force[0] is then the
-// impulses' bias at the base (see AbaWorkspace::base_bias).
+// AbaWorkspace::impulse_responses_base_held; the base change is then not
+// solved for, and reads zero). w_resp_force[0] is then the impulses' bias
+// at the base (see AbaWorkspace::base_bias).
 var<private> w_dqd: array<f32, NJA>;
 var<private> w_resp_tau: array<f32, NB>;
 
@@ -175,9 +197,8 @@ fn impulse_response(body: u32, first: u32, end: u32, hold_base: bool) -> Motion 
         }
     #end
     var a0 = motion_zero();
-    if (!fixed_base()) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
+    if (!fixed_base() && !hold_base) { a0 = chol_solve(fscale(w_resp_force[0], -1.0)); }
     w_resp_vel[0] = a0;
-    if (hold_base) { w_resp_vel[0] = motion_zero(); }
     #unroll i in 1..NB
         if ($i >= first && $i < end) {
             let par = body_parent($i);

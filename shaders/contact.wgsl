@@ -1,9 +1,10 @@
 // Sphere-heightfield contacts and joint limits as soft unilateral
 // constraints, mirrors src/physics/contact.rs: the Delassus matrix in its
-// base-coupled form (per row its bias at the base and base change, per leg a
-// block of its rows' responses with the base held), projected Gauss-Seidel
-// against the leg blocks and one base velocity change, soft normal rows,
-// Coulomb cone. Every row has a fixed slot, group-major (slot g * MAXGS + k
+// base-coupled form (per leg a block of its rows' responses with the base
+// held, and per row its bias at the base), projected Gauss-Seidel against
+// the leg blocks and the base's share, soft normal rows, Coulomb cone. The
+// CPU keeps each row's base change and bias; here the bias whitened by the
+// base's Cholesky factor stands for both (k_y), the same W to rounding. Every row has a fixed slot, group-major (slot g * MAXGS + k
 // is row k of leg g; a sphere's three directions are consecutive), and an
 // active flag, so addresses do not depend on which contacts are active and a
 // leg block's column is MAXGS consecutive words.
@@ -13,8 +14,12 @@
 
 var<private> c_active: array<bool, NC>;
 var<private> c_gap: array<f32, NC>;
-var<private> c_dirs: array<array<vec3<f32>, 3>, NC>;
-var<private> c_jac: array<array<Force, 3>, NC>;
+// Per sphere: the world normal (its tangents follow from it, contact_dirs),
+// the contact point and the normal and tangents in the body's frame; the
+// rows' Jacobians are built from these (jac).
+var<private> c_normal: array<vec3<f32>, NC>;
+var<private> c_point: array<vec3<f32>, NC>;
+var<private> c_body_dirs: array<array<vec3<f32>, 3>, NC>;
 var<private> c_vn_before: array<f32, NC>;
 var<private> l_active: array<bool, NJA>;
 var<private> l_sign: array<f32, NJA>;
@@ -23,17 +28,21 @@ var<private> l_gap: array<f32, NJA>;
 // the gain of slot (s / MAXGS) * MAXGS + k of the same leg from slot s's
 // unit impulse with the base held. The other arrays are per slot.
 var<private> k_wleg: array<f32, NS * MAXGS>;
-var<private> k_dv: array<Motion, NS>;
-var<private> k_bias: array<Force, NS>;
+// Slot s's bias at the base b_s whitened by the base's articulated
+// inertia S = L L^T: y_s = L^-1 b_s, so that the base's share of W is
+// W_rs = y_r . y_s (b_r^T S^-1 b_s) and one 6-vector per slot stands for
+// the base change and the bias both (zero for a fixed base).
+var<private> k_y: array<array<f32, 6>, NS>;
 var<private> k_diag: array<f32, NS>;
 var<private> k_inv_w: array<f32, NS>;
 var<private> k_lambda: array<f32, NS>;
 var<private> k_vleg: array<f32, NS>;
-var<private> k_base_dv: Motion;
+// Y = sum of y_s lambda_s over the impulses so far: the base's share of
+// slot s's velocity is y_s . Y.
+var<private> k_base_y: array<f32, 6>;
 // Per leg, one past its last active slot: the loops over a leg's slots stop
 // there (a leg's slots are its feet's first, then knees, then limits).
 var<private> k_last: array<u32, NG>;
-var<private> k_vel: array<Motion, NB>;
 var<private> k_forces: array<vec3<f32>, NC>;
 
 fn detect_contacts() {
@@ -53,19 +62,28 @@ fn detect_contact(si: u32) {
     c_active[si] = gap < params[P_MARGIN];
     if (!c_active[si]) { return; }
     let rot_t = transpose(w_pose_world[body].rot);
-    let p_body = center - radius * (rot_t * n);
-    var t1: vec3<f32>;
-    if (abs(n.x) < 0.9) { t1 = normalize(vec3<f32>(1.0, 0.0, 0.0) - n.x * n); } else { t1 = normalize(vec3<f32>(0.0, 1.0, 0.0) - n.y * n); }
-    let dirs = array<vec3<f32>, 3>(n, t1, cross(n, t1));
-    var jac: array<Force, 3>;
+    let dirs = contact_dirs(n);
+    c_normal[si] = n;
+    c_point[si] = center - radius * (rot_t * n);
     #unroll d in 0..3
-        let f = rot_t * dirs[$d];
-        jac[$d] = Force(cross(p_body, f), f);
+        c_body_dirs[si][$d] = rot_t * dirs[$d];
     #end
     c_gap[si] = gap;
-    c_dirs[si] = dirs;
-    c_jac[si] = jac;
-    c_vn_before[si] = mdot(w_vel[body], jac[0]);
+    c_vn_before[si] = mdot(w_vel[body], jac(si, 0u));
+}
+
+// World normal and tangents of a contact with normal n.
+fn contact_dirs(n: vec3<f32>) -> array<vec3<f32>, 3> {
+    var t1: vec3<f32>;
+    if (abs(n.x) < 0.9) { t1 = normalize(vec3<f32>(1.0, 0.0, 0.0) - n.x * n); } else { t1 = normalize(vec3<f32>(0.0, 1.0, 0.0) - n.y * n); }
+    return array<vec3<f32>, 3>(n, t1, cross(n, t1));
+}
+
+// The body-frame spatial force of sphere c's row in direction d (normal,
+// tangent, tangent) at the contact point.
+fn jac(c: u32, d: u32) -> Force {
+    let f = c_body_dirs[c][d];
+    return Force(cross(c_point[c], f), f);
 }
 
 fn detect_limits() {
@@ -93,7 +111,7 @@ fn row_body(r: u32) -> u32 {
 fn set_row_impulse(r: u32) -> u32 {
     let body = row_body(r);
     if (r < 3u * NC) {
-        w_resp_force[body] = fscale(c_jac[r / 3u][r % 3u], -1.0);
+        w_resp_force[body] = fscale(jac(r / 3u, r % 3u), -1.0);
     } else {
         w_resp_tau[body] = l_sign[r - 3u * NC];
     }
@@ -108,26 +126,32 @@ fn slot_gain(s: u32) -> f32 {
     let r = u32(row);
     if (r < 3u * NC) {
         if (!c_active[r / 3u]) { return 0.0; }
-        return mdot(w_resp_vel[sphere_body(r / 3u)], c_jac[r / 3u][r % 3u]);
+        return mdot(w_resp_vel[sphere_body(r / 3u)], jac(r / 3u, r % 3u));
     }
     let j = r - 3u * NC;
     if (!l_active[j]) { return 0.0; }
     return l_sign[j] * w_dqd[j];
 }
 
-// Row r in slot s: base change, bias at the base and leg-block column, from
+// Row r in slot s: whitened bias at the base and leg-block column, from
 // one response through its own leg with the base held; then W_rr.
 fn build_slot(r: u32, s: u32) {
     clear_impulses();
     let body = set_row_impulse(r);
-    k_dv[s] = impulse_response(body, branch_start(body), branch_end(body), true);
-    k_bias[s] = w_resp_force[0];
+    impulse_response(body, branch_start(body), branch_end(body), true);
+    var y: array<f32, 6>;
+    if (!fixed_base()) { y = chol_forward(w_resp_force[0]); }
+    k_y[s] = y;
     let first = (s / MAXGS) * MAXGS;
     #unroll k in 0..MAXGS
         if ($k < k_last[s / MAXGS]) { k_wleg[s * MAXGS + $k] = slot_gain(first + $k); }
     #end
-    k_diag[s] = k_wleg[s * MAXGS + s - first] - mdot(k_dv[s], k_bias[s]);
+    k_diag[s] = k_wleg[s * MAXGS + s - first] + dot6(y, y);
     k_inv_w[s] = 1.0 / k_diag[s];
+}
+
+fn dot6(a: array<f32, 6>, b: array<f32, 6>) -> f32 {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
 }
 
 fn build_blocks() {
@@ -148,9 +172,8 @@ fn apply_impulses() {
     clear_impulses();
     #unroll i in 0..NC
         if (c_active[$i]) {
-            let j = c_jac[$i];
             let s = sphere_slot($i);
-            let f = fadd(fadd(fscale(j[0], k_lambda[s]), fscale(j[1], k_lambda[s + 1u])), fscale(j[2], k_lambda[s + 2u]));
+            let f = fadd(fadd(fscale(jac($i, 0u), k_lambda[s]), fscale(jac($i, 1u), k_lambda[s + 1u])), fscale(jac($i, 2u), k_lambda[s + 2u]));
             let body = sphere_body($i);
             w_resp_force[body] = fadd(w_resp_force[body], fscale(f, -1.0));
         }
@@ -166,7 +189,7 @@ fn apply_impulses() {
 
 // Slot s's velocity under the impulses so far.
 fn row_velocity(s: u32) -> f32 {
-    return k_vleg[s] - mdot(k_base_dv, k_bias[s]);
+    return k_vleg[s] + dot6(k_y[s], k_base_y);
 }
 
 // Set slot s's impulse to `value`: the base change and the velocities of the
@@ -175,7 +198,9 @@ fn set_impulse(s: u32, value: f32) {
     let delta = value - k_lambda[s];
     k_lambda[s] = value;
     if (delta == 0.0) { return; }
-    k_base_dv = madd(k_base_dv, mscale(k_dv[s], delta));
+    #unroll d in 0..6
+        k_base_y[$d] += k_y[s][$d] * delta;
+    #end
     let first = (s / MAXGS) * MAXGS;
     #unroll k in 0..MAXGS
         if ($k < k_last[s / MAXGS]) { k_vleg[first + $k] += k_wleg[s * MAXGS + $k] * delta; }
@@ -279,11 +304,12 @@ fn solve_contacts(mu: f32, restitution: f32, dt: f32) {
         if (l_active[$j]) { let s = limit_slot($j); k_last[s / MAXGS] = max(k_last[s / MAXGS], s % MAXGS + 1u); }
     #end
     build_blocks();
-    // Body twists of the free velocity on this substep's placements.
-    k_vel[0] = s_vel;
-    if (fixed_base()) { k_vel[0] = motion_zero(); }
+    // Body twists of the free velocity on this substep's placements, over
+    // those of the substep's start (detection has read them).
+    w_vel[0] = s_vel;
+    if (fixed_base()) { w_vel[0] = motion_zero(); }
     #unroll i in 1..NB
-        k_vel[$i] = madd(motion_from_parent(w_pose_up[$i], k_vel[body_parent($i)]), joint_motion($i, s_qd[$i - 1u]));
+        w_vel[$i] = madd(motion_from_parent(w_pose_up[$i], w_vel[body_parent($i)]), joint_motion($i, s_qd[$i - 1u]));
     #end
     #unroll s in 0..NS
         k_lambda[$s] = 0.0;
@@ -291,21 +317,21 @@ fn solve_contacts(mu: f32, restitution: f32, dt: f32) {
     #end
     #unroll i in 0..NC
         if (c_active[$i]) {
-            let v = k_vel[sphere_body($i)];
+            let v = w_vel[sphere_body($i)];
             #unroll d in 0..3
-                k_vleg[sphere_slot($i) + $d] = mdot(v, c_jac[$i][$d]);
+                k_vleg[sphere_slot($i) + $d] = mdot(v, jac($i, $d));
             #end
         }
     #end
     #unroll j in 0..NJ
         if (l_active[$j]) { k_vleg[limit_slot($j)] = l_sign[$j] * s_qd[$j]; }
     #end
-    k_base_dv = motion_zero();
+    k_base_y = array<f32, 6>();
     gauss_seidel(mu, restitution, dt);
     apply_impulses();
     #unroll i in 0..NC
         if (c_active[$i]) {
-            let d = c_dirs[$i];
+            let d = contact_dirs(c_normal[$i]);
             let s = sphere_slot($i);
             k_forces[$i] = (d[0] * k_lambda[s] + d[1] * k_lambda[s + 1u] + d[2] * k_lambda[s + 2u]) / dt;
         }

@@ -141,11 +141,13 @@ fn private_workspace_is_read_off_the_shader() {
         let layout = GpuLayout::new(&shipped(name).model);
         let src = compose("stepper.wgsl", &prelude(name, KernelVariant::Generic)).unwrap();
         let bytes = private_bytes(&src).unwrap();
-        // At least the Delassus matrix (MAXR² f32) and the per-body
-        // articulated inertias (27 f32 each, twice: model and ABA).
+        // At least the per-body articulated inertias (27 f32 each) and
+        // the leg blocks of the contact solve (a column of a leg's slots
+        // per slot).
         let rows = layout.max_rows() as u64;
         let nb = layout.nb as u64;
-        let floor = 4 * (rows * rows + 2 * 27 * nb);
+        let blocks = (layout.slots() * layout.max_group_len) as u64;
+        let floor = 4 * (27 * nb + blocks);
         assert!(bytes >= floor, "{name}: {bytes} B < {floor} B");
         println!("{name}: {bytes} B private per invocation ({rows} rows)");
     }

@@ -212,12 +212,13 @@ pub const ABSURD: f32 = 1.0e4;
 pub enum KernelVariant {
     /// As WGSL constants of a shader composed for this robot: every model
     /// word is a compile-time value, so that the driver's compiler can fold
-    /// it (an axis-aligned joint's rotation, a body's parent) and index the
-    /// workspace with it statically where it unrolls a loop.
+    /// it (an axis-aligned joint's rotation, a mass, a gain) into the
+    /// unrolled code.
     #[default]
     Specialised,
-    /// From a storage buffer bound after the others: one shader for every
-    /// robot of the same sizes.
+    /// From a storage buffer bound after the others: the numbers
+    /// (placements, axes, inertias, gains, limits, spheres) at run time,
+    /// the structure (tree, slots) as constants as in the specialised one.
     Generic,
 }
 
