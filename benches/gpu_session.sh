@@ -3,6 +3,10 @@
 # Here:   cargo build --release --features rapier
 #         mkdir -p carry && cp "$CARGO_TARGET_DIR/release/pronk" carry/ && strip carry/pronk
 #         gzip -9 carry/pronk   # 62.5 MiB stripped is too close to the 64 MiB carry limit
+#         Optionally the kernel with its loops kept (before they were unrolled
+#         at composition), for the unrolled-vs-loops step below:
+#         git worktree add /tmp/rolled a4a44e0 && (cd /tmp/rolled && cargo build --release)
+#         cp "$CARGO_TARGET_DIR/release/pronk" carry/pronk-rolled && strip carry/pronk-rolled && gzip -9 carry/pronk-rolled
 # There (carrying "carry"): bash benches/gpu_session.sh
 # Writes every table and JSON under $OUT (default ./gpu-out); each step has
 # its own time limit so one slow step cannot use up the device time.
@@ -13,6 +17,10 @@ mkdir -p "$OUT"
 BIN=./carry/pronk
 if [ -f carry/pronk.gz ]; then
   gunzip -c carry/pronk.gz > /tmp/pronk && chmod +x /tmp/pronk && BIN=/tmp/pronk
+fi
+ROLLED=
+if [ -f carry/pronk-rolled.gz ]; then
+  gunzip -c carry/pronk-rolled.gz > /tmp/pronk-rolled && chmod +x /tmp/pronk-rolled && ROLLED=/tmp/pronk-rolled
 fi
 nvidia-smi > "$OUT/nvidia-smi.txt" 2>&1
 # Physics alone on the GPU over env counts (the issue's 4096 and 16384+),
@@ -33,9 +41,18 @@ timeout 40 "$BIN" bench --device gpu --envs 4096,65536 --pgs-sweeps 0,12 --conta
 # model in a buffer) kernel, at a small and a large N.
 timeout 35 "$BIN" bench --device gpu --envs 4096,65536 --kernel specialised,generic \
   --seconds 0.5 --json "$OUT/kernels.json" > "$OUT/kernels.txt" 2>&1
+# Loops unrolled at composition (this binary, whose physics_gpu.json above
+# is the other half of the pair) against the kernel with its loops kept
+# (a4a44e0's), at a small and a large N.
+if [ -n "$ROLLED" ]; then
+  timeout 25 "$ROLLED" bench --device gpu --envs 4096,65536 --seconds 0.5 \
+    --json "$OUT/rolled.json" > "$OUT/rolled.txt" 2>&1
+  timeout 25 "$BIN" bench --device gpu --envs 4096,65536 --seconds 0.5 \
+    --json "$OUT/unrolled.json" > "$OUT/unrolled.txt" 2>&1
+fi
 # GPU and CPU stepper against rapier3d, measured in one run (rapier's
 # one-world layout is single-threaded: 4096 envs only).
-timeout 120 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
+timeout 100 "$BIN" bench --device gpu,cpu --envs 4096 --seconds 1 \
   --vs rapier --json "$OUT/physics.json" > "$OUT/physics.txt" 2>&1
 # Whole task steps (physics + task layer) on the GPU.
 timeout 75 "$BIN" bench --task a1_flat --device gpu --envs 4096,16384 --seconds 2 \

@@ -57,9 +57,12 @@ fn actuator_torques(env: u32, strength: f32, dt: f32) {
             hi = min(max(sat * (1.0 - qd / vlim), 0.0), e);
             lo = min(max(sat * (-1.0 - qd / vlim), -e), 0.0);
         }
+        // A NaN torque stays NaN (the step's check flags the env); by its
+        // bits, since a driver may fold `raw == raw` to true.
+        let nan = is_nan(raw);
         var clipped = raw;
-        if (raw == raw) { clipped = min(max(raw, lo), hi); }
-        let saturated = clipped != raw;
+        if (!nan) { clipped = min(max(raw, lo), hi); }
+        let saturated = nan || clipped != raw;
         w_tau[j] = clipped - damping * qd;
         var imp = damping;
         if (!saturated) { imp += strength * w_implicit[j]; }

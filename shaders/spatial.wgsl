@@ -7,6 +7,9 @@ struct Pose { rot: mat3x3<f32>, trans: vec3<f32> }
 // Symmetric 6x6 inertia [[ang, cross], [cross^T, lin]].
 struct Inertia6 { ang: mat3x3<f32>, cross: mat3x3<f32>, lin: mat3x3<f32> }
 
+// NaN by its bits: a driver may fold `x == x` or `x != x`.
+fn is_nan(x: f32) -> bool { return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u; }
+
 fn motion_zero() -> Motion { return Motion(vec3<f32>(0.0), vec3<f32>(0.0)); }
 fn force_zero() -> Force { return Force(vec3<f32>(0.0), vec3<f32>(0.0)); }
 fn madd(a: Motion, b: Motion) -> Motion { return Motion(a.ang + b.ang, a.lin + b.lin); }

@@ -92,6 +92,21 @@ fn stepper_has_one_entry_point_with_the_declared_bindings() {
             .collect();
         bindings.sort_unstable();
         assert_eq!(bindings, (0..count).collect::<Vec<u32>>(), "{variant:?}");
+        // The stepper's own buffers (parameters, heightfield, model) are
+        // bound read-only, the caller's tensors read-write.
+        for (_, g) in m.global_variables.iter() {
+            let naga::AddressSpace::Storage { access } = g.space else {
+                continue;
+            };
+            let name = g.name.as_deref().unwrap_or_default();
+            let read_only = ["params", "heights", "model"].contains(&name);
+            let want = if read_only {
+                naga::StorageAccess::LOAD
+            } else {
+                naga::StorageAccess::LOAD | naga::StorageAccess::STORE
+            };
+            assert_eq!(access, want, "{variant:?}: {name}");
+        }
     }
 }
 
@@ -265,5 +280,37 @@ fn the_stepper_kernel_loops_only_over_substeps_and_sweeps() {
         let want =
             [("carry_env", 2), ("gauss_seidel", 1), ("main", 1)].map(|(f, n)| (f.to_string(), n));
         assert_eq!(per_function, want, "{name}");
+    }
+}
+
+/// No shader tests a value against itself (`x == x`, `x != x`): a driver
+/// may fold that to a constant, so NaN tests go by the bits (`is_nan`,
+/// `finite`).
+#[test]
+fn no_shader_compares_a_value_with_itself() {
+    let operand = |c: char| c.is_ascii_alphanumeric() || "_.[]".contains(c);
+    for (file, text) in SHADERS {
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for op in [" == ", " != "] {
+                for (at, _) in code.match_indices(op) {
+                    let left: String = code[..at]
+                        .chars()
+                        .rev()
+                        .take_while(|&c| operand(c))
+                        .collect();
+                    let left: String = left.chars().rev().collect();
+                    let right: String = code[at + op.len()..]
+                        .chars()
+                        .take_while(|&c| operand(c))
+                        .collect();
+                    assert!(
+                        left.is_empty() || left != right,
+                        "{file}:{}: `{left}{op}{right}` compares a value with itself",
+                        n + 1
+                    );
+                }
+            }
+        }
     }
 }

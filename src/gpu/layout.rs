@@ -491,12 +491,10 @@ impl GpuLayout {
     /// bits, so infinite joint limits survive and every value is exact).
     pub fn wgsl_model(variant: KernelVariant, packed: &[f32]) -> String {
         match variant {
-            KernelVariant::Generic => {
-                "@group(0) @binding(8) var<storage, read_write> model: array<f32>;
+            KernelVariant::Generic => "@group(0) @binding(8) var<storage, read> model: array<f32>;
                  fn model_at(o: u32) -> f32 { return model[o]; }
 "
-                .into()
-            }
+            .into(),
             KernelVariant::Specialised => {
                 let words: Vec<String> = packed
                     .iter()

@@ -113,6 +113,15 @@ fn upload1(v: Vec<f32>, device: &Device) -> Tensor<1> {
     Tensor::<1>::from_data(TensorData::new(v, [n]), device)
 }
 
+/// [`upload1`] into a device buffer of its own, outside Burn's pools, so
+/// that the kernel may bind it read-only: wgpu refuses a buffer bound
+/// read-only and read-write in one dispatch, and a pooled tensor may share
+/// its buffer with the state.
+fn upload_own(v: Vec<f32>, device: &Device) -> Tensor<1> {
+    let client = cube(Tensor::<1>::zeros([1], device)).client;
+    client.memory_dedicated_allocation((v, device), |(v, device)| upload1(v, device))
+}
+
 /// Substeps of each dispatch of a policy step: all of them at once, or on
 /// lavapipe as many per dispatch as its loop budget allows (an error where
 /// one substep alone exceeds it).
@@ -253,13 +262,13 @@ impl GpuStepper {
             variant,
             hash: h.finish(),
             source: source.into(),
-            model: (variant == KernelVariant::Generic).then(|| upload1(packed, &device)),
+            model: (variant == KernelVariant::Generic).then(|| upload_own(packed, &device)),
             dispatches: chunks
                 .iter()
-                .map(|&k| upload1(with_substeps(k), &device))
+                .map(|&k| upload_own(with_substeps(k), &device))
                 .collect(),
-            kinematics_params: upload1(with_substeps(0), &device),
-            heights: upload1(terrain.heights.clone(), &device),
+            kinematics_params: upload_own(with_substeps(0), &device),
+            heights: upload_own(terrain.heights.clone(), &device),
             device,
         })
     }
