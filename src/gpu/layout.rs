@@ -380,109 +380,54 @@ impl GpuLayout {
     /// table reads fold, and every workspace index built from them is
     /// static.
     pub fn wgsl_tables(&self, packed: &[f32]) -> String {
-        let (nb, nc, nj, ns) = (
-            self.nb as usize,
-            self.nc as usize,
-            self.nj as usize,
-            self.slots() as usize,
-        );
-        let body = |i: usize, f: u32| packed[i * body::STRIDE as usize + f as usize];
-        let sphere = |c: usize, f: u32| {
-            packed[(self.nb * body::STRIDE) as usize + c * contact::STRIDE as usize + f as usize]
-        };
-        let slots = (self.nb * body::STRIDE + self.nc * contact::STRIDE) as usize;
+        let (nb, nc, nj) = (self.nb as usize, self.nc as usize, self.nj as usize);
+        let word = |o: usize| packed[o] as i64;
+        let body = |i: usize, f: u32| word(i * body::STRIDE as usize + f as usize);
+        let spheres = (self.nb * body::STRIDE) as usize;
+        let sphere = |c: usize, f: u32| word(spheres + c * contact::STRIDE as usize + f as usize);
+        let slots = spheres + (self.nc * contact::STRIDE) as usize;
+        let slot = |k: usize| word(slots + k * slot::STRIDE as usize + slot::ROW as usize);
         let legs = self.cartesian_legs(packed) as usize;
-        let parent = |i: usize| {
-            if i == 0 {
-                0
-            } else {
-                body(i, body::PARENT) as usize
-            }
+        let leg = |l: usize, k: usize| {
+            word(self.legs_offset() as usize + l * leg::STRIDE as usize + leg::JOINTS as usize + k)
         };
-        let mut on_path = vec![0u32; nb * nb];
-        for b in 0..nb {
-            let mut i = b;
-            while i != 0 {
-                on_path[b * nb + i] = 1;
-                i = parent(i);
-            }
-        }
-        let table = |name: &str, ty: &str, values: Vec<String>| {
-            let values = if values.is_empty() {
-                vec![format!("0{ty}")]
-            } else {
-                values
-            };
-            let n = values.len();
-            let ty = if ty == "i" { "i32" } else { "u32" };
-            format!(
-                "const {name}: array<{ty}, {n}> = array<{ty}, {n}>({});\n",
-                values.join(", ")
-            )
-        };
-        let u = |v: f32| format!("{}u", v as u32);
+        let parents: Vec<i64> = (0..nb)
+            .map(|i| if i == 0 { 0 } else { body(i, body::PARENT) })
+            .collect();
+        let u32s = [
+            ("PARENT", parents.clone()),
+            (
+                "BRANCH_START",
+                (0..nb).map(|i| body(i, body::BRANCH_START)).collect(),
+            ),
+            (
+                "BRANCH_END",
+                (0..nb).map(|i| body(i, body::BRANCH_END)).collect(),
+            ),
+            (
+                "SPHERE_BODY",
+                (0..nc).map(|c| sphere(c, contact::BODY)).collect(),
+            ),
+            (
+                "SPHERE_SLOT",
+                (0..nc).map(|c| sphere(c, contact::SLOT)).collect(),
+            ),
+            (
+                "LIMIT_SLOT",
+                (1..=nj).map(|i| body(i, body::LIMIT_SLOT)).collect(),
+            ),
+            (
+                "LEG_JOINTS",
+                (0..legs * 3).map(|k| leg(k / 3, k % 3)).collect(),
+            ),
+            ("ON_PATH", paths_to_base(&parents)),
+        ];
         let mut s = format!("const NL: u32 = {legs}u;\n");
-        s += &table(
-            "PARENT",
-            "u",
-            (0..nb).map(|i| format!("{}u", parent(i))).collect(),
-        );
-        s += &table(
-            "BRANCH_START",
-            "u",
-            (0..nb).map(|i| u(body(i, body::BRANCH_START))).collect(),
-        );
-        s += &table(
-            "BRANCH_END",
-            "u",
-            (0..nb).map(|i| u(body(i, body::BRANCH_END))).collect(),
-        );
-        s += &table(
-            "SPHERE_BODY",
-            "u",
-            (0..nc).map(|c| u(sphere(c, contact::BODY))).collect(),
-        );
-        s += &table(
-            "SPHERE_SLOT",
-            "u",
-            (0..nc).map(|c| u(sphere(c, contact::SLOT))).collect(),
-        );
-        s += &table(
-            "LIMIT_SLOT",
-            "u",
-            (1..=nj).map(|i| u(body(i, body::LIMIT_SLOT))).collect(),
-        );
-        s += &table(
-            "SLOT_ROW",
-            "i",
-            (0..ns.max(1))
-                .map(|k| {
-                    format!(
-                        "{}i",
-                        packed[slots + k * slot::STRIDE as usize + slot::ROW as usize] as i32
-                    )
-                })
-                .collect(),
-        );
-        let leg_base = self.legs_offset() as usize;
-        s += &table(
-            "LEG_JOINTS",
-            "u",
-            (0..legs)
-                .flat_map(|l| {
-                    (0..3).map(move |k| {
-                        leg_base + l * leg::STRIDE as usize + (leg::JOINTS as usize) + k
-                    })
-                })
-                .map(|o| u(packed[o]))
-                .collect(),
-        );
-        s += &table(
-            "ON_PATH",
-            "u",
-            on_path.iter().map(|v| format!("{v}u")).collect(),
-        );
-        s
+        for (name, values) in u32s {
+            s += &wgsl_array(name, "u32", &values);
+        }
+        let rows: Vec<i64> = (0..self.slots().max(1) as usize).map(slot).collect();
+        s + &wgsl_array("SLOT_ROW", "i32", &rows)
     }
 
     /// The WGSL that gives the kernel `model_at(o)`, word `o` of `packed`
@@ -772,6 +717,36 @@ impl GpuLayout {
             s.faulted[e] = (out[(nj + 9 * nc) * n + e] != 0.0) as u8;
         }
     }
+}
+
+/// A WGSL `const` array of `ty` (`u32` or `i32`) with `values` (one zero
+/// where there are none: WGSL has no empty arrays).
+fn wgsl_array(name: &str, ty: &str, values: &[i64]) -> String {
+    let suffix = if ty == "i32" { "i" } else { "u" };
+    let mut words: Vec<String> = values.iter().map(|v| format!("{v}{suffix}")).collect();
+    if words.is_empty() {
+        words.push(format!("0{suffix}"));
+    }
+    let n = words.len();
+    format!(
+        "const {name}: array<{ty}, {n}> = array<{ty}, {n}>({});\n",
+        words.join(", ")
+    )
+}
+
+/// `[b · n + i]` = 1 where body `i > 0` is `b` or one of its ancestors
+/// (`parents[0]` unused), for `n` bodies.
+fn paths_to_base(parents: &[i64]) -> Vec<i64> {
+    let n = parents.len();
+    let mut on = vec![0; n * n];
+    for b in 0..n {
+        let mut i = b;
+        while i != 0 {
+            on[b * n + i] = 1;
+            i = parents[i] as usize;
+        }
+    }
+    on
 }
 
 fn put(rec: &mut [f32], at: u32, vals: &[f32]) {
