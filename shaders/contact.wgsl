@@ -4,10 +4,11 @@
 // held, and per row its bias at the base), projected Gauss-Seidel against
 // the leg blocks and the base's share, soft normal rows, Coulomb cone. The
 // CPU keeps each row's base change and bias; here the bias whitened by the
-// base's Cholesky factor stands for both (k_y), the same W to rounding. Every row has a fixed slot, group-major (slot g * MAXGS + k
-// is row k of leg g; a sphere's three directions are consecutive), and an
-// active flag, so addresses do not depend on which contacts are active and a
-// leg block's column is MAXGS consecutive words.
+// base's Cholesky factor stands for both (k_y), the same W to rounding.
+// Every row has a fixed slot, group-major (slot g * MAXGS + k is row k of
+// leg g; a sphere's three directions are consecutive), and an active flag,
+// so addresses do not depend on which contacts are active and a leg
+// block's column is MAXGS consecutive words.
 
 #include "aba.wgsl"
 #include "heightfield.wgsl"
@@ -40,8 +41,9 @@ var<private> k_vleg: array<f32, NS>;
 // Y = sum of y_s lambda_s over the impulses so far: the base's share of
 // slot s's velocity is y_s . Y.
 var<private> k_base_y: array<f32, 6>;
-// Per leg, one past its last active slot: the loops over a leg's slots stop
-// there (a leg's slots are its feet's first, then knees, then limits).
+// Per leg, one past its last active slot: the (unrolled) walks over a
+// leg's slots skip the slots from there (a leg's slots are its feet's
+// first, then knees, then limits).
 var<private> k_last: array<u32, NG>;
 var<private> k_forces: array<vec3<f32>, NC>;
 
