@@ -364,7 +364,7 @@ impl GpuLayout {
     }
 
     /// Cartesian legs (leg records) in `packed` ([`Self::pack_model`]).
-    pub fn cartesian_legs(&self, packed: &[f32]) -> u32 {
+    fn cartesian_legs(&self, packed: &[f32]) -> u32 {
         (packed.len() as u32).saturating_sub(self.legs_offset()) / leg::STRIDE
     }
 

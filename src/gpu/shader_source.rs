@@ -4,8 +4,7 @@
 //!   included;
 //! - `#unroll i in A..B` … `#end`: the lines between, once for each `i`
 //!   from `A` to `B − 1`, each copy in braces of its own, with `$i` written
-//!   as the value (`3u`; glued to a name, `PARENT_$i`, the digits alone:
-//!   `PARENT_3`). `A` and `B` are sums and differences of integers and the
+//!   as the value (`3u`). `A` and `B` are sums and differences of integers and the
 //!   prelude's `u32` constants (`0..NB`, `$j + 1..6`). A loop whose bounds
 //!   are layout constants becomes straight-line code whose every index is
 //!   static, so that a driver can keep the arrays it indexes in registers
@@ -117,8 +116,7 @@ fn bound(expr: &str, consts: &[(String, u64)]) -> Result<u64, String> {
     u64::try_from(total).map_err(|_| format!("the bound `{expr}` is negative"))
 }
 
-/// `text` with `$var` written as `value`: `{value}u`, or the digits alone
-/// where a name runs into it (`PARENT_$i`).
+/// `text` with `$var` written as `{value}u` (not inside a longer `$name`).
 fn substitute(text: &str, var: &str, value: u64) -> String {
     let pattern = format!("${var}");
     let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
@@ -126,15 +124,10 @@ fn substitute(text: &str, var: &str, value: u64) -> String {
     let mut rest = text;
     while let Some(at) = rest.find(&pattern) {
         let after = &rest[at + pattern.len()..];
+        out.push_str(&rest[..at]);
         if after.starts_with(ident) {
             // `$ij` is another variable.
-            out.push_str(&rest[..at + pattern.len()]);
-            rest = after;
-            continue;
-        }
-        out.push_str(&rest[..at]);
-        if rest[..at].ends_with(ident) {
-            out.push_str(&value.to_string());
+            out.push_str(&pattern);
         } else {
             out.push_str(&format!("{value}u"));
         }
@@ -294,7 +287,7 @@ mod tests {
     fn unroll_writes_each_value_into_its_own_block() {
         let files = [(
             "a",
-            "x\n#unroll i in 1..N\n  w[$i] = w[P_$i] + $i;\n#end\ny",
+            "x\n#unroll i in 1..N\n  w[$i] = w[P[$i]] + $i;\n#end\ny",
         )];
         let s = compose_from(&files, "a", "const N: u32 = 3u;\n").unwrap();
         assert_eq!(
@@ -302,10 +295,10 @@ mod tests {
             [
                 "x",
                 "{",
-                "w[1u] = w[P_1] + 1u;",
+                "w[1u] = w[P[1u]] + 1u;",
                 "}",
                 "{",
-                "w[2u] = w[P_2] + 2u;",
+                "w[2u] = w[P[2u]] + 2u;",
                 "}",
                 "y"
             ]

@@ -116,36 +116,6 @@ impl<V: Vector3> Motion<V> {
     }
 }
 
-impl<V: Vector3> std::ops::Add for Motion<V> {
-    type Output = Motion<V>;
-    #[inline]
-    fn add(self, o: Motion<V>) -> Motion<V> {
-        Motion {
-            ang: self.ang + o.ang,
-            lin: self.lin + o.lin,
-        }
-    }
-}
-
-impl<V: Vector3> std::ops::Sub for Motion<V> {
-    type Output = Motion<V>;
-    #[inline]
-    fn sub(self, o: Motion<V>) -> Motion<V> {
-        Motion {
-            ang: self.ang - o.ang,
-            lin: self.lin - o.lin,
-        }
-    }
-}
-
-impl<V: Vector3> std::ops::AddAssign for Motion<V> {
-    #[inline]
-    fn add_assign(&mut self, o: Motion<V>) {
-        self.ang += o.ang;
-        self.lin += o.lin;
-    }
-}
-
 impl Force {
     /// The zero force.
     pub const ZERO: Force = Force {
@@ -190,43 +160,52 @@ impl<V: Vector3> Force<V> {
     }
 }
 
-impl<V: Vector3> std::ops::Add for Force<V> {
-    type Output = Force<V>;
-    #[inline]
-    fn add(self, o: Force<V>) -> Force<V> {
-        Force {
-            ang: self.ang + o.ang,
-            lin: self.lin + o.lin,
+/// `+`, `-`, `+=` and `-=` of a spatial 6-vector type, component-wise on
+/// its angular and linear parts.
+macro_rules! six_vector_ops {
+    ($t:ident) => {
+        impl<V: Vector3> std::ops::Add for $t<V> {
+            type Output = $t<V>;
+            #[inline]
+            fn add(self, o: $t<V>) -> $t<V> {
+                $t {
+                    ang: self.ang + o.ang,
+                    lin: self.lin + o.lin,
+                }
+            }
         }
-    }
-}
 
-impl<V: Vector3> std::ops::Sub for Force<V> {
-    type Output = Force<V>;
-    #[inline]
-    fn sub(self, o: Force<V>) -> Force<V> {
-        Force {
-            ang: self.ang - o.ang,
-            lin: self.lin - o.lin,
+        impl<V: Vector3> std::ops::Sub for $t<V> {
+            type Output = $t<V>;
+            #[inline]
+            fn sub(self, o: $t<V>) -> $t<V> {
+                $t {
+                    ang: self.ang - o.ang,
+                    lin: self.lin - o.lin,
+                }
+            }
         }
-    }
+
+        impl<V: Vector3> std::ops::AddAssign for $t<V> {
+            #[inline]
+            fn add_assign(&mut self, o: $t<V>) {
+                self.ang += o.ang;
+                self.lin += o.lin;
+            }
+        }
+
+        impl<V: Vector3> std::ops::SubAssign for $t<V> {
+            #[inline]
+            fn sub_assign(&mut self, o: $t<V>) {
+                self.ang -= o.ang;
+                self.lin -= o.lin;
+            }
+        }
+    };
 }
 
-impl<V: Vector3> std::ops::AddAssign for Force<V> {
-    #[inline]
-    fn add_assign(&mut self, o: Force<V>) {
-        self.ang += o.ang;
-        self.lin += o.lin;
-    }
-}
-
-impl<V: Vector3> std::ops::SubAssign for Force<V> {
-    #[inline]
-    fn sub_assign(&mut self, o: Force<V>) {
-        self.ang -= o.ang;
-        self.lin -= o.lin;
-    }
-}
+six_vector_ops!(Motion);
+six_vector_ops!(Force);
 
 /// Placement of frame B in frame A: `p_A = rot · p_B + trans`.
 #[derive(Clone, Copy, Debug, PartialEq)]
