@@ -11,23 +11,19 @@
 // The step reads `state` and `out` (the fault flags) and writes the next
 // state and outputs into `state_next` and `out_next`, buffers of their own:
 // no copy per step, and tensors taken from the state before the step keep
-// their values. The parameters, the heightfield and the generic kernel's
-// model are read-only: the stepper uploads them into buffers of their own
-// (GpuStepper, upload_own). The targets, env parameters, `state` and `out`
-// are only read too but bound read_write: they are the caller's tensors,
-// slices of Burn's pooled buffers, and wgpu tracks usage per buffer, so a
-// read-only binding sharing a buffer with `state_next` would conflict
-// (cubecl-wgpu 0.11.3 binds every buffer of its own kernels read_write for
-// this reason, backend/wgsl.rs).
+// their values. Those two are the only buffers it writes, and they are
+// outside Burn's pools (GpuStepper, outputs_own), so every other buffer is
+// bound read-only, the caller's pooled tensors too: wgpu tracks usage per
+// buffer and refuses one bound read-only and read-write in a dispatch.
 
 #include "spatial.wgsl"
 
 @group(0) @binding(0) var<storage, read> params: array<f32>;
 @group(0) @binding(1) var<storage, read> heights: array<f32>;
-@group(0) @binding(2) var<storage, read_write> state: array<f32>;
-@group(0) @binding(3) var<storage, read_write> targets: array<f32>;
-@group(0) @binding(4) var<storage, read_write> env_params: array<f32>;
-@group(0) @binding(5) var<storage, read_write> out: array<f32>;
+@group(0) @binding(2) var<storage, read> state: array<f32>;
+@group(0) @binding(3) var<storage, read> targets: array<f32>;
+@group(0) @binding(4) var<storage, read> env_params: array<f32>;
+@group(0) @binding(5) var<storage, read> out: array<f32>;
 @group(0) @binding(6) var<storage, read_write> state_next: array<f32>;
 @group(0) @binding(7) var<storage, read_write> out_next: array<f32>;
 

@@ -134,6 +134,35 @@ fn tensors_taken_before_a_wgsl_step_keep_their_values() {
     assert_ne!(rows(gs.out.clone()), before_out, "the step wrote nothing");
 }
 
+/// The kernel writes buffers of its own, and a step reuses those nothing
+/// holds any more: four allocations however many steps run, one more
+/// where a tensor of an older step is kept (it keeps its values).
+#[test]
+fn wgsl_steps_reuse_the_buffers_nothing_holds() {
+    let _guard = gpu_lock();
+    let Some(dev) = lavapipe_or_skip() else {
+        return;
+    };
+    let robot = shipped("a1");
+    let (stepper, mut gs, t) = standing(&robot, 4, &dev);
+    for _ in 0..6 {
+        stepper.step(&mut gs, &t);
+    }
+    assert_eq!(stepper.output_allocations(), 4, "a step allocated");
+    let kept = gs.state.clone();
+    let before = rows(kept.clone());
+    for _ in 0..4 {
+        stepper.step(&mut gs, &t);
+    }
+    assert_eq!(stepper.output_allocations(), 5);
+    assert_eq!(rows(kept.clone()), before, "a held state changed");
+    drop(kept);
+    for _ in 0..4 {
+        stepper.step(&mut gs, &t);
+    }
+    assert_eq!(stepper.output_allocations(), 5, "a step allocated");
+}
+
 /// Roll-pitch-yaw against glam's intrinsic z-y-x angles, and their rates
 /// against a finite difference of the angles under the base-frame angular
 /// velocity (`q' = q · exp(ω dt)`).

@@ -92,18 +92,19 @@ fn stepper_has_one_entry_point_with_the_declared_bindings() {
             .collect();
         bindings.sort_unstable();
         assert_eq!(bindings, (0..count).collect::<Vec<u32>>(), "{variant:?}");
-        // The stepper's own buffers (parameters, heightfield, model) are
-        // bound read-only, the caller's tensors read-write.
+        // Only the next state and outputs are written; every other buffer
+        // (parameters, heightfield, model, state, targets, env parameters,
+        // fault flags) is bound read-only.
         for (_, g) in m.global_variables.iter() {
             let naga::AddressSpace::Storage { access } = g.space else {
                 continue;
             };
             let name = g.name.as_deref().unwrap_or_default();
-            let read_only = ["params", "heights", "model"].contains(&name);
-            let want = if read_only {
-                naga::StorageAccess::LOAD
-            } else {
+            let written = ["state_next", "out_next"].contains(&name);
+            let want = if written {
                 naga::StorageAccess::LOAD | naga::StorageAccess::STORE
+            } else {
+                naga::StorageAccess::LOAD
             };
             assert_eq!(access, want, "{variant:?}: {name}");
         }

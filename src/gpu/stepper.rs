@@ -8,7 +8,7 @@
 //! keep each under that budget ([`GpuLayout::loop_trips_per_substep`]).
 
 use std::hash::{DefaultHasher, Hash, Hasher};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use burn::backend::wgpu::{
     into_contiguous, CubeDim, CubeTensor, KernelSource, SourceKernel, SourceTemplate,
@@ -17,7 +17,7 @@ use burn::backend::Wgpu;
 use burn::cubecl::prelude::{ExecutionMode, KernelId};
 use burn::cubecl::server::KernelArguments;
 use burn::cubecl::CubeCount;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Shape, Tensor, TensorData};
 
 use super::layout::{GpuLayout, KernelVariant};
 use super::shader_source::compose;
@@ -98,6 +98,16 @@ pub struct GpuStepper {
     /// The parameters with zero substeps, for [`GpuStepper::kinematics`].
     kinematics_params: Tensor<1>,
     heights: Tensor<1>,
+    /// The buffers the kernel writes, see [`Self::output_buffer`].
+    outputs: Mutex<OutputBuffers>,
+}
+
+/// The buffers the kernel writes (next states and outputs) with their
+/// shapes, and how many were ever allocated.
+#[derive(Default)]
+struct OutputBuffers {
+    kept: Vec<(Shape, CubeTensor)>,
+    allocated: usize,
 }
 
 fn cube<const D: usize>(t: Tensor<D>) -> CubeTensor {
@@ -111,15 +121,6 @@ fn cube<const D: usize>(t: Tensor<D>) -> CubeTensor {
 fn upload1(v: Vec<f32>, device: &Device) -> Tensor<1> {
     let n = v.len();
     Tensor::<1>::from_data(TensorData::new(v, [n]), device)
-}
-
-/// [`upload1`] into a device buffer of its own, outside Burn's pools, so
-/// that the kernel may bind it read-only: wgpu refuses a buffer bound
-/// read-only and read-write in one dispatch, and a pooled tensor may share
-/// its buffer with the state.
-fn upload_own(v: Vec<f32>, device: &Device) -> Tensor<1> {
-    let client = cube(Tensor::<1>::zeros([1], device)).client;
-    client.memory_dedicated_allocation((v, device), |(v, device)| upload1(v, device))
 }
 
 /// Substeps of each dispatch of a policy step: all of them at once, or on
@@ -262,13 +263,14 @@ impl GpuStepper {
             variant,
             hash: h.finish(),
             source: source.into(),
-            model: (variant == KernelVariant::Generic).then(|| upload_own(packed, &device)),
+            model: (variant == KernelVariant::Generic).then(|| upload1(packed, &device)),
             dispatches: chunks
                 .iter()
-                .map(|&k| upload_own(with_substeps(k), &device))
+                .map(|&k| upload1(with_substeps(k), &device))
                 .collect(),
-            kinematics_params: upload_own(with_substeps(0), &device),
-            heights: upload_own(terrain.heights.clone(), &device),
+            kinematics_params: upload1(with_substeps(0), &device),
+            heights: upload1(terrain.heights.clone(), &device),
+            outputs: Mutex::default(),
             device,
         })
     }
@@ -339,8 +341,8 @@ impl GpuStepper {
     fn launch(&self, st: &mut GpuState, targets: &Tensor<2>, params: &Tensor<1>) {
         let state = cube(st.state.clone());
         let out = cube(st.out.clone());
-        let next = |t: &Tensor<2>| cube(Tensor::<2>::empty(t.shape(), &self.device));
-        let (state_next, out_next) = (next(&st.state), next(&st.out));
+        let state_next = self.output_buffer(&state, &st.state);
+        let out_next = self.output_buffer(&state, &st.out);
         let params = cube(params.clone());
         let heights = cube(self.heights.clone());
         let targets = cube(targets.clone());
@@ -371,6 +373,45 @@ impl GpuStepper {
         );
         st.state = Tensor::from_primitive::<Wgpu>(state_next);
         st.out = Tensor::from_primitive::<Wgpu>(out_next);
+    }
+
+    /// How many device buffers the stepper has allocated for the kernel to
+    /// write: four once two steps have run (the state and outputs of a step
+    /// and of the one before, which the next step reuses), more only where
+    /// the caller held tensors of older steps.
+    pub fn output_allocations(&self) -> usize {
+        self.outputs
+            .lock()
+            .expect("the stepper's output list")
+            .allocated
+    }
+
+    /// A buffer shaped like `like` for the kernel to write: each in a device
+    /// allocation of its own outside Burn's pools (cubecl's dedicated
+    /// allocation, through `on`'s client), so that the kernel binds every
+    /// other buffer read-only (wgpu tracks usage per buffer and refuses one
+    /// bound read-only and read-write in a dispatch; a pooled tensor may
+    /// share its buffer with others). One that nothing outside this list
+    /// holds any more (the state before last, unless the caller kept it) is
+    /// reused, and the list drops the other free ones: no allocation per
+    /// step.
+    fn output_buffer(&self, on: &CubeTensor, like: &Tensor<2>) -> CubeTensor {
+        let shape = like.shape();
+        let mut own = self.outputs.lock().expect("the stepper's output list");
+        let free = |(s, t): &(Shape, CubeTensor)| *s == shape && t.can_mut();
+        let buffer = match own.kept.iter().position(free) {
+            Some(i) => own.kept.swap_remove(i).1,
+            None => {
+                own.allocated += 1;
+                on.client.memory_dedicated_allocation(
+                    (shape.clone(), self.device.clone()),
+                    |(shape, device)| cube(Tensor::<2>::empty(shape, &device)),
+                )
+            }
+        };
+        own.kept.retain(|e| !free(e));
+        own.kept.push((shape, buffer.clone()));
+        buffer
     }
 
     /// Copy the device state back into a CPU batch (positions, velocities,
