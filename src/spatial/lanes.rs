@@ -6,7 +6,7 @@
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
-use glam::{Mat3A, Vec2, Vec3, Vec3A};
+use glam::{Mat3A, Vec3A};
 use wide::f32x8;
 
 use super::{ArticulatedInertia, Force, Matrix3, Motion, Pose, Vector3};
@@ -296,29 +296,6 @@ impl Matrix3<Vec3x8> for Mat3x8 {
             Vec3x8::new(a.x, b.x, c.x),
             Vec3x8::new(a.y, b.y, c.y),
             Vec3x8::new(a.z, b.z, c.z),
-        )
-    }
-    /// glam's `Mat3A::from_axis_angle` per lane, the sine and cosine from
-    /// glam's own (`Vec2::from_angle`).
-    fn from_axis_angle(axis: Vec3, angle: f32x8) -> Self {
-        let (mut sin, mut cos) = ([0.0f32; LANES], [0.0f32; LANES]);
-        for (l, a) in angle.to_array().into_iter().enumerate() {
-            let sc = Vec2::from_angle(a);
-            (sin[l], cos[l]) = (sc.y, sc.x);
-        }
-        let (sin, cos) = (f32x8::from(sin), f32x8::from(cos));
-        let s = |c: f32| f32x8::splat(c);
-        let (x, y, z) = (s(axis.x), s(axis.y), s(axis.z));
-        let (xsin, ysin, zsin) = (x * sin, y * sin, z * sin);
-        let (x2, y2, z2) = (x * x, y * y, z * z);
-        let omc = s(1.0) - cos;
-        let xyomc = x * y * omc;
-        let xzomc = x * z * omc;
-        let yzomc = y * z * omc;
-        Self::from_cols(
-            Vec3x8::new(x2 * omc + cos, xyomc + zsin, xzomc - ysin),
-            Vec3x8::new(xyomc - zsin, y2 * omc + cos, yzomc + xsin),
-            Vec3x8::new(xzomc + ysin, yzomc - xsin, z2 * omc + cos),
         )
     }
 }

@@ -48,6 +48,12 @@ pub trait Real:
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
     /// Bit `l` set where lane `l` of `mask` holds (bit 0 for `f32`).
     fn mask_bits(mask: Self::Mask) -> u32;
+    /// `(sin, cos)` of the angle in radians: `wide`'s vector sine and
+    /// cosine (reduction by π/2 in three parts, then minimax polynomials),
+    /// for `f32` its lane 0, so that one env gets a lane's bits and neither
+    /// calls libm per lane. Within 2 ulp of the correctly rounded values
+    /// for |angle| ≤ 1000 (`sin_cos_is_within_two_ulp`).
+    fn sin_cos(self) -> (Self, Self);
 }
 
 impl Real for f32 {
@@ -109,6 +115,11 @@ impl Real for f32 {
     fn mask_bits(mask: bool) -> u32 {
         mask as u32
     }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = f32x8::splat(self).sin_cos();
+        (s.lane(0), c.lane(0))
+    }
 }
 
 impl Real for f32x8 {
@@ -166,11 +177,61 @@ impl Real for f32x8 {
     fn mask_bits(mask: f32x8) -> u32 {
         mask.to_bitmask()
     }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        f32x8::sin_cos(self)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Distance in units of the last place between `x` and `want`
+    /// (rounded to f32).
+    fn ulps(x: f32, want: f64) -> u32 {
+        let w = want as f32;
+        let key = |v: f32| {
+            let b = v.to_bits() as i32;
+            if b < 0 {
+                i32::MIN - b
+            } else {
+                b
+            }
+        };
+        key(x).abs_diff(key(w))
+    }
+
+    /// Against f64's sine and cosine on a dense grid out to ±1000 rad
+    /// (a joint angle that wound up far), every 1e-4 rad near zero, and
+    /// the quadrant boundaries; each lane of f32x8 gives f32's bits.
+    #[test]
+    fn sin_cos_is_within_two_ulp() {
+        let mut angles: Vec<f32> = (-10_000..=10_000).map(|i| i as f32 * 1e-4).collect();
+        angles.extend((-200_000..=200_000).map(|i| i as f32 * 5e-3));
+        for k in -40..=40 {
+            let b = k as f32 * std::f32::consts::FRAC_PI_2;
+            angles.extend([b.next_down(), b, b.next_up()]);
+        }
+        for &a in &angles {
+            let (s, c) = Real::sin_cos(a);
+            let (ws, wc) = (a as f64).sin_cos();
+            // Absolute 1e-7 where the value is near zero (ulps explode there).
+            let ok = |x: f32, w: f64| ulps(x, w) <= 2 || (x as f64 - w).abs() < 1e-7;
+            assert!(
+                ok(s, ws) && ok(c, wc),
+                "{a}: ({s}, {c}) against ({ws}, {wc})"
+            );
+        }
+        for chunk in angles.chunks_exact(8) {
+            let (s, c) = f32x8::from(<[f32; 8]>::try_from(chunk).unwrap()).sin_cos();
+            for (l, &a) in chunk.iter().enumerate() {
+                let (ss, sc) = Real::sin_cos(a);
+                assert_eq!(s.lane(l).to_bits(), ss.to_bits(), "{a}");
+                assert_eq!(c.lane(l).to_bits(), sc.to_bits(), "{a}");
+            }
+        }
+    }
 
     /// Lane by lane, the f32x8 operations give the f32 ones' bits (NaN
     /// and the signed zeros of `max` aside, which the row math never

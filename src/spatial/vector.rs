@@ -72,9 +72,25 @@ pub trait Matrix3<V: Vector3>:
     fn cols(&self) -> [V; 3];
     /// `mᵀ`.
     fn transpose(&self) -> Self;
-    /// Rotation by `angle` (rad) about the unit `axis` (glam's formula and
-    /// sine, lane by lane).
-    fn from_axis_angle(axis: Vec3, angle: V::Scalar) -> Self;
+    /// Rotation by `angle` (rad) about the unit `axis`: glam's formula
+    /// (Rodrigues' in glam's order) with [`Real::sin_cos`], so a lane has
+    /// one env's bits.
+    fn from_axis_angle(axis: Vec3, angle: V::Scalar) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        let s = V::Scalar::splat;
+        let (x, y, z) = (s(axis.x), s(axis.y), s(axis.z));
+        let (xsin, ysin, zsin) = (x * sin, y * sin, z * sin);
+        let (x2, y2, z2) = (x * x, y * y, z * z);
+        let omc = s(1.0) - cos;
+        let xyomc = x * y * omc;
+        let xzomc = x * z * omc;
+        let yzomc = y * z * omc;
+        Self::from_cols(
+            V::new(x2 * omc + cos, xyomc + zsin, xzomc - ysin),
+            V::new(xyomc - zsin, y2 * omc + cos, yzomc + xsin),
+            V::new(xzomc + ysin, yzomc - xsin, z2 * omc + cos),
+        )
+    }
 }
 
 impl Vector3 for Vec3A {
@@ -124,9 +140,5 @@ impl Matrix3<Vec3A> for Mat3A {
     #[inline(always)]
     fn transpose(&self) -> Self {
         Mat3A::transpose(self)
-    }
-    #[inline(always)]
-    fn from_axis_angle(axis: Vec3, angle: f32) -> Self {
-        Mat3A::from_axis_angle(axis, angle)
     }
 }
