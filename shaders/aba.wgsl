@@ -11,8 +11,12 @@ var<private> w_link_scale: array<f32, NB>;
 var<private> w_com: vec3<f32>;
 var<private> w_payload: vec4<f32>;
 var<private> w_bias_acc: array<Motion, NB>;
-var<private> w_ia: array<Inertia6, NB>;
-var<private> w_bias_force: array<Force, NB>;
+// The backward pass's sums of the children's articulated inertias and
+// bias forces, each body's (with its own first) in slot ACC_SLOT[i] from
+// its first child's turn to its own (GpuLayout::wgsl_tables): NACC slots,
+// not one per body.
+var<private> w_acc_ia: array<Inertia6, NACC>;
+var<private> w_acc_p: array<Force, NACC>;
 var<private> w_u_col: array<Force, NB>;
 var<private> w_d_inv: array<f32, NB>;
 var<private> w_u: array<f32, NB>;
@@ -111,46 +115,69 @@ fn body_inertia(i: u32) -> Inertia6 {
     return ri;
 }
 
+// Body i as a rigid body: its inertia and its bias force v x* I v.
+struct Articulated { ia: Inertia6, p: Force }
+
+fn rigid_articulated(i: u32) -> Articulated {
+    let ri = body_inertia(i);
+    let v = w_vel[i];
+    return Articulated(ri, cross_force(v, inertia_mul(ri, v)));
+}
+
+// Body i's articulated inertia and bias force once its children are
+// summed (in its slot; a leaf's are its own).
+fn articulated(i: u32) -> Articulated {
+    if (ACC_SLOT[i] < 0) { return rigid_articulated(i); }
+    let k = u32(ACC_SLOT[i]);
+    return Articulated(w_acc_ia[k], w_acc_p[k]);
+}
+
+// Add body i's contribution (articulated inertia ia_a and bias force pa
+// in its parent's frame) into its parent's slot, which the first child
+// starts from the parent's own.
+fn add_to_parent(i: u32, ia: Inertia6, p: Force) {
+    let k = u32(ACC_SLOT[body_parent(i)]);
+    if (ACC_OPEN[i] != 0u) {
+        let own = rigid_articulated(body_parent(i));
+        w_acc_ia[k] = own.ia;
+        w_acc_p[k] = own.p;
+    }
+    w_acc_ia[k] = inertia_add(w_acc_ia[k], ia);
+    w_acc_p[k] = fadd(w_acc_p[k], p);
+}
+
 // Forward dynamics for w_tau, w_implicit; writes w_base_acc and w_qdd.
 fn aba(gravity: vec3<f32>) -> bool {
     update_kinematics();
-    let v0 = w_vel[0];
-    let r0 = body_inertia(0u);
-    w_ia[0] = r0;
-    w_bias_force[0] = cross_force(v0, inertia_mul(r0, v0));
     w_bias_acc[0] = motion_zero();
     #unroll i in 1..NB
-        let v = w_vel[$i];
-        let ri = body_inertia($i);
-        w_ia[$i] = ri;
-        w_bias_force[$i] = cross_force(v, inertia_mul(ri, v));
-        w_bias_acc[$i] = cross_motion(v, joint_motion($i, s_qd[$i - 1u]));
+        w_bias_acc[$i] = cross_motion(w_vel[$i], joint_motion($i, s_qd[$i - 1u]));
     #end
     // Bodies NB - 1 down to 1: body NB - ii.
     #unroll ii in 1..NB
         let i = NB - $ii;
         let s = joint_axis(i);
-        let ia = w_ia[i];
+        let a = articulated(i);
+        let ia = a.ia;
         let u_col = Force(ia.ang * s, transpose(ia.cross) * s);
         let d = dot(s, u_col.ang) + bf(i, B_ARMATURE) + w_implicit[i - 1u];
         let d_inv = 1.0 / d;
-        let u = w_tau[i - 1u] - dot(s, w_bias_force[i].ang);
+        let u = w_tau[i - 1u] - dot(s, a.p.ang);
         w_u_col[i] = u_col;
         w_d_inv[i] = d_inv;
         w_u[i] = u;
         let ia_a = inertia_sub_outer(ia, u_col, d);
-        let pa = fadd(fadd(w_bias_force[i], inertia_mul(ia_a, w_bias_acc[i])), fscale(u_col, u * d_inv));
-        let p = body_parent(i);
+        let pa = fadd(fadd(a.p, inertia_mul(ia_a, w_bias_acc[i])), fscale(u_col, u * d_inv));
         let up = w_pose_up[i];
-        w_ia[p] = inertia_add(w_ia[p], inertia_to_parent(up, ia_a));
-        w_bias_force[p] = fadd(w_bias_force[p], force_to_parent(up, pa));
+        add_to_parent(i, inertia_to_parent(up, ia_a), force_to_parent(up, pa));
     #end
+    let base = articulated(0u);
     let g_base = Motion(vec3<f32>(0.0), transpose(w_pose_world[0].rot) * gravity);
     var ok = true;
     var a0 = mscale(g_base, -1.0);
     if (!fixed_base()) {
-        ok = cholesky6(w_ia[0]);
-        a0 = chol_solve(fscale(w_bias_force[0], -1.0));
+        ok = cholesky6(base.ia);
+        a0 = chol_solve(fscale(base.p, -1.0));
     }
     w_bias_acc[0] = a0;
     #unroll i in 1..NB

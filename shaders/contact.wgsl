@@ -4,11 +4,10 @@
 // held, and per row its bias at the base), projected Gauss-Seidel against
 // the leg blocks and the base's share, soft normal rows, Coulomb cone. The
 // CPU keeps each row's base change and bias; here the bias whitened by the
-// base's Cholesky factor stands for both (k_y), the same W to rounding.
-// Every row has a fixed slot, group-major (slot g * MAXGS + k is row k of
+// base's Cholesky factor stands for both (k_y), the same W to rounding,
+// and a leg block keeps its lower triangle (W is symmetric). Every row has a fixed slot, group-major (slot g * MAXGS + k is row k of
 // leg g; a sphere's three directions are consecutive), and an active flag,
-// so addresses do not depend on which contacts are active and a leg
-// block's column is MAXGS consecutive words.
+// so addresses do not depend on which contacts are active.
 
 #include "aba.wgsl"
 #include "heightfield.wgsl"
@@ -25,10 +24,20 @@ var<private> c_vn_before: array<f32, NC>;
 var<private> l_active: array<bool, NJA>;
 var<private> l_sign: array<f32, NJA>;
 var<private> l_gap: array<f32, NJA>;
-// Leg blocks, [NS][MAXGS]: entry k of slot s's column, s * MAXGS + k, is
-// the gain of slot (s / MAXGS) * MAXGS + k of the same leg from slot s's
-// unit impulse with the base held. The other arrays are per slot.
-var<private> k_wleg: array<f32, NS * MAXGS>;
+// Leg blocks, symmetric, so each keeps its lower triangle (TRI words per
+// leg): leg_entry(s, k) is the gain of slot (s / MAXGS) * MAXGS + k of the
+// same leg from slot s's unit impulse with the base held, and of slot s
+// from that one's. Each slot's build writes its whole row; of a pair the
+// later build's value stays (the same to rounding). The other arrays are
+// per slot.
+const TRI: u32 = MAXGS * (MAXGS + 1u) / 2u;
+var<private> k_wleg: array<f32, NG * TRI>;
+
+fn leg_entry(s: u32, k: u32) -> u32 {
+    let a = s % MAXGS;
+    let i = max(a, k);
+    return (s / MAXGS) * TRI + i * (i + 1u) / 2u + min(a, k);
+}
 // Slot s's bias at the base b_s whitened by the base's articulated
 // inertia S = L L^T: y_s = L^-1 b_s, so that the base's share of W is
 // W_rs = y_r . y_s (b_r^T S^-1 b_s) and one 6-vector per slot stands for
@@ -146,9 +155,9 @@ fn build_slot(r: u32, s: u32) {
     k_y[s] = y;
     let first = (s / MAXGS) * MAXGS;
     #unroll k in 0..MAXGS
-        if ($k < k_last[s / MAXGS]) { k_wleg[s * MAXGS + $k] = slot_gain(first + $k); }
+        if ($k < k_last[s / MAXGS]) { k_wleg[leg_entry(s, $k)] = slot_gain(first + $k); }
     #end
-    k_diag[s] = k_wleg[s * MAXGS + s - first] + dot6(y, y);
+    k_diag[s] = k_wleg[leg_entry(s, s - first)] + dot6(y, y);
     k_inv_w[s] = 1.0 / k_diag[s];
 }
 
@@ -205,7 +214,7 @@ fn set_impulse(s: u32, value: f32) {
     #end
     let first = (s / MAXGS) * MAXGS;
     #unroll k in 0..MAXGS
-        if ($k < k_last[s / MAXGS]) { k_vleg[first + $k] += k_wleg[s * MAXGS + $k] * delta; }
+        if ($k < k_last[s / MAXGS]) { k_vleg[first + $k] += k_wleg[leg_entry(s, $k)] * delta; }
     #end
 }
 

@@ -157,13 +157,12 @@ fn private_workspace_is_read_off_the_shader() {
         let layout = GpuLayout::new(&shipped(name).model);
         let src = compose("stepper.wgsl", &prelude(name, KernelVariant::Generic)).unwrap();
         let bytes = private_bytes(&src).unwrap();
-        // At least the per-body articulated inertias (27 f32 each) and
-        // the leg blocks of the contact solve (a column of a leg's slots
-        // per slot).
+        // At least the contact solve's: per slot its whitened bias at the
+        // base (6 f32), impulse, leg velocity, W_rr and 1 / W_rr, and each
+        // leg block's lower triangle.
         let rows = layout.max_rows() as u64;
-        let nb = layout.nb as u64;
-        let blocks = (layout.slots() * layout.max_group_len) as u64;
-        let floor = 4 * (27 * nb + blocks);
+        let (slots, g) = (layout.slots() as u64, layout.max_group_len as u64);
+        let floor = 4 * (10 * slots + slots / g * g * (g + 1) / 2);
         assert!(bytes >= floor, "{name}: {bytes} B < {floor} B");
         println!("{name}: {bytes} B private per invocation ({rows} rows)");
     }
@@ -228,6 +227,30 @@ fn structure_tables_are_the_models() {
             }
             assert_eq!(on_path[b * nb..(b + 1) * nb], path[..], "{name}: body {b}");
         }
+        // The backward pass's sums: walking bodies nb - 1 down to 1, a
+        // body with children finds its own sum in its slot, and a first
+        // child finds its parent's slot free (no open sum in it).
+        let (slots, opens) = (table(&module, "ACC_SLOT"), table(&module, "ACC_OPEN"));
+        let mut owner: Vec<Option<usize>> = vec![None; nb];
+        let has_children = |b: usize| (1..nb).any(|i| m.bodies[i].parent == b);
+        for i in (1..nb).rev() {
+            assert_eq!(slots[i] >= 0, has_children(i), "{name}: body {i}");
+            if slots[i] >= 0 {
+                assert_eq!(owner[slots[i] as usize], Some(i), "{name}: body {i}'s sum");
+                owner[slots[i] as usize] = None;
+            }
+            let p = m.bodies[i].parent;
+            let k = slots[p] as usize;
+            let first = (i + 1..nb).all(|c| m.bodies[c].parent != p);
+            assert_eq!(opens[i] == 1, first, "{name}: body {i}");
+            if first {
+                assert_eq!(owner[k], None, "{name}: body {p}'s slot is taken");
+                owner[k] = Some(p);
+            }
+            assert_eq!(owner[k], Some(p), "{name}: body {i}'s parent");
+        }
+        // A quadruped's: the base's and one leg's at a time.
+        assert_eq!(slots.iter().max(), Some(&1), "{name}");
         // Every limit and sphere slot holds its row.
         let rows = table(&module, "SLOT_ROW");
         let nc = m.contacts.len() as i64;

@@ -422,12 +422,16 @@ impl GpuLayout {
             ),
             ("ON_PATH", paths_to_base(&parents)),
         ];
-        let mut s = format!("const NL: u32 = {legs}u;\n");
-        for (name, values) in u32s {
+        let acc = ArticulatedAccumulators::new(&parents);
+        let mut s = format!(
+            "const NL: u32 = {legs}u;\nconst NACC: u32 = {}u;\n",
+            acc.count.max(1)
+        );
+        for (name, values) in u32s.into_iter().chain([("ACC_OPEN", acc.opens)]) {
             s += &wgsl_array(name, "u32", &values);
         }
         let rows: Vec<i64> = (0..self.slots().max(1) as usize).map(slot).collect();
-        s + &wgsl_array("SLOT_ROW", "i32", &rows)
+        s + &wgsl_array("SLOT_ROW", "i32", &rows) + &wgsl_array("ACC_SLOT", "i32", &acc.slots)
     }
 
     /// The WGSL that gives the kernel `model_at(o)`, word `o` of `packed`
@@ -732,6 +736,48 @@ fn wgsl_array(name: &str, ty: &str, values: &[i64]) -> String {
         "const {name}: array<{ty}, {n}> = array<{ty}, {n}>({});\n",
         words.join(", ")
     )
+}
+
+/// Where the WGSL ABA's backward pass (bodies `n - 1` down to 1) sums the
+/// children's articulated inertias and bias forces into their parent: in
+/// one of `count` slots, held from the first child's contribution until
+/// the parent's own turn, then free for another body (for a quadruped, the
+/// base's and the current leg's: 2 instead of one per body).
+struct ArticulatedAccumulators {
+    /// Body `i`'s slot, -1 where it has no children.
+    slots: Vec<i64>,
+    /// 1 where body `i` is its parent's first child in the pass (the
+    /// highest-numbered), whose contribution starts the parent's sum.
+    opens: Vec<i64>,
+    count: usize,
+}
+
+impl ArticulatedAccumulators {
+    fn new(parents: &[i64]) -> Self {
+        let n = parents.len();
+        let (mut slots, mut opens) = (vec![-1; n], vec![0; n]);
+        let (mut free, mut count) = (Vec::new(), 0);
+        for i in (1..n).rev() {
+            // Body i's turn: its sum is read, and its slot can take the
+            // parent's.
+            if slots[i] >= 0 {
+                free.push(slots[i]);
+            }
+            let p = parents[i] as usize;
+            if slots[p] < 0 {
+                slots[p] = free.pop().unwrap_or_else(|| {
+                    count += 1;
+                    count as i64 - 1
+                });
+                opens[i] = 1;
+            }
+        }
+        Self {
+            slots,
+            opens,
+            count,
+        }
+    }
 }
 
 /// `[b · n + i]` = 1 where body `i > 0` is `b` or one of its ancestors
