@@ -5,9 +5,10 @@
 // the leg blocks and the base's share, soft normal rows, Coulomb cone. The
 // CPU keeps each row's base change and bias; here the bias whitened by the
 // base's Cholesky factor stands for both (k_y), the same W to rounding,
-// and a leg block keeps its lower triangle (W is symmetric). Every row has a fixed slot, group-major (slot g * MAXGS + k is row k of
-// leg g; a sphere's three directions are consecutive), and an active flag,
-// so addresses do not depend on which contacts are active.
+// and a leg block keeps its lower triangle (W is symmetric). Every row
+// has a fixed slot, group-major (slot g * MAXGS + k is row k of leg g; a
+// sphere's three directions are consecutive), and an active flag, so
+// addresses do not depend on which contacts are active.
 
 #include "aba.wgsl"
 #include "heightfield.wgsl"

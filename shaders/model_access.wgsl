@@ -12,7 +12,7 @@
 // state and outputs into `state_next` and `out_next`, buffers of their own:
 // no copy per step, and tensors taken from the state before the step keep
 // their values. Those two are the only buffers it writes, and they are
-// outside Burn's pools (GpuStepper, outputs_own), so every other buffer is
+// outside Burn's pools (GpuStepper::output_buffer), so every other buffer is
 // bound read-only, the caller's pooled tensors too: wgpu tracks usage per
 // buffer and refuses one bound read-only and read-write in a dispatch.
 

@@ -52,7 +52,8 @@ pub trait Real:
     /// cosine (reduction by π/2 in three parts, then minimax polynomials),
     /// for `f32` its lane 0, so that one env gets a lane's bits and neither
     /// calls libm per lane. Within 2 ulp of the correctly rounded values
-    /// for |angle| ≤ 1000 (`sin_cos_is_within_two_ulp`).
+    /// (1e-7 where they are near zero) for |angle| ≤ 1000
+    /// (`sin_cos_is_within_two_ulp`).
     fn sin_cos(self) -> (Self, Self);
 }
 
